@@ -1,0 +1,57 @@
+# gouge: FDEM laboratory for sheared granular fault gouge (Gao et al., PRL 2019).
+cmake_minimum_required(VERSION 3.20)
+project(gouge VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# Bitwise-reproducible floating point: no -ffast-math, no FMA contraction that
+# could differ between code paths.
+add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
+
+# Order matters: Eigen's own config before CGAL's FindEigen3 shadows it
+# (shared/docs/platform.md).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CGAL REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+set(HDF5_PREFER_PARALLEL FALSE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(VTK REQUIRED COMPONENTS
+  CommonCore CommonDataModel IOXML IOImage RenderingCore RenderingOpenGL2
+  RenderingAnnotation RenderingFreeType InteractionStyle)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+find_library(GMSH_LIBRARY NAMES gmsh REQUIRED)
+find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# Debian's own interpreter sees python3-meshio/h5py; the one first on PATH may not.
+if(EXISTS /usr/bin/python3)
+  set(GOUGE_PYTHON /usr/bin/python3)
+else()
+  set(GOUGE_PYTHON ${Python3_EXECUTABLE})
+endif()
+
+include(CTest)
+
+add_subdirectory(scene)
+add_subdirectory(geometry)
+add_subdirectory(mesh)
+add_subdirectory(solver)
+add_subdirectory(postproc)
+add_subdirectory(app)
+add_subdirectory(bench)
+
+
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()
+
+add_custom_target(format
+  COMMAND sh -c "git ls-files '*.cpp' '*.hpp' | xargs clang-format -i"
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+  COMMENT "clang-format over the tracked sources")

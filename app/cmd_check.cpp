@@ -1,0 +1,130 @@
+// `gouge check SCENE`: validate a scene, print every resolved value with its
+// unit, and the derived figures (counts, wave speeds, regime numbers).
+// `gouge check --list` prints every declared parameter.
+#include "commands.hpp"
+
+#include "gouge/mesh/estimate.hpp"
+#include "gouge/scene/scene.hpp"
+#include "gouge/scene/schema.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+namespace gouge::app {
+
+namespace {
+
+struct Waves {
+  double cp, cs;
+};
+Waves waves(const scene::Material& m, double mass_scaling) {
+  double E = m.youngs_modulus, nu = m.poisson_ratio, rho = m.density * mass_scaling;
+  double lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+  return {std::sqrt((lambda + 2 * mu) / rho), std::sqrt(mu / rho)};
+}
+
+void list_parameters() {
+  std::printf("%-36s %-10s %-22s %-16s %s\n", "key", "unit", "default", "allowed", "help");
+  for (auto& p : scene::parameters())
+    std::printf("%-36s %-10s %-22s %-16s %s [%s]\n", p.key.c_str(), p.unit.c_str(),
+                p.def.c_str(), p.range.c_str(), p.help.c_str(), p.kinds.c_str());
+}
+
+void print_resolved(const scene::Scene& s) {
+  std::map<std::string, std::string> unit;
+  for (auto& p : scene::parameters()) unit[p.key] = p.unit;
+  std::istringstream in(s.resolved_toml);
+  std::string line, section;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (line[0] == '[') {
+      section = line.substr(line.find_first_not_of('['));
+      section = section.substr(0, section.find(']'));
+      std::printf("%s\n", line.c_str());
+      continue;
+    }
+    std::string key = line.substr(0, line.find(" ="));
+    std::string full = section.empty() ? key : section + "." + key;
+    if (section.rfind("materials.", 0) == 0) full = "materials.NAME." + key;
+    if (section == "body") full = "body[]." + key;
+    if (section == "load") full = "load[]." + key;
+    auto u = unit.count(full) ? unit[full] : "";
+    std::printf("  %-44s %s\n", line.c_str(), u == "-" || u.empty() ? "" : ("# " + u).c_str());
+  }
+}
+
+} // namespace
+
+void print_derived(const scene::Scene& s) {
+  auto e = mesh::estimate(s);
+  std::printf("\nderived figures\n");
+  if (s.kind == "gouge") {
+    const auto& g = s.geometry;
+    std::printf("  disks (estimate)          %.0f\n", e.disks);
+    std::printf("  grain triangles/nodes     %.0f / %.0f\n", e.grain_triangles, e.grain_nodes);
+    std::printf("  block triangles/nodes     %.0f / %.0f (graded, estimate)\n", e.block_triangles,
+                e.block_nodes);
+    std::printf("  interface element size    %.4g m\n", e.interface_size);
+    for (auto* m : {&s.grain, &s.upper, &s.lower}) {
+      auto w = waves(*m, s.run.mass_scaling);
+      std::printf("  %-16s c_p = %.5g m/s, c_s = %.5g m/s\n", m->name.c_str(), w.cp, w.cs);
+    }
+    // Regime numbers (GDR MiDi 2004; physics.md §4).
+    double d = 0.5 * (s.grains.d_small + s.grains.d_large);
+    double gdot = s.drive.velocity / g.layer_thickness;
+    double P = s.drive.normal_stress;
+    double I = gdot * d * std::sqrt(s.grain.density * s.run.mass_scaling / P);
+    double kappa = s.grain.youngs_modulus / P;
+    std::printf("  shear rate V0/H           %.4g 1/s\n", gdot);
+    std::printf("  inertial number I         %.3g %s\n", I,
+                I > 1e-3 ? "(WARNING: above 1e-3, not quasi-static)" : "(quasi-static, < 1e-3)");
+    std::printf("  stiffness number E/N      %.3g %s\n", kappa,
+                kappa < 1e3 ? "(WARNING: below 1e3, grains too soft for a rigid-grain response)"
+                            : "(rigid-grain regime, >= 1e3)");
+    std::printf("  shear strain of the run   %.4g (slip %.4g m)\n", gdot * s.run.duration,
+                s.drive.velocity * s.run.duration);
+    for (std::size_t i = 0; i < s.sensors.farfield.size(); ++i) {
+      auto [x, y] = s.sensors.farfield[i];
+      double depth = std::fabs(y) - g.layer_thickness / 2;
+      double h = std::min(e.interface_size + g.grading * depth, g.farfield_size);
+      auto w = waves(y > 0 ? s.upper : s.lower, s.run.mass_scaling);
+      std::printf("  farfield %zu at (%.4g, %.4g) m: h ~ %.3g m, cutoff ~ %.4g Hz\n", i, x, y, h,
+                  w.cs / (10 * h));
+    }
+  } else {
+    std::printf("  bodies                    %zu\n", s.bodies.size());
+    for (auto& [n, m] : s.materials) {
+      auto w = waves(m, s.run.mass_scaling);
+      std::printf("  %-16s c_p = %.5g m/s, c_s = %.5g m/s\n", n.c_str(), w.cp, w.cs);
+    }
+  }
+  std::printf("  triangles / nodes         %.0f / %.0f (estimate)\n", e.triangles, e.nodes);
+}
+
+void add_check(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("check", "validate a scene and print every resolved value and "
+                                          "the derived figures");
+  static std::string scene_path;
+  static bool list = false;
+  cmd->add_option("scene", scene_path, "scene file (TOML)");
+  cmd->add_flag("--list", list, "list every parameter: key, unit, default, range, help");
+  cmd->callback([&action] {
+    action = [] {
+      if (list) {
+        list_parameters();
+        return int(ok);
+      }
+      if (scene_path.empty()) throw std::invalid_argument("check needs a SCENE file (or --list)");
+      scene::Scene s = scene::load(scene_path);
+      std::printf("scene %s is valid (kind = %s)\n\n", scene_path.c_str(), s.kind.c_str());
+      print_resolved(s);
+      print_derived(s);
+      return int(ok);
+    };
+  });
+}
+
+} // namespace gouge::app

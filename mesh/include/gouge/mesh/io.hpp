@@ -1,0 +1,22 @@
+// Reading and writing the mesh stage's files (docs/mesh-format.md).
+#pragma once
+
+#include "gouge/mesh/mesh.hpp"
+
+#include <string>
+
+namespace gouge::mesh {
+
+/// Writes MSH 4.1 (ASCII) with physical groups, one entity per particle and
+/// a $Periodic section. Written to PATH.tmp and renamed, so a crash never
+/// leaves a truncated file under the final name. Throws std::runtime_error.
+void write_msh(const Mesh& m, const std::string& path);
+
+/// Reads a file written by write_msh (or any MSH 4.1 ASCII file with the same
+/// physical-group names). Throws std::runtime_error naming file and line.
+Mesh read_msh(const std::string& path);
+
+/// Writes a VTK XML unstructured grid with cell data body, material, particle.
+void write_vtu(const Mesh& m, const std::string& path);
+
+} // namespace gouge::mesh

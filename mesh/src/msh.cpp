@@ -1,0 +1,506 @@
+// MSH 4.1 (ASCII) writer and reader for gouge meshes. The layout is fixed in
+// docs/mesh-format.md; in short:
+//   surfaces: tag 1 + body index for whole bodies, 1000 + particle id for
+//             particles (each disk its own entity); physical group = body name;
+//   curves:   ordered edge sets (drive_edge, load_edge, face_lower, ...), as
+//             chains of 2-node lines; plus side curves carrying $Periodic;
+//   points:   point sets (sensors_top, sensors_bottom, farfield, ...), one
+//             point entity and one point element per member, in set order.
+// Node tags are 1-based node indices. Sets named "*.all" are not written; the
+// reader rebuilds them from the body's triangles.
+#include "gouge/mesh/io.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace gouge::mesh {
+
+namespace {
+
+bool is_point_set(const std::string& name, const std::vector<int32_t>& nodes) {
+  (void)nodes;
+  static const char* pts[] = {"sensors_top", "sensors_bottom", "farfield"};
+  for (auto p : pts)
+    if (name == p) return true;
+  auto dot = name.rfind('.');
+  if (dot != std::string::npos) {
+    std::string s = name.substr(dot + 1);
+    return s == "center" || s == "top_point" || s == "bottom_point";
+  }
+  return false;
+}
+
+bool is_derived_set(const std::string& name) {
+  return name.size() > 4 && name.compare(name.size() - 4, 4, ".all") == 0;
+}
+
+std::string fmt(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+} // namespace
+
+void write_msh(const Mesh& m, const std::string& path) {
+  const std::size_t nn = m.num_nodes(), nt = m.num_triangles();
+  // --- physical groups ---------------------------------------------------
+  struct Phys {
+    int dim, tag;
+    std::string name;
+  };
+  std::vector<Phys> phys;
+  int ptag = 1;
+  std::vector<int> body_phys(m.bodies.size());
+  for (std::size_t b = 0; b < m.bodies.size(); ++b) {
+    body_phys[b] = ptag;
+    phys.push_back({2, ptag++, m.bodies[b].name});
+  }
+  std::vector<std::string> curve_sets, point_sets;
+  for (auto& [name, nodes] : m.node_sets) {
+    if (is_derived_set(name) || nodes.empty()) continue;
+    (is_point_set(name, nodes) ? point_sets : curve_sets).push_back(name);
+  }
+  std::map<std::string, int> set_phys;
+  for (auto& s : curve_sets) set_phys[s] = ptag, phys.push_back({1, ptag++, s});
+  for (auto& s : point_sets) set_phys[s] = ptag, phys.push_back({0, ptag++, s});
+
+  // --- surface entities: one per non-particle body, one per particle ------
+  struct Surf {
+    int tag, body;
+    std::vector<int32_t> tris;
+  };
+  std::map<int, Surf> surfs;
+  for (std::size_t t = 0; t < nt; ++t) {
+    int tag = m.particle[t] >= 0 ? 1000 + m.particle[t] : 1 + m.body[t];
+    auto& s = surfs[tag];
+    s.tag = tag;
+    s.body = m.body[t];
+    s.tris.push_back(int32_t(t));
+  }
+  // --- periodic side curves (one pair per body that has periodic nodes) ---
+  struct Side {
+    int tag_slave, tag_master;
+    std::vector<std::pair<int32_t, int32_t>> pairs;
+  };
+  std::vector<Side> sides;
+  if (m.periodic_x && !m.periodic_pairs.empty()) {
+    // Group the pairs by the body owning the slave node (first triangle seen).
+    std::vector<int32_t> node_body(nn, -1);
+    for (std::size_t t = 0; t < nt; ++t)
+      for (int k = 0; k < 3; ++k)
+        if (node_body[m.tri[3 * t + k]] < 0) node_body[m.tri[3 * t + k]] = m.body[t];
+    std::map<int, std::vector<std::pair<int32_t, int32_t>>> by_body;
+    for (auto& pr : m.periodic_pairs) by_body[node_body[pr.first]].push_back(pr);
+    int ctag = 900;
+    for (auto& [b, prs] : by_body) {
+      sides.push_back({ctag, ctag + 1, prs});
+      ctag += 2;
+    }
+  }
+
+  // --- node ownership: point entity > curve entity > surface entity --------
+  // Each node is listed once in $Nodes, under the first entity that claims it.
+  std::vector<int> owner_dim(nn, -1), owner_tag(nn, 0);
+  int point_tag = 1;
+  struct PointEnt {
+    int tag;
+    int32_t node;
+    int phys;
+  };
+  std::vector<PointEnt> points;
+  for (auto& s : point_sets)
+    for (int32_t v : m.node_sets.at(s)) {
+      points.push_back({point_tag, v, set_phys[s]});
+      if (owner_dim[v] < 0) owner_dim[v] = 0, owner_tag[v] = point_tag;
+      ++point_tag;
+    }
+  struct CurveEnt {
+    int tag;
+    std::vector<int32_t> nodes;
+    int phys; // 0 = none (periodic side)
+  };
+  std::vector<CurveEnt> curves;
+  int curve_tag = 1;
+  for (auto& s : curve_sets) {
+    curves.push_back({curve_tag, m.node_sets.at(s), set_phys[s]});
+    for (int32_t v : m.node_sets.at(s))
+      if (owner_dim[v] < 0) owner_dim[v] = 1, owner_tag[v] = curve_tag;
+    ++curve_tag;
+  }
+  for (auto& sd : sides) {
+    std::vector<int32_t> sl, ms;
+    for (auto& pr : sd.pairs) sl.push_back(pr.first), ms.push_back(pr.second);
+    curves.push_back({sd.tag_slave, sl, 0});
+    curves.push_back({sd.tag_master, ms, 0});
+    for (auto& pr : sd.pairs) {
+      if (owner_dim[pr.first] < 0) owner_dim[pr.first] = 1, owner_tag[pr.first] = sd.tag_slave;
+      if (owner_dim[pr.second] < 0) owner_dim[pr.second] = 1, owner_tag[pr.second] = sd.tag_master;
+    }
+  }
+  for (auto& [tag, s] : surfs)
+    for (int32_t t : s.tris)
+      for (int k = 0; k < 3; ++k) {
+        int32_t v = m.tri[3 * t + k];
+        if (owner_dim[v] < 0) owner_dim[v] = 2, owner_tag[v] = tag;
+      }
+  for (std::size_t v = 0; v < nn; ++v)
+    if (owner_dim[v] < 0)
+      throw std::runtime_error("write_msh: node " + std::to_string(v) +
+                               " belongs to no triangle or set; the mesh is not valid");
+
+  auto bbox = [&](const std::vector<int32_t>& nodes) {
+    double b[4] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+                   -std::numeric_limits<double>::max(), -std::numeric_limits<double>::max()};
+    for (int32_t v : nodes) {
+      b[0] = std::min(b[0], m.x[v]), b[1] = std::min(b[1], m.y[v]);
+      b[2] = std::max(b[2], m.x[v]), b[3] = std::max(b[3], m.y[v]);
+    }
+    return std::array<double, 4>{b[0], b[1], b[2], b[3]};
+  };
+
+  std::ostringstream os;
+  os << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
+  os << "$PhysicalNames\n" << phys.size() << "\n";
+  for (auto& p : phys) os << p.dim << " " << p.tag << " \"" << p.name << "\"\n";
+  os << "$EndPhysicalNames\n";
+
+  os << "$Entities\n" << points.size() << " " << curves.size() << " " << surfs.size() << " 0\n";
+  for (auto& p : points)
+    os << p.tag << " " << fmt(m.x[p.node]) << " " << fmt(m.y[p.node]) << " 0 1 " << p.phys << "\n";
+  for (auto& c : curves) {
+    auto b = bbox(c.nodes);
+    os << c.tag << " " << fmt(b[0]) << " " << fmt(b[1]) << " 0 " << fmt(b[2]) << " " << fmt(b[3])
+       << " 0 " << (c.phys ? "1 " + std::to_string(c.phys) : std::string("0")) << " 0\n";
+  }
+  for (auto& [tag, s] : surfs) {
+    std::vector<int32_t> nodes;
+    for (int32_t t : s.tris)
+      for (int k = 0; k < 3; ++k) nodes.push_back(m.tri[3 * t + k]);
+    auto b = bbox(nodes);
+    os << tag << " " << fmt(b[0]) << " " << fmt(b[1]) << " 0 " << fmt(b[2]) << " " << fmt(b[3])
+       << " 0 1 " << body_phys[s.body] << " 0\n";
+  }
+  os << "$EndEntities\n";
+
+  // $Nodes: blocks in entity order (points, curves, surfaces), nodes ascending.
+  std::map<std::pair<int, int>, std::vector<int32_t>> blocks;
+  for (std::size_t v = 0; v < nn; ++v) blocks[{owner_dim[v], owner_tag[v]}].push_back(int32_t(v));
+  os << "$Nodes\n" << blocks.size() << " " << nn << " 1 " << nn << "\n";
+  for (auto& [key, nodes] : blocks) {
+    os << key.first << " " << key.second << " 0 " << nodes.size() << "\n";
+    for (int32_t v : nodes) os << v + 1 << "\n";
+    for (int32_t v : nodes) os << fmt(m.x[v]) << " " << fmt(m.y[v]) << " 0\n";
+  }
+  os << "$EndNodes\n";
+
+  // $Elements: points (type 15), lines (type 1), triangles (type 2).
+  std::size_t nlines = 0;
+  for (auto& c : curves)
+    if (c.phys) nlines += c.nodes.size() - 1;
+  std::size_t nblocks = points.size() + surfs.size();
+  for (auto& c : curves)
+    if (c.phys && c.nodes.size() > 1) ++nblocks;
+  std::size_t nel = points.size() + nlines + nt;
+  os << "$Elements\n" << nblocks << " " << nel << " 1 " << nel << "\n";
+  std::size_t etag = 1;
+  for (auto& p : points) os << "0 " << p.tag << " 15 1\n" << etag++ << " " << p.node + 1 << "\n";
+  for (auto& c : curves) {
+    if (!c.phys || c.nodes.size() < 2) continue;
+    os << "1 " << c.tag << " 1 " << c.nodes.size() - 1 << "\n";
+    for (std::size_t i = 0; i + 1 < c.nodes.size(); ++i)
+      os << etag++ << " " << c.nodes[i] + 1 << " " << c.nodes[i + 1] + 1 << "\n";
+  }
+  for (auto& [tag, s] : surfs) {
+    os << "2 " << tag << " 2 " << s.tris.size() << "\n";
+    for (int32_t t : s.tris)
+      os << etag++ << " " << m.tri[3 * t] + 1 << " " << m.tri[3 * t + 1] + 1 << " "
+         << m.tri[3 * t + 2] + 1 << "\n";
+  }
+  os << "$EndElements\n";
+
+  if (!sides.empty()) {
+    os << "$Periodic\n" << sides.size() << "\n";
+    for (auto& sd : sides) {
+      os << "1 " << sd.tag_slave << " " << sd.tag_master << "\n";
+      os << "16 1 0 0 " << fmt(m.period) << " 0 1 0 0 0 0 1 0 0 0 0 1\n";
+      os << sd.pairs.size() << "\n";
+      for (auto& pr : sd.pairs) os << pr.first + 1 << " " << pr.second + 1 << "\n";
+    }
+    os << "$EndPeriodic\n";
+  }
+
+  // Write beside the target and rename: a crash never leaves a truncated
+  // file under the final name.
+  std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write \"" + tmp + "\"");
+    out << os.str();
+    out.flush();
+    if (!out) throw std::runtime_error("write failed for \"" + tmp + "\" (disk full?)");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename \"" + tmp + "\" to \"" + path + "\"");
+  }
+}
+
+// ---- reader -------------------------------------------------------------------
+
+namespace {
+
+struct Lexer {
+  std::istream& in;
+  std::string file;
+  long line = 0;
+  std::istringstream cur;
+
+  std::string next_line() {
+    std::string s;
+    if (!std::getline(in, s)) fail("unexpected end of file");
+    ++line;
+    if (!s.empty() && s.back() == '\r') s.pop_back();
+    return s;
+  }
+  std::istringstream& rec() {
+    cur.clear();
+    cur.str(next_line());
+    return cur;
+  }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw std::runtime_error(file + ":" + std::to_string(line) + ": " + what);
+  }
+  template <class T> T get(std::istringstream& s, const char* what) {
+    T v;
+    if (!(s >> v)) fail(std::string("expected ") + what);
+    return v;
+  }
+};
+
+} // namespace
+
+Mesh read_msh(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open mesh file \"" + path + "\"");
+  Lexer L{in, path, 0, {}};
+  Mesh m;
+  std::map<std::pair<int, int>, std::string> phys_name; // (dim, tag) -> name
+  std::map<std::pair<int, int>, int> ent_phys;          // (dim, entity) -> physical tag
+  std::map<int64_t, int32_t> tag_to_index;
+  std::vector<std::array<int64_t, 5>> tri_raw; // node tags + surface entity
+  std::vector<std::pair<std::string, std::vector<int64_t>>> set_raw;
+  std::map<std::string, std::size_t> set_pos;
+  std::vector<std::pair<int64_t, int64_t>> periodic_raw;
+  double period = 0;
+  bool saw_format = false, saw_nodes = false, saw_elements = false;
+
+  std::string s;
+  while (std::getline(in, s)) {
+    ++L.line;
+    if (!s.empty() && s.back() == '\r') s.pop_back();
+    if (s.empty()) continue;
+    if (s == "$MeshFormat") {
+      auto& r = L.rec();
+      std::string ver = L.get<std::string>(r, "version");
+      int ft = L.get<int>(r, "file type");
+      if (ver != "4.1") L.fail("MSH version " + ver + " is not supported; gouge reads MSH 4.1");
+      if (ft != 0) L.fail("binary MSH is not supported; write ASCII (file type 0)");
+      if (L.next_line() != "$EndMeshFormat") L.fail("expected $EndMeshFormat");
+      saw_format = true;
+    } else if (s == "$PhysicalNames") {
+      auto& r = L.rec();
+      int n = L.get<int>(r, "count");
+      for (int i = 0; i < n; ++i) {
+        std::string ln = L.next_line();
+        std::istringstream rr(ln);
+        int dim, tag;
+        if (!(rr >> dim >> tag)) L.fail("bad physical name record");
+        auto q0 = ln.find('"'), q1 = ln.rfind('"');
+        if (q0 == std::string::npos || q1 <= q0) L.fail("physical name must be quoted");
+        phys_name[{dim, tag}] = ln.substr(q0 + 1, q1 - q0 - 1);
+      }
+      if (L.next_line() != "$EndPhysicalNames") L.fail("expected $EndPhysicalNames");
+    } else if (s == "$Entities") {
+      auto& r = L.rec();
+      std::size_t np = L.get<std::size_t>(r, "points"), nc = L.get<std::size_t>(r, "curves"),
+                  ns = L.get<std::size_t>(r, "surfaces"), nv = L.get<std::size_t>(r, "volumes");
+      auto read_ent = [&](int dim) {
+        auto& e = L.rec();
+        int tag = L.get<int>(e, "entity tag");
+        int ncoord = dim == 0 ? 3 : 6;
+        for (int k = 0; k < ncoord; ++k) L.get<double>(e, "coordinate");
+        int nphys = L.get<int>(e, "physical count");
+        for (int k = 0; k < nphys; ++k) {
+          int p = L.get<int>(e, "physical tag");
+          if (k == 0) ent_phys[{dim, tag}] = p;
+        }
+      };
+      for (std::size_t i = 0; i < np; ++i) read_ent(0);
+      for (std::size_t i = 0; i < nc; ++i) read_ent(1);
+      for (std::size_t i = 0; i < ns; ++i) read_ent(2);
+      if (nv) L.fail("volume entities are not supported in a 2-D gouge mesh");
+      if (L.next_line() != "$EndEntities") L.fail("expected $EndEntities");
+    } else if (s == "$Nodes") {
+      auto& r = L.rec();
+      std::size_t nb = L.get<std::size_t>(r, "blocks"), nn = L.get<std::size_t>(r, "nodes");
+      m.x.assign(nn, 0);
+      m.y.assign(nn, 0);
+      std::size_t filled = 0;
+      for (std::size_t b = 0; b < nb; ++b) {
+        auto& h = L.rec();
+        L.get<int>(h, "entity dim");
+        L.get<int>(h, "entity tag");
+        if (L.get<int>(h, "parametric flag") != 0) L.fail("parametric nodes are not supported");
+        std::size_t k = L.get<std::size_t>(h, "node count");
+        std::vector<int64_t> tags(k);
+        for (auto& t : tags) {
+          auto& tr = L.rec();
+          t = L.get<int64_t>(tr, "node tag");
+        }
+        for (auto t : tags) {
+          auto& cr = L.rec();
+          double x = L.get<double>(cr, "x"), y = L.get<double>(cr, "y");
+          if (!std::isfinite(x) || !std::isfinite(y)) L.fail("non-finite node coordinate");
+          if (t < 1 || std::size_t(t) > nn)
+            L.fail("node tag " + std::to_string(t) + " outside 1.." + std::to_string(nn) +
+                   " (gouge meshes use dense tags)");
+          m.x[t - 1] = x, m.y[t - 1] = y;
+          tag_to_index[t] = int32_t(t - 1);
+          ++filled;
+        }
+      }
+      if (filled != nn) L.fail("node count does not match the header");
+      if (L.next_line() != "$EndNodes") L.fail("expected $EndNodes");
+      saw_nodes = true;
+    } else if (s == "$Elements") {
+      auto& r = L.rec();
+      std::size_t nb = L.get<std::size_t>(r, "blocks");
+      for (std::size_t b = 0; b < nb; ++b) {
+        auto& h = L.rec();
+        int dim = L.get<int>(h, "entity dim");
+        int tag = L.get<int>(h, "entity tag");
+        int type = L.get<int>(h, "element type");
+        std::size_t k = L.get<std::size_t>(h, "element count");
+        int nv = type == 15 ? 1 : type == 1 ? 2 : type == 2 ? 3 : -1;
+        if (nv < 0)
+          L.fail("element type " + std::to_string(type) +
+                 " is not supported (gouge uses points 15, lines 1, triangles 2)");
+        auto pit = ent_phys.find({dim, tag});
+        std::string group;
+        if (pit != ent_phys.end()) {
+          auto nit = phys_name.find({dim, pit->second});
+          if (nit != phys_name.end()) group = nit->second;
+        }
+        for (std::size_t e = 0; e < k; ++e) {
+          auto& er = L.rec();
+          L.get<int64_t>(er, "element tag");
+          int64_t v[3];
+          for (int i = 0; i < nv; ++i) {
+            v[i] = L.get<int64_t>(er, "node tag");
+            if (!tag_to_index.count(v[i])) L.fail("element refers to unknown node " + std::to_string(v[i]));
+          }
+          if (type == 2) {
+            tri_raw.push_back({v[0], v[1], v[2], tag, pit != ent_phys.end() ? pit->second : -1});
+          } else if (!group.empty()) {
+            auto [it, fresh] = set_pos.try_emplace(group, set_raw.size());
+            if (fresh) set_raw.push_back({group, {}});
+            auto& lst = set_raw[it->second].second;
+            if (type == 15) lst.push_back(v[0]);
+            else {
+              if (lst.empty()) lst.push_back(v[0]);
+              else if (lst.back() != v[0]) L.fail("edge set \"" + group + "\" is not a chain");
+              lst.push_back(v[1]);
+            }
+          }
+        }
+      }
+      if (L.next_line() != "$EndElements") L.fail("expected $EndElements");
+      saw_elements = true;
+    } else if (s == "$Periodic") {
+      auto& r = L.rec();
+      std::size_t nl = L.get<std::size_t>(r, "links");
+      for (std::size_t i = 0; i < nl; ++i) {
+        L.rec();
+        auto& a = L.rec();
+        int na = L.get<int>(a, "affine count");
+        std::vector<double> aff(na);
+        for (auto& v : aff) v = L.get<double>(a, "affine value");
+        if (na == 16) period = aff[3];
+        auto& c = L.rec();
+        std::size_t np = L.get<std::size_t>(c, "pair count");
+        for (std::size_t j = 0; j < np; ++j) {
+          auto& pr = L.rec();
+          int64_t a1 = L.get<int64_t>(pr, "node"), a2 = L.get<int64_t>(pr, "master node");
+          periodic_raw.push_back({a1, a2});
+        }
+      }
+      if (L.next_line() != "$EndPeriodic") L.fail("expected $EndPeriodic");
+    } else if (s[0] == '$') {
+      // Unknown sections are skipped, as gmsh does.
+      std::string end = "$End" + s.substr(1);
+      std::string t;
+      while (std::getline(in, t)) {
+        ++L.line;
+        if (!t.empty() && t.back() == '\r') t.pop_back();
+        if (t == end) break;
+      }
+    }
+  }
+  if (!saw_format) throw std::runtime_error(path + ": not an MSH file ($MeshFormat missing)");
+  if (!saw_nodes || !saw_elements)
+    throw std::runtime_error(path + ": $Nodes or $Elements missing; the file is incomplete");
+
+  // Bodies: one per 2-D physical group, in physical-tag order.
+  std::map<int, int32_t> phys_body;
+  for (auto& [key, name] : phys_name)
+    if (key.first == 2) {
+      phys_body[key.second] = int32_t(m.bodies.size());
+      BodyKind kind = name == "gouge"                 ? BodyKind::gouge
+                      : name.rfind("formation_", 0) == 0 ? BodyKind::formation
+                                                         : BodyKind::solid;
+      std::string mat = name == "gouge" ? "grain" : kind == BodyKind::formation ? name : "";
+      m.bodies.push_back({name, kind, mat});
+    }
+  std::set<int32_t> disk_bodies;
+  for (auto& t : tri_raw) {
+    for (int k = 0; k < 3; ++k) m.tri.push_back(tag_to_index.at(t[k]));
+    auto it = phys_body.find(int(t[4]));
+    if (it == phys_body.end())
+      throw std::runtime_error(path + ": triangles of surface " + std::to_string(t[3]) +
+                               " belong to no physical group");
+    m.body.push_back(it->second);
+    int32_t p = t[3] >= 1000 ? int32_t(t[3] - 1000) : -1;
+    m.particle.push_back(p);
+    if (p >= 0 && m.bodies[it->second].kind == BodyKind::solid) disk_bodies.insert(it->second);
+  }
+  for (int32_t b : disk_bodies) m.bodies[b].kind = BodyKind::disk;
+  for (auto& [name, tags] : set_raw) {
+    auto& v = m.node_sets[name];
+    for (auto t : tags) v.push_back(tag_to_index.at(t));
+  }
+  // "<body>.all" for verification bodies.
+  for (std::size_t b = 0; b < m.bodies.size(); ++b) {
+    if (m.bodies[b].kind != BodyKind::solid && m.bodies[b].kind != BodyKind::disk) continue;
+    std::set<int32_t> all;
+    for (std::size_t t = 0; t < m.num_triangles(); ++t)
+      if (m.body[t] == int32_t(b))
+        for (int k = 0; k < 3; ++k) all.insert(m.tri[3 * t + k]);
+    m.node_sets[m.bodies[b].name + ".all"] = std::vector<int32_t>(all.begin(), all.end());
+  }
+  if (!periodic_raw.empty()) {
+    m.periodic_x = true;
+    m.period = period;
+    for (auto& [a, b] : periodic_raw) m.periodic_pairs.push_back({tag_to_index.at(a), tag_to_index.at(b)});
+  }
+  return m;
+}
+
+} // namespace gouge::mesh

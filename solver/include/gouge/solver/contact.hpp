@@ -1,0 +1,70 @@
+// Munjiza's potential contact between two triangles, with normal damping and
+// Coulomb friction, and the O(N) cell-grid broad phase with a Verlet skin.
+//
+// Potential of a triangle: phi = 3 min(lambda_0, lambda_1, lambda_2) with
+// lambda_i its barycentric coordinates (1 at the centroid, 0 on the edges).
+// Force on the contactor c (Munjiza 2004, sec. 2.4-2.6, eq. 2.45 in boundary form):
+//   f_c = p Int_{c cap t} (grad phi_c - grad phi_t) dA
+//       = -p Int_{edges of c inside t} phi_t n_c ds + p Int_{edges of t inside c} phi_c n_t ds,
+// each segment force applied at the material points of both triangles (edge
+// shape functions on the side that owns the edge, barycentric weights on the
+// other), so that linear and angular momentum are conserved to round-off.
+// phi is linear on each of the three sub-triangles (centroid, edge), so every
+// clipped piece is integrated exactly by Simpson's rule.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace gouge::solver {
+
+/// Per-pair constants of the contact law.
+struct PairLaw {
+  double p;      ///< normal penalty [Pa]
+  double kt;     ///< tangential spring [Pa] (force per length per slip)
+  double cn;     ///< normal damping coefficient [Pa s] (force per length per m/s)
+  double mu;     ///< Coulomb friction [-]
+};
+
+/// Output of one pair evaluation. Forces on the 6 nodes: c0, c1, c2, t0, t1, t2.
+struct PairOut {
+  double f[12];
+  double fn;       ///< normal force magnitude on c (potential + damping, >= 0) [N/m]
+  double nx, ny;   ///< unit normal, pointing from t towards c
+  double ft;       ///< updated tangential spring force along (-ny, nx) [N/m]
+  double dissip_damp;  ///< energy dissipated by normal damping this step [J/m]
+  double dissip_fric;  ///< energy dissipated by slip this step [J/m]
+  bool touching;
+  bool sliding;
+};
+
+/// Potential force only (no damping, no friction): fills f[12]; returns false
+/// when the triangles do not overlap. Coordinates of t must already be shifted
+/// into c's periodic image.
+bool potential_force(const double cx[3], const double cy[3], const double tx[3], const double ty[3],
+                     double p, double f[12], double* px = nullptr, double* py = nullptr);
+
+/// Full pair law: potential force, normal damping and the friction spring.
+/// ft_old: tangential spring force carried from the previous step. dt [s].
+void pair_eval(const double cx[3], const double cy[3], const double cvx[3], const double cvy[3],
+               const double tx[3], const double ty[3], const double tvx[3], const double tvy[3],
+               const PairLaw& law, double ft_old, double dt, PairOut& o);
+
+/// Contact potential energy p Int_{c cap t} (phi_c + phi_t) dA [J/m]; its
+/// negative gradient under rigid motions of either triangle is the force above.
+double potential_energy(const double cx[3], const double cy[3], const double tx[3], const double ty[3],
+                        double p);
+
+/// Cell-grid broad phase over the contact-capable elements. Finds all pairs
+/// (a < b, different contact groups) whose bounding boxes, each grown by
+/// skin/2, overlap, using the minimum periodic image along x when period > 0.
+/// Output is sorted by (a, b); shift[k] is the x offset to add to b's nodes.
+struct BroadPhase {
+  std::vector<int32_t> cell_start, cell_items; // CSR of cells, rebuilt each call
+  std::vector<double> bx0, by0, bx1, by1;      // element boxes, indexed like elems
+  void find(const std::vector<int32_t>& elems, const std::vector<int32_t>& group,
+            const int32_t* tri, const double* x, const double* y, double skin, double period,
+            std::vector<int32_t>& pa, std::vector<int32_t>& pb, std::vector<double>& shift);
+};
+
+} // namespace gouge::solver

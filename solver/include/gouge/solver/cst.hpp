@@ -1,0 +1,119 @@
+// Plane-strain constant-strain triangle (CST) kernels on flat arrays.
+//
+// Deformation gradient F = Ds Dm^-1 (Munjiza 2004, sec. 4.2), compressible
+// neo-Hookean Cauchy stress sigma = mu/J (B - I) + lambda ln(J)/J I with
+// B = F F^T, plus the viscous stress k_s D, D = sym(Vs Ds^-1), k_s = 2 h xi
+// sqrt(E rho) (Munjiza 2004, sec. 4.3). Nodal forces f_i = 1/2 sigma n_jk with
+// n_jk the outward, unnormalised normal of the edge opposite node i in the
+// current configuration; f_2 = -(f_0 + f_1) so that they sum to exactly zero.
+// Units: SI, per unit thickness (N/m, Pa, J/m).
+#pragma once
+
+#include <cmath>
+
+namespace gouge::solver {
+
+/// Reference data of one element, computed once.
+struct CstRef {
+  double dinv[4]; ///< Dm^-1, row major (a b; c d)
+  double area;    ///< reference area A0 [m^2]
+};
+
+/// Builds CstRef from reference coordinates (CCW). Returns false for a
+/// degenerate or clockwise triangle.
+inline bool cst_reference(const double X[3], const double Y[3], CstRef& r) {
+  const double a = X[1] - X[0], b = X[2] - X[0], c = Y[1] - Y[0], d = Y[2] - Y[0];
+  const double det = a * d - b * c;
+  if (!(det > 0)) return false;
+  r.dinv[0] = d / det;  r.dinv[1] = -b / det;
+  r.dinv[2] = -c / det; r.dinv[3] = a / det;
+  r.area = 0.5 * det;
+  return true;
+}
+
+/// Result of one element evaluation.
+struct CstOut {
+  double f[6];      ///< nodal forces (fx0, fy0, fx1, fy1, fx2, fy2) [N/m]
+  double s[3];      ///< total Cauchy stress (xx, yy, xy) [Pa], elastic + viscous
+  double J;         ///< det F
+  double visc_power;///< sigma_v : D * A [W/m], >= 0
+};
+
+/// Evaluates one element. x, y, vx, vy: current node coordinates and
+/// velocities; mu, lam: Lame constants [Pa]; ks: viscosity [Pa s].
+inline void cst_eval(const double x[3], const double y[3], const double vx[3], const double vy[3],
+                     const CstRef& r, double mu, double lam, double ks, CstOut& o) {
+  const double a = x[1] - x[0], b = x[2] - x[0], c = y[1] - y[0], d = y[2] - y[0];
+  // F = Ds Dm^-1
+  const double F00 = a * r.dinv[0] + b * r.dinv[2], F01 = a * r.dinv[1] + b * r.dinv[3];
+  const double F10 = c * r.dinv[0] + d * r.dinv[2], F11 = c * r.dinv[1] + d * r.dinv[3];
+  const double J = F00 * F11 - F01 * F10;
+  o.J = J;
+  double sxx, syy, sxy;
+  const double detDs = a * d - b * c;
+  if (!(J > 0)) { // inverted: caller stops the run; keep outputs finite
+    o.f[0] = o.f[1] = o.f[2] = o.f[3] = o.f[4] = o.f[5] = 0;
+    o.s[0] = o.s[1] = o.s[2] = 0;
+    o.visc_power = 0;
+    return;
+  }
+  const double Bxx = F00 * F00 + F01 * F01, Byy = F10 * F10 + F11 * F11, Bxy = F00 * F10 + F01 * F11;
+  const double iJ = 1.0 / J, lnJ = std::log(J);
+  const double mJ = mu * iJ, vol = lam * lnJ * iJ;
+  sxx = mJ * (Bxx - 1.0) + vol;
+  syy = mJ * (Byy - 1.0) + vol;
+  sxy = mJ * Bxy;
+  o.visc_power = 0;
+  if (ks != 0) {
+    // L = Vs Ds^-1
+    const double ua = vx[1] - vx[0], ub = vx[2] - vx[0], va = vy[1] - vy[0], vb = vy[2] - vy[0];
+    const double id = 1.0 / detDs;
+    const double i00 = d * id, i01 = -b * id, i10 = -c * id, i11 = a * id;
+    const double L00 = ua * i00 + ub * i10, L01 = ua * i01 + ub * i11;
+    const double L10 = va * i00 + vb * i10, L11 = va * i01 + vb * i11;
+    const double Dxx = L00, Dyy = L11, Dxy = 0.5 * (L01 + L10);
+    sxx += ks * Dxx;
+    syy += ks * Dyy;
+    sxy += ks * Dxy;
+    o.visc_power = ks * (Dxx * Dxx + Dyy * Dyy + 2 * Dxy * Dxy) * 0.5 * detDs;
+  }
+  o.s[0] = sxx; o.s[1] = syy; o.s[2] = sxy;
+  // outward normals (CCW): edge a->b has n = (yb - ya, -(xb - xa))
+  const double n0x = y[2] - y[1], n0y = -(x[2] - x[1]); // opposite node 0
+  const double n1x = y[0] - y[2], n1y = -(x[0] - x[2]); // opposite node 1
+  o.f[0] = 0.5 * (sxx * n0x + sxy * n0y);
+  o.f[1] = 0.5 * (sxy * n0x + syy * n0y);
+  o.f[2] = 0.5 * (sxx * n1x + sxy * n1y);
+  o.f[3] = 0.5 * (sxy * n1x + syy * n1y);
+  o.f[4] = -(o.f[0] + o.f[2]);
+  o.f[5] = -(o.f[1] + o.f[3]);
+}
+
+/// Strain energy of the element [J/m]: A0 (mu/2 (tr B - 2 - 2 ln J) + lam/2 ln^2 J).
+inline double cst_energy(const double x[3], const double y[3], const CstRef& r, double mu, double lam) {
+  const double a = x[1] - x[0], b = x[2] - x[0], c = y[1] - y[0], d = y[2] - y[0];
+  const double F00 = a * r.dinv[0] + b * r.dinv[2], F01 = a * r.dinv[1] + b * r.dinv[3];
+  const double F10 = c * r.dinv[0] + d * r.dinv[2], F11 = c * r.dinv[1] + d * r.dinv[3];
+  const double J = F00 * F11 - F01 * F10;
+  if (!(J > 0)) return 0;
+  const double trB = F00 * F00 + F01 * F01 + F10 * F10 + F11 * F11;
+  const double lnJ = std::log(J);
+  return r.area * (0.5 * mu * (trB - 2.0 - 2.0 * lnJ) + 0.5 * lam * lnJ * lnJ);
+}
+
+/// Principal stresses of (sxx, syy, sxy): s1 >= s2 (tension positive).
+inline void principal(const double s[3], double& s1, double& s2) {
+  const double m = 0.5 * (s[0] + s[1]), r = std::sqrt(0.25 * (s[0] - s[1]) * (s[0] - s[1]) + s[2] * s[2]);
+  s1 = m + r;
+  s2 = m - r;
+}
+
+/// Highest angular frequency [rad/s] of a lumped-mass linear-elastic CST
+/// (closed-form eigenvalues of the 3 deformation modes of M^-1 K; the 3 rigid
+/// modes have zero frequency). rho [kg/m^3], E [Pa], nu [-] plane strain.
+double cst_omega_max(const double X[3], const double Y[3], double rho, double E, double nu);
+
+/// Smallest altitude of a triangle [m].
+double tri_min_altitude(const double X[3], const double Y[3]);
+
+} // namespace gouge::solver

@@ -1,0 +1,322 @@
+// Munjiza potential contact, friction and the cell-grid broad phase
+// (see contact.hpp for the equations).
+#include "gouge/solver/contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace gouge::solver {
+namespace {
+
+// Barycentric coordinates of (px, py) in triangle (x, y); a2 = twice its area.
+inline void bary(const double x[3], const double y[3], double a2, double px, double py, double l[3]) {
+  l[0] = ((x[1] - px) * (y[2] - py) - (x[2] - px) * (y[1] - py)) / a2;
+  l[1] = ((x[2] - px) * (y[0] - py) - (x[0] - px) * (y[2] - py)) / a2;
+  l[2] = 1.0 - l[0] - l[1];
+}
+
+inline double min3(double a, double b, double c) { return std::min(a, std::min(b, c)); }
+
+// Integrals over the part of the segment s in [0,1] (barycentric coordinates la
+// at s=0, lb at s=1 with respect to the target) that lies inside the target:
+// I = Int phi ds, Is = Int phi s ds, Ik[k] = Int phi lambda_k ds. Returns false
+// when the segment misses the target.
+bool seg_integrals(const double la[3], const double lb[3], double& I, double& Is, double Ik[3]) {
+  double s0 = 0, s1 = 1;
+  for (int i = 0; i < 3; ++i) {
+    const double a = la[i], b = lb[i];
+    if (a >= 0 && b >= 0) continue;
+    if (a < 0 && b < 0) return false;
+    const double s = a / (a - b);
+    if (a < 0) s0 = std::max(s0, s); else s1 = std::min(s1, s);
+  }
+  if (!(s1 > s0)) return false;
+  double pts[5];
+  int np = 0;
+  pts[np++] = s0;
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3;
+    const double da = la[i] - la[j], db = lb[i] - lb[j];
+    const double den = da - db;
+    if (den == 0) continue;
+    const double s = da / den;
+    if (s > s0 && s < s1) pts[np++] = s;
+  }
+  pts[np++] = s1;
+  for (int a = 2; a < np - 1; ++a) // insertion sort of the <= 3 interior points
+    for (int b = a; b > 1 && pts[b] < pts[b - 1]; --b) std::swap(pts[b], pts[b - 1]);
+  I = Is = Ik[0] = Ik[1] = Ik[2] = 0;
+  auto phi_l = [&](double s, double l[3]) {
+    for (int k = 0; k < 3; ++k) l[k] = la[k] + s * (lb[k] - la[k]);
+    return 3.0 * std::max(0.0, min3(l[0], l[1], l[2]));
+  };
+  for (int q = 0; q + 1 < np; ++q) {
+    const double sa = pts[q], sb = pts[q + 1], sm = 0.5 * (sa + sb), h = (sb - sa) / 6.0;
+    double l0[3], l1[3], l2[3];
+    const double p0 = phi_l(sa, l0), p1 = phi_l(sm, l1), p2 = phi_l(sb, l2);
+    I += h * (p0 + 4 * p1 + p2);
+    Is += h * (p0 * sa + 4 * p1 * sm + p2 * sb);
+    Ik[0] += h * (p0 * l0[0] + 4 * p1 * l1[0] + p2 * l2[0]);
+    Ik[1] += h * (p0 * l0[1] + 4 * p1 * l1[1] + p2 * l2[1]);
+  }
+  Ik[2] = I - Ik[0] - Ik[1];
+  return I > 0;
+}
+
+// Edges of triangle `e` (owner) against the potential of triangle `o`. Forces go
+// to fe (owner's 3 nodes, 6 doubles) and fo (other's). l[v][k]: barycentric
+// coordinate k of owner vertex v in `o`.
+void edges_against(const double ex[3], const double ey[3], const double l[3][3], double p,
+                   double* fe, double* fo, double& wsum, double& pxs, double& pys) {
+  for (int i = 0; i < 3; ++i) {
+    const int a = (i + 1) % 3, b = (i + 2) % 3;
+    double I, Is, Ik[3];
+    if (!seg_integrals(l[a], l[b], I, Is, Ik)) continue;
+    const double nx = ey[b] - ey[a], ny = -(ex[b] - ex[a]);
+    const double gx = p * nx, gy = p * ny;
+    fe[2 * a] -= gx * (I - Is);
+    fe[2 * a + 1] -= gy * (I - Is);
+    fe[2 * b] -= gx * Is;
+    fe[2 * b + 1] -= gy * Is;
+    for (int k = 0; k < 3; ++k) {
+      fo[2 * k] += gx * Ik[k];
+      fo[2 * k + 1] += gy * Ik[k];
+    }
+    const double len = std::sqrt(nx * nx + ny * ny), w = I * len;
+    wsum += w;
+    pxs += len * (ex[a] * (I - Is) + ex[b] * Is);
+    pys += len * (ey[a] * (I - Is) + ey[b] * Is);
+  }
+}
+
+inline double area2(const double x[3], const double y[3]) {
+  return (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
+}
+
+// Sutherland-Hodgman clip of a convex polygon by the half-plane left of (a->b).
+int clip(const double* px, const double* py, int n, double ax, double ay, double bx, double by,
+         double* qx, double* qy) {
+  int m = 0;
+  const double ex = bx - ax, ey = by - ay;
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    const double si = ex * (py[i] - ay) - ey * (px[i] - ax);
+    const double sj = ex * (py[j] - ay) - ey * (px[j] - ax);
+    if (si >= 0) { qx[m] = px[i]; qy[m] = py[i]; ++m; }
+    if ((si >= 0) != (sj >= 0)) {
+      const double t = si / (si - sj);
+      qx[m] = px[i] + t * (px[j] - px[i]);
+      qy[m] = py[i] + t * (py[j] - py[i]);
+      ++m;
+    }
+  }
+  return m;
+}
+
+int clip_tri(const double* px, const double* py, int n, const double x[3], const double y[3],
+             double* ox, double* oy) {
+  double ax[12], ay[12], bx[12], by[12];
+  int m = clip(px, py, n, x[0], y[0], x[1], y[1], ax, ay);
+  if (m < 3) return 0;
+  m = clip(ax, ay, m, x[1], y[1], x[2], y[2], bx, by);
+  if (m < 3) return 0;
+  m = clip(bx, by, m, x[2], y[2], x[0], y[0], ox, oy);
+  return m < 3 ? 0 : m;
+}
+
+// Int over polygon of phi of triangle (x, y).
+double poly_phi(const double* px, const double* py, int n, const double x[3], const double y[3]) {
+  const double gx = (x[0] + x[1] + x[2]) / 3, gy = (y[0] + y[1] + y[2]) / 3, a2 = area2(x, y);
+  double total = 0;
+  for (int i = 0; i < 3; ++i) {
+    const int a = (i + 1) % 3, b = (i + 2) % 3;
+    const double sx[3] = {gx, x[a], x[b]}, sy[3] = {gy, y[a], y[b]};
+    double qx[12], qy[12];
+    const int m = clip_tri(px, py, n, sx, sy, qx, qy);
+    if (!m) continue;
+    double A = 0, cx = 0, cy = 0;
+    for (int k = 0; k < m; ++k) {
+      const int j = (k + 1) % m;
+      const double cr = qx[k] * qy[j] - qx[j] * qy[k];
+      A += cr;
+      cx += (qx[k] + qx[j]) * cr;
+      cy += (qy[k] + qy[j]) * cr;
+    }
+    if (A <= 0) continue;
+    cx /= 3 * A;
+    cy /= 3 * A;
+    double l[3];
+    bary(x, y, a2, cx, cy, l);
+    total += 0.5 * A * 3.0 * std::max(0.0, l[i]);
+  }
+  return total;
+}
+
+} // namespace
+
+bool potential_force(const double cx[3], const double cy[3], const double tx[3], const double ty[3],
+                     double p, double f[12], double* px, double* py) {
+  const double ac = area2(cx, cy), at = area2(tx, ty);
+  double lc[3][3], lt[3][3]; // lc[v]: vertex v of c in t; lt[v]: vertex v of t in c
+  for (int v = 0; v < 3; ++v) bary(tx, ty, at, cx[v], cy[v], lc[v]);
+  for (int k = 0; k < 3; ++k)
+    if (lc[0][k] < 0 && lc[1][k] < 0 && lc[2][k] < 0) return false;
+  for (int v = 0; v < 3; ++v) bary(cx, cy, ac, tx[v], ty[v], lt[v]);
+  for (int k = 0; k < 3; ++k)
+    if (lt[0][k] < 0 && lt[1][k] < 0 && lt[2][k] < 0) return false;
+  for (int i = 0; i < 12; ++i) f[i] = 0;
+  double w = 0, sx = 0, sy = 0;
+  edges_against(cx, cy, lc, p, f, f + 6, w, sx, sy);
+  edges_against(tx, ty, lt, p, f + 6, f, w, sx, sy);
+  if (!(w > 0)) return false;
+  if (px) { *px = sx / w; *py = sy / w; }
+  return true;
+}
+
+void pair_eval(const double cx[3], const double cy[3], const double cvx[3], const double cvy[3],
+               const double tx[3], const double ty[3], const double tvx[3], const double tvy[3],
+               const PairLaw& law, double ft_old, double dt, PairOut& o) {
+  o.dissip_damp = 0;
+  o.dissip_fric = 0;
+  o.sliding = false;
+  double Px, Py;
+  double fx = 0, fy = 0, fnp = 0;
+  o.touching = potential_force(cx, cy, tx, ty, law.p, o.f, &Px, &Py);
+  if (o.touching) {
+    fx = o.f[0] + o.f[2] + o.f[4];
+    fy = o.f[1] + o.f[3] + o.f[5];
+    fnp = std::sqrt(fx * fx + fy * fy);
+    o.touching = fnp > 0;
+  }
+  if (!o.touching) {
+    for (int i = 0; i < 12; ++i) o.f[i] = 0;
+    o.fn = 0; o.nx = o.ny = 0; o.ft = 0;
+    if (law.kt > 0) o.dissip_fric = 0.5 * ft_old * ft_old / law.kt; // spring released
+    return;
+  }
+  const double nx = fx / fnp, ny = fy / fnp, tax = -ny, tay = nx;
+  double lc[3], lt[3];
+  bary(cx, cy, area2(cx, cy), Px, Py, lc);
+  bary(tx, ty, area2(tx, ty), Px, Py, lt);
+  const double vrx = (lc[0] * cvx[0] + lc[1] * cvx[1] + lc[2] * cvx[2]) -
+                     (lt[0] * tvx[0] + lt[1] * tvx[1] + lt[2] * tvx[2]);
+  const double vry = (lc[0] * cvy[0] + lc[1] * cvy[1] + lc[2] * cvy[2]) -
+                     (lt[0] * tvy[0] + lt[1] * tvy[1] + lt[2] * tvy[2]);
+  const double vn = vrx * nx + vry * ny, vt = vrx * tax + vry * tay;
+  double fd = -law.cn * vn;
+  if (fnp + fd < 0) fd = -fnp;
+  const double fn = fnp + fd;
+  o.dissip_damp = -fd * vn * dt;
+  const double trial = ft_old - law.kt * vt * dt;
+  const double cap = law.mu * fn;
+  double ft = trial;
+  if (std::fabs(trial) > cap) {
+    ft = trial > 0 ? cap : -cap;
+    o.sliding = true;
+    if (law.kt > 0) o.dissip_fric = 0.5 * (trial * trial - ft * ft) / law.kt;
+  }
+  o.fn = fn; o.nx = nx; o.ny = ny; o.ft = ft;
+  const double gx = fd * nx + ft * tax, gy = fd * ny + ft * tay;
+  for (int k = 0; k < 3; ++k) {
+    o.f[2 * k] += lc[k] * gx;
+    o.f[2 * k + 1] += lc[k] * gy;
+    o.f[6 + 2 * k] -= lt[k] * gx;
+    o.f[6 + 2 * k + 1] -= lt[k] * gy;
+  }
+}
+
+double potential_energy(const double cx[3], const double cy[3], const double tx[3], const double ty[3],
+                        double p) {
+  double ox[12], oy[12];
+  const int m = clip_tri(cx, cy, 3, tx, ty, ox, oy);
+  if (!m) return 0;
+  return p * (poly_phi(ox, oy, m, cx, cy) + poly_phi(ox, oy, m, tx, ty));
+}
+
+void BroadPhase::find(const std::vector<int32_t>& elems, const std::vector<int32_t>& group,
+                      const int32_t* tri, const double* x, const double* y, double skin, double period,
+                      std::vector<int32_t>& pa, std::vector<int32_t>& pb, std::vector<double>& shift) {
+  pa.clear(); pb.clear(); shift.clear();
+  const std::size_t n = elems.size();
+  if (n < 2) return;
+  bx0.resize(n); by0.resize(n); bx1.resize(n); by1.resize(n);
+  double wmax = 0, ymin = 1e300, ymax = -1e300, xmin = 1e300, xmax = -1e300;
+  const double h = 0.5 * skin;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int32_t* t = tri + 3 * elems[i];
+    double a0 = x[t[0]], a1 = x[t[0]], b0 = y[t[0]], b1 = y[t[0]];
+    for (int k = 1; k < 3; ++k) {
+      a0 = std::min(a0, x[t[k]]); a1 = std::max(a1, x[t[k]]);
+      b0 = std::min(b0, y[t[k]]); b1 = std::max(b1, y[t[k]]);
+    }
+    bx0[i] = a0 - h; bx1[i] = a1 + h; by0[i] = b0 - h; by1[i] = b1 + h;
+    wmax = std::max(wmax, std::max(bx1[i] - bx0[i], by1[i] - by0[i]));
+    const double cxm = 0.5 * (bx0[i] + bx1[i]), cym = 0.5 * (by0[i] + by1[i]);
+    ymin = std::min(ymin, cym); ymax = std::max(ymax, cym);
+    xmin = std::min(xmin, cxm); xmax = std::max(xmax, cxm);
+  }
+  const double cell = wmax * 1.0000001;
+  const bool per = period > 0;
+  int nx, ny;
+  double x0 = xmin;
+  if (per) {
+    nx = std::max(1, int(std::floor(period / cell)));
+    x0 = 0;
+  } else {
+    nx = std::max(1, int((xmax - xmin) / cell) + 1);
+  }
+  ny = std::max(1, int((ymax - ymin) / cell) + 1);
+  const double cwx = per ? period / nx : cell;
+  std::vector<int32_t> cix(n), ciy(n);
+  cell_start.assign(std::size_t(nx) * ny + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    double cxm = 0.5 * (bx0[i] + bx1[i]);
+    if (per) cxm -= period * std::floor(cxm / period);
+    int ix = int((cxm - x0) / cwx), iy = int((0.5 * (by0[i] + by1[i]) - ymin) / cell);
+    ix = std::min(std::max(ix, 0), nx - 1);
+    iy = std::min(std::max(iy, 0), ny - 1);
+    cix[i] = ix; ciy[i] = iy;
+    ++cell_start[std::size_t(iy) * nx + ix + 1];
+  }
+  for (std::size_t c = 0; c + 1 < cell_start.size(); ++c) cell_start[c + 1] += cell_start[c];
+  cell_items.resize(n);
+  {
+    std::vector<int32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) cell_items[fill[std::size_t(ciy[i]) * nx + cix[i]]++] = int32_t(i);
+  }
+  std::vector<std::pair<int32_t, double>> found;
+  const int rx = (per && nx < 3) ? 0 : 1; // with < 3 columns every column is a neighbour
+  for (std::size_t i = 0; i < n; ++i) {
+    found.clear();
+    const int32_t gi = group[elems[i]];
+    const double ci = 0.5 * (bx0[i] + bx1[i]);
+    for (int dy = -1; dy <= 1; ++dy) {
+      const int jy = ciy[i] + dy;
+      if (jy < 0 || jy >= ny) continue;
+      const int xa = rx ? -1 : 0, xb = rx ? 1 : nx - 1;
+      for (int dxx = xa; dxx <= xb; ++dxx) {
+        int jx = rx ? cix[i] + dxx : dxx;
+        if (per) jx = (jx % nx + nx) % nx;
+        else if (jx < 0 || jx >= nx) continue;
+        const std::size_t c = std::size_t(jy) * nx + jx;
+        for (int32_t q = cell_start[c]; q < cell_start[c + 1]; ++q) {
+          const int32_t j = cell_items[q];
+          if (elems[j] <= elems[i] || group[elems[j]] == gi) continue;
+          double s = 0;
+          if (per) s = -period * std::round((0.5 * (bx0[j] + bx1[j]) - ci) / period);
+          if (bx0[j] + s > bx1[i] || bx1[j] + s < bx0[i] || by0[j] > by1[i] || by1[j] < by0[i]) continue;
+          found.emplace_back(elems[j], s);
+        }
+      }
+    }
+    std::sort(found.begin(), found.end());
+    for (std::size_t k = 0; k < found.size(); ++k) {
+      if (k && found[k].first == found[k - 1].first) continue;
+      pa.push_back(elems[i]);
+      pb.push_back(found[k].first);
+      shift.push_back(found[k].second);
+    }
+  }
+}
+
+} // namespace gouge::solver

@@ -1,0 +1,280 @@
+// The run driver: stages, sampling on a simulated-time grid, HDF5 output,
+// progress, signals and the blow-up checks (layouts in solver/README.md).
+#include "gouge/solver/output.hpp"
+#include "gouge/solver/solver.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+
+namespace gouge::solver {
+namespace {
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int s) { g_signal = s; }
+double wall() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+double wrap(double v, double L) { return L > 0 ? v - L * std::floor(v / L) : v; }
+} // namespace
+
+RunSummary Solver::run(const RunOptions& o) {
+  RunSummary sum;
+  const double w0 = wall();
+  g_signal = 0;
+  auto old_int = std::signal(SIGINT, on_signal);
+  auto old_term = std::signal(SIGTERM, on_signal);
+  struct Restore {
+    decltype(old_int) a, b;
+    ~Restore() { std::signal(SIGINT, a); std::signal(SIGTERM, b); }
+  } restore{old_int, old_term};
+
+  std::unique_ptr<H5File> sens, frames;
+  if (!o.out_dir.empty()) {
+    sens = std::make_unique<H5File>(o.out_dir + "/sensors.h5");
+    frames = std::make_unique<H5File>(o.out_dir + "/frames.h5");
+    for (H5File* f : {sens.get(), frames.get()}) {
+      f->attr("scene", scene.resolved_toml);
+      f->attr("dt", dt);
+      f->attr("dt_stable", dt_stable);
+      f->attr("solver", std::string("gouge FDEM: neo-Hookean CST, Munjiza potential contact, leapfrog"));
+    }
+    std::vector<int32_t> body(mesh.body), part(mesh.particle);
+    frames->write_i32("/mesh/tri", tri.data(), ne, 3);
+    frames->write_i32("/mesh/body", body.data(), ne);
+    frames->write_i32("/mesh/particle", part.data(), ne);
+    frames->write_f64("/mesh/x0", mesh.x.data(), nn);
+    frames->write_f64("/mesh/y0", mesh.y.data(), nn);
+  }
+  const auto& out = scene.output;
+  const double L = period > 0 ? period : scene.geometry.layer_length;
+  const double H = scene.geometry.layer_thickness;
+  double next_sample = t, next_frame = t, last_flush = wall();
+  long frame_no = 0;
+  const bool tty = isatty(2);
+  double last_prog = wall(), t_shear = -1;
+  int last_pct = -1;
+  const double ke_scale = gouge_kind ? std::pow(scene.drive.normal_stress, 2) * L * H / scene.grain.youngs_modulus : 1;
+  auto end_time = [&]() {
+    double e = gouge_kind ? (t_shear >= 0 ? t_shear : scene.drive.consolidation_time) + scene.run.duration
+                          : scene.run.duration;
+    if (o.until > 0) e = std::min(e, o.until);
+    return e;
+  };
+  double pairs_acc = 0, touch_acc = 0;
+  long steps0 = nstep;
+
+  auto sample = [&]() {
+    const double ti = wall();
+    const Energies E = energies();
+    const double mech = E.kinetic + E.elastic + E.contact;
+    if (mech > prm.energy_growth_factor * (e0 + acc_boundary_abs) + 1e-12 * e_scale)
+      throw SolverError("energy grew without work input: stored energy " + std::to_string(mech) +
+                        " J/m exceeds " + std::to_string(prm.energy_growth_factor) +
+                        " x (initial energy + work done) at t = " + std::to_string(t) + " s; " + cause());
+    if (!sens) return E;
+    sens->append("/time", t);
+    sens->append("/stage", double(stage));
+    sens->append("/energy/kinetic", E.kinetic);
+    sens->append("/energy/elastic", E.elastic);
+    sens->append("/energy/contact", E.contact);
+    sens->append("/energy/boundary_work", E.boundary_work + E.initial);
+    sens->append("/energy/damping_dissipated", E.damping);
+    sens->append("/energy/friction_dissipated", E.friction);
+    if (gouge_kind) {
+      double Fx[3] = {0, 0, 0}, Fy[3] = {0, 0, 0};
+      for (std::size_t k = 0; k < pa.size(); ++k) {
+        if (!ptouch[k]) continue;
+        const int sa = side[pa[k]], sb = side[pb[k]];
+        const double* f = &pforce[12 * k];
+        if (sa == 0 && (sb == 1 || sb == 2)) {
+          Fx[sb] += f[6] + f[8] + f[10]; Fy[sb] += f[7] + f[9] + f[11];
+        } else if (sb == 0 && (sa == 1 || sa == 2)) {
+          Fx[sa] += f[0] + f[2] + f[4]; Fy[sa] += f[1] + f[3] + f[5];
+        }
+      }
+      const double mu_u = Fy[1] != 0 ? -Fx[1] / Fy[1] : 0, mu_l = Fy[2] != 0 ? -Fx[2] / Fy[2] : 0;
+      sens->append("/friction", 0.5 * (mu_u + mu_l));
+      sens->append("/friction_upper", mu_u);
+      sens->append("/friction_lower", mu_l);
+      sens->append("/shear_force", 0.5 * (Fx[2] - Fx[1]));
+      sens->append("/normal_force", 0.5 * (Fy[1] - Fy[2]));
+      auto rows = [&](const std::vector<int32_t>& s, const std::string& g, bool with_x) {
+        if (s.empty()) return;
+        std::vector<double> a(s.size()), b(s.size()), c(s.size());
+        for (std::size_t i = 0; i < s.size(); ++i) {
+          a[i] = vx[s[i]]; b[i] = vy[s[i]]; c[i] = wrap(x[s[i]], period);
+        }
+        sens->append(g + "/vx", a.data(), a.size());
+        sens->append(g + "/vy", b.data(), b.size());
+        if (with_x) sens->append(g + "/x", c.data(), c.size());
+      };
+      rows(sens_top, "/sensors/top", true);
+      rows(sens_bot, "/sensors/bottom", true);
+      rows(farfield, "/farfield", false);
+      double yt = 0, yb = 0;
+      for (int32_t i : sens_top) yt += y[i];
+      for (int32_t i : sens_bot) yb += y[i];
+      double thick = H;
+      if (!sens_top.empty() && !sens_bot.empty()) thick = yt / sens_top.size() - yb / sens_bot.size();
+      sens->append("/layer_thickness", thick);
+      double ly = 0;
+      for (int32_t i : load_nodes) ly += y[i] - mesh.y[i];
+      sens->append("/load_edge/displacement", ly / double(load_nodes.size()));
+      sens->append("/load_edge/velocity", load_v);
+    } else {
+      const std::size_t nbod = mesh.bodies.size();
+      std::vector<double> m(nbod, 0), cx(nbod, 0), cy(nbod, 0), cvx(nbod, 0), cvy(nbod, 0);
+      std::vector<uint8_t> seen(nn, 0);
+      for (std::size_t e = 0; e < ne; ++e)
+        for (int q = 0; q < 3; ++q) {
+          const int32_t i = tri[3 * e + q];
+          if (seen[i] || mass[i] == 0) continue;
+          seen[i] = 1;
+          const int32_t b = mesh.body[e];
+          m[b] += mass[i]; cx[b] += mass[i] * x[i]; cy[b] += mass[i] * y[i];
+          cvx[b] += mass[i] * vx[i]; cvy[b] += mass[i] * vy[i];
+        }
+      for (std::size_t b = 0; b < nbod; ++b)
+        if (m[b] > 0) { cx[b] /= m[b]; cy[b] /= m[b]; cvx[b] /= m[b]; cvy[b] /= m[b]; }
+      sens->append("/bodies/x", cx.data(), nbod);
+      sens->append("/bodies/y", cy.data(), nbod);
+      sens->append("/bodies/vx", cvx.data(), nbod);
+      sens->append("/bodies/vy", cvy.data(), nbod);
+    }
+    timing.io += wall() - ti;
+    return E;
+  };
+
+  auto frame = [&]() {
+    if (!frames) return;
+    const double ti = wall();
+    char g[64];
+    std::snprintf(g, sizeof g, "/frames/%06ld", frame_no++);
+    const std::string G = g;
+    frames->append("/frame_time", t);
+    frames->write_f64(G + "/x", x.data(), nn);
+    frames->write_f64(G + "/y", y.data(), nn);
+    frames->write_f64(G + "/vx", vx.data(), nn);
+    frames->write_f64(G + "/vy", vy.data(), nn);
+    std::vector<double> sxx(ne), syy(ne), sxy(ne), s1(ne), s2(ne);
+    for (std::size_t e = 0; e < ne; ++e) {
+      const int32_t* tn = &tri[3 * e];
+      const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
+      const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]}, VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
+      CstOut c;
+      cst_eval(X, Y, VX, VY, ref[e], emu[e], elam[e], eks[e], c);
+      sxx[e] = c.s[0]; syy[e] = c.s[1]; sxy[e] = c.s[2];
+      principal(c.s, s1[e], s2[e]);
+    }
+    frames->write_f64(G + "/stress_xx", sxx.data(), ne);
+    frames->write_f64(G + "/stress_yy", syy.data(), ne);
+    frames->write_f64(G + "/stress_xy", sxy.data(), ne);
+    frames->write_f64(G + "/sigma1", s1.data(), ne);
+    frames->write_f64(G + "/sigma2", s2.data(), ne);
+    std::vector<int32_t> pr;
+    std::vector<double> fn, ft, nxv, nyv;
+    std::vector<uint8_t> sl;
+    for (std::size_t k = 0; k < pa.size(); ++k) {
+      if (!ptouch[k]) continue;
+      pr.push_back(pa[k]); pr.push_back(pb[k]);
+      fn.push_back(pfn[k]); ft.push_back(pft[k]); nxv.push_back(pnx[k]); nyv.push_back(pny[k]);
+      sl.push_back(pslide[k]);
+    }
+    frames->write_i32(G + "/contacts/pair", pr.data(), fn.size(), 2);
+    frames->write_f64(G + "/contacts/normal_force", fn.data(), fn.size());
+    frames->write_f64(G + "/contacts/tangential_force", ft.data(), ft.size());
+    frames->write_f64(G + "/contacts/nx", nxv.data(), fn.size());
+    frames->write_f64(G + "/contacts/ny", nyv.data(), fn.size());
+    frames->write_u8(G + "/contacts/sliding", sl.data(), sl.size());
+    timing.io += wall() - ti;
+  };
+
+  auto close_all = [&]() {
+    if (sens) { sens->attr("shear_start_time", t_shear); sens->close(); }
+    if (frames) frames->close();
+  };
+  auto progress = [&](bool final) {
+    if (!o.progress) return;
+    const double te = end_time(), w = wall() - w0;
+    const double frac = te > 0 ? std::min(1.0, t / te) : 1.0;
+    const double sps = w > 0 ? double(nstep - steps0) / w : 0;
+    const double eta = frac > 0 ? w * (1 - frac) / frac : 0;
+    char line[200];
+    std::snprintf(line, sizeof line, "%s t = %.4g / %.4g s  %.3g steps/s  ETA %.0f s",
+                  stage == 0 && gouge_kind ? "consolidation" : "shear", t, te, sps, eta);
+    if (tty) {
+      const int width = 24, fill = int(frac * width);
+      std::fprintf(stderr, "\r[%.*s%*s] %s", fill, "########################", width - fill, "", line);
+      if (final) std::fprintf(stderr, "\n");
+    } else {
+      const int pct = int(frac * 100);
+      if (final || pct / 5 > last_pct / 5) { std::fprintf(stderr, "%3d%% %s\n", pct, line); last_pct = pct; }
+    }
+  };
+
+  try {
+    for (;;) {
+      if (t >= next_sample - 1e-9 * out.sensor_interval) {
+        const Energies E = sample();
+        next_sample += out.sensor_interval;
+        if (next_sample <= t) next_sample = t + out.sensor_interval;
+        if (gouge_kind && stage == 0) {
+          const bool settled = t >= prm.consolidation_min_fraction * scene.drive.consolidation_time &&
+                               E.kinetic / ke_scale < scene.drive.consolidation_ke;
+          if (settled || t >= scene.drive.consolidation_time) {
+            set_stage(1);
+            t_shear = t;
+            sum.t_shear_start = t;
+          }
+        }
+      }
+      if (t >= next_frame - 1e-9 * out.frame_interval) {
+        frame();
+        next_frame += out.frame_interval;
+        if (next_frame <= t) next_frame = t + out.frame_interval;
+      }
+      if (gouge_kind ? (stage == 1 && t >= t_shear + scene.run.duration) : t >= scene.run.duration) break;
+      if (o.until > 0 && t >= o.until) break;
+      if (o.max_steps >= 0 && nstep - steps0 >= o.max_steps) break;
+      if (g_signal) {
+        const int s = g_signal;
+        close_all();
+        throw SolverError("interrupted by signal " + std::to_string(s) + " at t = " + std::to_string(t) +
+                          " s; the HDF5 files hold every sample so far");
+      }
+      step();
+      pairs_acc += double(pa.size());
+      if (wall() - last_flush > out.flush_interval) {
+        const double ti = wall();
+        if (sens) sens->flush();
+        if (frames) frames->flush();
+        last_flush = wall();
+        timing.io += last_flush - ti;
+      }
+      if ((nstep & 63) == 0 && (wall() - last_prog > 0.5 || !tty)) { progress(false); last_prog = wall(); }
+    }
+    for (std::size_t k = 0; k < ptouch.size(); ++k) touch_acc += ptouch[k];
+    if (sens) sample();
+  } catch (...) {
+    if (o.progress) std::fprintf(stderr, "\n");
+    try { close_all(); } catch (...) {}
+    throw;
+  }
+  progress(true);
+  close_all();
+  sum.steps = nstep - steps0;
+  sum.t_end = t;
+  sum.wall_s = wall() - w0;
+  sum.energy = energies();
+  sum.time = timing;
+  sum.mean_pairs = sum.steps ? pairs_acc / double(sum.steps) : 0;
+  sum.mean_touching = touch_acc;
+  sum.rebuilds = rebuilds;
+  return sum;
+}
+
+} // namespace gouge::solver

@@ -1,0 +1,556 @@
+// Model set-up and the leapfrog step (Munjiza 2004, ch. 2 contact, ch. 4 CST,
+// ch. 9 explicit integration). See solver.hpp for the determinism contract.
+#include "gouge/solver/solver.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+namespace gouge::solver {
+namespace {
+constexpr std::size_t kBlock = 512; // fixed reduction block (independent of thread count)
+inline std::size_t nblocks(std::size_t n) { return (n + kBlock - 1) / kBlock; }
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+} // namespace
+
+const scene::Material& body_material(const scene::Scene& s, const mesh::Body& b) {
+  if (s.kind == "gouge") {
+    if (b.kind == mesh::BodyKind::gouge) return s.grain;
+    if (b.name == "formation_upper" || b.material == s.upper.name) return s.upper;
+    if (b.name == "formation_lower" || b.material == s.lower.name) return s.lower;
+  }
+  auto it = s.materials.find(b.material);
+  if (it != s.materials.end()) return it->second;
+  if (b.material == s.grain.name) return s.grain;
+  if (b.material == s.upper.name) return s.upper;
+  if (b.material == s.lower.name) return s.lower;
+  throw std::runtime_error("body '" + b.name + "' names material '" + b.material +
+                           "', which the scene does not define");
+}
+
+double time_function(const scene::Load& l, double t) {
+  const double tau = t - l.t0;
+  if (l.time_function == "constant") return tau >= 0 ? 1.0 : 0.0;
+  if (l.time_function == "ramp") {
+    if (tau <= 0) return 0;
+    return l.duration > 0 ? std::min(1.0, tau / l.duration) : 1.0;
+  }
+  if (l.time_function == "halfsine") {
+    if (tau < 0 || tau > l.duration || l.duration <= 0) return 0;
+    return std::sin(M_PI * tau / l.duration);
+  }
+  if (l.time_function == "ricker") {
+    if (l.duration <= 0) return 0;
+    const double a = M_PI * tau / l.duration; // peak frequency 1/duration
+    return (1 - 2 * a * a) * std::exp(-a * a);
+  }
+  throw std::runtime_error("unknown time_function '" + l.time_function +
+                           "' (constant, ramp, ricker or halfsine)");
+}
+
+Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p)
+    : mesh(m), scene(s), prm(p) {
+  build(p);
+}
+
+void Solver::build(const SolverParams& p) {
+  nn = mesh.num_nodes();
+  ne = mesh.num_triangles();
+  if (ne == 0) throw std::runtime_error("the mesh has no triangles");
+  gouge_kind = scene.kind == "gouge";
+  x = mesh.x; y = mesh.y;
+  vx.assign(nn, 0); vy.assign(nn, 0); fx.assign(nn, 0); fy.assign(nn, 0);
+  fext_x.assign(nn, 0); fext_y.assign(nn, 0); mass.assign(nn, 0);
+  fix.assign(nn, 0); pvx.assign(nn, 0); pvy.assign(nn, 0);
+  tri = mesh.tri;
+  ref.resize(ne);
+  emu.resize(ne); elam.resize(ne); eks.resize(ne); erho.resize(ne); eE.resize(ne); exi.resize(ne); eh.resize(ne);
+  group.resize(ne); side.resize(ne);
+  ef.assign(6 * ne, 0);
+  const double ms = scene.run.mass_scaling > 0 ? scene.run.mass_scaling : 1.0;
+  std::vector<const scene::Material*> bmat;
+  for (const auto& b : mesh.bodies) bmat.push_back(&body_material(scene, b));
+  double lower_mass = 0;
+  e_scale = 0;
+  for (std::size_t e = 0; e < ne; ++e) {
+    const int32_t* t = &tri[3 * e];
+    const double X[3] = {x[t[0]], x[t[1]], x[t[2]]}, Y[3] = {y[t[0]], y[t[1]], y[t[2]]};
+    if (!cst_reference(X, Y, ref[e]))
+      throw std::runtime_error("element " + std::to_string(e) + " is degenerate or clockwise in the mesh");
+    const int32_t b = mesh.body[e];
+    const scene::Material& mt = *bmat[b];
+    const double E = mt.youngs_modulus, nu = mt.poisson_ratio, rho = mt.density * ms;
+    emu[e] = E / (2 * (1 + nu));
+    elam[e] = E * nu / ((1 + nu) * (1 - 2 * nu));
+    erho[e] = rho; eE[e] = E; exi[e] = mt.damping;
+    eh[e] = tri_min_altitude(X, Y);
+    eks[e] = 2 * eh[e] * mt.damping * std::sqrt(E * rho); // Munjiza 2004, eq. 4.76
+    const double me = rho * ref[e].area / 3;
+    for (int k = 0; k < 3; ++k) mass[t[k]] += me;
+    e_scale += E * ref[e].area;
+    const auto& bd = mesh.bodies[b];
+    group[e] = mesh.particle[e] >= 0 ? mesh.particle[e] : (1 << 28) + b;
+    side[e] = bd.kind == mesh::BodyKind::gouge ? 0
+              : bd.name == "formation_upper"  ? 1
+              : bd.name == "formation_lower"  ? 2 : 3;
+    if (side[e] == 2) lower_mass += rho * ref[e].area;
+  }
+  // boundary edges -> contact-capable elements
+  {
+    std::map<std::pair<int32_t, int32_t>, int> cnt;
+    for (std::size_t e = 0; e < ne; ++e)
+      for (int k = 0; k < 3; ++k) {
+        int32_t a = tri[3 * e + k], b = tri[3 * e + (k + 1) % 3];
+        ++cnt[{std::min(a, b), std::max(a, b)}];
+      }
+    for (std::size_t e = 0; e < ne; ++e) {
+      bool bnd = false;
+      for (int k = 0; k < 3; ++k) {
+        int32_t a = tri[3 * e + k], b = tri[3 * e + (k + 1) % 3];
+        if (cnt[{std::min(a, b), std::max(a, b)}] == 1) bnd = true;
+      }
+      if (bnd) celems.push_back(int32_t(e));
+    }
+  }
+  // node -> element adjacency (fixed order: ascending 3e+local)
+  nadj_start.assign(nn + 1, 0);
+  for (std::size_t q = 0; q < 3 * ne; ++q) ++nadj_start[tri[q] + 1];
+  for (std::size_t i = 0; i < nn; ++i) nadj_start[i + 1] += nadj_start[i];
+  nadj.resize(3 * ne);
+  {
+    std::vector<int32_t> fill(nadj_start.begin(), nadj_start.end() - 1);
+    for (std::size_t q = 0; q < 3 * ne; ++q) nadj[fill[tri[q]]++] = int32_t(q);
+  }
+  // periodicity: slaves (x = L) follow masters (x = 0)
+  slave_of.assign(nn, -1);
+  period = mesh.periodic_x ? mesh.period : 0;
+  for (auto [sl, ma] : mesh.periodic_pairs) slave_of[sl] = ma;
+  for (std::size_t i = 0; i < nn; ++i)
+    if (slave_of[i] >= 0) {
+      int32_t m = slave_of[i];
+      while (slave_of[m] >= 0) m = slave_of[m];
+      slave_of[i] = m;
+    }
+  for (std::size_t i = 0; i < nn; ++i)
+    if (slave_of[i] >= 0) { mass[slave_of[i]] += mass[i]; mass[i] = 0; }
+  auto set_of = [&](const std::string& n) {
+    std::vector<int32_t> out;
+    auto it = mesh.node_sets.find(n);
+    if (it == mesh.node_sets.end()) return out;
+    for (int32_t i : it->second) out.push_back(i);
+    return out;
+  };
+  auto masters = [&](std::vector<int32_t> v) {
+    std::vector<int32_t> out;
+    for (int32_t i : v) out.push_back(slave_of[i] >= 0 ? slave_of[i] : i);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  };
+  has_gravity = scene.gravity[0] != 0 || scene.gravity[1] != 0;
+  double rmin = 0;
+  if (gouge_kind) {
+    drive_nodes = masters(set_of("drive_edge"));
+    load_nodes = masters(set_of("load_edge"));
+    if (drive_nodes.empty() || load_nodes.empty())
+      throw std::runtime_error("gouge mesh lacks the node sets drive_edge / load_edge");
+    for (int32_t i : drive_nodes) fix[i] |= 3;
+    for (int32_t i : load_nodes) fix[i] |= 3 | 4; // 4: y is the rigid load body
+    sens_top = set_of("sensors_top");
+    sens_bot = set_of("sensors_bottom");
+    farfield = set_of("farfield");
+    const double L = period > 0 ? period : scene.geometry.layer_length;
+    load_force = scene.drive.normal_stress * L;
+    load_mass_extra = scene.drive.load_mass > 0 ? scene.drive.load_mass : lower_mass;
+    rmin = 0.5 * scene.grains.d_small;
+  } else {
+    for (const auto& b : scene.bodies) {
+      const auto nodes = set_of(b.name + ".all");
+      if (nodes.empty()) throw std::runtime_error("mesh lacks node set '" + b.name + ".all'");
+      double cx = 0, cy = 0, mt = 0;
+      for (int32_t i : nodes) { cx += mass[i] * x[i]; cy += mass[i] * y[i]; mt += mass[i]; }
+      if (mt > 0) { cx /= mt; cy /= mt; }
+      for (int32_t i : nodes) {
+        vx[i] = b.velocity[0] - b.angular_velocity * (y[i] - cy);
+        vy[i] = b.velocity[1] + b.angular_velocity * (x[i] - cx);
+      }
+      if (b.fixed)
+        for (int32_t i : nodes) { fix[i] |= 3; vx[i] = vy[i] = 0; }
+      if (b.shape == "disk") rmin = rmin > 0 ? std::min(rmin, b.radius) : b.radius;
+    }
+    for (const auto& l : scene.loads) {
+      const auto nodes = masters(set_of(l.nodes));
+      if (nodes.empty()) throw std::runtime_error("load names node set '" + l.nodes + "', which the mesh lacks");
+      if (l.type == "velocity")
+        for (int32_t i : nodes) {
+          if (l.components[0]) fix[i] |= 1;
+          if (l.components[1]) fix[i] |= 2;
+        }
+      else if (l.type != "force")
+        throw std::runtime_error("load type '" + l.type + "' is not velocity or force");
+      (void)time_function(l, 0); // validates the name
+    }
+    if (rmin <= 0) {
+      double hmin = 1e300;
+      for (int32_t e : celems) hmin = std::min(hmin, eh[e]);
+      rmin = 4 * hmin;
+    }
+  }
+  for (std::size_t i = 0; i < nn; ++i)
+    if (fix[i]) constrained.push_back(int32_t(i));
+  skin = scene.contact.buffer * rmin;
+  // ---- time step: each element's own highest frequency --------------------
+  std::vector<uint8_t> is_c(ne, 0);
+  for (int32_t e : celems) is_c[e] = 1;
+  const double alpha = scene.contact.penalty_factor, xin = scene.contact.normal_damping;
+  dt_stable = 1e300;
+  dt_element = 1e300;
+  for (std::size_t e = 0; e < ne; ++e) {
+    const int32_t* t = &tri[3 * e];
+    const double X[3] = {mesh.x[t[0]], mesh.x[t[1]], mesh.x[t[2]]}, Y[3] = {mesh.y[t[0]], mesh.y[t[1]], mesh.y[t[2]]};
+    const double nu = elam[e] / (2 * (elam[e] + emu[e]));
+    const double we = cst_omega_max(X, Y, erho[e], eE[e], nu);
+    double w2 = we * we, xi = exi[e];
+    if (is_c[e]) {
+      const double wc = 2.0 / eh[e] * std::sqrt(alpha * eE[e] / erho[e]);
+      w2 += wc * wc * std::max(1.0, scene.contact.tangential_ratio);
+      xi = std::max(xi, xin);
+    }
+    dt_element = std::min(dt_element, 2.0 / we);
+    const double d = 2.0 / std::sqrt(w2) * (std::sqrt(1 + xi * xi) - xi);
+    if (d < dt_stable) { dt_stable = d; dt_critical_element = int32_t(e); }
+  }
+  dt = p.dt_override > 0 ? p.dt_override : scene.run.dt_safety * dt_stable;
+  // initial energy
+  e0 = 0;
+  for (std::size_t i = 0; i < nn; ++i) e0 += 0.5 * mass[i] * (vx[i] * vx[i] + vy[i] * vy[i]);
+  set_stage(0);
+}
+
+void Solver::set_stage(int s) {
+  stage = s;
+  drive_v = (gouge_kind && s == 1) ? scene.drive.velocity : 0.0;
+}
+
+void Solver::rebuild_contacts() {
+  std::vector<int32_t> na, nb;
+  std::vector<double> ns;
+  bp.find(celems, group, tri.data(), x.data(), y.data(), skin, period, na, nb, ns);
+  const std::size_t n = na.size();
+  std::vector<double> nft(n, 0);
+  // carry the friction history by element pair (both lists sorted)
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    while (j < n && (na[j] < pa[k] || (na[j] == pa[k] && nb[j] < pb[k]))) ++j;
+    if (j < n && na[j] == pa[k] && nb[j] == pb[k]) nft[j] = pft[k];
+    else if (pft[k] != 0 && plaw[k].kt > 0) acc_fric += 0.5 * pft[k] * pft[k] / plaw[k].kt;
+  }
+  pa.swap(na); pb.swap(nb); pshift.swap(ns); pft.swap(nft);
+  pfn.assign(n, 0); pnx.assign(n, 0); pny.assign(n, 0); ptouch.assign(n, 0); pslide.assign(n, 0);
+  pdd.assign(n, 0); pdf.assign(n, 0);
+  pforce.assign(12 * n, 0);
+  plaw.resize(n);
+  const auto& c = scene.contact;
+  for (std::size_t k = 0; k < n; ++k) {
+    const int32_t a = pa[k], b = pb[k];
+    PairLaw& L = plaw[k];
+    L.p = c.penalty_factor * std::min(eE[a], eE[b]);
+    L.kt = c.tangential_ratio * L.p;
+    const double ma = erho[a] * ref[a].area, mb = erho[b] * ref[b].area;
+    L.cn = 2 * c.normal_damping * std::sqrt(L.p * ma * mb / (ma + mb));
+    const auto ka = mesh.bodies[mesh.body[a]].kind, kb = mesh.bodies[mesh.body[b]].kind;
+    const bool grain_a = ka == mesh::BodyKind::gouge || ka == mesh::BodyKind::disk;
+    const bool grain_b = kb == mesh::BodyKind::gouge || kb == mesh::BodyKind::disk;
+    L.mu = (grain_a && grain_b) ? c.friction_grain : c.friction_block;
+  }
+  cadj_start.assign(ne + 1, 0);
+  for (std::size_t k = 0; k < n; ++k) { ++cadj_start[pa[k] + 1]; ++cadj_start[pb[k] + 1]; }
+  for (std::size_t e = 0; e < ne; ++e) cadj_start[e + 1] += cadj_start[e];
+  cadj.resize(2 * n);
+  std::vector<int32_t> fill(cadj_start.begin(), cadj_start.end() - 1);
+  for (std::size_t k = 0; k < n; ++k) {
+    cadj[fill[pa[k]]++] = int32_t(2 * k);
+    cadj[fill[pb[k]]++] = int32_t(2 * k + 1);
+  }
+  disp_acc = 0;
+  ++rebuilds;
+}
+
+void Solver::apply_loads() {
+  if (gouge_kind) {
+    for (int32_t i : drive_nodes) { pvx[i] = drive_v; pvy[i] = 0; }
+    for (int32_t i : load_nodes) pvx[i] = 0;
+    return;
+  }
+  const bool any_force = std::any_of(scene.loads.begin(), scene.loads.end(),
+                                     [](const scene::Load& l) { return l.type == "force"; });
+  if (any_force) { std::fill(fext_x.begin(), fext_x.end(), 0); std::fill(fext_y.begin(), fext_y.end(), 0); }
+  for (const auto& l : scene.loads) {
+    const auto it = mesh.node_sets.find(l.nodes);
+    const double g = time_function(l, t);
+    if (l.type == "velocity") {
+      for (int32_t i : it->second) {
+        const int32_t m = slave_of[i] >= 0 ? slave_of[i] : i;
+        if (l.components[0]) pvx[m] = g * l.value[0];
+        if (l.components[1]) pvy[m] = g * l.value[1];
+      }
+    } else {
+      std::size_t cnt = 0;
+      for (int32_t i : it->second) cnt += slave_of[i] < 0;
+      for (int32_t i : it->second)
+        if (slave_of[i] < 0) {
+          if (l.components[0]) fext_x[i] += g * l.value[0] / double(cnt);
+          if (l.components[1]) fext_y[i] += g * l.value[1] / double(cnt);
+        }
+    }
+  }
+}
+
+std::string Solver::cause() const {
+  return "likely cause: the time step (dt = " + fmt("%.3g", dt) + " s, stable estimate " +
+         fmt("%.3g", dt_stable) + " s) is too large, or the contact penalty (alpha = " +
+         fmt("%.3g", scene.contact.penalty_factor) +
+         ") is too low so that grains pass through each other; lower run.dt_safety or raise contact.penalty_factor";
+}
+
+void Solver::fail_element(int32_t e, const std::string& what) const {
+  const auto& b = mesh.bodies[mesh.body[e]];
+  throw SolverError("element " + std::to_string(e) + " (body " + b.name + ", particle " +
+                    std::to_string(mesh.particle[e]) + ") " + what + " at t = " + fmt("%.6g", t) +
+                    " s (step " + std::to_string(nstep) + "); " + cause());
+}
+
+void Solver::fail_node(int32_t n, const std::string& what) const {
+  int32_t e = nadj_start[n] < nadj_start[n + 1] ? nadj[nadj_start[n]] / 3 : -1;
+  std::string where = "node " + std::to_string(n);
+  if (e >= 0) where += " (element " + std::to_string(e) + ", body " + mesh.bodies[mesh.body[e]].name + ")";
+  throw SolverError(where + " " + what + " at t = " + fmt("%.6g", t) + " s (step " + std::to_string(nstep) +
+                    "); " + cause());
+}
+
+void Solver::step() {
+  double t0 = now();
+  if (disp_acc > skin) rebuild_contacts();
+  double t1 = now();
+  timing.detection += t1 - t0;
+  // ---- contact forces: one pair at a time, fixed blocks ---------------------
+  const std::size_t np = pa.size();
+  const std::size_t nbp = nblocks(np);
+  std::vector<double> part_dd(nbp, 0), part_df(nbp, 0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t blk = 0; blk < nbp; ++blk) {
+    double sdd = 0, sdf = 0;
+    const std::size_t k1 = std::min(np, (blk + 1) * kBlock);
+    for (std::size_t k = blk * kBlock; k < k1; ++k) {
+      const int32_t* ta = &tri[3 * pa[k]];
+      const int32_t* tb = &tri[3 * pb[k]];
+      const double s = pshift[k];
+      double cx[3], cy[3], cvx[3], cvy[3], tx[3], ty[3], tvx[3], tvy[3];
+      for (int q = 0; q < 3; ++q) {
+        cx[q] = x[ta[q]]; cy[q] = y[ta[q]]; cvx[q] = vx[ta[q]]; cvy[q] = vy[ta[q]];
+        tx[q] = x[tb[q]] + s; ty[q] = y[tb[q]]; tvx[q] = vx[tb[q]]; tvy[q] = vy[tb[q]];
+      }
+      // quick reject on boxes before the exact test
+      const double ax0 = std::min(cx[0], std::min(cx[1], cx[2])), ax1 = std::max(cx[0], std::max(cx[1], cx[2]));
+      const double bx0 = std::min(tx[0], std::min(tx[1], tx[2])), bx1 = std::max(tx[0], std::max(tx[1], tx[2]));
+      const double ay0 = std::min(cy[0], std::min(cy[1], cy[2])), ay1 = std::max(cy[0], std::max(cy[1], cy[2]));
+      const double by0 = std::min(ty[0], std::min(ty[1], ty[2])), by1 = std::max(ty[0], std::max(ty[1], ty[2]));
+      double* f = &pforce[12 * k];
+      if (ax0 > bx1 || bx0 > ax1 || ay0 > by1 || by0 > ay1) {
+        if (ptouch[k] || pft[k] != 0) {
+          for (int q = 0; q < 12; ++q) f[q] = 0;
+          if (plaw[k].kt > 0) sdf += 0.5 * pft[k] * pft[k] / plaw[k].kt;
+          pft[k] = 0; pfn[k] = 0; ptouch[k] = 0; pslide[k] = 0;
+        }
+        continue;
+      }
+      PairOut o;
+      pair_eval(cx, cy, cvx, cvy, tx, ty, tvx, tvy, plaw[k], pft[k], dt, o);
+      for (int q = 0; q < 12; ++q) f[q] = o.f[q];
+      pft[k] = o.ft; pfn[k] = o.fn; pnx[k] = o.nx; pny[k] = o.ny;
+      ptouch[k] = o.touching; pslide[k] = o.sliding;
+      sdd += o.dissip_damp;
+      sdf += o.dissip_fric;
+    }
+    part_dd[blk] = sdd;
+    part_df[blk] = sdf;
+  }
+  for (std::size_t b = 0; b < nbp; ++b) { acc_damp += part_dd[b]; acc_fric += part_df[b]; }
+  double t2 = now();
+  timing.contact += t2 - t1;
+  // ---- element forces + contact gather --------------------------------------
+  const std::size_t nbe = nblocks(ne);
+  std::vector<double> part_v(nbe, 0);
+  std::vector<int32_t> part_bad(nbe, -1);
+  const bool have_c = !cadj_start.empty();
+#pragma omp parallel for schedule(static)
+  for (std::size_t blk = 0; blk < nbe; ++blk) {
+    double sv = 0;
+    int32_t bad = -1;
+    const std::size_t e1 = std::min(ne, (blk + 1) * kBlock);
+    for (std::size_t e = blk * kBlock; e < e1; ++e) {
+      const int32_t* tn = &tri[3 * e];
+      const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
+      const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]}, VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
+      CstOut o;
+      cst_eval(X, Y, VX, VY, ref[e], emu[e], elam[e], eks[e], o);
+      if (!(o.J > 0) && bad < 0) bad = int32_t(e);
+      double* g = &ef[6 * e];
+      for (int q = 0; q < 6; ++q) g[q] = o.f[q];
+      sv += o.visc_power;
+      if (have_c)
+        for (int32_t q = cadj_start[e]; q < cadj_start[e + 1]; ++q) {
+          const double* cf = &pforce[12 * (cadj[q] >> 1) + 6 * (cadj[q] & 1)];
+          for (int r = 0; r < 6; ++r) g[r] += cf[r];
+        }
+    }
+    part_v[blk] = sv * dt;
+    part_bad[blk] = bad;
+  }
+  for (std::size_t b = 0; b < nbe; ++b) {
+    acc_damp += part_v[b];
+    if (part_bad[b] >= 0) {
+      const int32_t e = part_bad[b];
+      const int32_t* tn = &tri[3 * e];
+      const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
+      const double a = X[1] - X[0], bb = X[2] - X[0], c = Y[1] - Y[0], d = Y[2] - Y[0];
+      const double J = (a * d - bb * c) / (2 * ref[e].area);
+      fail_element(e, std::isfinite(J) ? "inverted (J = " + fmt("%.3g", J) + ")" : "has a non-finite position");
+    }
+  }
+  double t3 = now();
+  timing.elements += t3 - t2;
+  // ---- nodal forces ------------------------------------------------------------
+  apply_loads();
+  const double gx = scene.gravity[0], gy = scene.gravity[1];
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < nn; ++i) {
+    double sx = fext_x[i], sy = fext_y[i];
+    for (int32_t q = nadj_start[i]; q < nadj_start[i + 1]; ++q) {
+      sx += ef[2 * nadj[q]];
+      sy += ef[2 * nadj[q] + 1];
+    }
+    fx[i] = sx; fy[i] = sy;
+  }
+  if (period > 0)
+    for (std::size_t i = 0; i < nn; ++i)
+      if (slave_of[i] >= 0) {
+        fx[slave_of[i]] += fx[i]; fy[slave_of[i]] += fy[i];
+        fx[i] = 0; fy[i] = 0;
+      }
+  // load edge: one rigid body in y (Newton with N L and the block reaction)
+  if (gouge_kind) {
+    double F = load_force, M = load_mass_extra;
+    for (int32_t i : load_nodes) { F += fy[i] + mass[i] * gy; M += mass[i]; }
+    const double vold = load_v;
+    load_v = vold + dt * F / M;
+    for (int32_t i : load_nodes) pvy[i] = load_v;
+    acc_boundary += load_force * 0.5 * (vold + load_v) * dt;
+    acc_boundary_abs += std::fabs(load_force * 0.5 * (vold + load_v) * dt);
+    if (gy != 0) acc_boundary += load_mass_extra * gy * 0.5 * (vold + load_v) * dt;
+  }
+  // ---- update ------------------------------------------------------------------
+  const std::size_t nbn = nblocks(nn);
+  std::vector<double> part_w(nbn, 0), part_wa(nbn, 0), part_vm(nbn, 0);
+  const double h = dt;
+#pragma omp parallel for schedule(static)
+  for (std::size_t blk = 0; blk < nbn; ++blk) {
+    double sw = 0, swa = 0, vm = 0;
+    const std::size_t i1 = std::min(nn, (blk + 1) * kBlock);
+    for (std::size_t i = blk * kBlock; i < i1; ++i) {
+      if (slave_of[i] >= 0) continue;
+      const double m = mass[i];
+      const double ftx = fx[i] + m * gx, fty = fy[i] + m * gy;
+      const double ox = vx[i], oy = vy[i];
+      double nxv = ox + h * ftx / m, nyv = oy + h * fty / m;
+      double w = 0;
+      const uint8_t fb = fix[i];
+      if (fb & 1) {
+        nxv = pvx[i];
+        w += (m * (nxv - ox) - h * (fx[i] - fext_x[i])) * 0.5 * (ox + nxv);
+      } else {
+        w += h * (fext_x[i] + m * gx) * 0.5 * (ox + nxv);
+      }
+      if (fb & 2) {
+        nyv = pvy[i];
+        if (!(fb & 4)) w += (m * (nyv - oy) - h * (fy[i] - fext_y[i])) * 0.5 * (oy + nyv);
+      } else {
+        w += h * (fext_y[i] + m * gy) * 0.5 * (oy + nyv);
+      }
+      vx[i] = nxv; vy[i] = nyv;
+      x[i] += h * nxv; y[i] += h * nyv;
+      sw += w;
+      swa += std::fabs(w);
+      vm = std::max(vm, std::max(std::fabs(nxv), std::fabs(nyv)));
+    }
+    part_w[blk] = sw; part_wa[blk] = swa; part_vm[blk] = vm;
+  }
+  double vmax = 0;
+  for (std::size_t b = 0; b < nbn; ++b) {
+    acc_boundary += part_w[b];
+    acc_boundary_abs += part_wa[b];
+    vmax = std::max(vmax, part_vm[b]);
+  }
+  if (period > 0)
+    for (std::size_t i = 0; i < nn; ++i)
+      if (slave_of[i] >= 0) {
+        const int32_t m = slave_of[i];
+        vx[i] = vx[m]; vy[i] = vy[m];
+        x[i] = x[m] + (mesh.x[i] - mesh.x[m]);
+        y[i] = y[m] + (mesh.y[i] - mesh.y[m]);
+      }
+  t += dt;
+  ++nstep;
+  disp_acc += 2 * std::sqrt(2.0) * vmax * dt;
+  if (!(vmax < 1e300)) {
+    for (std::size_t i = 0; i < nn; ++i)
+      if (!std::isfinite(vx[i]) || !std::isfinite(vy[i])) fail_node(int32_t(i), "has a non-finite velocity");
+  }
+  if (prm.check_interval > 0 && nstep % prm.check_interval == 0) {
+    for (std::size_t i = 0; i < nn; ++i)
+      if (!std::isfinite(x[i]) || !std::isfinite(y[i])) fail_node(int32_t(i), "has a non-finite position");
+  }
+  timing.update += now() - t3;
+}
+
+Energies Solver::energies() const {
+  Energies E;
+  for (std::size_t i = 0; i < nn; ++i) E.kinetic += 0.5 * mass[i] * (vx[i] * vx[i] + vy[i] * vy[i]);
+  if (gouge_kind) E.kinetic += 0.5 * load_mass_extra * load_v * load_v;
+  for (std::size_t e = 0; e < ne; ++e) {
+    const int32_t* tn = &tri[3 * e];
+    const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
+    E.elastic += cst_energy(X, Y, ref[e], emu[e], elam[e]);
+  }
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    if (!ptouch[k]) continue;
+    const int32_t* ta = &tri[3 * pa[k]];
+    const int32_t* tb = &tri[3 * pb[k]];
+    double cx[3], cy[3], tx[3], ty[3];
+    for (int q = 0; q < 3; ++q) {
+      cx[q] = x[ta[q]]; cy[q] = y[ta[q]];
+      tx[q] = x[tb[q]] + pshift[k]; ty[q] = y[tb[q]];
+    }
+    E.contact += potential_energy(cx, cy, tx, ty, plaw[k].p);
+    if (plaw[k].kt > 0) E.contact += 0.5 * pft[k] * pft[k] / plaw[k].kt;
+  }
+  E.boundary_work = acc_boundary;
+  E.initial = e0;
+  E.damping = acc_damp;
+  E.friction = acc_fric;
+  return E;
+}
+
+} // namespace gouge::solver

@@ -1,0 +1,15 @@
+# Tests are named and labelled by kind: unit, verification, stability, regression.
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+add_library(gouge_test_main STATIC test_main.cpp)
+target_link_libraries(gouge_test_main PUBLIC Catch2::Catch2)
+target_compile_definitions(gouge_test_main PUBLIC
+  GOUGE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  GOUGE_BINARY_DIR="${CMAKE_BINARY_DIR}"
+  GOUGE_PYTHON="${GOUGE_PYTHON}")
+
+foreach(sub scene geometry mesh solver cli)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()

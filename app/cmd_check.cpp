@@ -26,7 +26,19 @@ Waves waves(const scene::Material& m, double mass_scaling) {
   return {std::sqrt((lambda + 2 * mu) / rho), std::sqrt(mu / rho)};
 }
 
-void list_parameters() {
+void list_parameters(bool markdown) {
+  if (markdown) {
+    std::printf("| key | type | unit | default | allowed | scene kinds | help |\n");
+    std::printf("|---|---|---|---|---|---|---|\n");
+    for (auto& p : scene::parameters()) {
+      std::string range = p.range;
+      for (std::size_t i = 0; (i = range.find('|', i)) != std::string::npos; i += 2)
+        range.replace(i, 1, "\\|");
+      std::printf("| `%s` | %s | %s | `%s` | %s | %s | %s |\n", p.key.c_str(), p.type.c_str(),
+                  p.unit.c_str(), p.def.c_str(), range.c_str(), p.kinds.c_str(), p.help.c_str());
+    }
+    return;
+  }
   std::printf("%-36s %-10s %-22s %-16s %s\n", "key", "unit", "default", "allowed", "help");
   for (auto& p : scene::parameters())
     std::printf("%-36s %-10s %-22s %-16s %s [%s]\n", p.key.c_str(), p.unit.c_str(),
@@ -108,13 +120,14 @@ void add_check(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("check", "validate a scene and print every resolved value and "
                                           "the derived figures");
   static std::string scene_path;
-  static bool list = false;
+  static bool list = false, markdown = false;
   cmd->add_option("scene", scene_path, "scene file (TOML)");
   cmd->add_flag("--list", list, "list every parameter: key, unit, default, range, help");
+  cmd->add_flag("--markdown", markdown, "with --list: as the markdown table of docs/scene-format.md");
   cmd->callback([&action] {
     action = [] {
       if (list) {
-        list_parameters();
+        list_parameters(markdown);
         return int(ok);
       }
       if (scene_path.empty()) throw std::invalid_argument("check needs a SCENE file (or --list)");

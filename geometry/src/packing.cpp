@@ -79,7 +79,7 @@ public:
     return out;
   }
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; } // [0, 1)
-  uint64_t below(uint64_t n) { return static_cast<uint64_t>((static_cast<unsigned __int128>(next()) * n) >> 64); }
+  uint64_t below(uint64_t n) { return next() % n; } // bias ~ n / 2^64: irrelevant here
 
 private:
   static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
@@ -185,32 +185,31 @@ double face_integral(const Face& f) {
 
 class Packer {
 public:
-  explicit Packer(const PackingParams& p) : p_(p) { setup(); }
+  Packer(const PackingParams& p, int attempt) : p_(p), attempt_(attempt) { setup(); }
   PackingResult run();
 
 private:
   // ---- set-up ------------------------------------------------------------
   void setup();
   void place(Rng& rng, double s);
+  void set_scale(double s);
   // ---- neighbour lists ---------------------------------------------------
   void build_lists(double s);
   bool lists_stale(double s) const;
   // ---- relaxation --------------------------------------------------------
   struct Sweep { double energy = 0, max_overlap = 0, fmax = 0; };
-  Sweep forces(double s, bool per_disk);
+  Sweep forces(bool per_disk);
   enum class Relax { converged, stalled, capped };
   Relax relax(double s, int max_steps, double tol, int& steps);
   void remove_compressed(int k, double s = 1.0);
-  double disk_energy(int k, double rho, double s) const;
-  int swap_sweep(double s, Rng& rng, double temperature = 0.0);
-  void reassign_wall_small();
-  double anneal(Rng& rng, double s_from, double temperature, int max_steps);
+  void anneal(Rng& rng, double s_from, double temperature, long max_steps);
   void erase(const std::vector<char>& drop);
   // ---- exact check ------------------------------------------------------
   std::vector<double> clearances(double& min_c) const;
   void wrap();
 
   PackingParams p_;
+  int attempt_ = 0;
   double unit_ = 1, L_ = 1, g_ = 0, margin_ = 0, skin_ = 0.3, rmax_ = 0;
   double rs_ = 0, rl_ = 0; // scaled radii
   bool periodic_ = true;
@@ -219,17 +218,16 @@ private:
   int target_small_ = 0, target_large_ = 0;
 
   // Per-disk state, one array per property (scaled units).
-  std::vector<double> x_, y_, r_, vx_, vy_, fx_, fy_, ov_, xb_, yb_;
+  // re_ is the radius the relaxation sees, s r while the disks grow.
+  std::vector<double> x_, y_, r_, re_, vx_, vy_, fx_, fy_, ov_, xb_, yb_;
   std::vector<int8_t> large_;
-  double sb_ = 0;
+  double sb_ = 0, sb_scale_ = 1; // scale at the last list build; current scale
   bool have_lists_ = false;
 
   // Verlet lists: pairs (i < j) with the x shift of j's image; face candidates
   // per disk in CSR (fc_start), encoded as segment + face * (1 << 30).
   std::vector<int32_t> pi_, pj_;
   std::vector<double> pshift_;
-  std::vector<int32_t> adj_start_, adj_nbr_; // both directions, for swap moves
-  std::vector<double> adj_shift_;
   std::vector<int32_t> fc_start_, fc_seg_;
   std::vector<double> fc_shift_;
   long rebuilds_ = 0, steps_total_ = 0;
@@ -277,6 +275,14 @@ void Packer::setup() {
   gap_area_ = face_integral(face_[1]) - face_integral(face_[0]);
 }
 
+void Packer::set_scale(double s) {
+  sb_scale_ = s;
+  re_.resize(r_.size());
+  for (size_t i = 0; i < r_.size(); ++i) re_[i] = s * r_[i];
+}
+
+// Centres uniformly at random in the gap at the starting scale s (overlaps are
+// allowed: the relaxation removes them).
 void Packer::place(Rng& rng, double s) {
   const int n = static_cast<int>(r_.size());
   x_.assign(n, 0);
@@ -294,6 +300,7 @@ void Packer::place(Rng& rng, double s) {
       }
     }
   }
+  set_scale(s);
 }
 
 void Packer::wrap() {
@@ -307,7 +314,7 @@ void Packer::wrap() {
 void Packer::build_lists(double s) {
   wrap();
   const int n = static_cast<int>(x_.size());
-  const double reach = s * 2 * rmax_ + g_ + margin_ + skin_;
+  const double reach = 2 * rmax_ + g_ + margin_ + skin_;
   std::vector<Point> pts;
   std::vector<int32_t> owner;
   std::vector<double> shift;
@@ -334,7 +341,7 @@ void Packer::build_lists(double s) {
   for (int i = 0; i < n; ++i) {
     hits.clear();
     tree.search(std::back_inserter(hits),
-                Circle(Point(x_[i], y_[i]), s * (r_[i] + rmax_) + g_ + margin_ + skin_, 0.0, tree.traits()));
+                Circle(Point(x_[i], y_[i]), re_[i] + rmax_ + g_ + margin_ + skin_, 0.0, tree.traits()));
     mine.clear();
     for (std::size_t h : hits)
       if (owner[h] > i) mine.emplace_back(owner[h], shift[h]);
@@ -346,27 +353,12 @@ void Packer::build_lists(double s) {
     }
   }
 
-  adj_start_.assign(n + 1, 0);
-  for (size_t q = 0; q < pi_.size(); ++q) { ++adj_start_[pi_[q] + 1]; ++adj_start_[pj_[q] + 1]; }
-  for (int i = 0; i < n; ++i) adj_start_[i + 1] += adj_start_[i];
-  adj_nbr_.resize(adj_start_[n]);
-  adj_shift_.resize(adj_start_[n]);
-  {
-    std::vector<int32_t> fill(adj_start_.begin(), adj_start_.end() - 1);
-    for (size_t q = 0; q < pi_.size(); ++q) {
-      adj_nbr_[fill[pi_[q]]] = pj_[q];
-      adj_shift_[fill[pi_[q]]++] = pshift_[q];
-      adj_nbr_[fill[pj_[q]]] = pi_[q];
-      adj_shift_[fill[pj_[q]]++] = -pshift_[q];
-    }
-  }
-
   fc_start_.assign(1, 0);
   fc_seg_.clear();
   fc_shift_.clear();
   std::vector<std::pair<int, double>> segs;
   for (int i = 0; i < n; ++i) {
-    const double R = s * r_[i] + g_ + margin_ + skin_;
+    const double R = re_[i] + g_ + margin_ + skin_;
     const Point c(x_[i], y_[i]);
     for (int f = 0; f < 2; ++f) {
       const Face& F = face_[f];
@@ -400,7 +392,7 @@ bool Packer::lists_stale(double s) const {
 
 // Harmonic overlap forces f = delta along the contact normal (energy delta^2/2)
 // for disk pairs, disk-face segments and, in wall mode, the walls x = 0, L.
-Packer::Sweep Packer::forces(double s, bool per_disk) {
+Packer::Sweep Packer::forces(bool per_disk) {
   const int n = static_cast<int>(x_.size());
   std::fill(fx_.begin(), fx_.end(), 0.0);
   std::fill(fy_.begin(), fy_.end(), 0.0);
@@ -410,7 +402,7 @@ Packer::Sweep Packer::forces(double s, bool per_disk) {
   for (size_t q = 0; q < pi_.size(); ++q) {
     const int i = pi_[q], j = pj_[q];
     const double dx = x_[j] + pshift_[q] - x_[i], dy = y_[j] - y_[i];
-    const double sig = s * (r_[i] + r_[j]) + gg;
+    const double sig = re_[i] + re_[j] + gg;
     const double d2 = dx * dx + dy * dy;
     if (d2 >= sig * sig) continue;
     const double d = std::sqrt(d2), del = sig - d;
@@ -427,7 +419,7 @@ Packer::Sweep Packer::forces(double s, bool per_disk) {
     }
   }
   for (int i = 0; i < n; ++i) {
-    const double sig = s * r_[i] + gg;
+    const double sig = re_[i] + gg;
     double fxi = 0, fyi = 0, e = 0, mo = 0;
     const auto push = [&](double del, double nx, double ny) {
       fxi += del * nx;
@@ -490,8 +482,9 @@ Packer::Relax Packer::relax(double s, int max_steps, double tol, int& steps) {
   int n_pos = 0;
   std::fill(vx_.begin(), vx_.end(), 0.0);
   std::fill(vy_.begin(), vy_.end(), 0.0);
+  set_scale(s);
   if (lists_stale(s)) build_lists(s);
-  Sweep sw = forces(s, false);
+  Sweep sw = forces(false);
   double e_check = sw.energy;
   for (steps = 0; steps < max_steps; ++steps) {
     if (sw.max_overlap <= tol) return Relax::converged;
@@ -543,99 +536,40 @@ Packer::Relax Packer::relax(double s, int max_steps, double tol, int& steps) {
       y_[i] += uy;
     }
     if (lists_stale(s)) build_lists(s);
-    sw = forces(s, false);
+    sw = forces(false);
     ++steps_total_;
   }
   return sw.max_overlap <= tol ? Relax::converged : Relax::capped;
 }
 
-// Overlap energy of disk k if it had radius rho (disk, face and wall terms).
-double Packer::disk_energy(int k, double rho, double s) const {
-  const double gg = g_ + margin_;
-  double e = 0;
-  for (int q = adj_start_[k]; q < adj_start_[k + 1]; ++q) {
-    const int m = adj_nbr_[q];
-    const double dx = x_[m] + adj_shift_[q] - x_[k], dy = y_[m] - y_[k];
-    const double sig = s * (rho + r_[m]) + gg, d2 = dx * dx + dy * dy;
-    if (d2 < sig * sig) {
-      const double del = sig - std::sqrt(d2);
-      e += 0.5 * del * del;
-    }
-  }
-  const double sig = s * rho + gg;
-  for (int q = fc_start_[k]; q < fc_start_[k + 1]; ++q) {
-    const Face& F = face_[fc_seg_[q] >> 30];
-    const int sg = fc_seg_[q] & ((1 << 30) - 1);
-    const double ax = F.x[sg] + fc_shift_[q], ay = F.y[sg];
-    const double ex = F.x[sg + 1] - F.x[sg], ey = F.y[sg + 1] - ay;
-    double t = ((x_[k] - ax) * ex + (y_[k] - ay) * ey) / (ex * ex + ey * ey);
-    t = std::min(std::max(t, 0.0), 1.0);
-    const double dx = x_[k] - (ax + t * ex), dy = y_[k] - (ay + t * ey), d2 = dx * dx + dy * dy;
-    if (d2 < sig * sig) {
-      const double del = sig - std::sqrt(d2);
-      e += 0.5 * del * del;
-    }
-  }
-  if (!periodic_) {
-    if (x_[k] < sig) e += 0.5 * (sig - x_[k]) * (sig - x_[k]);
-    if (x_[k] > L_ - sig) e += 0.5 * (x_[k] - L_ + sig) * (x_[k] - L_ + sig);
-  }
-  return e;
-}
-
-// Zero-temperature swap moves: exchange the sizes of a small and a large
-// neighbour when that lowers the overlap energy. Swaps let a pack explore
-// size arrangements that translation alone cannot reach and jam denser
-// (Berthier, Coslovich, Ninarello & Ozawa, PRL 116, 238002 (2016); Brito,
-// Lerner & Wyart, PRX 8, 031050 (2018)). Returns the number accepted.
-int Packer::swap_sweep(double s, Rng& rng, double temperature) {
-  const int n = static_cast<int>(x_.size());
-  int accepted = 0;
-  for (int i = 0; i < n; ++i) {
-    const int deg = adj_start_[i + 1] - adj_start_[i];
-    if (deg == 0) continue;
-    const int j = adj_nbr_[adj_start_[i] + static_cast<int>(rng.below(deg))];
-    if (large_[i] == large_[j]) continue;
-    const double before = disk_energy(i, r_[i], s) + disk_energy(j, r_[j], s);
-    const double after = disk_energy(i, r_[j], s) + disk_energy(j, r_[i], s);
-    const bool take = after < before ||
-                      (temperature > 0 && rng.uniform() < std::exp(-(after - before) / temperature));
-    if (take) {
-      std::swap(r_[i], r_[j]);
-      std::swap(large_[i], large_[j]);
-      ++accepted;
-    }
-  }
-  return accepted;
-}
-
-// Thermal growth: molecular dynamics of the soft disks at a fixed temperature
-// (velocity rescaling) while the radii grow, growth pausing whenever the
-// overlap energy per disk exceeds a few kT (the pack is at its pressure limit).
-// Thermal motion lets the pack rearrange as it densifies, like the
-// Lubachevsky-Stillinger algorithm (J. Stat. Phys. 60, 561 (1990)) does for
-// hard disks, and orders the layers against the faces; an athermal growth
-// jams at ~0.84 in bulk and loses ~0.04 more at the faces of a 7-grain layer.
-// Returns the scale reached.
-double Packer::anneal(Rng& rng, double s, double temperature, int max_steps) {
-  const double dt = 0.1, step_cap = 0.02;
-  const double e_cap = std::getenv("ECAP") ? std::atof(std::getenv("ECAP")) * temperature : 1.0 * temperature;
-  const bool wall_small = std::getenv("WALLSMALL") != nullptr;
-  const double wall_s = wall_small ? std::atof(std::getenv("WALLSMALL")) : 1.0;
-  bool reassigned = false;
-  const int swap_every = std::getenv("SWAP") ? std::atoi(std::getenv("SWAP")) : 10;
-  const int stuck_max = std::getenv("STUCK") ? std::atoi(std::getenv("STUCK")) : 2000;
-  const double ds = (1.0 - s) / (0.6 * max_steps);
-  const double v0 = std::sqrt(temperature);
+// Thermal growth: molecular dynamics of the soft disks at temperature T
+// (velocity rescaling every 10 steps) while the radii grow from s0 to 1. Growth
+// pauses while the overlap energy exceeds kT per disk, i.e. while the pack is
+// at its pressure limit; stuck for long, it sheds its most compressed disk.
+// Thermal motion lets the pack rearrange as it densifies, as the
+// Lubachevsky-Stillinger algorithm does for hard disks (J. Stat. Phys. 60, 561
+// (1990)); the pack is then cooled at full size so the thermal overlaps
+// (~sqrt(T)) shrink before the final athermal quench.
+void Packer::anneal(Rng& rng, double s, double temperature, long max_steps) {
+  const double dt = 0.1, step_cap = 0.02, t_end = 1e-3 * temperature;
+  const long grow_steps = max_steps / 2, stuck_max = 2000;
+  const double ds = (1.0 - s) / (0.8 * grow_steps);
+  const double decay = std::pow(t_end / temperature, 1.0 / static_cast<double>(max_steps - grow_steps));
   int n = static_cast<int>(x_.size());
+  const double v0 = std::sqrt(3 * temperature);
   for (int i = 0; i < n; ++i) {
-    vx_[i] = v0 * (2 * rng.uniform() - 1) * std::sqrt(3.0);
-    vy_[i] = v0 * (2 * rng.uniform() - 1) * std::sqrt(3.0);
+    vx_[i] = v0 * (2 * rng.uniform() - 1);
+    vy_[i] = v0 * (2 * rng.uniform() - 1);
   }
+  set_scale(s);
   if (lists_stale(s)) build_lists(s);
-  Sweep sw = forces(s, false);
-  int stuck = 0;
-  for (int step = 0; step < 4 * max_steps && (s < 1.0 || sw.energy > e_cap * n); ++step) {
+  Sweep sw = forces(false);
+  long stuck = 0;
+  for (long step = 0; step < max_steps; ++step) {
+    if (s >= 1.0) {
+      if (sw.energy == 0) break;
+      temperature = std::max(temperature * decay, t_end);
+    }
     for (int i = 0; i < n; ++i) {
       vx_[i] += dt * fx_[i];
       vy_[i] += dt * fy_[i];
@@ -645,16 +579,14 @@ double Packer::anneal(Rng& rng, double s, double temperature, int max_steps) {
       x_[i] += ux;
       y_[i] += uy;
     }
-    if (step % 10 == 0) { // velocity rescaling to kT per disk (2 dof)
+    if (step % 10 == 0) {
       double ke = 0;
       for (int i = 0; i < n; ++i) ke += 0.5 * (vx_[i] * vx_[i] + vy_[i] * vy_[i]);
       const double f = ke > 0 ? std::sqrt(n * temperature / ke) : 1.0;
       for (int i = 0; i < n; ++i) { vx_[i] *= f; vy_[i] *= f; }
     }
-    if (swap_every > 0 && step % swap_every == 0) swap_sweep(s, rng, temperature);
-    if (wall_small && !reassigned && s > wall_s) { reassign_wall_small(); reassigned = true; }
-    if (sw.energy < e_cap * n) {
-      s = std::min(1.0, s + ds);
+    if (sw.energy < temperature * n) {
+      if (s < 1.0) set_scale(s = std::min(1.0, s + ds));
       stuck = 0;
     } else if (++stuck > stuck_max) {
       remove_compressed(1, s);
@@ -662,37 +594,13 @@ double Packer::anneal(Rng& rng, double s, double temperature, int max_steps) {
       stuck = 0;
     }
     if (lists_stale(s)) build_lists(s);
-    sw = forces(s, false);
+    sw = forces(false);
     ++steps_total_;
-    if (p_.verbose && step % 5000 == 0)
-      std::fprintf(stderr, "pack_disks: anneal step %d s=%.4f n=%d E/N/T=%.3f\n", step, s, n, sw.energy / n / temperature);
+    if (p_.verbose && step % 10000 == 0)
+      std::fprintf(stderr, "pack_disks: anneal step %ld s=%.4f n=%d E/(N kT)=%.3f\n", step, s, n,
+                   sw.energy / n / temperature);
   }
-  return s;
-}
-
-// Gives the small sizes to the disks nearest the faces (same counts).
-void Packer::reassign_wall_small() {
-  const int n = static_cast<int>(x_.size());
-  std::vector<double> dist(n);
-  for (int i = 0; i < n; ++i) {
-    const double xi = periodic_ ? x_[i] - L_ * std::floor(x_[i] / L_) : x_[i];
-    dist[i] = std::min(y_[i] - face_[0].y_at(xi), face_[1].y_at(xi) - y_[i]);
-  }
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return dist[a] < dist[b]; });
-  // Disks in the first layer: centre within 1.1 large radii of a face.
-  std::vector<int> wall, inner_small;
-  for (int i : order) if (dist[i] < 1.1 * rl_) wall.push_back(i);
-  for (int i : order) if (dist[i] >= 1.1 * rl_ && !large_[i]) inner_small.push_back(i);
-  size_t c = inner_small.size();
-  for (int w : wall) {
-    if (!large_[w]) continue;
-    if (c == 0) break;
-    const int o = inner_small[--c]; // farthest small disk
-    std::swap(r_[w], r_[o]);
-    std::swap(large_[w], large_[o]);
-  }
+  if (s < 1.0) set_scale(1.0);
 }
 
 void Packer::erase(const std::vector<char>& drop) {
@@ -709,6 +617,8 @@ void Packer::erase(const std::vector<char>& drop) {
   }
   for (auto* v : {&x_, &y_, &r_, &vx_, &vy_, &fx_, &fy_, &ov_}) v->resize(w);
   large_.resize(w);
+  re_.resize(w);
+  set_scale(sb_scale_);
   have_lists_ = false;
 }
 
@@ -716,7 +626,7 @@ void Packer::erase(const std::vector<char>& drop) {
 // time the size whose removal keeps n_small/n_large nearest number_ratio.
 void Packer::remove_compressed(int k, double s) {
   if (lists_stale(s)) build_lists(s);
-  forces(s, true);
+  forces(true);
   const int n = static_cast<int>(x_.size());
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
@@ -788,12 +698,12 @@ std::vector<double> Packer::clearances(double& min_c) const {
 }
 
 PackingResult Packer::run() {
-  Rng rng(p_.seed);
+  Rng rng(p_.seed + 0x632be59bd9b4e019ULL * static_cast<uint64_t>(attempt_));
   const double ratio = p_.number_ratio;
   const double a_mean = kPi * (ratio * rs_ * rs_ + rl_ * rl_) / (ratio + 1);
   // Start above jamming (~0.84 for bidisperse disks, O'Hern 2003) so that the
-  // removal stage, not the initial guess, sets the final density.
-  const double phi_start = 0.865;
+  // removal of compressed disks, not the initial guess, sets the density.
+  const double phi_start = 0.835;
   const int n0 = std::max(1, static_cast<int>(std::lround(phi_start * gap_area_ / a_mean)));
   target_large_ = static_cast<int>(std::lround(n0 / (ratio + 1)));
   target_small_ = n0 - target_large_;
@@ -810,25 +720,22 @@ PackingResult Packer::run() {
     std::fprintf(stderr, "pack_disks: %d disks (%d small, %d large) in gap area %.4g m^2, growing from s = %.3f\n",
                  n0, target_small_, target_large_, gap_area_ * unit_ * unit_, s0);
 
-  // Grow: equal steps in packing fraction, each relaxed a little. Slow growth
-  // lets the pack order locally and jam denser (O'Hern 2003, Sec. III).
+  // Thermal growth with a budget of ~6e6 disk-steps (~0.3 s), 8000 to 60000
+  // steps: longer anneals gained little in the measurements (README).
+  const double temperature = 1e-5; // thermal overlaps ~ sqrt(T) = 0.3 % of d_small
+  const long budget = std::max(8000L, std::min(60000L, static_cast<long>(6e6 / n0)));
+  anneal(rng, s0, temperature, budget);
+
+  // Athermal quench; while it stays jammed remove the most compressed disks.
   const double tol = 0.25 * margin_;
   int steps = 0;
-  const char* an = std::getenv("ANNEAL_T");
-  const char* ans = std::getenv("ANNEAL_STEPS");
-  double s_an = anneal(rng, s0, an ? std::atof(an) : 1e-4, ans ? std::atoi(ans) : 30000);
-  if (p_.verbose) std::fprintf(stderr, "pack_disks: anneal reached s=%.4f\n", s_an);
-  // Remove the most compressed disks until the pack at full size relaxes.
   for (int round = 0; round < 400; ++round) {
-    Relax st = relax(1.0, 20000, tol, steps);
-    for (int sweep = 0; sweep < 20 && st != Relax::converged; ++sweep) {
-      if (swap_sweep(1.0, rng) == 0) break;
-      st = relax(1.0, 20000, tol, steps);
-    }
+    const Relax st = relax(1.0, 20000, tol, steps);
     if (st == Relax::converged) break;
     // Mean relative overlap ~ 1 - s_J of the jammed pack; N (1 - s_J^2) disks
-    // would be in excess. Remove a third of that per round to avoid overshoot.
-    forces(1.0, true);
+    // would be in excess. Remove a fraction of that per round: overshooting
+    // leaves holes.
+    forces(true);
     double rel = 0;
     for (double v : ov_) rel += v;
     const int n = static_cast<int>(x_.size());
@@ -884,6 +791,19 @@ PackingResult Packer::run() {
 
 } // namespace
 
-PackingResult pack_disks(const PackingParams& p) { return Packer(p).run(); }
+// A small pack is a few hundred disks, where one disk more or less moves the
+// fraction by ~1 %: take the densest of a few independent attempts (each a
+// fixed sub-seed, so the choice is deterministic). Large packs average out.
+PackingResult pack_disks(const PackingParams& p) {
+  PackingResult best = Packer(p, 0).run();
+  const size_t n = best.disks.size();
+  const int attempts = n <= 300 ? 4 : n <= 1000 ? 2 : 1;
+  for (int a = 1; a < attempts; ++a) {
+    PackingResult r = Packer(p, a).run();
+    if (p.verbose) std::fprintf(stderr, "pack_disks: attempt %d: %zu disks\n", a, r.disks.size());
+    if (r.disks.size() > best.disks.size()) best = std::move(r);
+  }
+  return best;
+}
 
 } // namespace gouge::geometry

@@ -24,15 +24,17 @@ namespace gouge::mesh {
 
 namespace {
 
+// Point sets are written as point elements in set order; every other set is
+// an ordered chain of edges. A single node is always a point set.
 bool is_point_set(const std::string& name, const std::vector<int32_t>& nodes) {
-  (void)nodes;
+  if (nodes.size() == 1) return true;
   static const char* pts[] = {"sensors_top", "sensors_bottom", "farfield"};
   for (auto p : pts)
     if (name == p) return true;
   auto dot = name.rfind('.');
   if (dot != std::string::npos) {
     std::string s = name.substr(dot + 1);
-    return s == "center" || s == "top_point" || s == "bottom_point";
+    return s == "center";
   }
   return false;
 }

@@ -1,5 +1,5 @@
 // mesh.vtu: the mesh for ParaView, with cell data body, material, particle.
-// Written through VTK's XML writer (binary, uncompressed, appended) to
+// Written through VTK's XML writer (inline base64 binary, uncompressed) to
 // PATH.tmp and renamed into place.
 #include "gouge/mesh/io.hpp"
 
@@ -12,8 +12,6 @@
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPoints.h>
-#include <vtkStringArray.h>
-#include <vtkFieldData.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
@@ -31,20 +29,16 @@ void write_vtu(const Mesh& m, const std::string& path) {
     vtkIdType ids[3] = {m.tri[3 * t], m.tri[3 * t + 1], m.tri[3 * t + 2]};
     grid->InsertNextCell(5 /* VTK_TRIANGLE */, 3, ids);
   }
-  // Material ids index the list of distinct material names, in body order;
-  // both name lists are stored as field data.
+  // body = index of the body (the order of the 2-D physical groups in
+  // mesh.msh); material = index of the body's material among the distinct
+  // material names, taken in body order (docs/mesh-format.md). Names are not
+  // stored as string field data because meshio cannot read those.
   std::map<std::string, int> mat_id;
-  vtkNew<vtkStringArray> body_names, mat_names;
-  body_names->SetName("body_names");
-  mat_names->SetName("material_names");
-  for (auto& b : m.bodies) {
-    body_names->InsertNextValue(b.name);
+  for (auto& b : m.bodies)
     if (!mat_id.count(b.material)) {
       int id = int(mat_id.size());
       mat_id[b.material] = id;
-      mat_names->InsertNextValue(b.material);
     }
-  }
   vtkNew<vtkIntArray> body, material, particle;
   body->SetName("body");
   material->SetName("material");
@@ -58,15 +52,13 @@ void write_vtu(const Mesh& m, const std::string& path) {
   grid->GetCellData()->AddArray(body);
   grid->GetCellData()->AddArray(material);
   grid->GetCellData()->AddArray(particle);
-  grid->GetFieldData()->AddArray(body_names);
-  grid->GetFieldData()->AddArray(mat_names);
 
   std::string tmp = path + ".tmp";
   vtkNew<vtkXMLUnstructuredGridWriter> w;
   w->SetFileName(tmp.c_str());
   w->SetInputData(grid);
-  w->SetDataModeToAppended();
-  w->EncodeAppendedDataOff();
+  // Inline base64: meshio cannot read raw appended data next to field data.
+  w->SetDataModeToBinary();
   w->SetCompressorTypeToNone();
   if (w->Write() != 1) {
     std::remove(tmp.c_str());

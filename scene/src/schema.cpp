@@ -324,8 +324,12 @@ std::string closest(const std::string& word, const std::vector<std::string>& can
                                                          (leaf(word) == word ? 0 : 1));
     if (d < best_d) best_d = d, best = c;
   }
-  // Accept a suggestion within about a third of the word's length.
+  // Accept a suggestion within about a third of the word's length, or one the
+  // word is an abbreviation of ("sinus" -> "sinusoid").
   if (best_d <= std::max<std::size_t>(2, leaf(word).size() / 3)) return best;
+  if (word.size() >= 3)
+    for (auto& c : candidates)
+      if (leaf(c).rfind(leaf(word), 0) == 0) return c;
   return {};
 }
 
@@ -392,7 +396,7 @@ const Table<Scene>& scene_table() {
     mark(GB);
 
     // geometry ------------------------------------------------------------
-    t.real("geometry.layer_length", "m", 0.02, 0, true, 10, false,
+    t.real("geometry.layer_length", "m", 0.024, 0, true, 10, false,
            "L, length of the gouge layer (the cell length when periodic)",
            [](Scene& s) -> double& { return s.geometry.layer_length; });
     mark(G);

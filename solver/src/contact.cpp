@@ -176,8 +176,7 @@ bool potential_force(const double cx[3], const double cy[3], const double tx[3],
 void pair_eval(const double cx[3], const double cy[3], const double cvx[3], const double cvy[3],
                const double tx[3], const double ty[3], const double tvx[3], const double tvy[3],
                const PairLaw& law, double ft_old, double dt, PairOut& o) {
-  o.dissip_damp = 0;
-  o.dissip_fric = 0;
+  o.fd = o.vn = o.vt = 0;
   o.sliding = false;
   double Px, Py;
   double fx = 0, fy = 0, fnp = 0;
@@ -191,11 +190,12 @@ void pair_eval(const double cx[3], const double cy[3], const double cvx[3], cons
   if (!o.touching) {
     for (int i = 0; i < 12; ++i) o.f[i] = 0;
     o.fn = 0; o.nx = o.ny = 0; o.ft = 0;
-    if (law.kt > 0) o.dissip_fric = 0.5 * ft_old * ft_old / law.kt; // spring released
+    for (int k = 0; k < 3; ++k) o.lc[k] = o.lt[k] = 0;
     return;
   }
   const double nx = fx / fnp, ny = fy / fnp, tax = -ny, tay = nx;
-  double lc[3], lt[3];
+  double* lc = o.lc;
+  double* lt = o.lt;
   bary(cx, cy, area2(cx, cy), Px, Py, lc);
   bary(tx, ty, area2(tx, ty), Px, Py, lt);
   const double vrx = (lc[0] * cvx[0] + lc[1] * cvx[1] + lc[2] * cvx[2]) -
@@ -206,14 +206,13 @@ void pair_eval(const double cx[3], const double cy[3], const double cvx[3], cons
   double fd = -law.cn * vn;
   if (fnp + fd < 0) fd = -fnp;
   const double fn = fnp + fd;
-  o.dissip_damp = -fd * vn * dt;
+  o.fd = fd; o.vn = vn; o.vt = vt;
   const double trial = ft_old - law.kt * vt * dt;
   const double cap = law.mu * fn;
   double ft = trial;
   if (std::fabs(trial) > cap) {
     ft = trial > 0 ? cap : -cap;
     o.sliding = true;
-    if (law.kt > 0) o.dissip_fric = 0.5 * (trial * trial - ft * ft) / law.kt;
   }
   o.fn = fn; o.nx = nx; o.ny = ny; o.ft = ft;
   const double gx = fd * nx + ft * tax, gy = fd * ny + ft * tay;

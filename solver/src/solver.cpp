@@ -79,6 +79,7 @@ void Solver::build(const SolverParams& p) {
   emu.resize(ne); elam.resize(ne); eks.resize(ne); erho.resize(ne); eE.resize(ne); exi.resize(ne); eh.resize(ne);
   group.resize(ne); side.resize(ne);
   ef.assign(6 * ne, 0);
+  esv.assign(3 * ne, 0);
   const double ms = scene.run.mass_scaling > 0 ? scene.run.mass_scaling : 1.0;
   std::vector<const scene::Material*> bmat;
   for (const auto& b : mesh.bodies) bmat.push_back(&body_material(scene, b));
@@ -97,6 +98,7 @@ void Solver::build(const SolverParams& p) {
     erho[e] = rho; eE[e] = E; exi[e] = mt.damping;
     eh[e] = tri_min_altitude(X, Y);
     eks[e] = 2 * eh[e] * mt.damping * std::sqrt(E * rho); // Munjiza 2004, eq. 4.76
+    any_viscous |= eks[e] != 0;
     const double me = rho * ref[e].area / 3;
     for (int k = 0; k < 3; ++k) mass[t[k]] += me;
     e_scale += E * ref[e].area;
@@ -232,6 +234,8 @@ void Solver::build(const SolverParams& p) {
     const double d = 2.0 / std::sqrt(w2) * (std::sqrt(1 + xi * xi) - xi);
     if (d < dt_stable) { dt_stable = d; dt_critical_element = int32_t(e); }
   }
+  if (!(p.dt_override > 0) && !(scene.run.dt_safety > 0 && scene.run.dt_safety <= 1))
+    throw std::runtime_error("run.dt_safety must lie in (0, 1], got " + fmt("%g", scene.run.dt_safety));
   dt = p.dt_override > 0 ? p.dt_override : scene.run.dt_safety * dt_stable;
   // initial energy
   e0 = 0;
@@ -259,7 +263,7 @@ void Solver::rebuild_contacts() {
   }
   pa.swap(na); pb.swap(nb); pshift.swap(ns); pft.swap(nft);
   pfn.assign(n, 0); pnx.assign(n, 0); pny.assign(n, 0); ptouch.assign(n, 0); pslide.assign(n, 0);
-  pdd.assign(n, 0); pdf.assign(n, 0);
+  pfd.assign(n, 0); pvn.assign(n, 0); pvt.assign(n, 0); pds.assign(n, 0); pw.assign(6 * n, 0);
   pforce.assign(12 * n, 0);
   plaw.resize(n);
   const auto& c = scene.contact;
@@ -341,6 +345,11 @@ void Solver::fail_node(int32_t n, const std::string& what) const {
 }
 
 void Solver::step() {
+  forces();
+  advance();
+}
+
+void Solver::forces() {
   double t0 = now();
   if (disp_acc > skin) rebuild_contacts();
   double t1 = now();
@@ -368,21 +377,28 @@ void Solver::step() {
       const double ay0 = std::min(cy[0], std::min(cy[1], cy[2])), ay1 = std::max(cy[0], std::max(cy[1], cy[2]));
       const double by0 = std::min(ty[0], std::min(ty[1], ty[2])), by1 = std::max(ty[0], std::max(ty[1], ty[2]));
       double* f = &pforce[12 * k];
+      const double ft_prev = pft[k];
       if (ax0 > bx1 || bx0 > ax1 || ay0 > by1 || by0 > ay1) {
-        if (ptouch[k] || pft[k] != 0) {
+        if (ptouch[k] || ft_prev != 0) {
           for (int q = 0; q < 12; ++q) f[q] = 0;
-          if (plaw[k].kt > 0) sdf += 0.5 * pft[k] * pft[k] / plaw[k].kt;
-          pft[k] = 0; pfn[k] = 0; ptouch[k] = 0; pslide[k] = 0;
+          if (plaw[k].kt > 0) sdf += 0.5 * ft_prev * ft_prev / plaw[k].kt; // spring released
+          pft[k] = 0; pfn[k] = 0; ptouch[k] = 0; pslide[k] = 0; pfd[k] = 0;
         }
         continue;
       }
       PairOut o;
-      pair_eval(cx, cy, cvx, cvy, tx, ty, tvx, tvy, plaw[k], pft[k], dt, o);
+      pair_eval(cx, cy, cvx, cvy, tx, ty, tvx, tvy, plaw[k], ft_prev, dt, o);
       for (int q = 0; q < 12; ++q) f[q] = o.f[q];
       pft[k] = o.ft; pfn[k] = o.fn; pnx[k] = o.nx; pny[k] = o.ny;
       ptouch[k] = o.touching; pslide[k] = o.sliding;
-      sdd += o.dissip_damp;
-      sdf += o.dissip_fric;
+      pfd[k] = o.fd; pvn[k] = o.vn; pvt[k] = o.vt;
+      for (int q = 0; q < 3; ++q) { pw[6 * k + q] = o.lc[q]; pw[6 * k + 3 + q] = o.lt[q]; }
+      if (!o.touching) {
+        if (plaw[k].kt > 0) sdf += 0.5 * ft_prev * ft_prev / plaw[k].kt;
+        pds[k] = 0;
+      } else {
+        pds[k] = plaw[k].kt > 0 ? 0.5 * (o.ft * o.ft - ft_prev * ft_prev) / plaw[k].kt : 0;
+      }
     }
     part_dd[blk] = sdd;
     part_df[blk] = sdf;
@@ -410,13 +426,28 @@ void Solver::step() {
       double* g = &ef[6 * e];
       for (int q = 0; q < 6; ++q) g[q] = o.f[q];
       sv += o.visc_power;
+      if (eks[e] != 0) {
+        const double a = X[1] - X[0], b = X[2] - X[0], c = Y[1] - Y[0], d = Y[2] - Y[0];
+        const double J = (a * d - b * c) / (2 * ref[e].area);
+        // viscous part of the stress, kept for the work over the step
+        double sxx = 0, syy = 0, sxy = 0;
+        if (J > 0) {
+          const double F00 = a * ref[e].dinv[0] + b * ref[e].dinv[2], F01 = a * ref[e].dinv[1] + b * ref[e].dinv[3];
+          const double F10 = c * ref[e].dinv[0] + d * ref[e].dinv[2], F11 = c * ref[e].dinv[1] + d * ref[e].dinv[3];
+          const double iJ = 1.0 / J, lnJ = std::log(J), mJ = emu[e] * iJ, vol = elam[e] * lnJ * iJ;
+          sxx = o.s[0] - (mJ * (F00 * F00 + F01 * F01 - 1.0) + vol);
+          syy = o.s[1] - (mJ * (F10 * F10 + F11 * F11 - 1.0) + vol);
+          sxy = o.s[2] - mJ * (F00 * F10 + F01 * F11);
+        }
+        esv[3 * e] = sxx; esv[3 * e + 1] = syy; esv[3 * e + 2] = sxy;
+      }
       if (have_c)
         for (int32_t q = cadj_start[e]; q < cadj_start[e + 1]; ++q) {
           const double* cf = &pforce[12 * (cadj[q] >> 1) + 6 * (cadj[q] & 1)];
           for (int r = 0; r < 6; ++r) g[r] += cf[r];
         }
     }
-    part_v[blk] = sv * dt;
+    part_v[blk] = 0.5 * sv * dt; // first half of the trapezoid in v
     part_bad[blk] = bad;
   }
   for (std::size_t b = 0; b < nbe; ++b) {
@@ -450,6 +481,12 @@ void Solver::step() {
         fx[slave_of[i]] += fx[i]; fy[slave_of[i]] += fy[i];
         fx[i] = 0; fy[i] = 0;
       }
+  timing.update += now() - t3;
+}
+
+void Solver::advance() {
+  const double t3 = now();
+  const double gx = scene.gravity[0], gy = scene.gravity[1];
   // load edge: one rigid body in y (Newton with N L and the block reaction)
   if (gouge_kind) {
     double F = load_force, M = load_mass_extra;
@@ -490,7 +527,6 @@ void Solver::step() {
         w += h * (fext_y[i] + m * gy) * 0.5 * (oy + nyv);
       }
       vx[i] = nxv; vy[i] = nyv;
-      x[i] += h * nxv; y[i] += h * nyv;
       sw += w;
       swa += std::fabs(w);
       vm = std::max(vm, std::max(std::fabs(nxv), std::fabs(nyv)));
@@ -505,9 +541,17 @@ void Solver::step() {
   }
   if (period > 0)
     for (std::size_t i = 0; i < nn; ++i)
+      if (slave_of[i] >= 0) { vx[i] = vx[slave_of[i]]; vy[i] = vy[slave_of[i]]; }
+  dissipation_work();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < nn; ++i) {
+    x[i] += h * vx[i];
+    y[i] += h * vy[i];
+  }
+  if (period > 0)
+    for (std::size_t i = 0; i < nn; ++i)
       if (slave_of[i] >= 0) {
         const int32_t m = slave_of[i];
-        vx[i] = vx[m]; vy[i] = vy[m];
         x[i] = x[m] + (mesh.x[i] - mesh.x[m]);
         y[i] = y[m] + (mesh.y[i] - mesh.y[m]);
       }
@@ -523,6 +567,61 @@ void Solver::step() {
       if (!std::isfinite(x[i]) || !std::isfinite(y[i])) fail_node(int32_t(i), "has a non-finite position");
   }
   timing.update += now() - t3;
+}
+
+// Work of the damping and friction forces over the step, with the trapezoid
+// (v(t - dt/2) + v(t + dt/2)) / 2 of the leapfrog energy identity, on the
+// geometry at t. Contact damping and the viscous stress go to acc_damp; the
+// friction force's work less the change of its spring energy to acc_fric.
+void Solver::dissipation_work() {
+  const std::size_t np = pa.size(), nbp = nblocks(np);
+  std::vector<double> pd(nbp, 0), pf(nbp, 0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t blk = 0; blk < nbp; ++blk) {
+    double sd = 0, sf = 0;
+    const std::size_t k1 = std::min(np, (blk + 1) * kBlock);
+    for (std::size_t k = blk * kBlock; k < k1; ++k) {
+      if (!ptouch[k]) continue;
+      const int32_t* ta = &tri[3 * pa[k]];
+      const int32_t* tb = &tri[3 * pb[k]];
+      const double* w = &pw[6 * k];
+      double rx = 0, ry = 0;
+      for (int q = 0; q < 3; ++q) {
+        rx += w[q] * vx[ta[q]] - w[3 + q] * vx[tb[q]];
+        ry += w[q] * vy[ta[q]] - w[3 + q] * vy[tb[q]];
+      }
+      const double vn = rx * pnx[k] + ry * pny[k], vt = -rx * pny[k] + ry * pnx[k];
+      sd -= pfd[k] * 0.5 * (pvn[k] + vn) * dt;
+      sf -= pft[k] * 0.5 * (pvt[k] + vt) * dt + pds[k];
+    }
+    pd[blk] = sd;
+    pf[blk] = sf;
+  }
+  for (std::size_t b = 0; b < nbp; ++b) { acc_damp += pd[b]; acc_fric += pf[b]; }
+  if (!any_viscous) return;
+  const std::size_t nbe = nblocks(ne);
+  std::vector<double> pe(nbe, 0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t blk = 0; blk < nbe; ++blk) {
+    double s = 0;
+    const std::size_t e1 = std::min(ne, (blk + 1) * kBlock);
+    for (std::size_t e = blk * kBlock; e < e1; ++e) {
+      if (eks[e] == 0) continue;
+      const int32_t* tn = &tri[3 * e];
+      const double a = x[tn[1]] - x[tn[0]], b = x[tn[2]] - x[tn[0]], c = y[tn[1]] - y[tn[0]], d = y[tn[2]] - y[tn[0]];
+      const double det = a * d - b * c;
+      if (!(det > 0)) continue;
+      const double id = 1.0 / det;
+      const double ua = vx[tn[1]] - vx[tn[0]], ub = vx[tn[2]] - vx[tn[0]], va = vy[tn[1]] - vy[tn[0]],
+                   vb = vy[tn[2]] - vy[tn[0]];
+      const double L00 = (ua * d - ub * c) * id, L01 = (-ua * b + ub * a) * id;
+      const double L10 = (va * d - vb * c) * id, L11 = (-va * b + vb * a) * id;
+      const double* sv = &esv[3 * e];
+      s += 0.5 * det * (sv[0] * L00 + sv[1] * L11 + sv[2] * (L01 + L10));
+    }
+    pe[blk] = 0.5 * s * dt;
+  }
+  for (std::size_t b = 0; b < nbe; ++b) acc_damp += pe[b];
 }
 
 Energies Solver::energies() const {

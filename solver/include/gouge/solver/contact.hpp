@@ -32,8 +32,9 @@ struct PairOut {
   double fn;       ///< normal force magnitude on c (potential + damping, >= 0) [N/m]
   double nx, ny;   ///< unit normal, pointing from t towards c
   double ft;       ///< updated tangential spring force along (-ny, nx) [N/m]
-  double dissip_damp;  ///< energy dissipated by normal damping this step [J/m]
-  double dissip_fric;  ///< energy dissipated by slip this step [J/m]
+  double fd;           ///< normal damping force on c along n (<= 0 pulls) [N/m]
+  double vn, vt;       ///< relative velocity of c w.r.t. t at the contact point [m/s]
+  double lc[3], lt[3]; ///< barycentric weights of the contact point in c and t
   bool touching;
   bool sliding;
 };

@@ -64,7 +64,9 @@ public:
   Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p = {});
 
   // ---- one step and its parts -------------------------------------------
-  void step();                   ///< one leapfrog step (forces at t, v at t+dt/2, x at t+dt)
+  void step();                   ///< one leapfrog step: forces() then advance()
+  void forces();                 ///< contact + element forces at the current state into fx, fy
+  void advance();                ///< velocities to t+dt/2, positions to t+dt, constraints
   RunSummary run(const RunOptions& o);
   Energies energies() const;     ///< the book at the current state
   void set_stage(int stage);     ///< 0 consolidation (V0 = 0), 1 shear
@@ -121,7 +123,10 @@ private:
   std::vector<int32_t> nadj_start, nadj;  // node -> 3e+local
   std::vector<int32_t> cadj_start, cadj;  // element -> 2k+side for the pair list
   std::vector<double> ef;                 // 6 per element
-  std::vector<double> pdd, pdf;           // per pair dissipation this step
+  std::vector<double> pfd, pvn, pvt, pds, pw; // per pair: damping force, velocities, spring-energy change, weights
+  std::vector<double> esv;                // viscous stress per element (3)
+  bool any_viscous = false;
+  void dissipation_work();
   std::vector<double> load_set_f;         // per load (bodies): per-node force share
   BroadPhase bp;
   double disp_acc = 1e300;

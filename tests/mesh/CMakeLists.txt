@@ -1,0 +1,3 @@
+add_executable(test_mesh test_mesh.cpp)
+target_link_libraries(test_mesh PRIVATE gouge_mesh gouge_scene gouge_geometry gouge_test_main)
+catch_discover_tests(test_mesh PROPERTIES LABELS unit)

@@ -1,0 +1,278 @@
+// Unit tests of the potential contact, friction, periodic wrap, the blow-up
+// detector and bitwise reproducibility.
+#include "helpers.hpp"
+
+#include "gouge/solver/contact.hpp"
+#include "gouge/solver/solver.hpp"
+
+#include <catch2/catch.hpp>
+#include <omp.h>
+
+#include <cstring>
+
+using namespace gouge;
+using namespace gouge::solver;
+
+namespace {
+struct TwoDisks {
+  mesh::Mesh M;
+  scene::Scene S = test::bodies_scene();
+  TwoDisks(double gap, double v, double xi = 0, double rot = 0.1) {
+    const double r = 0.7e-3;
+    test::add_fan(M, S, "a", 0, 0, r, 24, 0.0);
+    test::add_fan(M, S, "b", 2 * r + gap, 0.2 * r, r, 24, rot);
+    S.bodies[0].velocity = {v, 0};
+    S.bodies[1].velocity = {-v, 0.1 * v};
+    S.bodies[1].angular_velocity = 30;
+    S.contact.normal_damping = xi;
+    S.run.duration = 1;
+  }
+};
+
+void momentum(const Solver& s, double& px, double& py, double& L) {
+  px = py = L = 0;
+  for (std::size_t i = 0; i < s.nn; ++i) {
+    px += s.mass[i] * s.vx[i];
+    py += s.mass[i] * s.vy[i];
+    L += s.mass[i] * (s.x[i] * s.vy[i] - s.y[i] * s.vx[i]);
+  }
+}
+} // namespace
+
+TEST_CASE("potential contact forces are equal and opposite and carry no net moment", "[contact][unit]") {
+  const double cx[3] = {0, 1e-3, 0.2e-3}, cy[3] = {0, 0, 0.8e-3};
+  for (double d : {0.15e-3, 0.2e-3, 0.3e-3}) {
+    const double tx[3] = {0.5e-3, 1.3e-3, 0.9e-3}, ty[3] = {0.6e-3 - d, 0.3e-3 - d, 1.2e-3 - d};
+    double f[12], px, py;
+    REQUIRE(potential_force(cx, cy, tx, ty, 1e11, f, &px, &py));
+    double sx = 0, sy = 0, mz = 0, fm = 0;
+    const double* X[2] = {cx, tx};
+    const double* Y[2] = {cy, ty};
+    for (int k = 0; k < 6; ++k) {
+      sx += f[2 * k]; sy += f[2 * k + 1];
+      mz += X[k / 3][k % 3] * f[2 * k + 1] - Y[k / 3][k % 3] * f[2 * k];
+      fm = std::max(fm, std::hypot(f[2 * k], f[2 * k + 1]));
+    }
+    INFO("depth " << d);
+    CHECK(std::fabs(sx) < 1e-13 * fm);
+    CHECK(std::fabs(sy) < 1e-13 * fm);
+    CHECK(std::fabs(mz) < 1e-12 * fm * 1e-3);
+    // repulsive: the force on c points away from t
+    const double fcx = f[0] + f[2] + f[4], fcy = f[1] + f[3] + f[5];
+    const double dx = (cx[0] + cx[1] + cx[2] - tx[0] - tx[1] - tx[2]) / 3,
+                 dy = (cy[0] + cy[1] + cy[2] - ty[0] - ty[1] - ty[2]) / 3;
+    CHECK(fcx * dx + fcy * dy > 0);
+    // energy: the force is minus the gradient of the potential under a translation of c
+    const double h = 1e-9;
+    double cxp[3], cxm[3];
+    for (int k = 0; k < 3; ++k) { cxp[k] = cx[k] + h; cxm[k] = cx[k] - h; }
+    const double dU = (potential_energy(cxp, cy, tx, ty, 1e11) - potential_energy(cxm, cy, tx, ty, 1e11)) / (2 * h);
+    CHECK(-dU == Approx(fcx).epsilon(1e-4));
+  }
+  // separated triangles: no force
+  const double tx[3] = {2e-3, 3e-3, 2.5e-3}, ty[3] = {0, 0, 1e-3};
+  double f[12];
+  CHECK_FALSE(potential_force(cx, cy, tx, ty, 1e11, f));
+}
+
+TEST_CASE("two-disk collision conserves momentum to round-off and energy without damping", "[contact][unit]") {
+  TwoDisks T(1e-6, 0.5);
+  Solver s(T.M, T.S);
+  double px0, py0, L0;
+  momentum(s, px0, py0, L0);
+  const auto E0 = s.energies();
+  const double e0 = E0.kinetic;
+  long touching_steps = 0;
+  double fn_max = 0;
+  for (int i = 0; i < 6000; ++i) {
+    s.step();
+    bool any = false;
+    for (std::size_t k = 0; k < s.pa.size(); ++k) {
+      any |= bool(s.ptouch[k]);
+      fn_max = std::max(fn_max, s.pfn[k]);
+    }
+    touching_steps += any;
+  }
+  double px, py, L;
+  momentum(s, px, py, L);
+  const double pscale = 0.5 * 2 * (s.mass.size() ? 1 : 0);
+  (void)pscale;
+  double msum = 0;
+  for (double m : s.mass) msum += m;
+  const double P = msum * 0.5;
+  INFO("touching steps " << touching_steps << ", fn_max " << fn_max);
+  REQUIRE(touching_steps > 50);
+  CHECK(std::fabs(px - px0) < 1e-12 * P);
+  CHECK(std::fabs(py - py0) < 1e-12 * P);
+  CHECK(std::fabs(L - L0) < 1e-12 * P * 1e-3);
+  const auto E = s.energies();
+  const double tot = E.kinetic + E.elastic + E.contact;
+  INFO("energy before " << e0 << " after " << tot << " (KE " << E.kinetic << ")");
+  CHECK(tot == Approx(e0).epsilon(0.01));
+  // bodies separate afterwards: b moves in +x relative to a
+  double va = 0, vb = 0, ma = 0, mb = 0;
+  for (int32_t i : T.M.node_sets.at("a.all")) { va += s.mass[i] * s.vx[i]; ma += s.mass[i]; }
+  for (int32_t i : T.M.node_sets.at("b.all")) { vb += s.mass[i] * s.vx[i]; mb += s.mass[i]; }
+  CHECK(vb / mb - va / ma > 0.5);
+}
+
+TEST_CASE("normal contact damping dissipates and the energy book closes", "[contact][unit]") {
+  TwoDisks T(1e-6, 0.5, 0.3);
+  Solver s(T.M, T.S);
+  for (int i = 0; i < 6000; ++i) s.step();
+  const auto E = s.energies();
+  INFO("KE " << E.kinetic << " elastic " << E.elastic << " damping " << E.damping << " initial " << E.initial);
+  CHECK(E.damping > 0.02 * E.initial);
+  CHECK(std::fabs(E.residual()) < 0.01 * E.initial);
+}
+
+TEST_CASE("pair friction: the spring sticks below mu fn and slides at mu fn", "[contact][friction][unit]") {
+  const double cx[3] = {0, 1e-3, 0.5e-3}, cy[3] = {-0.05e-3, -0.05e-3, 0.8e-3};
+  const double tx[3] = {0, 1e-3, 0.5e-3}, ty[3] = {0, 0, -0.8e-3};
+  const double z[3] = {0, 0, 0};
+  PairLaw law{1e11, 5e10, 0, 0.4};
+  PairOut o;
+  pair_eval(cx, cy, z, z, tx, ty, z, z, law, 0, 1e-8, o);
+  REQUIRE(o.touching);
+  const double fn = o.fn;
+  const double v_small[3] = {0.3 * law.mu * fn / (law.kt * 1e-8), 0.3 * law.mu * fn / (law.kt * 1e-8),
+                             0.3 * law.mu * fn / (law.kt * 1e-8)};
+  // velocity along x; tangent is (-ny, nx) with n ~ (0, 1), so ft ~ -kt v dt
+  pair_eval(cx, cy, v_small, z, tx, ty, z, z, law, 0, 1e-8, o);
+  CHECK_FALSE(o.sliding);
+  CHECK(std::fabs(o.ft) == Approx(0.3 * law.mu * fn).epsilon(0.05));
+  const double v_big[3] = {5 * v_small[0], 5 * v_small[0], 5 * v_small[0]};
+  pair_eval(cx, cy, v_big, z, tx, ty, z, z, law, 0, 1e-8, o);
+  CHECK(o.sliding);
+  CHECK(std::fabs(o.ft) == Approx(law.mu * o.fn).epsilon(1e-12));
+  CHECK(std::fabs(o.ft) < std::fabs(0.3 * law.mu * fn) * 5 * 1.01);
+}
+
+namespace {
+// A slider block pressed on a fixed base by force N and pulled by T.
+double slider_velocity(double T_over_muN, double& a_expected, double& mass) {
+  mesh::Mesh M;
+  auto S = test::bodies_scene(test::material(1e8, 0.25, 2500, 0.0));
+  const double w = 2e-3, h = 1e-3;
+  test::add_rect(M, S, "base", -2e-3, -1e-3, 8e-3, 1e-3, 16, 2, true);
+  test::add_rect(M, S, "slider", 0, 0.0, w, h, 4, 2);
+  S.contact.friction_block = 0.4;
+  S.contact.normal_damping = 0.5;
+  S.contact.penalty_factor = 30;
+  S.materials["m"].damping = 0.2;
+  const double N = 200, mu = 0.4; // [N/m]
+  scene::Load push;
+  push.nodes = "slider.top"; push.type = "force"; push.value = {T_over_muN * mu * N, -N};
+  push.time_function = "ramp"; push.duration = 2e-4; push.components = {true, true};
+  S.loads.push_back(push);
+  Solver s(M, S);
+  // slider's nodes rest exactly on the base top: lift it by its expected penetration
+  mass = 0;
+  for (int32_t i : M.node_sets.at("slider.all")) mass += s.mass[i];
+  a_expected = std::max(0.0, (T_over_muN - 1) * mu * N / mass);
+  double t_end = 6e-4, v0 = 0, t0 = 0;
+  while (s.t < t_end) {
+    s.step();
+    if (v0 == 0 && s.t >= 4e-4) {
+      for (int32_t i : M.node_sets.at("slider.all")) v0 += s.mass[i] * s.vx[i];
+      v0 /= mass;
+      t0 = s.t;
+    }
+  }
+  double v1 = 0;
+  for (int32_t i : M.node_sets.at("slider.all")) v1 += s.mass[i] * s.vx[i];
+  v1 /= mass;
+  return (v1 - v0) / (s.t - t0); // mean acceleration after the ramp
+}
+} // namespace
+
+TEST_CASE("block on a base: sticks below mu N, slides with a = (T - mu N)/m above", "[contact][friction][unit]") {
+  double a_exp, m;
+  const double a_stick = slider_velocity(0.5, a_exp, m);
+  const double a_slide = slider_velocity(1.5, a_exp, m);
+  INFO("stick accel " << a_stick << ", slide accel " << a_slide << " expected " << a_exp);
+  CHECK(std::fabs(a_stick) < 0.03 * a_exp);
+  CHECK(a_slide == Approx(a_exp).epsilon(0.1));
+}
+
+TEST_CASE("contacts wrap across the periodic boundary like an interior contact", "[contact][periodic][unit]") {
+  const double L = 10e-3, r = 0.7e-3;
+  auto make = [&](double xa, double xb, bool per) {
+    auto T = std::make_unique<TwoDisks>(0, 0);
+    T->M = mesh::Mesh();
+    T->S = test::bodies_scene();
+    test::add_fan(T->M, T->S, "a", xa, 0, r);
+    test::add_fan(T->M, T->S, "b", xb, 0.1e-3, r, 24, 0.05);
+    T->M.periodic_x = per;
+    T->M.period = per ? L : 0;
+    return T;
+  };
+  // a just inside x = L, b just past x = 0: they overlap through the seam
+  auto P = make(L - 0.69e-3, 0.69e-3, true);
+  auto Q = make(L / 2 - 0.69e-3, L / 2 + 0.69e-3, false);
+  Solver sp(P->M, P->S), sq(Q->M, Q->S);
+  sp.forces();
+  sq.forces();
+  std::size_t touching = 0;
+  for (auto t : sp.ptouch) touching += t;
+  REQUIRE(touching > 0);
+  double fm = 0;
+  for (std::size_t i = 0; i < sq.nn; ++i) fm = std::max(fm, std::hypot(sq.fx[i], sq.fy[i]));
+  REQUIRE(fm > 0);
+  for (std::size_t i = 0; i < sp.nn; ++i) {
+    CHECK(sp.fx[i] == Approx(sq.fx[i]).margin(1e-9 * fm));
+    CHECK(sp.fy[i] == Approx(sq.fy[i]).margin(1e-9 * fm));
+  }
+  // a is pushed towards -x (away from the seam), b towards +x
+  double fa = 0;
+  for (int32_t i : P->M.node_sets.at("a.all")) fa += sp.fx[i];
+  CHECK(fa < 0);
+}
+
+TEST_CASE("blow-up detector names the element, the time and the time step", "[robustness][unit]") {
+  TwoDisks T(1e-6, 0.5);
+  Solver probe(T.M, T.S);
+  SolverParams p;
+  p.dt_override = 1.5 * probe.dt_element;
+  Solver s(T.M, T.S, p);
+  std::string msg;
+  try {
+    for (int i = 0; i < 20000; ++i) s.step();
+    RunOptions o;
+    o.progress = false;
+    o.max_steps = 1;
+    s.run(o);
+  } catch (const SolverError& e) {
+    msg = e.what();
+  }
+  INFO(msg);
+  REQUIRE_FALSE(msg.empty());
+  CHECK_THAT(msg, Catch::Contains("t = "));
+  CHECK_THAT(msg, Catch::Contains("time step"));
+  CHECK((msg.find("element ") != std::string::npos || msg.find("node ") != std::string::npos ||
+         msg.find("energy") != std::string::npos));
+}
+
+TEST_CASE("runs are bitwise identical on rerun and across thread counts", "[determinism][unit]") {
+  auto run = [](int threads) {
+    TwoDisks T(1e-6, 0.5, 0.1);
+    T.S.contact.friction_grain = 0.3;
+    T.S.materials["m"].damping = 0.05;
+    Solver s(T.M, T.S);
+    omp_set_num_threads(threads);
+    for (int i = 0; i < 3000; ++i) s.step();
+    omp_set_num_threads(omp_get_num_procs());
+    std::vector<double> st = s.x;
+    st.insert(st.end(), s.y.begin(), s.y.end());
+    st.insert(st.end(), s.vx.begin(), s.vx.end());
+    st.insert(st.end(), s.vy.begin(), s.vy.end());
+    const auto E = s.energies();
+    st.push_back(E.damping);
+    st.push_back(E.friction);
+    return st;
+  };
+  const auto a = run(1), b = run(1), c = run(2);
+  REQUIRE(a.size() == b.size());
+  CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+  CHECK(std::memcmp(a.data(), c.data(), a.size() * sizeof(double)) == 0);
+}

@@ -1,0 +1,169 @@
+// Unit tests of the CST kernel and the time-step estimate.
+#include "helpers.hpp"
+
+#include "gouge/solver/cst.hpp"
+#include "gouge/solver/solver.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <random>
+
+using namespace gouge;
+using namespace gouge::solver;
+
+namespace {
+// Analytic neo-Hookean Cauchy stress for a homogeneous F.
+void nh_stress(const double F[4], double mu, double lam, double s[3]) {
+  const double J = F[0] * F[3] - F[1] * F[2];
+  const double Bxx = F[0] * F[0] + F[1] * F[1], Byy = F[2] * F[2] + F[3] * F[3], Bxy = F[0] * F[2] + F[1] * F[3];
+  s[0] = mu / J * (Bxx - 1) + lam * std::log(J) / J;
+  s[1] = mu / J * (Byy - 1) + lam * std::log(J) / J;
+  s[2] = mu / J * Bxy;
+}
+} // namespace
+
+TEST_CASE("CST patch test: affine field gives exact uniform stress and balanced interior nodes", "[cst][unit]") {
+  // 3 x 3 rectangle patch with its interior nodes moved off the grid.
+  mesh::Mesh M;
+  auto S = test::bodies_scene();
+  test::add_rect(M, S, "patch", 0, 0, 1e-2, 1e-2, 3, 3);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-0.25e-2 / 3, 0.25e-2 / 3);
+  for (std::size_t i = 0; i < M.x.size(); ++i) {
+    const bool edge = M.x[i] == 0 || M.y[i] == 0 || std::fabs(M.x[i] - 1e-2) < 1e-12 || std::fabs(M.y[i] - 1e-2) < 1e-12;
+    if (!edge) { M.x[i] += U(rng); M.y[i] += U(rng); }
+  }
+  Solver sv(M, S);
+  const double F[4] = {1.003, 0.002, -0.001, 0.996}; // small finite strain with rotation
+  for (std::size_t i = 0; i < sv.nn; ++i) {
+    sv.x[i] = F[0] * M.x[i] + F[1] * M.y[i];
+    sv.y[i] = F[2] * M.x[i] + F[3] * M.y[i];
+  }
+  double s_exact[3];
+  nh_stress(F, sv.emu[0], sv.elam[0], s_exact);
+  const double tol = 1e-9 * std::fabs(s_exact[0]) + 1e-6;
+  for (std::size_t e = 0; e < sv.ne; ++e) {
+    const int32_t* t = &sv.tri[3 * e];
+    const double X[3] = {sv.x[t[0]], sv.x[t[1]], sv.x[t[2]]}, Y[3] = {sv.y[t[0]], sv.y[t[1]], sv.y[t[2]]};
+    const double Z[3] = {0, 0, 0};
+    CstOut o;
+    cst_eval(X, Y, Z, Z, sv.ref[e], sv.emu[e], sv.elam[e], sv.eks[e], o);
+    for (int k = 0; k < 3; ++k) REQUIRE(o.s[k] == Approx(s_exact[k]).margin(tol));
+  }
+  sv.forces();
+  const double fscale = std::fabs(s_exact[0]) * 1e-2;
+  for (std::size_t i = 0; i < sv.nn; ++i) {
+    const bool edge = M.x[i] == 0 || M.y[i] == 0 || std::fabs(M.x[i] - 1e-2) < 1e-12 || std::fabs(M.y[i] - 1e-2) < 1e-12;
+    if (edge) continue;
+    CHECK(std::fabs(sv.fx[i]) < 1e-10 * fscale);
+    CHECK(std::fabs(sv.fy[i]) < 1e-10 * fscale);
+  }
+}
+
+TEST_CASE("CST carries no stress under large rigid rotations, also while spinning", "[cst][unit]") {
+  const double X[3] = {0, 1e-3, 0.3e-3}, Y[3] = {0, 0.1e-3, 0.8e-3};
+  CstRef r;
+  REQUIRE(cst_reference(X, Y, r));
+  const double mu = 4e8, lam = 4e8, ks = 50;
+  for (double th : {0.3, M_PI / 2, 2.0, M_PI, 4.5}) {
+    const double c = std::cos(th), s = std::sin(th), w = 120.0; // also spinning at w rad/s
+    double x[3], y[3], vx[3], vy[3];
+    for (int k = 0; k < 3; ++k) {
+      x[k] = 0.7 + c * X[k] - s * Y[k];
+      y[k] = -0.2 + s * X[k] + c * Y[k];
+      vx[k] = 3.0 - w * (y[k] + 0.2);
+      vy[k] = -1.0 + w * (x[k] - 0.7);
+    }
+    CstOut o;
+    cst_eval(x, y, vx, vy, r, mu, lam, ks, o);
+    INFO("theta = " << th);
+    for (int k = 0; k < 3; ++k) CHECK(std::fabs(o.s[k]) < 1e-9 * mu);
+    CHECK(o.visc_power < 1e-12);
+    CHECK(std::fabs(cst_energy(x, y, r, mu, lam)) < 1e-15 * mu * r.area);
+  }
+}
+
+TEST_CASE("CST nodal forces sum to zero and carry no moment", "[cst][unit]") {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-1, 1);
+  const double X[3] = {0, 1e-3, 0.2e-3}, Y[3] = {0, 0, 0.9e-3};
+  CstRef r;
+  REQUIRE(cst_reference(X, Y, r));
+  for (int trial = 0; trial < 100; ++trial) {
+    double x[3], y[3], vx[3], vy[3];
+    for (int k = 0; k < 3; ++k) {
+      x[k] = X[k] + 1e-4 * U(rng);
+      y[k] = Y[k] + 1e-4 * U(rng);
+      vx[k] = U(rng); vy[k] = U(rng);
+    }
+    CstOut o;
+    cst_eval(x, y, vx, vy, r, 4e8, 6e8, 30, o);
+    REQUIRE(o.J > 0);
+    double sx = 0, sy = 0, mz = 0, fmax = 0;
+    for (int k = 0; k < 3; ++k) {
+      sx += o.f[2 * k]; sy += o.f[2 * k + 1];
+      mz += x[k] * o.f[2 * k + 1] - y[k] * o.f[2 * k];
+      fmax = std::max(fmax, std::hypot(o.f[2 * k], o.f[2 * k + 1]));
+    }
+    CHECK(std::fabs(sx) <= 1e-15 * fmax);
+    CHECK(std::fabs(sy) <= 1e-15 * fmax);
+    CHECK(std::fabs(mz) <= 1e-12 * fmax * 1e-3);
+  }
+}
+
+TEST_CASE("lumped-mass CST frequency: 0.82 h_min / c_p for an equilateral element and a fan wedge", "[cst][unit]") {
+  const double E = 1e9, nu = 0.25, rho = 2500;
+  const double lam = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+  const double cp = std::sqrt((lam + 2 * mu) / rho);
+  const double Xe[3] = {0, 1, 0.5}, Ye[3] = {0, 0, std::sqrt(3.0) / 2};
+  const double ratio_e = 2.0 / cst_omega_max(Xe, Ye, rho, E, nu) / (tri_min_altitude(Xe, Ye) / cp);
+  const double a = 2 * M_PI / 24;
+  const double Xf[3] = {0, 1, std::cos(a)}, Yf[3] = {0, 0, std::sin(a)};
+  const double ratio_f = 2.0 / cst_omega_max(Xf, Yf, rho, E, nu) / (tri_min_altitude(Xf, Yf) / cp);
+  INFO("equilateral " << ratio_e << ", 24-fan wedge " << ratio_f);
+  CHECK(ratio_e == Approx(0.82).margin(0.03));
+  CHECK(ratio_f == Approx(0.82).margin(0.06));
+}
+
+namespace {
+// Runs a single free element from a random velocity field; returns the final
+// energy over the initial one (or 1e30 when the solver stops on a blow-up).
+double single_element_growth(double dt_factor, double& dt_el) {
+  mesh::Mesh M;
+  auto S = test::bodies_scene();
+  M.x = {0, 1e-3, 0.35e-3};
+  M.y = {0, 0.05e-3, 0.8e-3};
+  M.tri = {0, 1, 2};
+  M.body = {0};
+  M.particle = {-1};
+  M.bodies.push_back({"t", mesh::BodyKind::solid, "m"});
+  M.node_sets["t.all"] = {0, 1, 2};
+  scene::BodySpec b;
+  b.name = "t"; b.shape = "rectangle"; b.material = "m";
+  S.bodies.push_back(b);
+  Solver probe(M, S);
+  dt_el = probe.dt_element;
+  SolverParams p;
+  p.dt_override = dt_factor * probe.dt_element;
+  Solver sv(M, S, p);
+  const double v[6] = {1e-3, -0.5e-3, -0.7e-3, 0.9e-3, 0.2e-3, -0.3e-3};
+  for (int k = 0; k < 3; ++k) { sv.vx[k] = v[2 * k]; sv.vy[k] = v[2 * k + 1]; }
+  const double e0 = sv.energies().kinetic;
+  try {
+    for (int i = 0; i < 400; ++i) sv.step();
+  } catch (const SolverError&) {
+    return 1e30;
+  }
+  const auto E = sv.energies();
+  return (E.kinetic + E.elastic) / e0;
+}
+} // namespace
+
+TEST_CASE("dt estimate matches the observed single-element stability limit", "[cst][dt][unit]") {
+  double dt_el = 0;
+  const double below = single_element_growth(0.98, dt_el);
+  const double above = single_element_growth(1.03, dt_el);
+  INFO("dt_element = " << dt_el << " s; energy ratio at 0.98: " << below << ", at 1.03: " << above);
+  CHECK(below < 2.0);
+  CHECK(above > 1e3);
+}

@@ -46,8 +46,9 @@ void add_run(CLI::App& app, Action& action) {
       const int nt = threads > 0 ? threads : (s.run.threads > 0 ? s.run.threads : omp_get_num_procs());
       omp_set_num_threads(nt);
       solver::Solver sv(m, s);
-      std::fprintf(stderr, "gouge run: %zu elements, %zu nodes, dt = %.4g s (stable %.4g s, safety %.2f), %d threads\n",
-                   sv.ne, sv.nn, sv.dt, sv.dt_stable, s.run.dt_safety, nt);
+      std::fprintf(stderr, "gouge run: %zu elements, %zu nodes, dt = %.4g s (stable %.4g s, safety %.2f), %d threads, "
+                   "consolidation damping %.3g 1/s\n",
+                   sv.ne, sv.nn, sv.dt, sv.dt_stable, s.run.dt_safety, nt, sv.mass_damping);
       solver::RunOptions o;
       o.out_dir = dir;
       o.max_steps = steps;

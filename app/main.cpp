@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
   add_mesh(app, action);
   add_run(app, action);
   add_bench(app, action);
+  add_analyze(app, action);
+  add_export(app, action);
+  add_render(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

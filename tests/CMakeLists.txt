@@ -8,7 +8,7 @@ target_compile_definitions(gouge_test_main PUBLIC
   GOUGE_BINARY_DIR="${CMAKE_BINARY_DIR}"
   GOUGE_PYTHON="${GOUGE_PYTHON}")
 
-foreach(sub scene geometry mesh solver cli)
+foreach(sub scene geometry mesh solver postproc cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

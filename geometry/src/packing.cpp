@@ -1,26 +1,27 @@
 // Dense bidisperse disk packing between two rough faces.
 //
-// Method: soft-disk jamming by energy minimisation, the protocol of O'Hern,
-// Silbert, Liu & Nagel, PRE 68, 011306 (2003), with the FIRE minimiser of
-// Bitzek et al., PRL 97, 170201 (2006) in the semi-implicit form of Guenole et
-// al., Comput. Mater. Sci. 175, 109584 (2020). Random sequential addition
-// saturates near 0.55 in 2-D, far below the ~0.84 of random close packing of
-// bidisperse disks (O'Hern 2003), so it cannot reach the 0.80 the FDEM scene
-// needs. Here:
-//   1. N is chosen from the gap area and a target fraction slightly above
-//      jamming, sizes are shuffled by the seed;
-//   2. centres are placed uniformly in the gap with shrunken radii s r and the
-//      radii are grown to s = 1 in small steps, each followed by a partial FIRE
-//      relaxation of the harmonic overlap energy (disks, faces, walls);
-//   3. at s = 1 the over-full pack is jammed; the most compressed disks are
-//      removed a few at a time (keeping the small:large ratio) and the pack is
-//      relaxed again, until no contact overlaps;
-//   4. the result is checked exactly against the true radii plus `gap`, with
-//      CGAL's point-segment distance for the faces; any disk still violating
-//      it is removed, so the returned pack always satisfies the clearance.
+// Method: soft-disk jamming. Random sequential addition saturates near 0.55 in
+// 2-D, far below the ~0.84 of random close packing of bidisperse disks
+// (O'Hern, Silbert, Liu & Nagel, PRE 68, 011306 (2003)), so it cannot reach
+// the 0.80 the FDEM scene needs. Here, in units of d_small with unit stiffness
+// and mass and a harmonic overlap energy (disk-disk, disk-face, disk-wall):
+//   1. N is chosen from the gap area at a fraction just below bulk jamming;
+//      sizes are shuffled by the seed; centres are placed uniformly in the gap
+//      with radii s r, s = 0.65;
+//   2. thermal growth: molecular dynamics at a small temperature while s grows
+//      to 1, growth pausing at the pack's pressure limit and the most
+//      compressed disk removed when it stays stuck; then cooling (anneal);
+//   3. athermal quench with FIRE (Bitzek et al., PRL 97, 170201 (2006), in the
+//      semi-implicit form of Guenole et al., Comput. Mater. Sci. 175, 109584
+//      (2020)); while it stays jammed the most compressed disks are removed,
+//      keeping the small:large ratio;
+//   4. an exact check against the true radii plus `gap`, with CGAL's
+//      point-segment distance for the faces; any disk still violating it is
+//      removed, so the returned pack always satisfies the clearance.
 // CGAL's Kd_tree with a Fuzzy_sphere query builds the Verlet neighbour lists
 // (with periodic images in x), so a sweep costs O(N) and a rebuild O(N log N).
-// Lengths are scaled by d_small inside; stiffness and mass are 1.
+// The faces' segments are binned along x for the same reason.
+// Measured fractions and timings: geometry/README-packing.md.
 #include "gouge/geometry/packing.hpp"
 
 #include <CGAL/Fuzzy_sphere.h>
@@ -34,7 +35,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -701,8 +701,9 @@ PackingResult Packer::run() {
   Rng rng(p_.seed + 0x632be59bd9b4e019ULL * static_cast<uint64_t>(attempt_));
   const double ratio = p_.number_ratio;
   const double a_mean = kPi * (ratio * rs_ * rs_ + rl_ * rl_) / (ratio + 1);
-  // Start above jamming (~0.84 for bidisperse disks, O'Hern 2003) so that the
-  // removal of compressed disks, not the initial guess, sets the density.
+  // Just below bulk jamming (~0.84, O'Hern 2003) but above what a layer a few
+  // grains thick jams at (its faces cost ~0.03): the removal of compressed
+  // disks, not this guess, sets the final density (README-packing.md).
   const double phi_start = 0.835;
   const int n0 = std::max(1, static_cast<int>(std::lround(phi_start * gap_area_ / a_mean)));
   target_large_ = static_cast<int>(std::lround(n0 / (ratio + 1)));
@@ -720,10 +721,10 @@ PackingResult Packer::run() {
     std::fprintf(stderr, "pack_disks: %d disks (%d small, %d large) in gap area %.4g m^2, growing from s = %.3f\n",
                  n0, target_small_, target_large_, gap_area_ * unit_ * unit_, s0);
 
-  // Thermal growth with a budget of ~6e6 disk-steps (~0.3 s), 8000 to 60000
+  // Thermal growth with a budget of ~6e6 disk-steps (~0.5 s), 8000 to 60000
   // steps: longer anneals gained little in the measurements (README).
   const double temperature = 1e-5; // thermal overlaps ~ sqrt(T) = 0.3 % of d_small
-  const long budget = std::max(8000L, std::min(60000L, static_cast<long>(6e6 / n0)));
+  const long budget = std::max(20000L, std::min(60000L, static_cast<long>(6e6 / n0)));
   anneal(rng, s0, temperature, budget);
 
   // Athermal quench; while it stays jammed remove the most compressed disks.

@@ -458,7 +458,7 @@ const Table<Scene>& scene_table() {
            [](Scene& s) -> double& { return s.grains.number_ratio; });
     mark(G);
     t.integer(
-        "grains.triangles", "-", 24, 3, 100000, "constant-strain triangles per disk",
+        "grains.triangles", "-", 24, 6, 100000, "constant-strain triangles per disk",
         [](Scene& s, int64_t v) { s.grains.triangles = int(v); },
         [](Scene& s) { return int64_t(s.grains.triangles); });
     mark(G);
@@ -587,7 +587,7 @@ const Table<BodySpec>& body_table() {
     t.real("radius", "m", 1e-3, 0, true, 10, false, "disk radius",
            [](BodySpec& b) -> double& { return b.radius; });
     t.integer(
-        "triangles", "-", 24, 3, 1000000, "disk: constant-strain triangles",
+        "triangles", "-", 24, 6, 1000000, "disk: constant-strain triangles",
         [](BodySpec& b, int64_t v) { b.triangles = int(v); },
         [](BodySpec& b) { return int64_t(b.triangles); });
     t.choice("pattern", "fan", {"fan", "ring"}, "disk: fan or ring (N = 6 k^2)",

@@ -245,6 +245,19 @@ void Solver::build(const SolverParams& p) {
 
 void Solver::set_stage(int s) {
   stage = s;
+  if (s == 0) {
+    double c = prm.consolidation_damping;
+    if (c < 0 && gouge_kind) {
+      const auto& m = scene.lower;
+      const double lam = m.youngs_modulus * m.poisson_ratio / ((1 + m.poisson_ratio) * (1 - 2 * m.poisson_ratio));
+      const double mu = m.youngs_modulus / (2 * (1 + m.poisson_ratio));
+      const double cp = std::sqrt((lam + 2 * mu) / (m.density * (scene.run.mass_scaling > 0 ? scene.run.mass_scaling : 1)));
+      c = cp / (scene.geometry.layer_thickness + 2 * scene.geometry.block_thickness);
+    }
+    mass_damping = std::max(0.0, c);
+  } else {
+    mass_damping = prm.shear_damping;
+  }
   drive_v = (gouge_kind && s == 1) ? scene.drive.velocity : 0.0;
 }
 
@@ -358,7 +371,7 @@ void Solver::forces() {
   const std::size_t np = pa.size();
   const std::size_t nbp = nblocks(np);
   std::vector<double> part_dd(nbp, 0), part_df(nbp, 0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (np > std::size_t(prm.parallel_min))
   for (std::size_t blk = 0; blk < nbp; ++blk) {
     double sdd = 0, sdf = 0;
     const std::size_t k1 = std::min(np, (blk + 1) * kBlock);
@@ -411,7 +424,7 @@ void Solver::forces() {
   std::vector<double> part_v(nbe, 0);
   std::vector<int32_t> part_bad(nbe, -1);
   const bool have_c = !cadj_start.empty();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ne > std::size_t(prm.parallel_min))
   for (std::size_t blk = 0; blk < nbe; ++blk) {
     double sv = 0;
     int32_t bad = -1;
@@ -466,7 +479,7 @@ void Solver::forces() {
   // ---- nodal forces ------------------------------------------------------------
   apply_loads();
   const double gx = scene.gravity[0], gy = scene.gravity[1];
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nn > std::size_t(prm.parallel_min))
   for (std::size_t i = 0; i < nn; ++i) {
     double sx = fext_x[i], sy = fext_y[i];
     for (int32_t q = nadj_start[i]; q < nadj_start[i + 1]; ++q) {
@@ -492,25 +505,27 @@ void Solver::advance() {
     double F = load_force, M = load_mass_extra;
     for (int32_t i : load_nodes) { F += fy[i] + mass[i] * gy; M += mass[i]; }
     const double vold = load_v;
+    F -= mass_damping * M * vold;
     load_v = vold + dt * F / M;
     for (int32_t i : load_nodes) pvy[i] = load_v;
     acc_boundary += load_force * 0.5 * (vold + load_v) * dt;
     acc_boundary_abs += std::fabs(load_force * 0.5 * (vold + load_v) * dt);
+    acc_damp += mass_damping * M * vold * 0.5 * (vold + load_v) * dt;
     if (gy != 0) acc_boundary += load_mass_extra * gy * 0.5 * (vold + load_v) * dt;
   }
   // ---- update ------------------------------------------------------------------
   const std::size_t nbn = nblocks(nn);
-  std::vector<double> part_w(nbn, 0), part_wa(nbn, 0), part_vm(nbn, 0);
-  const double h = dt;
-#pragma omp parallel for schedule(static)
+  std::vector<double> part_w(nbn, 0), part_wa(nbn, 0), part_vm(nbn, 0), part_md(nbn, 0);
+  const double h = dt, cm = mass_damping;
+#pragma omp parallel for schedule(static) if (nn > std::size_t(prm.parallel_min))
   for (std::size_t blk = 0; blk < nbn; ++blk) {
-    double sw = 0, swa = 0, vm = 0;
+    double sw = 0, swa = 0, vm = 0, smd = 0;
     const std::size_t i1 = std::min(nn, (blk + 1) * kBlock);
     for (std::size_t i = blk * kBlock; i < i1; ++i) {
       if (slave_of[i] >= 0) continue;
       const double m = mass[i];
-      const double ftx = fx[i] + m * gx, fty = fy[i] + m * gy;
       const double ox = vx[i], oy = vy[i];
+      const double ftx = fx[i] + m * gx - cm * m * ox, fty = fy[i] + m * gy - cm * m * oy;
       double nxv = ox + h * ftx / m, nyv = oy + h * fty / m;
       double w = 0;
       const uint8_t fb = fix[i];
@@ -527,23 +542,28 @@ void Solver::advance() {
         w += h * (fext_y[i] + m * gy) * 0.5 * (oy + nyv);
       }
       vx[i] = nxv; vy[i] = nyv;
+      if (cm != 0) {
+        if (!(fb & 1)) smd += cm * m * ox * 0.5 * (ox + nxv) * h;
+        if (!(fb & 2)) smd += cm * m * oy * 0.5 * (oy + nyv) * h;
+      }
       sw += w;
       swa += std::fabs(w);
       vm = std::max(vm, std::max(std::fabs(nxv), std::fabs(nyv)));
     }
-    part_w[blk] = sw; part_wa[blk] = swa; part_vm[blk] = vm;
+    part_w[blk] = sw; part_wa[blk] = swa; part_vm[blk] = vm; part_md[blk] = smd;
   }
   double vmax = 0;
   for (std::size_t b = 0; b < nbn; ++b) {
     acc_boundary += part_w[b];
     acc_boundary_abs += part_wa[b];
+    acc_damp += part_md[b];
     vmax = std::max(vmax, part_vm[b]);
   }
   if (period > 0)
     for (std::size_t i = 0; i < nn; ++i)
       if (slave_of[i] >= 0) { vx[i] = vx[slave_of[i]]; vy[i] = vy[slave_of[i]]; }
   dissipation_work();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nn > std::size_t(prm.parallel_min))
   for (std::size_t i = 0; i < nn; ++i) {
     x[i] += h * vx[i];
     y[i] += h * vy[i];
@@ -576,7 +596,7 @@ void Solver::advance() {
 void Solver::dissipation_work() {
   const std::size_t np = pa.size(), nbp = nblocks(np);
   std::vector<double> pd(nbp, 0), pf(nbp, 0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (np > std::size_t(prm.parallel_min))
   for (std::size_t blk = 0; blk < nbp; ++blk) {
     double sd = 0, sf = 0;
     const std::size_t k1 = std::min(np, (blk + 1) * kBlock);
@@ -601,7 +621,7 @@ void Solver::dissipation_work() {
   if (!any_viscous) return;
   const std::size_t nbe = nblocks(ne);
   std::vector<double> pe(nbe, 0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ne > std::size_t(prm.parallel_min))
   for (std::size_t blk = 0; blk < nbe; ++blk) {
     double s = 0;
     const std::size_t e1 = std::min(ne, (blk + 1) * kBlock);
@@ -622,6 +642,12 @@ void Solver::dissipation_work() {
     pe[blk] = 0.5 * s * dt;
   }
   for (std::size_t b = 0; b < nbe; ++b) acc_damp += pe[b];
+}
+
+std::size_t Solver::private_bytes() const {
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return b(nadj_start) + b(nadj) + b(cadj_start) + b(cadj) + b(ef) + b(pfd) + b(pvn) + b(pvt) + b(pds) + b(pw) +
+         b(esv) + b(bp.cell_start) + b(bp.cell_items) + b(bp.bx0) + b(bp.by0) + b(bp.bx1) + b(bp.by1);
 }
 
 Energies Solver::energies() const {

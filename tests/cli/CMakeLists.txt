@@ -19,3 +19,9 @@ set_tests_properties(cli.meshio_reads_tiny PROPERTIES LABELS unit FIXTURES_REQUI
 add_test(NAME cli.check_scenes
   COMMAND bash -c "for s in ${CMAKE_SOURCE_DIR}/data/scenes/*.toml ${CMAKE_SOURCE_DIR}/data/verification/*.toml; do [ -e \"$s\" ] || continue; ${GOUGE_BIN} check \"$s\" > /dev/null || { echo \"check failed: $s\"; exit 1; }; done")
 set_tests_properties(cli.check_scenes PROPERTIES LABELS unit)
+
+# docs/scene-format.md embeds the output of `gouge check --list --markdown`.
+add_test(NAME cli.scene_doc_in_sync
+  COMMAND bash -c "${GOUGE_BIN} check --list --markdown > scene-table.md && grep -F -x -f scene-table.md ${CMAKE_SOURCE_DIR}/docs/scene-format.md | diff -q - scene-table.md > /dev/null || { echo 'docs/scene-format.md is out of date: regenerate its table with gouge check --list --markdown'; exit 1; }"
+  WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(cli.scene_doc_in_sync PROPERTIES LABELS unit)

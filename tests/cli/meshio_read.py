@@ -25,8 +25,20 @@ with open(f"{d}/packing.csv") as f:
 assert nparticles == ndisks, (nparticles, ndisks)
 with open(f"{d}/sensors.csv") as f:
     rows = list(csv.DictReader(f))
+# mesh.vtu keeps gouge's node order: the CSV's node index addresses it directly.
 for r in rows:
-    p = msh.points[int(r["node"])]
-    assert abs(p[0] - float(r["x"])) < 1e-15 and abs(p[1] - float(r["y"])) < 1e-15, r
+    p = vtu.points[int(r["node"])]
+    assert p[0] == float(r["x"]) and p[1] == float(r["y"]), r
+# meshio renumbers MSH nodes in block order, so compare the sensor point sets by
+# coordinates: the vertex cells of each sensor group hold the CSV's points.
+for side, group in (("top", "sensors_top"), ("bottom", "sensors_bottom")):
+    want = sorted((float(r["x"]), float(r["y"])) for r in rows if r["side"] == side)
+    got = []
+    for block, ids in enumerate(msh.cell_sets[group]):
+        if len(ids) and msh.cells[block].type == "vertex":
+            for i in ids:
+                node = msh.cells[block].data[i][0]
+                got.append((float(msh.points[node][0]), float(msh.points[node][1])))
+    assert sorted(got) == want, (side, len(got), len(want))
 print(f"meshio read {len(msh.points)} nodes, {ntri_msh} triangles, {ndisks} disks, "
       f"{len(rows)} sensors: 1 passed, 0 failed")

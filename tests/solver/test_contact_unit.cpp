@@ -258,7 +258,9 @@ TEST_CASE("runs are bitwise identical on rerun and across thread counts", "[dete
     TwoDisks T(1e-6, 0.5, 0.1);
     T.S.contact.friction_grain = 0.3;
     T.S.materials["m"].damping = 0.05;
-    Solver s(T.M, T.S);
+    SolverParams prm;
+    prm.parallel_min = 0; // parallel even for this small scene
+    Solver s(T.M, T.S, prm);
     omp_set_num_threads(threads);
     for (int i = 0; i < 3000; ++i) s.step();
     omp_set_num_threads(omp_get_num_procs());

@@ -25,6 +25,11 @@ struct SolverParams {
   double energy_growth_factor = 10;        ///< [-] mech. energy above factor x (E0 + |work|) is a blow-up
   int check_interval = 50;                 ///< [steps] NaN / Inf scan period
   double dt_override = 0;                  ///< [s] > 0 replaces the estimate (tests)
+  /// Mass-proportional damping rate during consolidation [1/s]; < 0 picks
+  /// c_p / (H + 2 T) of the lower block (about critical for the stack's first mode).
+  double consolidation_damping = -1;
+  double shear_damping = 0;                ///< same during shear [1/s] (0: none)
+  long parallel_min = 2048;                ///< loops shorter than this run on one thread
 };
 
 /// A failed run: the message names the element or node, the time and a cause.
@@ -86,6 +91,7 @@ public:
   long nstep = 0;
   int stage = 0;
   double load_v = 0;                  ///< load-edge rigid velocity [m/s]
+  double mass_damping = 0;            ///< mass-proportional damping rate now [1/s]
   double drive_v = 0;                 ///< drive-edge velocity now [m/s]
 
   // contact list: sorted by (a, b); ft is the friction history
@@ -118,6 +124,9 @@ public:
   // energy accumulators
   double acc_boundary = 0, acc_boundary_abs = 0, acc_damp = 0, acc_fric = 0, e0 = 0, e_scale = 0;
   Timings timing;
+
+  /// Bytes of the private arrays (for the memory figure).
+  std::size_t private_bytes() const;
 
 private:
   std::vector<int32_t> nadj_start, nadj;  // node -> 3e+local

@@ -1,0 +1,51 @@
+// Friction series (paper Fig. 2): the stick-slip catalogue of stress drops in
+// mu(t), the elastic loading slope between drops, the mean friction.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace gouge::postproc {
+
+/// Detection of stress drops ("zig-zag" with hysteresis, postproc/README.md).
+/// A drop starts at a running maximum mu_p of mu(t) and is confirmed once mu
+/// falls below mu_p (1 - min_drop); it ends at the lowest value reached before
+/// mu climbs back by more than `rebound` x mu_p above that minimum.
+struct StickSlipParams {
+  double min_drop = 0.01;  ///< [-] smallest Delta mu / mu reported (the 1 % of issue 5)
+  double rebound = 0.005;  ///< [-] rise above the running minimum, relative to mu_p, that ends a drop
+};
+
+struct StickSlipEvent {
+  std::size_t i_start = 0, i_end = 0; ///< sample indices of the peak and the trough
+  double t_start = 0, t_end = 0;      ///< [s]
+  double mu_before = 0, mu_after = 0; ///< [-]
+  double drop_rel = 0;                ///< (mu_before - mu_after) / mu_before [-]
+  double slip = 0;                    ///< u(t_end) - u(t_start) [m], NaN without u
+  double duration = 0;                ///< [s]
+};
+
+/// Linear least-squares dmu/dt over the stick between two drops.
+struct LoadingSegment {
+  double t_start = 0, t_end = 0; ///< [s]
+  double slope = 0;              ///< dmu/dt [1/s]
+};
+
+struct FrictionAnalysis {
+  std::vector<StickSlipEvent> events;
+  std::vector<LoadingSegment> loading;
+  double mean_mu = 0;           ///< over the samples given
+  double mean_loading_slope = 0; ///< mean of the segments' slopes [1/s], NaN if none
+  double max_drop_rel = 0;       ///< largest Delta mu / mu in the catalogue (0 if none)
+};
+
+/// t, mu: n samples. u: optional relative block displacement [m] (same n, or
+/// empty), used for the slip of each drop. Loading segments need >= 3 samples.
+FrictionAnalysis analyze_friction(const std::vector<double>& t, const std::vector<double>& mu,
+                                  const std::vector<double>& u = {}, const StickSlipParams& p = {});
+
+/// Largest drop of mu inside [i0, i1] (inclusive): max over i <= j of mu[i] - mu[j],
+/// divided by mu[i]. Used to give each dipole event its Delta mu / mu.
+double drop_in_window(const std::vector<double>& mu, std::size_t i0, std::size_t i1);
+
+} // namespace gouge::postproc

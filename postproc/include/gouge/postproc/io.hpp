@@ -1,0 +1,87 @@
+// Readers for a run directory's HDF5 files (layouts: solver issue 3 and
+// solver/src/output.cpp; summary in postproc/README.md), tolerant of a run
+// that was killed midway: they keep every complete sample and frame and say
+// what they dropped. Also writers of the same layout, for synthetic tests.
+#pragma once
+
+#include "gouge/postproc/common.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace gouge::postproc {
+
+/// DIR/sensors.h5. Per-sensor arrays are nt x ns (or nt x nff), row-major.
+struct SensorData {
+  std::size_t nt = 0, ns = 0, nff = 0;
+  std::vector<double> time, stage, friction, friction_upper, friction_lower;
+  std::vector<double> shear_force, normal_force, layer_thickness;
+  std::vector<double> top_vx, top_vy, top_x, bot_vx, bot_vy, bot_x;
+  std::vector<double> ff_vx, ff_vy;
+  std::string scene_toml;            ///< root attribute "scene" ("" if absent)
+  double shear_start_time = -1;      ///< root attribute, or first time with stage == 1, or -1
+  std::vector<std::string> warnings; ///< what was truncated or missing
+};
+
+/// Throws InputError (missing file, no /time, T and B sensor counts that
+/// differ, expected_sensors > 0 that does not match) or std::runtime_error.
+/// Series of unequal length (a killed run) are cut to the shortest.
+SensorData read_sensors(const std::string& path, std::size_t expected_sensors = 0);
+
+/// The element connectivity stored once in frames.h5 (/mesh).
+struct FrameMesh {
+  std::size_t nn = 0, ne = 0;
+  std::vector<int32_t> tri, body, particle;
+  std::vector<double> x0, y0;
+};
+
+/// One frame (/frames/NNNNNN). Stress is Cauchy, tension positive [Pa];
+/// sigma1 >= sigma2 are its principal values as the solver wrote them.
+struct Frame {
+  double time = 0;
+  std::vector<double> x, y, vx, vy;
+  std::vector<double> sxx, syy, sxy, sigma1, sigma2;
+  std::vector<int32_t> contact_pair; ///< 2 elements per contact
+  std::vector<double> contact_fn, contact_ft, contact_nx, contact_ny;
+  std::vector<uint8_t> contact_sliding;
+  std::size_t num_contacts() const { return contact_fn.size(); }
+};
+
+/// DIR/frames.h5 opened for reading. The constructor lists the complete
+/// frames (every dataset present with the mesh's size); a frame cut short by
+/// a kill is skipped with a warning. Throws InputError if the file or /mesh is
+/// missing; an empty list is not an error here (callers decide).
+class FramesFile {
+public:
+  explicit FramesFile(const std::string& path);
+  ~FramesFile();
+  FramesFile(const FramesFile&) = delete;
+  FramesFile& operator=(const FramesFile&) = delete;
+
+  const FrameMesh& mesh() const { return mesh_; }
+  std::size_t size() const { return names_.size(); }
+  double time(std::size_t i) const { return times_[i]; }
+  /// Index into this list of the frame with the given number in the file (-1 if absent).
+  long index_of_number(long number) const;
+  long number(std::size_t i) const { return numbers_[i]; }
+  Frame read(std::size_t i) const;
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  const std::string& scene_toml() const { return scene_; }
+
+private:
+  long file_ = -1;
+  std::string path_, scene_;
+  FrameMesh mesh_;
+  std::vector<std::string> names_, warnings_;
+  std::vector<long> numbers_;
+  std::vector<double> times_;
+};
+
+/// Writers of the same layout (tests and tools). Timestamps off.
+void write_sensors_h5(const std::string& path, const SensorData& s);
+void write_frames_h5(const std::string& path, const FrameMesh& m, const std::vector<Frame>& frames,
+                     const std::string& scene_toml = "");
+
+} // namespace gouge::postproc

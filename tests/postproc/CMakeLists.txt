@@ -1,0 +1,7 @@
+# Unit tests of the analysis steps on synthetic inputs with known answers, the
+# HDF5 readers on interrupted files, the VTU export (read back by meshio) and
+# a headless render.
+file(GLOB TEST_POSTPROC_SRC CONFIGURE_DEPENDS *.cpp)
+add_executable(test_postproc ${TEST_POSTPROC_SRC})
+target_link_libraries(test_postproc PRIVATE gouge_postproc gouge_test_main)
+catch_discover_tests(test_postproc PROPERTIES LABELS unit)

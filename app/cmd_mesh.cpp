@@ -6,6 +6,7 @@
 #include "gouge/mesh/outputs.hpp"
 #include "gouge/scene/scene.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 
@@ -37,15 +38,24 @@ void add_mesh(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("mesh", "build the mesh of a scene: DIR/mesh.msh, mesh.vtu, "
                                          "sensors.csv, packing.csv");
   static std::string scene_path, dir;
-  static bool verbose = false;
+  static bool verbose = false, quiet = false;
   cmd->add_option("scene", scene_path, "scene file (TOML)")->required();
   cmd->add_option("-o,--out", dir, "output directory")->required();
-  cmd->add_flag("-v,--verbose", verbose, "print the stages and gmsh's own output");
+  cmd->add_flag("-v,--verbose", verbose, "also print gmsh's and the packer's own output");
+  cmd->add_flag("-q,--quiet", quiet, "no stage lines on stderr");
   cmd->callback([&action] {
     action = [] {
       // Parse and validate everything before anything touches the disk.
       scene::Scene s = scene::load(scene_path);
-      mesh::Built b = mesh::build_mesh(s, verbose);
+      auto t0 = std::chrono::steady_clock::now();
+      mesh::Progress progress;
+      if (!quiet)
+        progress = [t0](const std::string& stage) {
+          double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          std::fprintf(stderr, "gouge mesh [%6.1f s] %s\n", t, stage.c_str());
+        };
+      mesh::Built b = mesh::build_mesh(s, verbose, progress);
+      if (progress) progress("writing " + dir);
       if (s.kind == "gouge" && b.report.packing_fraction < 0.80)
         std::fprintf(stderr,
                      "gouge mesh: warning: packing fraction %.3f is below 0.80; rough faces "

@@ -204,6 +204,9 @@ private:
   void remove_compressed(int k, double s = 1.0);
   void anneal(Rng& rng, double s_from, double temperature, long max_steps);
   void erase(const std::vector<char>& drop);
+  int fill(int max_trials, double tol);
+  double empty_radius(const Tree& tree, const std::vector<Point>& pts, const std::vector<int32_t>& owner,
+                      double qx, double qy) const;
   // ---- exact check ------------------------------------------------------
   std::vector<double> clearances(double& min_c) const;
   void wrap();
@@ -697,6 +700,124 @@ std::vector<double> Packer::clearances(double& min_c) const {
   return c;
 }
 
+// Largest circle centred at (qx, qy) that touches no disk, face or wall
+// (scaled units; negative inside a disk). `tree` holds the disk centres with
+// their periodic images.
+double Packer::empty_radius(const Tree& tree, const std::vector<Point>& pts, const std::vector<int32_t>& owner,
+                            double qx, double qy) const {
+  double e = std::numeric_limits<double>::infinity();
+  std::vector<std::size_t> hits;
+  tree.search(std::back_inserter(hits), Circle(Point(qx, qy), 2 * rmax_ + skin_, 0.0, tree.traits()));
+  for (std::size_t h : hits) {
+    const double dx = pts[h].x() - qx, dy = pts[h].y() - qy;
+    e = std::min(e, std::sqrt(dx * dx + dy * dy) - r_[owner[h]]);
+  }
+  std::vector<std::pair<int, double>> segs;
+  const Point p(qx, qy);
+  for (int f = 0; f < 2; ++f) {
+    const Face& F = face_[f];
+    const double yf = F.y_at(qx);
+    const double side = f == 0 ? qy - yf : yf - qy;
+    if (side <= 0) return -1;
+    F.near(qx, 2 * rmax_ + skin_, periodic_, L_, segs);
+    double d2 = std::numeric_limits<double>::infinity();
+    for (auto& [sg, sh] : segs)
+      d2 = std::min(d2, CGAL::squared_distance(
+                            p, Segment(Point(F.x[sg] + sh, F.y[sg]), Point(F.x[sg + 1] + sh, F.y[sg + 1]))));
+    e = std::min(e, std::sqrt(d2));
+  }
+  if (!periodic_) e = std::min({e, qx, L_ - qx});
+  return e;
+}
+
+// Void filling. A pack left by the removal rounds is just unjammed, and the
+// removals can leave holes almost a disk wide. Scan the empty-circle field on
+// a grid, refine its local maxima by pattern search, and insert a disk of the
+// size the number ratio asks for where one nearly fits; keep it only when an
+// athermal relaxation then converges (the pack stays unjammed), otherwise
+// restore the pack exactly. Returns the number of disks added.
+int Packer::fill(int max_trials, double tol) {
+  int added = 0, trials = 0;
+  std::vector<std::pair<double, double>> failed; // candidate sites that did not take a disk
+  while (trials < max_trials) {
+    wrap();
+    const int n = static_cast<int>(x_.size());
+    std::vector<Point> pts;
+    std::vector<int32_t> owner;
+    const double reach = 2 * rmax_ + skin_ + 1.0;
+    for (int i = 0; i < n; ++i) { pts.emplace_back(x_[i], y_[i]); owner.push_back(i); }
+    if (periodic_)
+      for (int i = 0; i < n; ++i) {
+        if (x_[i] < reach) { pts.emplace_back(x_[i] + L_, y_[i]); owner.push_back(i); }
+        if (x_[i] > L_ - reach) { pts.emplace_back(x_[i] - L_, y_[i]); owner.push_back(i); }
+      }
+    Tree tree(boost::counting_iterator<std::size_t>(0), boost::counting_iterator<std::size_t>(pts.size()),
+              Tree::Splitter(), TreeTraits(PointMap(pts.data())));
+    tree.build();
+    int ns = 0, nl = 0;
+    for (int i = 0; i < n; ++i) (large_[i] ? nl : ns)++;
+    const bool want_large = std::abs(ns - p_.number_ratio * (nl + 1)) < std::abs(ns + 1 - p_.number_ratio * nl);
+    const double r_new = want_large ? rl_ : rs_;
+    // Grid scan of the empty-circle field.
+    const double h = 0.1;
+    double ymin = std::numeric_limits<double>::infinity(), ymax = -ymin;
+    for (double v : face_[0].y) ymin = std::min(ymin, v);
+    for (double v : face_[1].y) ymax = std::max(ymax, v);
+    struct Site { double e, x, y; };
+    std::vector<Site> sites;
+    for (double qx = 0.5 * h; qx < L_; qx += h)
+      for (double qy = ymin + 0.5 * h; qy < ymax; qy += h) {
+        const double e = empty_radius(tree, pts, owner, qx, qy);
+        if (e > 0.55 * r_new) sites.push_back({e, qx, qy});
+      }
+    std::stable_sort(sites.begin(), sites.end(), [](const Site& a, const Site& b) { return a.e > b.e; });
+    bool placed = false;
+    for (std::size_t k = 0; k < sites.size() && !placed && trials < max_trials; ++k) {
+      Site st = sites[k];
+      bool seen = false;
+      for (auto& [fx, fy] : failed)
+        if (std::hypot(fx - st.x, fy - st.y) < 0.5) seen = true;
+      if (seen) continue;
+      // Pattern search for the local maximum of the empty radius.
+      for (double step = 0.05; step > 1e-3; step *= 0.5)
+        for (bool moved = true; moved;) {
+          moved = false;
+          const double dirs[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+          for (auto& d : dirs) {
+            const double e = empty_radius(tree, pts, owner, st.x + step * d[0], st.y + step * d[1]);
+            if (e > st.e) { st = {e, st.x + step * d[0], st.y + step * d[1]}; moved = true; }
+          }
+        }
+      failed.emplace_back(st.x, st.y);
+      if (st.e < 0.6 * r_new) continue;
+      ++trials;
+      const std::vector<double> x0 = x_, y0 = y_;
+      x_.push_back(st.x);
+      y_.push_back(st.y);
+      r_.push_back(r_new);
+      large_.push_back(want_large ? 1 : 0);
+      for (auto* v : {&vx_, &vy_, &fx_, &fy_, &ov_}) v->push_back(0.0);
+      set_scale(1.0);
+      have_lists_ = false;
+      int steps = 0;
+      if (st.e >= r_new + g_ + margin_ || relax(1.0, 20000, tol, steps) == Relax::converged) {
+        placed = true;
+        ++added;
+        failed.clear();
+      } else {
+        std::vector<char> drop(x_.size(), 0);
+        drop.back() = 1;
+        erase(drop);
+        x_ = x0;
+        y_ = y0;
+        have_lists_ = false;
+      }
+    }
+    if (!placed) break;
+  }
+  return added;
+}
+
 PackingResult Packer::run() {
   Rng rng(p_.seed + 0x632be59bd9b4e019ULL * static_cast<uint64_t>(attempt_));
   const double ratio = p_.number_ratio;
@@ -721,7 +842,7 @@ PackingResult Packer::run() {
     std::fprintf(stderr, "pack_disks: %d disks (%d small, %d large) in gap area %.4g m^2, growing from s = %.3f\n",
                  n0, target_small_, target_large_, gap_area_ * unit_ * unit_, s0);
 
-  // Thermal growth with a budget of ~6e6 disk-steps (~0.5 s), 8000 to 60000
+  // Thermal growth with a budget of ~6e6 disk-steps (~0.5 s), 20000 to 60000
   // steps: longer anneals gained little in the measurements (README).
   const double temperature = 1e-5; // thermal overlaps ~ sqrt(T) = 0.3 % of d_small
   const long budget = std::max(20000L, std::min(60000L, static_cast<long>(6e6 / n0)));
@@ -747,6 +868,11 @@ PackingResult Packer::run() {
                    rel, k);
     remove_compressed(k);
   }
+
+  // Each trial is one relaxation of the whole pack: bounded so that the paper
+  // scene (2600 disks) stays well under a minute.
+  const int added = fill(x_.size() <= 1000 ? 16 : 8, tol);
+  if (p_.verbose) std::fprintf(stderr, "pack_disks: void filling added %d disks\n", added);
 
   // Exact check against the true clearance; drop violators (none expected).
   wrap();

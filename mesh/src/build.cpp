@@ -48,7 +48,7 @@ double shear_speed(const scene::Material& mat) {
   return std::sqrt(mu / mat.density);
 }
 
-Built build_gouge(const scene::Scene& s, bool verbose) {
+Built build_gouge(const scene::Scene& s, bool verbose, const Progress& progress) {
   const auto& g = s.geometry;
   geometry::BlockParams bp;
   bp.length = g.layer_length;
@@ -75,7 +75,7 @@ Built build_gouge(const scene::Scene& s, bool verbose) {
   bp.sensor_center = s.sensors.center >= 0 ? s.sensors.center : g.layer_length / 2;
   bp.farfield_points = s.sensors.farfield;
   bp.verbose = verbose;
-  if (verbose) std::cerr << "mesh: building formation blocks (gmsh)\n";
+  if (progress) progress("meshing the formation blocks (gmsh)");
   geometry::BlockMesh bm = geometry::build_blocks(bp);
 
   geometry::PackingParams pp;
@@ -91,7 +91,7 @@ Built build_gouge(const scene::Scene& s, bool verbose) {
   pp.polygon_sides = geometry::disk_boundary_nodes(pat, s.grains.triangles);
   pp.nominal_area = g.layer_length * g.layer_thickness;
   pp.verbose = verbose;
-  if (verbose) std::cerr << "mesh: packing disks (CGAL)\n";
+  if (progress) progress("packing the disks (CGAL)");
   geometry::PackingResult pr = geometry::pack_disks(pp);
 
   Built out;
@@ -107,6 +107,7 @@ Built build_gouge(const scene::Scene& s, bool verbose) {
     m.particle.push_back(-1);
   }
   const std::size_t block_tris = m.num_triangles();
+  if (progress) progress("triangulating " + std::to_string(pr.disks.size()) + " disks");
   uint64_t rs = uint64_t(s.grains.seed) * 0x2545F4914F6CDD1Dull + 7;
   for (std::size_t p = 0; p < pr.disks.size(); ++p) {
     const auto& d = pr.disks[p];
@@ -221,9 +222,9 @@ Built build_bodies(const scene::Scene& s) {
 
 } // namespace
 
-Built build_mesh(const scene::Scene& s, bool verbose) {
+Built build_mesh(const scene::Scene& s, bool verbose, const Progress& progress) {
   auto t0 = std::chrono::steady_clock::now();
-  Built b = s.kind == "gouge" ? build_gouge(s, verbose) : build_bodies(s);
+  Built b = s.kind == "gouge" ? build_gouge(s, verbose, progress) : build_bodies(s);
   auto& r = b.report;
   r.nodes = b.mesh.num_nodes();
   r.triangles = b.mesh.num_triangles();

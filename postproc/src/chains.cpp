@@ -44,9 +44,6 @@ int count_strands(std::vector<std::pair<double, double>> iv, double gap, double 
     m.front().second = std::max(m.front().second, m.back().second - L);
     m.pop_back();
   }
-  if (L > 0 && m.size() == 1 && m[0].second - m[0].first + gap >= L) {
-    // One band all round the cell.
-  }
   if (centres)
     for (auto& q : m) centres->push_back(wrap(0.5 * (q.first + q.second), L));
   return int(m.size());

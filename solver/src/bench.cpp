@@ -31,11 +31,18 @@ std::size_t peak_rss_bytes() {
   return 0;
 }
 
-BenchResult bench_shear(const mesh::Mesh& m, const scene::Scene& s, long warmup, long steps, int threads) {
-  omp_set_num_threads(threads);
-  Solver sv(m, s);
-  for (long i = 0; i < warmup; ++i) sv.step();
+void consolidate(Solver& sv, double max_time) {
+  RunOptions o;
+  o.progress = false;
+  o.stop_at_shear = true;
+  o.until = max_time;
+  sv.run(o);
   sv.set_stage(1);
+}
+
+BenchResult bench_shear(const Solver& base, long steps, int threads) {
+  omp_set_num_threads(threads);
+  Solver sv(base);
   sv.timing = Timings{};
   double pairs = 0, touch = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -51,6 +58,7 @@ BenchResult bench_shear(const mesh::Mesh& m, const scene::Scene& s, long warmup,
   const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   BenchResult r;
   r.threads = threads;
+  r.consolidated_at = base.t;
   r.steps = steps;
   r.elements = sv.ne;
   r.nodes = sv.nn;
@@ -63,6 +71,37 @@ BenchResult bench_shear(const mesh::Mesh& m, const scene::Scene& s, long warmup,
   r.time = sv.timing;
   r.bytes_per_element = double(solver_bytes(sv)) / double(sv.ne);
   return r;
+}
+
+mesh::Mesh tile(const Solver& sv, int k, std::vector<double> state[4]) {
+  const mesh::Mesh& m = sv.mesh;
+  if (!m.periodic_x || k < 1) throw std::runtime_error("tile() needs a periodic mesh and k >= 1");
+  const double L = m.period;
+  const std::size_t nn = m.num_nodes(), ne = m.num_triangles();
+  int32_t npart = 0;
+  for (int32_t p : m.particle) npart = std::max(npart, p + 1);
+  mesh::Mesh t;
+  t.bodies = m.bodies;
+  t.periodic_x = true;
+  t.period = k * L;
+  for (int c = 0; c < 4; ++c) state[c].clear();
+  for (int r = 0; r < k; ++r) {
+    for (std::size_t i = 0; i < nn; ++i) {
+      t.x.push_back(m.x[i] + r * L); t.y.push_back(m.y[i]);
+      state[0].push_back(sv.x[i] + r * L); state[1].push_back(sv.y[i]);
+      state[2].push_back(sv.vx[i]); state[3].push_back(sv.vy[i]);
+    }
+    for (std::size_t q = 0; q < 3 * ne; ++q) t.tri.push_back(m.tri[q] + int32_t(r * nn));
+    for (std::size_t e = 0; e < ne; ++e) {
+      t.body.push_back(m.body[e]);
+      t.particle.push_back(m.particle[e] >= 0 ? m.particle[e] + r * npart : -1);
+    }
+    for (const auto& [name, v] : m.node_sets)
+      for (int32_t i : v) t.node_sets[name].push_back(i + int32_t(r * nn));
+    for (auto [sl, ma] : m.periodic_pairs)
+      t.periodic_pairs.emplace_back(sl + int32_t(r * nn), ma + int32_t(((r + 1) % k) * nn));
+  }
+  return t;
 }
 
 } // namespace gouge::solver

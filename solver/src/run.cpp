@@ -229,6 +229,7 @@ RunSummary Solver::run(const RunOptions& o) {
             set_stage(1);
             t_shear = t;
             sum.t_shear_start = t;
+            if (o.stop_at_shear) break;
           }
         }
       }

@@ -117,13 +117,18 @@ void Solver::build(const SolverParams& p) {
         int32_t a = tri[3 * e + k], b = tri[3 * e + (k + 1) % 3];
         ++cnt[{std::min(a, b), std::max(a, b)}];
       }
+    hbnd.assign(ne, 0);
     for (std::size_t e = 0; e < ne; ++e) {
       bool bnd = false;
+      double hb = 1e300;
       for (int k = 0; k < 3; ++k) {
         int32_t a = tri[3 * e + k], b = tri[3 * e + (k + 1) % 3];
-        if (cnt[{std::min(a, b), std::max(a, b)}] == 1) bnd = true;
+        if (cnt[{std::min(a, b), std::max(a, b)}] == 1) {
+          bnd = true;
+          hb = std::min(hb, 2 * ref[e].area / std::hypot(x[b] - x[a], y[b] - y[a]));
+        }
       }
-      if (bnd) celems.push_back(int32_t(e));
+      if (bnd) { celems.push_back(int32_t(e)); hbnd[e] = hb; }
     }
   }
   // node -> element adjacency (fixed order: ascending 3e+local)
@@ -226,7 +231,8 @@ void Solver::build(const SolverParams& p) {
     const double we = cst_omega_max(X, Y, erho[e], eE[e], nu);
     double w2 = we * we, xi = exi[e];
     if (is_c[e]) {
-      const double wc = 2.0 / eh[e] * std::sqrt(alpha * eE[e] / erho[e]);
+      const double hc = p.contact_dt_min_altitude ? eh[e] : hbnd[e];
+      const double wc = 2.0 / hc * std::sqrt(alpha * eE[e] / erho[e]);
       w2 += wc * wc * std::max(1.0, scene.contact.tangential_ratio);
       xi = std::max(xi, xin);
     }
@@ -255,8 +261,10 @@ void Solver::set_stage(int s) {
       c = cp / (scene.geometry.layer_thickness + 2 * scene.geometry.block_thickness);
     }
     mass_damping = std::max(0.0, c);
+    local_damping = gouge_kind ? prm.consolidation_local_damping : 0.0;
   } else {
     mass_damping = prm.shear_damping;
+    local_damping = 0;
   }
   drive_v = (gouge_kind && s == 1) ? scene.drive.velocity : 0.0;
 }
@@ -506,17 +514,19 @@ void Solver::advance() {
     for (int32_t i : load_nodes) { F += fy[i] + mass[i] * gy; M += mass[i]; }
     const double vold = load_v;
     F -= mass_damping * M * vold;
+    const double Fl = -local_damping * std::fabs(F) * (vold > 0 ? 1.0 : vold < 0 ? -1.0 : 0.0);
+    F += Fl;
     load_v = vold + dt * F / M;
     for (int32_t i : load_nodes) pvy[i] = load_v;
     acc_boundary += load_force * 0.5 * (vold + load_v) * dt;
     acc_boundary_abs += std::fabs(load_force * 0.5 * (vold + load_v) * dt);
-    acc_damp += mass_damping * M * vold * 0.5 * (vold + load_v) * dt;
+    acc_damp += (mass_damping * M * vold - Fl) * 0.5 * (vold + load_v) * dt;
     if (gy != 0) acc_boundary += load_mass_extra * gy * 0.5 * (vold + load_v) * dt;
   }
   // ---- update ------------------------------------------------------------------
   const std::size_t nbn = nblocks(nn);
   std::vector<double> part_w(nbn, 0), part_wa(nbn, 0), part_vm(nbn, 0), part_md(nbn, 0);
-  const double h = dt, cm = mass_damping;
+  const double h = dt, cm = mass_damping, al = local_damping;
 #pragma omp parallel for schedule(static) if (nn > std::size_t(prm.parallel_min))
   for (std::size_t blk = 0; blk < nbn; ++blk) {
     double sw = 0, swa = 0, vm = 0, smd = 0;
@@ -525,7 +535,14 @@ void Solver::advance() {
       if (slave_of[i] >= 0) continue;
       const double m = mass[i];
       const double ox = vx[i], oy = vy[i];
-      const double ftx = fx[i] + m * gx - cm * m * ox, fty = fy[i] + m * gy - cm * m * oy;
+      double ftx = fx[i] + m * gx - cm * m * ox, fty = fy[i] + m * gy - cm * m * oy;
+      double lx = 0, ly = 0; // local damping forces
+      if (al != 0) {
+        lx = -al * std::fabs(ftx) * (ox > 0 ? 1.0 : ox < 0 ? -1.0 : 0.0);
+        ly = -al * std::fabs(fty) * (oy > 0 ? 1.0 : oy < 0 ? -1.0 : 0.0);
+        ftx += lx;
+        fty += ly;
+      }
       double nxv = ox + h * ftx / m, nyv = oy + h * fty / m;
       double w = 0;
       const uint8_t fb = fix[i];
@@ -542,9 +559,9 @@ void Solver::advance() {
         w += h * (fext_y[i] + m * gy) * 0.5 * (oy + nyv);
       }
       vx[i] = nxv; vy[i] = nyv;
-      if (cm != 0) {
-        if (!(fb & 1)) smd += cm * m * ox * 0.5 * (ox + nxv) * h;
-        if (!(fb & 2)) smd += cm * m * oy * 0.5 * (oy + nyv) * h;
+      if (cm != 0 || al != 0) {
+        if (!(fb & 1)) smd += (cm * m * ox - lx) * 0.5 * (ox + nxv) * h;
+        if (!(fb & 2)) smd += (cm * m * oy - ly) * 0.5 * (oy + nyv) * h;
       }
       sw += w;
       swa += std::fabs(w);

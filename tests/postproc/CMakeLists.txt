@@ -5,3 +5,6 @@ file(GLOB TEST_POSTPROC_SRC CONFIGURE_DEPENDS *.cpp)
 add_executable(test_postproc ${TEST_POSTPROC_SRC})
 target_link_libraries(test_postproc PRIVATE gouge_postproc gouge_test_main)
 catch_discover_tests(test_postproc PROPERTIES LABELS unit)
+# The interrupted-file tests edit HDF5 files directly.
+target_include_directories(test_postproc PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(test_postproc PRIVATE ${HDF5_C_LIBRARIES})

@@ -30,8 +30,11 @@ struct PackingResult {
   double min_clearance = 0;    ///< smallest disk-disk or disk-face gap [m] (negative = overlap)
 };
 
-/// Packs disks deterministically for a given seed. Throws std::runtime_error
-/// when the gap cannot hold a single large disk.
+/// Packs disks deterministically for a given seed (method: packing.cpp). Every
+/// returned disk clears the others, the faces and (wall mode) the walls by at
+/// least `gap`; the fraction is reported, not guaranteed: the caller validates.
+/// Throws std::invalid_argument on malformed parameters or faces, and
+/// std::runtime_error when the gap is thinner than d_large + 2 gap.
 PackingResult pack_disks(const PackingParams& p);
 
 } // namespace gouge::geometry

@@ -5,6 +5,7 @@
 #include "gouge/mesh/mesh.hpp"
 #include "gouge/scene/scene.hpp"
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -29,8 +30,12 @@ struct Built {
   MeshReport report;
 };
 
-/// Builds the mesh of a resolved scene (either kind). Throws std::runtime_error
-/// with a message saying what failed and what to change.
-Built build_mesh(const scene::Scene& s, bool verbose = false);
+/// Called with a one-line description as each stage of the build starts.
+using Progress = std::function<void(const std::string&)>;
+
+/// Builds the mesh of a resolved scene (either kind). `verbose` turns on gmsh's
+/// and the packer's own output. Throws std::runtime_error with a message
+/// saying what failed and what to change.
+Built build_mesh(const scene::Scene& s, bool verbose = false, const Progress& progress = {});
 
 } // namespace gouge::mesh

@@ -84,4 +84,13 @@ void write_sensors_h5(const std::string& path, const SensorData& s);
 void write_frames_h5(const std::string& path, const FrameMesh& m, const std::vector<Frame>& frames,
                      const std::string& scene_toml = "");
 
+/// A plain array for write_arrays_h5: exactly one of f64 / i32 set; cols 0 = 1-D.
+struct H5Array {
+  std::string name;
+  const std::vector<double>* f64 = nullptr;
+  const std::vector<int32_t>* i32 = nullptr;
+  std::size_t cols = 0;
+};
+void write_arrays_h5(const std::string& path, const std::vector<H5Array>& arrays);
+
 } // namespace gouge::postproc

@@ -18,12 +18,21 @@ struct BenchResult {
   double elem_steps_per_s = 0, grain_elem_steps_per_s = 0;
   double pairs_per_step = 0, touching_per_step = 0;
   Timings time;
+  double consolidated_at = 0;   ///< simulated time of the switch to shear [s]
   double bytes_per_element = 0; ///< solver state + mesh, counted from the arrays
 };
 
-/// Runs `warmup` consolidation steps (untimed), switches to shear and times
-/// `steps` steps on `threads` OpenMP threads.
-BenchResult bench_shear(const mesh::Mesh& m, const scene::Scene& s, long warmup, long steps, int threads);
+/// Consolidates `sv` (untimed) until the scene's criterion settles it or
+/// t reaches max_time [s], then switches it to shear.
+void consolidate(Solver& sv, double max_time);
+
+/// Times `steps` shear steps of a copy of `sv` on `threads` OpenMP threads.
+BenchResult bench_shear(const Solver& sv, long steps, int threads);
+
+/// The mesh and the current state of `sv` repeated k times along x (periodic
+/// cell k L): a consolidated pack k times as long without re-consolidating.
+/// Returns the tiled mesh; `state` receives x, y, vx, vy of the tiled nodes.
+mesh::Mesh tile(const Solver& sv, int k, std::vector<double> state[4]);
 
 /// Bytes held by the solver's arrays (state, model, contact list).
 std::size_t solver_bytes(const Solver& s);

@@ -27,9 +27,16 @@ struct SolverParams {
   double dt_override = 0;                  ///< [s] > 0 replaces the estimate (tests)
   /// Mass-proportional damping rate during consolidation [1/s]; < 0 picks
   /// c_p / (H + 2 T) of the lower block (about critical for the stack's first mode).
-  double consolidation_damping = -1;
+  double consolidation_damping = 0;
+  /// Cundall's local (non-viscous) damping during consolidation [-]: each free
+  /// node's force is reduced by alpha |f| against its velocity; 0 = off.
+  double consolidation_local_damping = 0.7;
   double shear_damping = 0;                ///< same during shear [1/s] (0: none)
   long parallel_min = 2048;                ///< loops shorter than this run on one thread
+  /// Length in the contact frequency (2/h) sqrt(alpha E / rho): false = the
+  /// element's altitude over its boundary edge(s) (measured 5x margin, see
+  /// docs/solver-notes.md), true = its smallest altitude (physics.md, ~4x smaller dt on fans).
+  bool contact_dt_min_altitude = false;
 };
 
 /// A failed run: the message names the element or node, the time and a cause.
@@ -51,6 +58,7 @@ struct RunOptions {
   long max_steps = -1;        ///< stop after this many steps (-1 = no limit)
   double until = -1;          ///< stop at this simulated time [s] (-1 = scene end)
   bool progress = true;       ///< progress bar on stderr
+  bool stop_at_shear = false; ///< return as soon as consolidation has settled (benchmarks)
 };
 
 struct Timings { double elements = 0, detection = 0, contact = 0, update = 0, io = 0; };
@@ -92,6 +100,7 @@ public:
   int stage = 0;
   double load_v = 0;                  ///< load-edge rigid velocity [m/s]
   double mass_damping = 0;            ///< mass-proportional damping rate now [1/s]
+  double local_damping = 0;           ///< local damping alpha now [-]
   double drive_v = 0;                 ///< drive-edge velocity now [m/s]
 
   // contact list: sorted by (a, b); ft is the friction history
@@ -109,7 +118,7 @@ public:
   std::size_t nn = 0, ne = 0;
   std::vector<int32_t> tri;
   std::vector<CstRef> ref;
-  std::vector<double> emu, elam, eks, erho, eE, exi, eh;
+  std::vector<double> emu, elam, eks, erho, eE, exi, eh, hbnd; ///< hbnd: altitude over the boundary edge
   std::vector<int32_t> group;         ///< contact group (same group never touches)
   std::vector<int8_t> side;           ///< 0 grain, 1 upper block, 2 lower block, 3 other
   std::vector<int32_t> celems;        ///< contact-capable elements, ascending

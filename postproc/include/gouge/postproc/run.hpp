@@ -1,0 +1,47 @@
+// A run directory as the analysis sees it: the scene numbers it needs (read
+// from the resolved scene that the solver echoes into its HDF5 files), and
+// the adapters from frames.h5 to the chain analysis.
+#pragma once
+
+#include "gouge/postproc/chains.hpp"
+#include "gouge/postproc/io.hpp"
+
+#include <string>
+#include <vector>
+
+namespace gouge::postproc {
+
+/// Scene numbers used by the analysis, SI. From the "scene" attribute when it
+/// parses, else the defaults of gouge::scene (and a warning).
+struct RunInfo {
+  double V0 = 0;             ///< drive velocity [m/s]
+  double H = 0;              ///< nominal layer thickness [m]
+  double L = 0;              ///< cell length [m]
+  bool periodic = false;
+  double period() const { return periodic ? L : 0.0; }
+  double spacing = 0;        ///< sensor spacing s [m]
+  int sensors = 0;           ///< sensor pairs declared
+  double normal_stress = 0;  ///< N [Pa]
+  double grain_E = 0, grain_nu = 0, grain_rho = 0; ///< [Pa], [-], [kg/m^3]
+  double d_mean = 0;         ///< mean of the two grain diameters [m]
+  double block_cs = 0;       ///< shear-wave speed of the upper block [m/s]
+  double block_cp = 0;       ///< plane-strain P-wave speed of the upper block [m/s]
+  std::vector<double> ff_x, ff_y; ///< far-field sensor positions [m], scene order
+  double grain_cs() const;   ///< sqrt(G / rho) [m/s]
+  /// Grain shear-wave transit time d_mean / c_s [s], the unit of the dimensionless durations.
+  double transit_time() const;
+  std::vector<std::string> warnings;
+};
+
+RunInfo run_info(const std::string& scene_toml);
+
+/// +1 for elements of the upper block, -1 for the lower block, 0 for grains
+/// (particle >= 0) and anything else. A body is "upper" when the mean
+/// reference y of its elements lies above that of the grain elements.
+std::vector<int8_t> block_side(const FrameMesh& m);
+
+/// The chain analysis' input for one frame: s_comp = -sigma2 (the most
+/// compressive principal Cauchy stress, compression counted positive).
+ChainInput chain_input(const FrameMesh& m, const std::vector<int8_t>& block, const Frame& f);
+
+} // namespace gouge::postproc

@@ -1,0 +1,134 @@
+// VTU + PVD export (export.hpp).
+#include "gouge/postproc/export.hpp"
+#include "gouge/postproc/run.hpp"
+
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDoubleArray.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridWriter.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sys/stat.h>
+
+namespace gouge::postproc {
+
+void write_frame_vtu(const FrameMesh& m, const Frame& f, const std::vector<int32_t>& chain_id,
+                     const std::string& path) {
+  vtkNew<vtkPoints> pts;
+  pts->SetDataTypeToDouble();
+  pts->SetNumberOfPoints(vtkIdType(m.nn));
+  for (std::size_t i = 0; i < m.nn; ++i) pts->SetPoint(vtkIdType(i), f.x[i], f.y[i], 0.0);
+  vtkNew<vtkUnstructuredGrid> g;
+  g->SetPoints(pts);
+  g->Allocate(vtkIdType(m.ne));
+  for (std::size_t e = 0; e < m.ne; ++e) {
+    vtkIdType ids[3] = {m.tri[3 * e], m.tri[3 * e + 1], m.tri[3 * e + 2]};
+    g->InsertNextCell(5 /* VTK_TRIANGLE */, 3, ids);
+  }
+  vtkNew<vtkDoubleArray> vel, disp;
+  vel->SetName("velocity");
+  disp->SetName("displacement");
+  for (auto* a : {vel.Get(), disp.Get()}) {
+    a->SetNumberOfComponents(3);
+    a->SetNumberOfTuples(vtkIdType(m.nn));
+  }
+  for (std::size_t i = 0; i < m.nn; ++i) {
+    vel->SetTuple3(vtkIdType(i), f.vx[i], f.vy[i], 0.0);
+    disp->SetTuple3(vtkIdType(i), f.x[i] - m.x0[i], f.y[i] - m.y0[i], 0.0);
+  }
+  g->GetPointData()->AddArray(vel);
+  g->GetPointData()->AddArray(disp);
+  vtkNew<vtkDoubleArray> st, s1, s2;
+  st->SetName("stress");
+  st->SetNumberOfComponents(9);
+  st->SetNumberOfTuples(vtkIdType(m.ne));
+  s1->SetName("sigma_1");
+  s2->SetName("sigma_2");
+  s1->SetNumberOfTuples(vtkIdType(m.ne));
+  s2->SetNumberOfTuples(vtkIdType(m.ne));
+  vtkNew<vtkIntArray> part, body, chain;
+  part->SetName("particle");
+  body->SetName("body");
+  chain->SetName("chain_id");
+  for (auto* a : {part.Get(), body.Get(), chain.Get()}) a->SetNumberOfTuples(vtkIdType(m.ne));
+  for (std::size_t e = 0; e < m.ne; ++e) {
+    const double t9[9] = {f.sxx[e], f.sxy[e], 0, f.sxy[e], f.syy[e], 0, 0, 0, 0};
+    st->SetTuple(vtkIdType(e), t9);
+    s1->SetValue(vtkIdType(e), f.sigma1[e]);
+    s2->SetValue(vtkIdType(e), f.sigma2[e]);
+    part->SetValue(vtkIdType(e), m.particle[e]);
+    body->SetValue(vtkIdType(e), m.body[e]);
+    chain->SetValue(vtkIdType(e), e < chain_id.size() ? chain_id[e] : -1);
+  }
+  for (vtkDataArray* a : std::initializer_list<vtkDataArray*>{st, s1, s2, part, body, chain})
+    g->GetCellData()->AddArray(a);
+
+  const std::string tmp = path + ".tmp";
+  vtkNew<vtkXMLUnstructuredGridWriter> w;
+  w->SetFileName(tmp.c_str());
+  w->SetInputData(g);
+  w->SetDataModeToBinary(); // inline base64: meshio cannot read raw appended data
+  w->SetCompressorTypeToNone();
+  if (w->Write() != 1) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write '" + path + "' (VTK writer failed; is the directory writable?)");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "'");
+  }
+}
+
+void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& entries) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp);
+    if (!o) throw std::runtime_error("cannot write '" + path + "'");
+    o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+         "  <Collection>\n";
+    char buf[64];
+    for (const auto& [t, f] : entries) {
+      std::snprintf(buf, sizeof buf, "%.17g", t);
+      o << "    <DataSet timestep=\"" << buf << "\" group=\"\" part=\"0\" file=\"" << f << "\"/>\n";
+    }
+    o << "  </Collection>\n</VTKFile>\n";
+    if (!o) throw std::runtime_error("cannot write '" + path + "'");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename '" + tmp + "'");
+}
+
+ExportSummary export_run(const std::string& dir, const ExportParams& p) {
+  ExportSummary s;
+  FramesFile ff(dir + "/frames.h5");
+  s.warnings = ff.warnings();
+  if (ff.size() == 0)
+    throw InputError("'" + dir + "/frames.h5' holds no complete frame: nothing to export (run longer than output.frame_interval?)");
+  const RunInfo info = run_info(ff.scene_toml());
+  ChainParams cp = p.chains;
+  if (!(cp.layer_thickness > 0)) cp.layer_thickness = info.H;
+  if (!(cp.period > 0)) cp.period = info.period();
+  if (cp.normal_stress == 0) cp.normal_stress = info.normal_stress;
+  const std::vector<int8_t> side = block_side(ff.mesh());
+  ::mkdir((dir + "/vtu").c_str(), 0777);
+  std::vector<std::pair<double, std::string>> entries;
+  const std::size_t every = p.every ? p.every : 1;
+  for (std::size_t i = 0; i < ff.size(); i += every) {
+    Frame f = ff.read(i);
+    ChainAnalysis ca = find_chains(chain_input(ff.mesh(), side, f), cp);
+    char name[64];
+    std::snprintf(name, sizeof name, "vtu/frame_%05ld.vtu", ff.number(i));
+    write_frame_vtu(ff.mesh(), f, ca.chain_of, dir + "/" + name);
+    entries.emplace_back(f.time, name);
+    ++s.frames;
+  }
+  write_pvd(dir + "/fields.pvd", entries);
+  return s;
+}
+
+} // namespace gouge::postproc

@@ -1,0 +1,95 @@
+// Scene numbers for the analysis and frame adapters (run.hpp).
+#include "gouge/postproc/run.hpp"
+
+#include "gouge/scene/scene.hpp"
+
+#include <cmath>
+
+namespace gouge::postproc {
+
+double RunInfo::grain_cs() const {
+  const double G = grain_E / (2 * (1 + grain_nu));
+  return grain_rho > 0 ? std::sqrt(G / grain_rho) : 0.0;
+}
+
+double RunInfo::transit_time() const {
+  const double c = grain_cs();
+  return c > 0 ? d_mean / c : 0.0;
+}
+
+RunInfo run_info(const std::string& toml) {
+  RunInfo r;
+  scene::Scene s;
+  try {
+    s = toml.empty() ? scene::defaults() : scene::parse(toml, "scene attribute");
+    if (toml.empty()) r.warnings.push_back("no scene attribute in the HDF5 files: using the default scene's numbers");
+  } catch (const std::exception& e) {
+    r.warnings.push_back(std::string("scene attribute does not parse (") + e.what() + "): using defaults");
+    s = scene::defaults();
+  }
+  r.V0 = s.drive.velocity;
+  r.H = s.geometry.layer_thickness;
+  r.L = s.geometry.layer_length;
+  r.periodic = s.geometry.periodic;
+  r.spacing = s.sensors.spacing;
+  r.sensors = s.sensors.count;
+  r.normal_stress = s.drive.normal_stress;
+  r.grain_E = s.grain.youngs_modulus;
+  r.grain_nu = s.grain.poisson_ratio;
+  r.grain_rho = s.grain.density * (s.run.mass_scaling > 0 ? s.run.mass_scaling : 1.0);
+  r.d_mean = 0.5 * (s.grains.d_small + s.grains.d_large);
+  const double Gb = s.upper.youngs_modulus / (2 * (1 + s.upper.poisson_ratio));
+  r.block_cs = s.upper.density > 0 ? std::sqrt(Gb / s.upper.density) : 0.0;
+  const double nu = s.upper.poisson_ratio, lam = s.upper.youngs_modulus * nu / ((1 + nu) * (1 - 2 * nu));
+  r.block_cp = s.upper.density > 0 ? std::sqrt((lam + 2 * Gb) / s.upper.density) : 0.0;
+  for (const auto& q : s.sensors.farfield) { r.ff_x.push_back(q[0]); r.ff_y.push_back(q[1]); }
+  return r;
+}
+
+std::vector<int8_t> block_side(const FrameMesh& m) {
+  std::vector<int8_t> side(m.ne, 0);
+  if (m.x0.size() < m.nn || m.y0.size() < m.nn) return side;
+  auto cy = [&](std::size_t e) {
+    return (m.y0[m.tri[3 * e]] + m.y0[m.tri[3 * e + 1]] + m.y0[m.tri[3 * e + 2]]) / 3;
+  };
+  double gy = 0;
+  std::size_t ng = 0;
+  int nb = 0;
+  for (std::size_t e = 0; e < m.ne; ++e) {
+    if (m.particle[e] >= 0) { gy += cy(e); ++ng; }
+    nb = std::max(nb, m.body[e] + 1);
+  }
+  if (ng == 0) return side;
+  gy /= double(ng);
+  std::vector<double> by(std::size_t(nb), 0), bn(std::size_t(nb), 0);
+  for (std::size_t e = 0; e < m.ne; ++e)
+    if (m.particle[e] < 0 && m.body[e] >= 0) { by[std::size_t(m.body[e])] += cy(e); bn[std::size_t(m.body[e])] += 1; }
+  for (std::size_t e = 0; e < m.ne; ++e) {
+    if (m.particle[e] >= 0 || m.body[e] < 0) continue;
+    const std::size_t b = std::size_t(m.body[e]);
+    side[e] = by[b] / bn[b] > gy ? 1 : -1;
+  }
+  return side;
+}
+
+ChainInput chain_input(const FrameMesh& m, const std::vector<int8_t>& block, const Frame& f) {
+  ChainInput in;
+  in.tri = m.tri;
+  in.particle = m.particle;
+  in.block = block;
+  in.x = f.x;
+  in.y = f.y;
+  in.s_comp.resize(m.ne);
+  for (std::size_t e = 0; e < m.ne; ++e) in.s_comp[e] = -f.sigma2[e];
+  const std::size_t nc = f.num_contacts();
+  in.contact_a.resize(nc);
+  in.contact_b.resize(nc);
+  for (std::size_t k = 0; k < nc; ++k) {
+    in.contact_a[k] = f.contact_pair[2 * k];
+    in.contact_b[k] = f.contact_pair[2 * k + 1];
+  }
+  in.contact_fn = f.contact_fn;
+  return in;
+}
+
+} // namespace gouge::postproc

@@ -1,0 +1,121 @@
+// Integration tests on data/scenes/tiny.toml: consolidation under the load
+// edge, the sensors.h5 layout, energy balance and byte-identical reruns.
+#include "gouge/mesh/build.hpp"
+#include "gouge/scene/scene.hpp"
+#include "gouge/solver/solver.hpp"
+
+#include <catch2/catch.hpp>
+#include <hdf5.h>
+#include <omp.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+using namespace gouge;
+namespace fs = std::filesystem;
+
+namespace {
+std::vector<double> read1(hid_t f, const std::string& name, std::size_t* cols = nullptr) {
+  hid_t d = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
+  if (d < 0) return {};
+  hid_t sp = H5Dget_space(d);
+  hsize_t dims[2] = {0, 1};
+  const int r = H5Sget_simple_extent_dims(sp, dims, nullptr);
+  std::vector<double> v(dims[0] * (r == 2 ? dims[1] : 1));
+  if (!v.empty()) H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  if (cols) *cols = r == 2 ? dims[1] : 1;
+  H5Sclose(sp);
+  H5Dclose(d);
+  return v;
+}
+std::string bytes(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+struct Tiny {
+  scene::Scene s;
+  mesh::Built b;
+  Tiny() : s(scene::load(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml")), b(mesh::build_mesh(s)) {}
+};
+} // namespace
+
+TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, energy closes", "[gouge][integration]") {
+  Tiny T;
+  T.s.run.duration = 3e-4; // short shear stage
+  solver::Solver sv(T.b.mesh, T.s);
+  const fs::path dir = fs::path(GOUGE_BINARY_DIR) / "test_out" / "solver_tiny";
+  fs::create_directories(dir);
+  solver::RunOptions o;
+  o.out_dir = dir.string();
+  o.progress = false;
+  const auto r = sv.run(o);
+  REQUIRE(r.t_shear_start > 0);
+  INFO("consolidated at t = " << r.t_shear_start << " s after " << r.steps << " steps");
+  hid_t f = H5Fopen((dir / "sensors.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  REQUIRE(f >= 0);
+  const char* names[] = {"/time", "/friction", "/friction_upper", "/friction_lower", "/shear_force", "/normal_force",
+                         "/sensors/top/vx", "/sensors/top/vy", "/sensors/top/x", "/sensors/bottom/vx",
+                         "/sensors/bottom/vy", "/sensors/bottom/x", "/farfield/vx", "/farfield/vy",
+                         "/energy/kinetic", "/energy/elastic", "/energy/contact", "/energy/boundary_work",
+                         "/energy/damping_dissipated", "/energy/friction_dissipated", "/layer_thickness"};
+  const auto time = read1(f, "/time");
+  REQUIRE(time.size() > 10);
+  for (const char* n : names) {
+    std::size_t cols = 0;
+    const auto v = read1(f, n, &cols);
+    INFO(n);
+    REQUIRE(!v.empty());
+    CHECK(v.size() == time.size() * cols);
+    bool finite = true;
+    for (double x : v) finite &= std::isfinite(x);
+    CHECK(finite);
+  }
+  std::size_t ns = 0;
+  read1(f, "/sensors/top/x", &ns);
+  CHECK(ns == std::size_t(T.s.sensors.count));
+  // mean normal stress over the shear stage against the target
+  const auto nf = read1(f, "/normal_force"), stage = read1(f, "/stage");
+  double sum = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < nf.size(); ++i)
+    if (stage[i] == 1) { sum += nf[i]; ++n; }
+  REQUIRE(n > 5);
+  const double target = T.s.drive.normal_stress * T.b.mesh.period;
+  INFO("mean normal force " << sum / n << " N/m, target " << target);
+  CHECK(std::fabs(sum / n / target - 1) < 0.02);
+  // energy balance from t = 0 to the end
+  const auto W = read1(f, "/energy/boundary_work"), K = read1(f, "/energy/kinetic"), U = read1(f, "/energy/elastic"),
+             C = read1(f, "/energy/contact"), D = read1(f, "/energy/damping_dissipated"),
+             F = read1(f, "/energy/friction_dissipated");
+  const std::size_t e = W.size() - 1;
+  const double res = W[e] - (K[e] + U[e] + C[e] + D[e] + F[e]);
+  INFO("work " << W[e] << " residual " << res);
+  CHECK(std::fabs(res) < 0.01 * W[e]);
+  H5Fclose(f);
+}
+
+TEST_CASE("tiny scene reruns give byte-identical HDF5 files, also on another thread count", "[gouge][determinism]") {
+  Tiny T;
+  const fs::path base = fs::path(GOUGE_BINARY_DIR) / "test_out" / "solver_rerun";
+  auto go = [&](const std::string& sub, int threads) {
+    const fs::path d = base / sub;
+    fs::create_directories(d);
+    solver::SolverParams p;
+    p.parallel_min = 0;
+    omp_set_num_threads(threads);
+    solver::Solver sv(T.b.mesh, T.s, p);
+    solver::RunOptions o;
+    o.out_dir = d.string();
+    o.progress = false;
+    o.max_steps = 4000;
+    sv.run(o);
+    omp_set_num_threads(omp_get_num_procs());
+    return bytes((d / "sensors.h5").string()) + bytes((d / "frames.h5").string());
+  };
+  const std::string a = go("a", 1), b = go("b", 1), c = go("c", 2);
+  REQUIRE(a.size() > 1000);
+  CHECK(a == b);
+  CHECK(a == c);
+}

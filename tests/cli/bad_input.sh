@@ -40,5 +40,14 @@ case_ missing     "cannot open scene file"       ''
 msg=$("$GOUGE" mesh 2>&1); rc=$?
 if [ $rc -eq 2 ]; then passed=$((passed+1)); else echo "FAIL no-args: exit $rc"; fails=$((fails+1)); fi
 
+# An output directory that cannot be created is a clear I/O error (exit 1).
+good="$WORK/good.toml"
+printf '[sensors]\ncount = 10\n' > "$good"
+touch "$WORK/a-file"
+msg=$("$GOUGE" mesh "$good" -o "$WORK/a-file/sub" 2>&1 >/dev/null); rc=$?
+if [ $rc -eq 1 ] && [[ "$msg" == *"cannot create output directory"* ]]; then
+  passed=$((passed+1)); echo "ok   unwritable: $msg"
+else echo "FAIL unwritable: exit $rc: $msg"; fails=$((fails+1)); fi
+
 echo "$passed passed, $fails failed"
 [ $fails -eq 0 ]

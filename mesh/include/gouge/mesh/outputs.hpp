@@ -12,8 +12,9 @@
 namespace gouge::mesh {
 
 /// Writes all four files into DIR (created if missing). Each file is written
-/// to a temporary name and renamed, and mesh.msh goes last, so an existing
-/// mesh.msh always belongs to a complete set. Throws std::runtime_error.
+/// to a temporary name and renamed; an old mesh.msh is removed first and the
+/// new one goes last, so a mesh.msh always belongs to a complete set. Throws
+/// std::runtime_error.
 void write_outputs(const Built& b, const std::string& dir);
 
 } // namespace gouge::mesh

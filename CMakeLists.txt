@@ -13,6 +13,10 @@ endif()
 # could differ between code paths.
 add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
 
+# Before any find_package: CGAL's CGAL_add_test.cmake declares BUILD_TESTING
+# with a default of OFF, which would silently drop the whole test tree.
+include(CTest)
+
 # Order matters: Eigen's own config before CGAL's FindEigen3 shadows it
 # (shared/docs/platform.md).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -35,8 +39,6 @@ if(EXISTS /usr/bin/python3)
 else()
   set(GOUGE_PYTHON ${Python3_EXECUTABLE})
 endif()
-
-include(CTest)
 
 add_subdirectory(scene)
 add_subdirectory(geometry)

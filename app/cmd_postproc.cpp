@@ -24,21 +24,29 @@ void need_dir(const std::string& dir) {
 } // namespace
 
 void add_analyze(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("analyze", "analyse a run: DIR/analysis/*.csv, summary.json, DIR/figures/*.png");
+  auto* cmd = app.add_subcommand(
+      "analyze", "analyse a run: DIR/analysis/*.csv, summary.json, DIR/figures/*.png");
   static std::string dir;
   static postproc::AnalyzeParams p;
   static bool no_plots = false, no_render = false;
   cmd->add_option("dir", dir, "run directory (holds sensors.h5, frames.h5)")->required();
   cmd->add_option("--min-drop", p.stick_slip.min_drop, "stick-slip threshold on Delta mu / mu [-]")
-      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--event-threshold", p.event_threshold_v0, "dipole event threshold, |D| in units of V0 [-]")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--chain-threshold", p.chains.threshold, "stress-chain threshold [Pa]")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--chain-threshold-n", p.chains.threshold_over_N,
-                  "stress-chain threshold as a multiple of the normal stress N (overrides --chain-threshold)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--event-threshold", p.event_threshold_v0,
+                  "dipole event threshold, |D| in units of V0 [-]")
+      ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--every", p.frame_every, "analyse chains on every K-th frame")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--chain-threshold", p.chains.threshold, "stress-chain threshold [Pa]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--chain-threshold-n", p.chains.threshold_over_N,
+                  "stress-chain threshold as a multiple of the normal stress N (overrides "
+                  "--chain-threshold)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--every", p.frame_every, "analyse chains on every K-th frame")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--no-plots", no_plots, "tables only, no matplotlib figures");
   cmd->add_flag("--no-render", no_render, "no VTK images");
   cmd->callback([&action] {
@@ -47,36 +55,46 @@ void add_analyze(CLI::App& app, Action& action) {
       p.plots = !no_plots;
       p.renders = !no_render;
       const postproc::AnalyzeResult r = postproc::analyze_run(dir, p);
-      for (const auto& w : r.warnings) std::fprintf(stderr, "gouge analyze: warning: %s\n", w.c_str());
+      for (const auto& w : r.warnings)
+        std::fprintf(stderr, "gouge analyze: warning: %s\n", w.c_str());
       std::printf("%s\n", r.summary_json.c_str());
       std::printf("tables in %s/analysis/\n", dir.c_str());
-      for (const auto& f : r.figures) std::printf("figure  %s\n", f.c_str());
+      for (const auto& f : r.figures)
+        std::printf("figure  %s\n", f.c_str());
       return int(ok);
     };
   });
 }
 
 void add_export(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("export", "write DIR/vtu/frame_NNNNN.vtu and DIR/fields.pvd for ParaView");
+  auto* cmd =
+      app.add_subcommand("export", "write DIR/vtu/frame_NNNNN.vtu and DIR/fields.pvd for ParaView");
   static std::string dir;
   static postproc::ExportParams p;
   cmd->add_option("dir", dir, "run directory (holds frames.h5)")->required();
-  cmd->add_option("--every", p.every, "export every K-th frame")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--chain-threshold", p.chains.threshold, "stress-chain threshold for chain_id [Pa]")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--every", p.every, "export every K-th frame")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--chain-threshold", p.chains.threshold,
+                  "stress-chain threshold for chain_id [Pa]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->callback([&action] {
     action = [] {
       need_dir(dir);
       const postproc::ExportSummary s = postproc::export_run(dir, p);
-      for (const auto& w : s.warnings) std::fprintf(stderr, "gouge export: warning: %s\n", w.c_str());
-      std::printf("wrote %zu frames to %s/vtu/ and %s/fields.pvd\n", s.frames, dir.c_str(), dir.c_str());
+      for (const auto& w : s.warnings)
+        std::fprintf(stderr, "gouge export: warning: %s\n", w.c_str());
+      std::printf("wrote %zu frames to %s/vtu/ and %s/fields.pvd\n", s.frames, dir.c_str(),
+                  dir.c_str());
       return int(ok);
     };
   });
 }
 
 void add_render(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("render", "draw a frame headless with VTK (starts its own Xvfb without DISPLAY)");
+  auto* cmd = app.add_subcommand(
+      "render", "draw a frame headless with VTK (starts its own Xvfb without DISPLAY)");
   static std::string dir, out, window;
   static long frame = -1;
   static postproc::RenderParams p;
@@ -84,14 +102,21 @@ void add_render(CLI::App& app, Action& action) {
   cmd->add_option("dir", dir, "run directory (holds frames.h5)")->required();
   cmd->add_option("--frame", frame, "frame number in frames.h5 (default: the last complete one)");
   cmd->add_option("--field", p.field, "sigma1 | chains | particles | velocity")
-      ->capture_default_str()->check(CLI::IsMember({"sigma1", "chains", "particles", "velocity"}));
-  cmd->add_option("-o,--out", out, "PNG file (default DIR/figures/FIELD_NNNNN.png); with --movie, a directory");
+      ->capture_default_str()
+      ->check(CLI::IsMember({"sigma1", "chains", "particles", "velocity"}));
+  cmd->add_option("-o,--out", out,
+                  "PNG file (default DIR/figures/FIELD_NNNNN.png); with --movie, a directory");
   cmd->add_option("--window", window, "zoom on x0,x1 [m]");
-  cmd->add_option("--width", p.width, "image width [px]")->capture_default_str()->check(CLI::Range(16, 8000));
-  cmd->add_option("--height", p.height, "image height [px]")->capture_default_str()->check(CLI::Range(16, 8000));
+  cmd->add_option("--width", p.width, "image width [px]")
+      ->capture_default_str()
+      ->check(CLI::Range(16, 8000));
+  cmd->add_option("--height", p.height, "image height [px] (default: from the view's aspect)")
+      ->check(CLI::Range(16, 8000));
   cmd->add_option("--chain-threshold", p.chains.threshold, "stress-chain threshold [Pa]")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--movie", movie_every, "movie frames: render every K-th frame into DIR/figures/movie/ (or -o DIR)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--movie", movie_every,
+                  "movie frames: render every K-th frame into DIR/figures/movie/ (or -o DIR)")
       ->check(CLI::PositiveNumber);
   cmd->callback([&action] {
     action = [] {
@@ -104,8 +129,10 @@ void add_render(CLI::App& app, Action& action) {
         p.window = true;
       }
       postproc::FramesFile ff(dir + "/frames.h5");
-      for (const auto& w : ff.warnings()) std::fprintf(stderr, "gouge render: warning: %s\n", w.c_str());
-      if (ff.size() == 0) throw InputError("'" + dir + "/frames.h5' holds no complete frame to render");
+      for (const auto& w : ff.warnings())
+        std::fprintf(stderr, "gouge render: warning: %s\n", w.c_str());
+      if (ff.size() == 0)
+        throw InputError("'" + dir + "/frames.h5' holds no complete frame to render");
       const postproc::RunInfo info = postproc::run_info(ff.scene_toml());
       p.period = info.period();
       p.layer_thickness = info.H;
@@ -114,11 +141,13 @@ void add_render(CLI::App& app, Action& action) {
       p.chains.normal_stress = info.normal_stress;
       std::vector<std::size_t> which;
       if (movie_every > 0) {
-        for (std::size_t i = 0; i < ff.size(); i += movie_every) which.push_back(i);
+        for (std::size_t i = 0; i < ff.size(); i += movie_every)
+          which.push_back(i);
       } else {
         const long i = frame < 0 ? long(ff.size()) - 1 : ff.index_of_number(frame);
         if (i < 0)
-          throw InputError("frame " + std::to_string(frame) + " is not in '" + dir + "/frames.h5' (complete frames: 0.." +
+          throw InputError("frame " + std::to_string(frame) + " is not in '" + dir +
+                           "/frames.h5' (complete frames: 0.." +
                            std::to_string(ff.number(ff.size() - 1)) + ")");
         which.push_back(std::size_t(i));
       }
@@ -139,7 +168,8 @@ void add_render(CLI::App& app, Action& action) {
           png = out;
         }
         char title[96];
-        std::snprintf(title, sizeof title, "%s, frame %ld, t = %.6g s", p.field.c_str(), ff.number(i), f.time);
+        std::snprintf(title, sizeof title, "%s, frame %ld, t = %.6g s", p.field.c_str(),
+                      ff.number(i), f.time);
         p.title = title;
         postproc::render_frame(ff.mesh(), f, p, png);
         std::printf("wrote %s\n", png.c_str());

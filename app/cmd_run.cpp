@@ -16,14 +16,16 @@
 namespace gouge::app {
 
 void add_run(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("run", "run the FDEM solver on a scene: DIR/sensors.h5, DIR/frames.h5");
+  auto* cmd =
+      app.add_subcommand("run", "run the FDEM solver on a scene: DIR/sensors.h5, DIR/frames.h5");
   static std::string scene_path, dir;
   static long steps = -1;
   static double until = -1;
   static int threads = 0;
   static bool quiet = false;
   cmd->add_option("scene", scene_path, "scene file (TOML)")->required();
-  cmd->add_option("-o,--out", dir, "output directory (mesh.msh is reused when present)")->required();
+  cmd->add_option("-o,--out", dir, "output directory (mesh.msh is reused when present)")
+      ->required();
   cmd->add_option("--steps", steps, "stop after N steps (tests)");
   cmd->add_option("--until", until, "stop at simulated time T [s] (tests)");
   cmd->add_option("--threads", threads, "OpenMP threads (0 = scene run.threads, else all cores)");
@@ -43,10 +45,13 @@ void add_run(CLI::App& app, Action& action) {
         mesh::write_msh(b.mesh, msh);
         m = std::move(b.mesh);
       }
-      const int nt = threads > 0 ? threads : (s.run.threads > 0 ? s.run.threads : omp_get_num_procs());
+      const int nt =
+          threads > 0 ? threads : (s.run.threads > 0 ? s.run.threads : omp_get_num_procs());
       omp_set_num_threads(nt);
       solver::Solver sv(m, s);
-      std::fprintf(stderr, "gouge run: %zu elements, %zu nodes, dt = %.4g s (stable %.4g s, safety %.2f), %d threads, "
+      std::fprintf(stderr,
+                   "gouge run: %zu elements, %zu nodes, dt = %.4g s (stable %.4g s, safety %.2f), "
+                   "%d threads, "
                    "consolidation damping %.3g 1/s\n",
                    sv.ne, sv.nn, sv.dt, sv.dt_stable, s.run.dt_safety, nt, sv.mass_damping);
       solver::RunOptions o;
@@ -62,12 +67,16 @@ void add_run(CLI::App& app, Action& action) {
         return int(failure);
       }
       const auto& E = r.energy;
-      std::printf("steps %ld, t = %.6g s (shear from %.6g s), wall %.2f s, %.3g element-steps/s\n", r.steps,
-                  r.t_end, r.t_shear_start, r.wall_s, r.wall_s > 0 ? double(r.steps) * double(sv.ne) / r.wall_s : 0);
-      std::printf("energy [J/m]: work %.6g = kinetic %.6g + elastic %.6g + contact %.6g + damping %.6g + "
-                  "friction %.6g; residual %.3g (%.3g %% of work)\n",
-                  E.initial + E.boundary_work, E.kinetic, E.elastic, E.contact, E.damping, E.friction, E.residual(),
-                  E.initial + E.boundary_work != 0 ? 100 * E.residual() / (E.initial + E.boundary_work) : 0.0);
+      std::printf("steps %ld, t = %.6g s (shear from %.6g s), wall %.2f s, %.3g element-steps/s\n",
+                  r.steps, r.t_end, r.t_shear_start, r.wall_s,
+                  r.wall_s > 0 ? double(r.steps) * double(sv.ne) / r.wall_s : 0);
+      std::printf(
+          "energy [J/m]: work %.6g = kinetic %.6g + elastic %.6g + contact %.6g + damping %.6g + "
+          "friction %.6g; residual %.3g (%.3g %% of work)\n",
+          E.initial + E.boundary_work, E.kinetic, E.elastic, E.contact, E.damping, E.friction,
+          E.residual(),
+          E.initial + E.boundary_work != 0 ? 100 * E.residual() / (E.initial + E.boundary_work)
+                                           : 0.0);
       std::printf("contact pairs per step %.1f, rebuilds %ld\n", r.mean_pairs, r.rebuilds);
       std::printf("wrote %s/sensors.h5, %s/frames.h5\n", dir.c_str(), dir.c_str());
       return int(ok);

@@ -14,24 +14,31 @@
 using namespace gouge;
 
 namespace {
-void fan(mesh::Mesh& M, scene::Scene& S, const std::string& name, double cx, double cy, double r, double rot) {
+void fan(mesh::Mesh& M, scene::Scene& S, const std::string& name, double cx, double cy, double r,
+         double rot) {
   const int32_t b = int32_t(M.bodies.size());
   M.bodies.push_back({name, mesh::BodyKind::disk, "m"});
   const int32_t c = int32_t(M.x.size());
-  M.x.push_back(cx); M.y.push_back(cy);
+  M.x.push_back(cx);
+  M.y.push_back(cy);
   auto& all = M.node_sets[name + ".all"];
   all.push_back(c);
   for (int i = 0; i < 24; ++i) {
     const double a = rot + 2 * M_PI * i / 24;
-    M.x.push_back(cx + r * std::cos(a)); M.y.push_back(cy + r * std::sin(a));
+    M.x.push_back(cx + r * std::cos(a));
+    M.y.push_back(cy + r * std::sin(a));
     all.push_back(c + 1 + i);
   }
   for (int i = 0; i < 24; ++i) {
     M.tri.insert(M.tri.end(), {c, c + 1 + i, c + 1 + (i + 1) % 24});
-    M.body.push_back(b); M.particle.push_back(b);
+    M.body.push_back(b);
+    M.particle.push_back(b);
   }
   scene::BodySpec bs;
-  bs.name = name; bs.shape = "disk"; bs.material = "m"; bs.radius = r;
+  bs.name = name;
+  bs.shape = "disk";
+  bs.material = "m";
+  bs.radius = r;
   S.bodies.push_back(bs);
 }
 } // namespace
@@ -42,7 +49,11 @@ int main() {
   S.bodies.clear();
   S.loads.clear();
   scene::Material m;
-  m.name = "m"; m.density = 2500; m.youngs_modulus = 1e9; m.poisson_ratio = 0.25; m.damping = 0;
+  m.name = "m";
+  m.density = 2500;
+  m.youngs_modulus = 1e9;
+  m.poisson_ratio = 0.25;
+  m.damping = 0;
   S.materials = {{"m", m}};
   S.contact.normal_damping = 0;
   S.contact.friction_grain = 0.3;
@@ -53,7 +64,8 @@ int main() {
   S.bodies[0].velocity = {1.0, 0};
   S.bodies[1].velocity = {-1.0, 0};
   solver::Solver probe(M, S);
-  std::printf("dt_stable = %.4g s, element-only 2/omega_e = %.4g s\n", probe.dt_stable, probe.dt_element);
+  std::printf("dt_stable = %.4g s, element-only 2/omega_e = %.4g s\n", probe.dt_stable,
+              probe.dt_element);
   std::printf("%-8s %-10s %-12s %s\n", "f", "dt [s]", "E_end/E_0", "result");
   for (double f : {0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0}) {
     solver::SolverParams p;
@@ -64,7 +76,8 @@ int main() {
     std::string res = "bounded";
     double ratio = 0;
     try {
-      while (s.t < t_end) s.step();
+      while (s.t < t_end)
+        s.step();
       const auto E = s.energies();
       ratio = (E.kinetic + E.elastic + E.contact) / e0;
       if (!(ratio < 2)) res = "grew";

@@ -104,13 +104,16 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
     SensorData probe = read_sensors(dir + "/sensors.h5");
     const RunInfo pi = run_info(probe.scene_toml);
     if (pi.sensors > 0 && !probe.scene_toml.empty() && std::size_t(pi.sensors) != probe.ns)
-      throw InputError("sensor count mismatch: '" + dir + "/sensors.h5' has " + std::to_string(probe.ns) +
-                       " sensor pairs but its scene declares " + std::to_string(pi.sensors));
+      throw InputError("sensor count mismatch: '" + dir + "/sensors.h5' has " +
+                       std::to_string(probe.ns) + " sensor pairs but its scene declares " +
+                       std::to_string(pi.sensors));
     S = std::move(probe);
   }
-  for (auto& w : S.warnings) warn("sensors.h5: " + w);
+  for (auto& w : S.warnings)
+    warn("sensors.h5: " + w);
   const RunInfo info = run_info(S.scene_toml);
-  for (auto& w : info.warnings) warn(w);
+  for (auto& w : info.warnings)
+    warn(w);
   const double V0 = info.V0 > 0 ? info.V0 : 1.0, H = info.H, L = info.period();
   const double Lx = info.L > 0 ? info.L : 1.0, ts = info.transit_time();
   const fs::path A = fs::path(dir) / "analysis";
@@ -125,13 +128,31 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   std::size_t i0 = 0;
   bool any_shear = false;
   for (std::size_t i = 0; i < S.stage.size(); ++i)
-    if (S.stage[i] >= 1) { i0 = i; any_shear = true; break; }
-  if (!S.stage.empty() && !any_shear) warn("no shear-stage sample (stage 1): analysing the consolidation samples");
+    if (S.stage[i] >= 1) {
+      i0 = i;
+      any_shear = true;
+      break;
+    }
+  if (!S.stage.empty() && !any_shear)
+    warn("no shear-stage sample (stage 1): analysing the consolidation samples");
   const std::size_t nt = S.nt - i0, ns = S.ns;
-  if (nt < 2) throw InputError("'" + dir + "/sensors.h5' holds fewer than 2 shear samples: nothing to analyse");
+  if (nt < 2)
+    throw InputError("'" + dir +
+                     "/sensors.h5' holds fewer than 2 shear samples: nothing to analyse");
   std::vector<double> t(S.time.begin() + long(i0), S.time.begin() + long(S.nt));
   std::vector<double> mu(S.friction.begin() + long(i0), S.friction.begin() + long(S.nt));
   const double dt = (t.back() - t.front()) / double(nt - 1);
+  {
+    double m = 0;
+    for (double v : mu)
+      m += v;
+    m /= double(nt);
+    if (m < 0)
+      warn("friction is negative on average (" + std::to_string(m) + "): solver sign convention?");
+    if (std::fabs(m) < 0.05)
+      warn("mean friction " + std::to_string(m) +
+           " is near zero: relative drops Delta mu / mu are not meaningful");
+  }
 
   // ---- 1. friction and mean sensor velocities --------------------------------
   std::vector<double> vT(nt, 0), vB(nt, 0), u(nt, 0);
@@ -145,7 +166,8 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
     if (k) u[k] = u[k - 1] + 0.5 * (t[k] - t[k - 1]) * ((vT[k] - vB[k]) + (vT[k - 1] - vB[k - 1]));
   }
   {
-    Csv c((A / "friction.csv").string(), "t,mu,vbar_top,vbar_bottom,vbar_top_over_V0,vbar_bottom_over_V0,slip");
+    Csv c((A / "friction.csv").string(),
+          "t,mu,vbar_top,vbar_bottom,vbar_top_over_V0,vbar_bottom_over_V0,slip");
     for (std::size_t k = 0; k < nt; ++k) {
       c << t[k] << mu[k] << vT[k] << vB[k] << vT[k] / V0 << vB[k] / V0 << u[k];
       c.end();
@@ -157,8 +179,8 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
           "id,t_start,t_end,duration,duration_over_ts,mu_before,mu_after,drop_rel,slip");
     for (std::size_t k = 0; k < F.events.size(); ++k) {
       const auto& e = F.events[k];
-      c << double(k) << e.t_start << e.t_end << e.duration << (ts > 0 ? e.duration / ts : nan) << e.mu_before
-        << e.mu_after << e.drop_rel << e.slip;
+      c << double(k) << e.t_start << e.t_end << e.duration << (ts > 0 ? e.duration / ts : nan)
+        << e.mu_before << e.mu_after << e.drop_rel << e.slip;
       c.end();
     }
     Csv l((A / "loading.csv").string(), "t_start,t_end,slope_per_s,slope_per_strain");
@@ -192,25 +214,40 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   pp.period = L;
   pp.spacing = info.spacing;
   const DipoleField D = dipole_field(g, pp);
-  if (D.unpaired) warn(std::to_string(D.unpaired) + " of " + std::to_string(nt * ns) +
-                       " (t, n) points have no B sensor within 0.75 s of their T sensor (drift past the window): left out");
+  if (D.unpaired)
+    warn(std::to_string(D.unpaired) + " of " + std::to_string(nt * ns) +
+         " (t, n) points have no B sensor within 0.75 s of their T sensor (drift past the window): "
+         "left out");
   std::vector<double> absD(D.D.size());
-  for (std::size_t i = 0; i < D.D.size(); ++i) absD[i] = std::fabs(D.D[i]);
-  write_hist((A / "dipole_spectrum.csv").string(), histogram_log(absD, p.spectrum_bins));
+  for (std::size_t i = 0; i < D.D.size(); ++i)
+    absD[i] = std::fabs(D.D[i]);
+  // Log bins over 9 decades below the largest |D| (round-off zeros and 1e-19 m/s noise are left
+  // out).
+  double absmax = 0;
+  for (double v : absD)
+    if (std::isfinite(v)) absmax = std::max(absmax, v);
+  write_hist((A / "dipole_spectrum.csv").string(),
+             absmax > 0 ? histogram_log(absD, p.spectrum_bins, 1e-9 * absmax, absmax)
+                        : histogram_log(absD, p.spectrum_bins));
   const double edges[3] = {p.bands_v0[0] * V0, p.bands_v0[1] * V0, p.bands_v0[2] * V0};
   const std::vector<int8_t> band8 = dipole_bands(D.D, edges);
   std::vector<int32_t> band(band8.begin(), band8.end()), pair(D.pair);
   std::vector<double> edges_v(edges, edges + 3), xT(g.top_x);
-  write_arrays_h5((A / "dipole.h5").string(), {{"/time", &t, nullptr, 0}, {"/D", &D.D, nullptr, ns},
-                                               {"/v_top", &g.top_vx, nullptr, ns}, {"/v_bottom", &g.bot_vx, nullptr, ns},
-                                               {"/band", nullptr, &band, ns}, {"/pair", nullptr, &pair, ns},
-                                               {"/x_top", &xT, nullptr, ns}, {"/band_edges", &edges_v, nullptr, 0}});
+  write_arrays_h5((A / "dipole.h5").string(), {{"/time", &t, nullptr, 0},
+                                               {"/D", &D.D, nullptr, ns},
+                                               {"/v_top", &g.top_vx, nullptr, ns},
+                                               {"/v_bottom", &g.bot_vx, nullptr, ns},
+                                               {"/band", nullptr, &band, ns},
+                                               {"/pair", nullptr, &pair, ns},
+                                               {"/x_top", &xT, nullptr, ns},
+                                               {"/band_edges", &edges_v, nullptr, 0}});
   std::vector<double> Dmax(nt, 0);
   for (std::size_t k = 0; k < nt; ++k)
     for (std::size_t n = 0; n < ns; ++n)
       if (std::isfinite(absD[k * ns + n])) Dmax[k] = std::max(Dmax[k], absD[k * ns + n]);
   double Dpeak = 0;
-  for (double v : Dmax) Dpeak = std::max(Dpeak, v);
+  for (double v : Dmax)
+    Dpeak = std::max(Dpeak, v);
   J["D_max_over_V0"] = Dpeak / V0;
   J["D_median_over_V0"] = median(absD) / V0;
   J["band_edges_over_V0"] = {p.bands_v0[0], p.bands_v0[1], p.bands_v0[2]};
@@ -218,42 +255,58 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   // ---- 3. events and tether separation ----------------------------------------
   EventParams ep = p.events;
   ep.threshold = p.event_threshold_v0 * V0;
-  const auto ev = find_events(D, ep);
+  // Events are departures from the steady background: with blocks too stiff
+  // to sit at V0/2 during stick, D rests near V0/2 instead of 0.
+  const double Dbg = p.subtract_background ? median(D.D) : 0.0;
+  DipoleField Dev = D;
+  if (std::isfinite(Dbg) && Dbg != 0)
+    for (double& v : Dev.D)
+      v -= Dbg;
+  const auto ev = find_events(Dev, ep);
+  J["D_background_over_V0"] = Dbg / V0;
   TetherParams tp = p.tether;
   if (!(tp.layer_thickness > 0)) tp.layer_thickness = H > 0 ? H : 1.0;
   if (!(tp.period > 0)) tp.period = L;
   std::vector<double> rF, ev_t, Mdip, dur_small;
   {
-    Csv c((A / "events.csv").string(),
-          "id,t_start,t_end,duration,duration_over_ts,sensors,n_min,n_max,points,peak_D,peak_D_over_V0,t_peak,"
-          "dmu_rel,tether_valid,n_T,n_B,delta_n,r_F,d_T,d_B,reason");
+    Csv c((A / "events.csv").string(), "id,t_start,t_end,duration,duration_over_ts,sensors,n_min,n_"
+                                       "max,points,peak_D,peak_D_over_V0,t_peak,"
+                                       "dmu_rel,tether_valid,n_T,n_B,delta_n,r_F,d_T,d_B,reason");
     for (std::size_t k = 0; k < ev.size(); ++k) {
       const auto& e = ev[k];
       const Tether th = tether_separation(g, D, e, tp);
       const double dur = t[e.t1] - t[e.t0] + dt;
       const std::size_t w0 = e.t0 > tp.pad ? e.t0 - tp.pad : 0;
       const double dmu = drop_in_window(mu, w0, e.t1 + tp.pad);
-      c << double(k) << t[e.t0] << t[e.t1] << dur << (ts > 0 ? dur / ts : nan) << double(e.sensors) << double(e.n0)
-        << double(e.n1) << double(e.points) << e.peak << e.peak / V0 << t[e.t_peak] << dmu << double(th.valid)
-        << th.n_T << th.n_B << th.dn << (th.valid ? th.r_F : nan) << th.dT << th.dB << std::string(th.reason);
+      c << double(k) << t[e.t0] << t[e.t1] << dur << (ts > 0 ? dur / ts : nan) << double(e.sensors)
+        << double(e.n0) << double(e.n1) << double(e.points) << e.peak << e.peak / V0 << t[e.t_peak]
+        << dmu << double(th.valid) << th.n_T << th.n_B << th.dn << (th.valid ? th.r_F : nan)
+        << th.dT << th.dB << std::string(th.reason);
       c.end();
       ev_t.push_back(t[e.t0]);
       Mdip.push_back(std::log10(e.peak / V0));
-      if (th.valid) { rF.push_back(th.r_F); dur_small.push_back(dur); }
+      if (th.valid) {
+        rF.push_back(th.r_F);
+        dur_small.push_back(dur);
+      }
     }
   }
   write_hist((A / "rF_pdf.csv").string(), symmetric_pdf(rF, p.pdf_bins));
   double rF_mean, rF_sd;
   mean_sd(rF, rF_mean, rF_sd);
   double absr = 0;
-  for (double r : rF) absr += std::fabs(r);
+  for (double r : rF)
+    absr += std::fabs(r);
   J["event_threshold_over_V0"] = p.event_threshold_v0;
   J["dipole_events"] = ev.size();
   J["tether_events"] = rF.size();
   J["r_F_mean"] = rF_mean;
   J["r_F_sd"] = rF_sd;
   J["r_F_mean_abs"] = rF.empty() ? nan : absr / double(rF.size());
-  J["r_F_positive_share"] = rF.empty() ? nan : double(std::count_if(rF.begin(), rF.end(), [](double r) { return r > 0; })) / double(rF.size());
+  J["r_F_positive_share"] =
+      rF.empty() ? nan
+                 : double(std::count_if(rF.begin(), rF.end(), [](double r) { return r > 0; })) /
+                       double(rF.size());
   J["transit_time_s"] = ts;
   J["small_event_duration_median_over_ts"] = ts > 0 ? median(dur_small) / ts : nan;
 
@@ -264,16 +317,31 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
     warn("no frames.h5: stress chains skipped");
   } else {
     FramesFile ff(fpath);
-    for (auto& w : ff.warnings()) warn("frames.h5: " + w);
+    for (auto& w : ff.warnings())
+      warn("frames.h5: " + w);
     if (ff.size() == 0) warn("frames.h5 holds no complete frame: stress chains skipped");
     const auto side = block_side(ff.mesh());
     ChainParams cp = p.chains;
     if (!(cp.layer_thickness > 0)) cp.layer_thickness = H > 0 ? H : 1.0;
     if (!(cp.period > 0)) cp.period = L;
     if (cp.normal_stress == 0) cp.normal_stress = info.normal_stress;
+    {
+      // Strands are counted on the layer's mid-plane: the mean reference y of the grain elements.
+      const auto& m = ff.mesh();
+      double sy = 0;
+      std::size_t n = 0;
+      for (std::size_t e = 0; e < m.ne; ++e)
+        if (m.particle[e] >= 0 && m.y0.size() >= m.nn) {
+          sy += (m.y0[m.tri[3 * e]] + m.y0[m.tri[3 * e + 1]] + m.y0[m.tri[3 * e + 2]]) / 3;
+          ++n;
+        }
+      cp.y_mid = n ? sy / double(n) : 0.0;
+    }
     Csv cf((A / "chains_frames.csv").string(),
-           "frame,t,chains,spanning,isolated,strands_mid,strands_per_length,mean_spacing,mean_spacing_over_H,threshold");
-    Csv cc((A / "chains.csv").string(), "frame,t,chain,elements,touches_top,touches_bottom,spanning,isolated,max_strands,x_top,x_bottom,r_G");
+           "frame,t,chains,spanning,isolated,strands_mid,strands_per_length,mean_spacing,mean_"
+           "spacing_over_H,threshold");
+    Csv cc((A / "chains.csv").string(), "frame,t,chain,elements,touches_top,touches_bottom,"
+                                        "spanning,isolated,max_strands,x_top,x_bottom,r_G");
     std::vector<double> s_all;
     std::size_t best = 0, best_iso = 0;
     bool have_best = false;
@@ -284,16 +352,17 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
       const ChainAnalysis ca = find_chains(chain_input(ff.mesh(), side, fr), cp);
       for (std::size_t e = 0; e < ff.mesh().ne; ++e)
         if (ff.mesh().particle[e] >= 0) s_all.push_back(-fr.sigma2[e]);
-      cf << double(ff.number(i)) << fr.time << double(ca.chains.size()) << double(ca.spanning) << double(ca.isolated)
-         << double(ca.strands_mid) << double(ca.strands_mid) / Lx << ca.mean_spacing << ca.mean_spacing / cp.layer_thickness
-         << ca.threshold;
+      cf << double(ff.number(i)) << fr.time << double(ca.chains.size()) << double(ca.spanning)
+         << double(ca.isolated) << double(ca.strands_mid) << double(ca.strands_mid) / Lx
+         << ca.mean_spacing << ca.mean_spacing / cp.layer_thickness << ca.threshold;
       cf.end();
       for (std::size_t k = 0; k < ca.chains.size(); ++k) {
         const auto& ch = ca.chains[k];
         if (ch.elements < 2 && !ch.spanning) continue;
-        cc << double(ff.number(i)) << fr.time << double(k) << double(ch.elements) << double(ch.touches_top)
-           << double(ch.touches_bottom) << double(ch.spanning) << double(ch.isolated) << double(ch.max_strands)
-           << (ch.touches_top ? ch.x_top : nan) << (ch.touches_bottom ? ch.x_bottom : nan) << (ch.spanning ? ch.r_G : nan);
+        cc << double(ff.number(i)) << fr.time << double(k) << double(ch.elements)
+           << double(ch.touches_top) << double(ch.touches_bottom) << double(ch.spanning)
+           << double(ch.isolated) << double(ch.max_strands) << (ch.touches_top ? ch.x_top : nan)
+           << (ch.touches_bottom ? ch.x_bottom : nan) << (ch.spanning ? ch.r_G : nan);
         cc.end();
         if (ch.isolated) rG.push_back(ch.r_G);
       }
@@ -302,7 +371,11 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
       spanning_per_frame.push_back(double(ca.spanning));
       per_length.push_back(double(ca.strands_mid) / Lx);
       spacing.push_back(ca.mean_spacing);
-      if (!have_best || ca.isolated >= best_iso) { best = i; best_iso = ca.isolated; have_best = true; }
+      if (!have_best || ca.isolated >= best_iso) {
+        best = i;
+        best_iso = ca.isolated;
+        have_best = true;
+      }
     }
     write_hist((A / "sigma_spectrum.csv").string(), histogram_log(s_all, p.spectrum_bins));
     if (have_best) {
@@ -315,11 +388,12 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
         if (m.particle[e] < 0) continue;
         const int32_t* tn = &m.tri[3 * e];
         const double x0 = fr.x[tn[0]];
-        const double cx = x0 + (min_image(fr.x[tn[1]] - x0, L) + min_image(fr.x[tn[2]] - x0, L)) / 3;
+        const double cx =
+            x0 + (min_image(fr.x[tn[1]] - x0, L) + min_image(fr.x[tn[2]] - x0, L)) / 3;
         const double cy = (fr.y[tn[0]] + fr.y[tn[1]] + fr.y[tn[2]]) / 3;
         const int32_t c = ca.chain_of[e];
-        ce << wrap(cx, L) << cy << -fr.sigma2[e] << double(c) << double(c >= 0 && ca.chains[std::size_t(c)].isolated)
-           << double(c >= 0);
+        ce << wrap(cx, L) << cy << -fr.sigma2[e] << double(c)
+           << double(c >= 0 && ca.chains[std::size_t(c)].isolated) << double(c >= 0);
         ce.end();
       }
       // Fig. 1 (grains by id) and the rendered fabric and stress of the same frame.
@@ -330,8 +404,9 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
           rp.period = L;
           rp.layer_thickness = cp.layer_thickness;
           rp.chains = cp;
-          const std::pair<const char*, const char*> figs[] = {
-              {"particles", "fig1_particles.png"}, {"chains", "fig6b_chains_render.png"}, {"sigma1", "fig6a_sigma1.png"}};
+          const std::pair<const char*, const char*> figs[] = {{"particles", "fig1_particles.png"},
+                                                              {"chains", "fig6b_chains_render.png"},
+                                                              {"sigma1", "fig6a_sigma1.png"}};
           for (auto [field, name] : figs) {
             rp.field = field;
             rp.title = std::string(field) + ", t = " + std::to_string(fr.time) + " s";
@@ -366,13 +441,18 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   const std::size_t nff = S.nff;
   for (std::size_t q = 0; q < nff; ++q) {
     std::vector<double> cx(nt), cy(nt);
-    for (std::size_t k = 0; k < nt; ++k) { cx[k] = S.ff_vx[(i0 + k) * nff + q]; cy[k] = S.ff_vy[(i0 + k) * nff + q]; }
+    for (std::size_t k = 0; k < nt; ++k) {
+      cx[k] = S.ff_vx[(i0 + k) * nff + q];
+      cy[k] = S.ff_vy[(i0 + k) * nff + q];
+    }
     const double mx = median(cx), my = median(cy);
-    for (std::size_t k = 0; k < nt; ++k) a[k] = std::max(a[k], std::hypot(cx[k] - mx, cy[k] - my));
+    for (std::size_t k = 0; k < nt; ++k)
+      a[k] = std::max(a[k], std::hypot(cx[k] - mx, cy[k] - my));
   }
   double travel = 0;
   for (std::size_t q = 0; q < info.ff_y.size(); ++q)
-    if (info.block_cp > 0) travel = std::max(travel, (std::fabs(info.ff_y[q]) - 0.5 * H) / info.block_cp);
+    if (info.block_cp > 0)
+      travel = std::max(travel, (std::fabs(info.ff_y[q]) - 0.5 * H) / info.block_cp);
   const double tol = std::max(3 * dt, 0.25 * travel);
   std::vector<double> Mae, arr_t;
   std::string ae_source = "none";
@@ -381,12 +461,14 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
     if (nff > 0) {
       std::vector<double> dev(a);
       const double med = median(a);
-      for (double& v : dev) v = std::fabs(v - med);
+      for (double& v : dev)
+        v = std::fabs(v - med);
       const double noise = 1.4826 * median(dev);
       const double thr = med + p.ff_threshold_sigma * (noise > 0 ? noise : 1e-30);
       for (const auto& b : find_bursts(a, thr, 2)) {
         const double M = std::log10(b.peak / V0);
-        c << double(Mae.size()) << t[b.i0] << t[b.i_peak] << (t[b.i1] - t[b.i0] + dt) << b.peak << M << std::string("farfield");
+        c << double(Mae.size()) << t[b.i0] << t[b.i_peak] << (t[b.i1] - t[b.i0] + dt) << b.peak << M
+          << std::string("farfield");
         c.end();
         Mae.push_back(M);
         arr_t.push_back(t[b.i0]);
@@ -396,8 +478,8 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
     } else {
       warn("no far-field sensors: the AE catalogue uses the dipole events' peak |D|");
       for (std::size_t k = 0; k < ev.size(); ++k) {
-        c << double(k) << t[ev[k].t0] << t[ev[k].t_peak] << (t[ev[k].t1] - t[ev[k].t0] + dt) << ev[k].peak << Mdip[k]
-          << std::string("dipole");
+        c << double(k) << t[ev[k].t0] << t[ev[k].t_peak] << (t[ev[k].t1] - t[ev[k].t0] + dt)
+          << ev[k].peak << Mdip[k] << std::string("dipole");
         c.end();
       }
       Mae = Mdip;
@@ -425,21 +507,27 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   }
   if (frame_t.size() >= 4) {
     // Chain failures (drops in the spanning-chain count between frames) against
-    // the largest |D| in each frame interval; lag in frames.
-    std::vector<double> fail(frame_t.size(), 0), dm(frame_t.size(), 0);
+    // the largest |D| and the largest far-field amplitude in each frame
+    // interval; lag in frames, positive when the signal follows the failures.
+    std::vector<double> fail(frame_t.size(), 0), dm(frame_t.size(), 0), am(frame_t.size(), 0);
     for (std::size_t k = 1; k < frame_t.size(); ++k) {
       fail[k] = std::max(0.0, spanning_per_frame[k - 1] - spanning_per_frame[k]);
       for (std::size_t r = 0; r < nt; ++r)
-        if (t[r] > frame_t[k - 1] && t[r] <= frame_t[k]) dm[k] = std::max(dm[k], Dmax[r]);
+        if (t[r] > frame_t[k - 1] && t[r] <= frame_t[k]) {
+          dm[k] = std::max(dm[k], Dmax[r]);
+          am[k] = std::max(am[k], a[r]);
+        }
     }
-    const XCorr x = cross_correlation(fail, dm, 3);
-    Csv c((A / "xcorr_chains_D.csv").string(), "lag_frames,c");
+    const XCorr x = cross_correlation(fail, dm, 3), y = cross_correlation(fail, am, 3);
+    Csv c((A / "xcorr_chains.csv").string(), "lag_frames,c_D,c_farfield");
     for (std::size_t k = 0; k < x.lag.size(); ++k) {
-      c << double(x.lag[k]) << x.c[k];
+      c << double(x.lag[k]) << x.c[k] << (nff > 0 ? y.c[k] : nan);
       c.end();
     }
     J["xcorr_chains_D_best_lag_frames"] = x.best_lag;
     J["xcorr_chains_D_best"] = x.best;
+    J["xcorr_chains_farfield_best_lag_frames"] = nff > 0 ? double(y.best_lag) : nan;
+    J["xcorr_chains_farfield_best"] = nff > 0 ? y.best : nan;
   }
   J["ae_source"] = ae_source;
   J["ae_events"] = Mae.size();
@@ -469,9 +557,11 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   if (p.plots) {
     const std::string py = p.python.empty() ? GOUGE_PYTHON : p.python;
     const std::string script = p.plot_script.empty() ? GOUGE_PLOT_SCRIPT : p.plot_script;
-    const std::string cmd = "'" + py + "' '" + script + "' '" + dir + "' > '" + (A / "plot.log").string() + "' 2>&1";
+    const std::string cmd =
+        "'" + py + "' '" + script + "' '" + dir + "' > '" + (A / "plot.log").string() + "' 2>&1";
     res.plots_ok = std::system(cmd.c_str()) == 0;
-    if (!res.plots_ok) warn("plot.py failed (see " + (A / "plot.log").string() + "); the tables are complete");
+    if (!res.plots_ok)
+      warn("plot.py failed (see " + (A / "plot.log").string() + "); the tables are complete");
     for (const auto& e : fs::directory_iterator(fs::path(dir) / "figures"))
       if (e.path().extension() == ".png") res.figures.push_back(e.path().string());
     std::sort(res.figures.begin(), res.figures.end());

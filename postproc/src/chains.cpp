@@ -14,7 +14,8 @@ struct UF {
   std::vector<int32_t> p;
   explicit UF(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
   int32_t find(int32_t a) {
-    while (p[a] != a) a = p[a] = p[p[a]];
+    while (p[a] != a)
+      a = p[a] = p[p[a]];
     return a;
   }
   void join(int32_t a, int32_t b) {
@@ -26,7 +27,8 @@ struct UF {
 
 // Number of separate intervals after merging those closer than gap; with a
 // period L > 0 the intervals lie on a circle. Fills the strand centres.
-int count_strands(std::vector<std::pair<double, double>> iv, double gap, double L, std::vector<double>* centres) {
+int count_strands(std::vector<std::pair<double, double>> iv, double gap, double L,
+                  std::vector<double>* centres) {
   if (iv.empty()) return 0;
   if (L > 0)
     for (auto& q : iv) {
@@ -36,8 +38,10 @@ int count_strands(std::vector<std::pair<double, double>> iv, double gap, double 
   std::sort(iv.begin(), iv.end());
   std::vector<std::pair<double, double>> m{iv[0]};
   for (std::size_t i = 1; i < iv.size(); ++i) {
-    if (iv[i].first <= m.back().second + gap) m.back().second = std::max(m.back().second, iv[i].second);
-    else m.push_back(iv[i]);
+    if (iv[i].first <= m.back().second + gap)
+      m.back().second = std::max(m.back().second, iv[i].second);
+    else
+      m.push_back(iv[i]);
   }
   if (L > 0 && m.size() > 1 && m.back().second + gap >= m.front().first + L) {
     m.front().first = m.back().first - L;
@@ -45,13 +49,15 @@ int count_strands(std::vector<std::pair<double, double>> iv, double gap, double 
     m.pop_back();
   }
   if (centres)
-    for (auto& q : m) centres->push_back(wrap(0.5 * (q.first + q.second), L));
+    for (auto& q : m)
+      centres->push_back(wrap(0.5 * (q.first + q.second), L));
   return int(m.size());
 }
 } // namespace
 
 ChainAnalysis find_chains(const ChainInput& in, const ChainParams& p) {
-  if (!(p.layer_thickness > 0)) throw std::invalid_argument("find_chains: layer_thickness must be > 0");
+  if (!(p.layer_thickness > 0))
+    throw std::invalid_argument("find_chains: layer_thickness must be > 0");
   const std::size_t ne = in.particle.size();
   if (in.tri.size() < 3 * ne || in.s_comp.size() < ne || in.block.size() < ne)
     throw std::invalid_argument("find_chains: per-element arrays of different sizes");
@@ -117,12 +123,17 @@ ChainAnalysis find_chains(const ChainInput& in, const ChainParams& p) {
   for (std::size_t e = 0; e < ne; ++e) {
     if (!above[e]) continue;
     const int32_t rt = uf.find(int32_t(e));
-    if (root_id[rt] < 0) { root_id[rt] = int32_t(members.size()); members.emplace_back(); }
+    if (root_id[rt] < 0) {
+      root_id[rt] = int32_t(members.size());
+      members.emplace_back();
+    }
     members[root_id[rt]].push_back(int32_t(e));
   }
   std::vector<std::size_t> order(members.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return members[a].size() > members[b].size(); });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return members[a].size() > members[b].size();
+  });
   r.chain_of.assign(ne, -1);
   for (std::size_t c = 0; c < order.size(); ++c) {
     const auto& mem = members[order[c]];
@@ -132,8 +143,16 @@ ChainAnalysis find_chains(const ChainInput& in, const ChainParams& p) {
     double yt = 0, yb = 0;
     for (int32_t e : mem) {
       r.chain_of[e] = int32_t(c);
-      if (touch[e] & 1) { xt.push_back(cx[e]); wt.push_back(1); yt += cy[e]; }
-      if (touch[e] & 2) { xb.push_back(cx[e]); wb.push_back(1); yb += cy[e]; }
+      if (touch[e] & 1) {
+        xt.push_back(cx[e]);
+        wt.push_back(1);
+        yt += cy[e];
+      }
+      if (touch[e] & 2) {
+        xb.push_back(cx[e]);
+        wb.push_back(1);
+        yb += cy[e];
+      }
     }
     ch.touches_top = !xt.empty();
     ch.touches_bottom = !xb.empty();
@@ -177,7 +196,8 @@ ChainAnalysis find_chains(const ChainInput& in, const ChainParams& p) {
   std::sort(r.strand_x.begin(), r.strand_x.end());
   const std::size_t m = r.strand_x.size();
   if (m >= 2) {
-    r.mean_spacing = L > 0 ? L / double(m) : (r.strand_x.back() - r.strand_x.front()) / double(m - 1);
+    r.mean_spacing =
+        L > 0 ? L / double(m) : (r.strand_x.back() - r.strand_x.front()) / double(m - 1);
   } else {
     r.mean_spacing = std::nan("");
   }

@@ -35,7 +35,8 @@ Histogram histogram_linear(const std::vector<double>& v, std::size_t nbins, doub
   if (nbins == 0) nbins = 1;
   if (!(hi > lo)) hi = lo + 1;
   std::vector<double> e(nbins + 1);
-  for (std::size_t k = 0; k <= nbins; ++k) e[k] = lo + (hi - lo) * double(k) / double(nbins);
+  for (std::size_t k = 0; k <= nbins; ++k)
+    e[k] = lo + (hi - lo) * double(k) / double(nbins);
   return fill(v, std::move(e), false);
 }
 
@@ -44,34 +45,46 @@ Histogram histogram_log(const std::vector<double>& v, std::size_t nbins, double 
   if (!(lo > 0) || !(hi > lo)) {
     double mn = std::numeric_limits<double>::infinity(), mx = 0;
     for (double x : v)
-      if (std::isfinite(x) && x > 0) { mn = std::min(mn, x); mx = std::max(mx, x); }
-    if (!(mx > 0)) { mn = 1; mx = 10; }
+      if (std::isfinite(x) && x > 0) {
+        mn = std::min(mn, x);
+        mx = std::max(mx, x);
+      }
+    if (!(mx > 0)) {
+      mn = 1;
+      mx = 10;
+    }
     if (!(mx > mn)) mx = mn * 10;
     lo = mn;
     hi = mx;
   }
   std::vector<double> e(nbins + 1);
   const double a = std::log10(lo), b = std::log10(hi);
-  for (std::size_t k = 0; k <= nbins; ++k) e[k] = std::pow(10.0, a + (b - a) * double(k) / double(nbins));
+  for (std::size_t k = 0; k <= nbins; ++k)
+    e[k] = std::pow(10.0, a + (b - a) * double(k) / double(nbins));
   e.front() = lo;
   e.back() = hi;
   return fill(v, std::move(e), true);
 }
 
-double wrap(double v, double L) { return L > 0 ? v - L * std::floor(v / L) : v; }
+double wrap(double v, double L) {
+  return L > 0 ? v - L * std::floor(v / L) : v;
+}
 
 double min_image(double d, double L) {
   if (!(L > 0)) return d;
   return d - L * std::floor(d / L + 0.5);
 }
 
-double circular_mean(const std::vector<double>& x, const std::vector<double>& w, double L, double ref) {
+double circular_mean(const std::vector<double>& x, const std::vector<double>& w, double L,
+                     double ref) {
   double sw = 0;
-  for (double q : w) sw += q;
+  for (double q : w)
+    sw += q;
   if (sw == 0 || x.empty()) return std::numeric_limits<double>::quiet_NaN();
   if (!(L > 0)) {
     double s = 0;
-    for (std::size_t i = 0; i < x.size(); ++i) s += w[i] * x[i];
+    for (std::size_t i = 0; i < x.size(); ++i)
+      s += w[i] * x[i];
     return s / sw;
   }
   const double k = 2 * M_PI / L;
@@ -88,7 +101,10 @@ void mean_sd(const std::vector<double>& v, double& mean, double& sd) {
   double s = 0;
   std::size_t n = 0;
   for (double x : v)
-    if (std::isfinite(x)) { s += x; ++n; }
+    if (std::isfinite(x)) {
+      s += x;
+      ++n;
+    }
   if (n == 0) {
     mean = sd = std::numeric_limits<double>::quiet_NaN();
     return;

@@ -22,7 +22,8 @@ struct UnionFind {
   std::vector<int32_t> p;
   explicit UnionFind(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
   int32_t find(int32_t a) {
-    while (p[a] != a) a = p[a] = p[p[a]];
+    while (p[a] != a)
+      a = p[a] = p[p[a]];
     return a;
   }
   void join(int32_t a, int32_t b) {
@@ -47,7 +48,8 @@ DipoleField dipole_field(const SensorGrid& g, const PairingParams& p) {
   if (!(s > 0) && ns > 1 && nt > 0) {
     std::vector<double> xs(g.top_x.begin(), g.top_x.begin() + long(ns)), d;
     std::sort(xs.begin(), xs.end());
-    for (std::size_t i = 1; i < ns; ++i) d.push_back(xs[i] - xs[i - 1]);
+    for (std::size_t i = 1; i < ns; ++i)
+      d.push_back(xs[i] - xs[i - 1]);
     s = median(d);
   }
   f.spacing = s;
@@ -56,7 +58,8 @@ DipoleField dipole_field(const SensorGrid& g, const PairingParams& p) {
   std::vector<std::pair<double, int32_t>> bx(ns);
   for (std::size_t t = 0; t < nt; ++t) {
     const double* xb = &g.bot_x[t * ns];
-    for (std::size_t j = 0; j < ns; ++j) bx[j] = {wrap(xb[j], L), int32_t(j)};
+    for (std::size_t j = 0; j < ns; ++j)
+      bx[j] = {wrap(xb[j], L), int32_t(j)};
     std::sort(bx.begin(), bx.end());
     for (std::size_t n = 0; n < ns; ++n) {
       const double xt = wrap(g.top_x[t * ns + n], L);
@@ -68,9 +71,15 @@ DipoleField dipole_field(const SensorGrid& g, const PairingParams& p) {
       for (long c : {k - 1, k, 0L, long(ns) - 1}) {
         if (c < 0 || c >= long(ns)) continue;
         const double d = std::fabs(min_image(bx[std::size_t(c)].first - xt, L));
-        if (d < bd) { bd = d; best = bx[std::size_t(c)].second; }
+        if (d < bd) {
+          bd = d;
+          best = bx[std::size_t(c)].second;
+        }
       }
-      if (best < 0 || bd > tol) { ++f.unpaired; continue; }
+      if (best < 0 || bd > tol) {
+        ++f.unpaired;
+        continue;
+      }
       f.pair[t * ns + n] = best;
       f.D[t * ns + n] = 0.5 * (g.top_vx[t * ns + n] - g.bot_vx[t * ns + std::size_t(best)]);
     }
@@ -88,7 +97,8 @@ std::vector<int8_t> dipole_bands(const std::vector<double>& D, const double edge
   return b;
 }
 
-std::vector<DipoleEvent> find_events(const DipoleField& f, const EventParams& p, std::vector<int32_t>* label) {
+std::vector<DipoleEvent> find_events(const DipoleField& f, const EventParams& p,
+                                     std::vector<int32_t>* label) {
   if (!(p.threshold > 0)) throw std::invalid_argument("find_events: threshold must be > 0");
   const std::size_t nt = f.nt, ns = f.ns, N = nt * ns;
   std::vector<int32_t> id(N, -1);
@@ -144,8 +154,15 @@ std::vector<DipoleEvent> find_events(const DipoleField& f, const EventParams& p,
     e.n0 = std::min(e.n0, n);
     e.n1 = std::max(e.n1, n);
     ++e.points;
-    if (!used[q][n]) { used[q][n] = 1; ++e.sensors; }
-    if (a > e.peak) { e.peak = a; e.t_peak = t; e.n_peak = n; }
+    if (!used[q][n]) {
+      used[q][n] = 1;
+      ++e.sensors;
+    }
+    if (a > e.peak) {
+      e.peak = a;
+      e.t_peak = t;
+      e.n_peak = n;
+    }
     wsum[q] += a;
     wn[q] += a * n;
   }
@@ -159,20 +176,32 @@ std::vector<DipoleEvent> find_events(const DipoleField& f, const EventParams& p,
   }
   if (label) {
     label->assign(N, -1);
-    for (std::size_t k = 0; k < pts.size(); ++k) (*label)[pts[k]] = remap[ev_of_pt[k]];
+    for (std::size_t k = 0; k < pts.size(); ++k)
+      (*label)[pts[k]] = remap[ev_of_pt[k]];
   }
   return out;
 }
 
-Tether tether_separation(const SensorGrid& g, const DipoleField& f, const DipoleEvent& e, const TetherParams& p) {
+Tether tether_separation(const SensorGrid& g, const DipoleField& f, const DipoleEvent& e,
+                         const TetherParams& p) {
   Tether r;
-  if (!(p.layer_thickness > 0)) throw std::invalid_argument("tether_separation: layer_thickness must be > 0");
+  if (!(p.layer_thickness > 0))
+    throw std::invalid_argument("tether_separation: layer_thickness must be > 0");
   const std::size_t ns = g.ns, nt = g.nt;
   const double s = f.spacing > 0 ? f.spacing : 1.0, L = p.period;
-  if (e.sensors > p.max_sensors) { r.reason = "not small: too many sensors"; return r; }
+  if (e.sensors > p.max_sensors) {
+    r.reason = "not small: too many sensors";
+    return r;
+  }
   const double dur = g.time[e.t1] - g.time[e.t0];
-  if (p.max_duration > 0 && dur > p.max_duration) { r.reason = "not small: too long"; return r; }
-  if (e.t0 < p.baseline + p.pad) { r.reason = "too close to the start for a baseline"; return r; }
+  if (p.max_duration > 0 && dur > p.max_duration) {
+    r.reason = "not small: too long";
+    return r;
+  }
+  if (e.t0 < p.baseline + p.pad) {
+    r.reason = "too close to the start for a baseline";
+    return r;
+  }
   const std::size_t w0 = e.t0 - p.pad, w1 = std::min(nt - 1, e.t1 + p.pad);
   const std::size_t b0 = w0 - p.baseline;
   // Event centre and x extent from the T sensors' current x at the peak row,
@@ -197,7 +226,8 @@ Tether tether_separation(const SensorGrid& g, const DipoleField& f, const Dipole
       const double rel = min_image(X[tp * ns + n] - r.x_centre, L);
       if (rel < lo || rel > hi) continue;
       double base = 0;
-      for (std::size_t t = b0; t < w0; ++t) base += V[t * ns + n];
+      for (std::size_t t = b0; t < w0; ++t)
+        base += V[t * ns + n];
       base /= double(w0 - b0);
       double d = 0;
       for (std::size_t t = w0; t <= w1; ++t) {
@@ -209,7 +239,10 @@ Tether tether_separation(const SensorGrid& g, const DipoleField& f, const Dipole
     }
     sum = 0;
     double a = 0;
-    for (double d : ds) { sum += d; a += std::fabs(d); }
+    for (double d : ds) {
+      sum += d;
+      a += std::fabs(d);
+    }
     double against = 0;
     for (double d : ds)
       if ((d > 0) != (sum > 0) && d != 0) against += std::fabs(d);
@@ -218,7 +251,10 @@ Tether tether_separation(const SensorGrid& g, const DipoleField& f, const Dipole
     // is bounded by max_opposite).
     std::vector<double> xk, wk;
     for (std::size_t i = 0; i < ds.size(); ++i)
-      if ((ds[i] > 0) == (sum > 0) && ds[i] != 0) { xk.push_back(xs[i]); wk.push_back(std::fabs(ds[i])); }
+      if ((ds[i] > 0) == (sum > 0) && ds[i] != 0) {
+        xk.push_back(xs[i]);
+        wk.push_back(std::fabs(ds[i]));
+      }
     centroid = (circular_mean(xk, wk, L, r.x_centre) - r.x_centre) / s;
   };
   double cT, cB;
@@ -226,7 +262,10 @@ Tether tether_separation(const SensorGrid& g, const DipoleField& f, const Dipole
   side(g.bot_vx, g.bot_x, cB, r.dB, r.opposite_B);
   r.n_T = cT;
   r.n_B = cB;
-  if (r.dT == 0 || r.dB == 0 || !std::isfinite(cT) || !std::isfinite(cB)) { r.reason = "no displacement on one side"; return r; }
+  if (r.dT == 0 || r.dB == 0 || !std::isfinite(cT) || !std::isfinite(cB)) {
+    r.reason = "no displacement on one side";
+    return r;
+  }
   if (r.opposite_T > p.max_opposite || r.opposite_B > p.max_opposite) {
     r.reason = "d_X changes sign inside the window";
     return r;

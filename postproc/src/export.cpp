@@ -10,6 +10,7 @@
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridReader.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include <cstdio>
@@ -23,7 +24,8 @@ void write_frame_vtu(const FrameMesh& m, const Frame& f, const std::vector<int32
   vtkNew<vtkPoints> pts;
   pts->SetDataTypeToDouble();
   pts->SetNumberOfPoints(vtkIdType(m.nn));
-  for (std::size_t i = 0; i < m.nn; ++i) pts->SetPoint(vtkIdType(i), f.x[i], f.y[i], 0.0);
+  for (std::size_t i = 0; i < m.nn; ++i)
+    pts->SetPoint(vtkIdType(i), f.x[i], f.y[i], 0.0);
   vtkNew<vtkUnstructuredGrid> g;
   g->SetPoints(pts);
   g->Allocate(vtkIdType(m.ne));
@@ -56,7 +58,8 @@ void write_frame_vtu(const FrameMesh& m, const Frame& f, const std::vector<int32
   part->SetName("particle");
   body->SetName("body");
   chain->SetName("chain_id");
-  for (auto* a : {part.Get(), body.Get(), chain.Get()}) a->SetNumberOfTuples(vtkIdType(m.ne));
+  for (auto* a : {part.Get(), body.Get(), chain.Get()})
+    a->SetNumberOfTuples(vtkIdType(m.ne));
   for (std::size_t e = 0; e < m.ne; ++e) {
     const double t9[9] = {f.sxx[e], f.sxy[e], 0, f.sxy[e], f.syy[e], 0, 0, 0, 0};
     st->SetTuple(vtkIdType(e), t9);
@@ -77,7 +80,8 @@ void write_frame_vtu(const FrameMesh& m, const Frame& f, const std::vector<int32
   w->SetCompressorTypeToNone();
   if (w->Write() != 1) {
     std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write '" + path + "' (VTK writer failed; is the directory writable?)");
+    throw std::runtime_error("cannot write '" + path +
+                             "' (VTK writer failed; is the directory writable?)");
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());
@@ -85,12 +89,14 @@ void write_frame_vtu(const FrameMesh& m, const Frame& f, const std::vector<int32
   }
 }
 
-void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& entries) {
+void write_pvd(const std::string& path,
+               const std::vector<std::pair<double, std::string>>& entries) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream o(tmp);
     if (!o) throw std::runtime_error("cannot write '" + path + "'");
-    o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+    o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
+         "byte_order=\"LittleEndian\">\n"
          "  <Collection>\n";
     char buf[64];
     for (const auto& [t, f] : entries) {
@@ -100,7 +106,8 @@ void write_pvd(const std::string& path, const std::vector<std::pair<double, std:
     o << "  </Collection>\n</VTKFile>\n";
     if (!o) throw std::runtime_error("cannot write '" + path + "'");
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename '" + tmp + "'");
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error("cannot rename '" + tmp + "'");
 }
 
 ExportSummary export_run(const std::string& dir, const ExportParams& p) {
@@ -108,7 +115,9 @@ ExportSummary export_run(const std::string& dir, const ExportParams& p) {
   FramesFile ff(dir + "/frames.h5");
   s.warnings = ff.warnings();
   if (ff.size() == 0)
-    throw InputError("'" + dir + "/frames.h5' holds no complete frame: nothing to export (run longer than output.frame_interval?)");
+    throw InputError("'" + dir +
+                     "/frames.h5' holds no complete frame: nothing to export (run longer than "
+                     "output.frame_interval?)");
   const RunInfo info = run_info(ff.scene_toml());
   ChainParams cp = p.chains;
   if (!(cp.layer_thickness > 0)) cp.layer_thickness = info.H;
@@ -129,6 +138,22 @@ ExportSummary export_run(const std::string& dir, const ExportParams& p) {
   }
   write_pvd(dir + "/fields.pvd", entries);
   return s;
+}
+
+VtuInfo read_vtu_info(const std::string& path) {
+  VtuInfo v;
+  vtkNew<vtkXMLUnstructuredGridReader> r;
+  if (!r->CanReadFile(path.c_str())) throw InputError("VTK cannot read '" + path + "'");
+  r->SetFileName(path.c_str());
+  r->Update();
+  vtkUnstructuredGrid* g = r->GetOutput();
+  v.points = long(g->GetNumberOfPoints());
+  v.cells = long(g->GetNumberOfCells());
+  for (int i = 0; i < g->GetPointData()->GetNumberOfArrays(); ++i)
+    v.point_arrays.push_back(g->GetPointData()->GetArrayName(i));
+  for (int i = 0; i < g->GetCellData()->GetNumberOfArrays(); ++i)
+    v.cell_arrays.push_back(g->GetCellData()->GetArrayName(i));
+  return v;
 }
 
 } // namespace gouge::postproc

@@ -17,7 +17,8 @@ FrictionAnalysis analyze_friction(const std::vector<double>& t, const std::vecto
     return r;
   }
   double s = 0;
-  for (std::size_t i = 0; i < n; ++i) s += mu[i];
+  for (std::size_t i = 0; i < n; ++i)
+    s += mu[i];
   r.mean_mu = s / double(n);
 
   // Zig-zag: `peak` is the running maximum since the last trough; once mu is
@@ -40,13 +41,16 @@ FrictionAnalysis analyze_friction(const std::vector<double>& t, const std::vecto
   };
   for (std::size_t i = 1; i < n; ++i) {
     if (!dropping) {
-      if (mu[i] >= mu[peak]) peak = i;
-      else if (mu[i] < mu[peak] - p.min_drop * std::fabs(mu[peak])) {
+      if (mu[i] >= mu[peak])
+        peak = i;
+      else if (mu[peak] > 0 &&
+               mu[i] < mu[peak] * (1 - p.min_drop)) { // relative drops need mu_p > 0
         dropping = true;
         trough = i;
       }
     } else {
-      if (mu[i] < mu[trough]) trough = i;
+      if (mu[i] < mu[trough])
+        trough = i;
       else if (mu[i] > mu[trough] + p.rebound * std::fabs(mu[peak])) {
         close(peak, trough);
         dropping = false;
@@ -73,7 +77,10 @@ FrictionAnalysis analyze_friction(const std::vector<double>& t, const std::vecto
     if (i1 < i0 + 2) continue;
     double st = 0, sm = 0;
     const double m = double(i1 - i0 + 1);
-    for (std::size_t i = i0; i <= i1; ++i) { st += t[i]; sm += mu[i]; }
+    for (std::size_t i = i0; i <= i1; ++i) {
+      st += t[i];
+      sm += mu[i];
+    }
     st /= m;
     sm /= m;
     double num = 0, den = 0;
@@ -87,7 +94,8 @@ FrictionAnalysis analyze_friction(const std::vector<double>& t, const std::vecto
     ++ns;
   }
   r.mean_loading_slope = ns ? ss / double(ns) : nan;
-  for (const auto& e : r.events) r.max_drop_rel = std::max(r.max_drop_rel, e.drop_rel);
+  for (const auto& e : r.events)
+    r.max_drop_rel = std::max(r.max_drop_rel, e.drop_rel);
   return r;
 }
 

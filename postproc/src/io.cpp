@@ -33,7 +33,8 @@ bool exists(hid_t f, const std::string& name) {
 // Reads a 1-D or 2-D dataset as doubles or int32 (converted by HDF5). Returns
 // false if absent or unreadable; rows/cols get its shape (cols 1 for 1-D).
 template <class T>
-bool read_ds(hid_t f, const std::string& name, std::vector<T>& out, std::size_t& rows, std::size_t& cols) {
+bool read_ds(hid_t f, const std::string& name, std::vector<T>& out, std::size_t& rows,
+             std::size_t& cols) {
   rows = cols = 0;
   out.clear();
   if (!exists(f, name)) return false;
@@ -48,13 +49,17 @@ bool read_ds(hid_t f, const std::string& name, std::vector<T>& out, std::size_t&
     rows = dims[0];
     cols = dims[1];
     out.resize(rows * cols);
-    hid_t mt = std::is_same<T, double>::value ? H5T_NATIVE_DOUBLE
-             : std::is_same<T, int32_t>::value ? H5T_NATIVE_INT32 : H5T_NATIVE_UINT8;
+    hid_t mt = std::is_same<T, double>::value    ? H5T_NATIVE_DOUBLE
+               : std::is_same<T, int32_t>::value ? H5T_NATIVE_INT32
+                                                 : H5T_NATIVE_UINT8;
     if (!out.empty()) ok = H5Dread(d, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) >= 0;
   }
   H5Sclose(sp);
   H5Dclose(d);
-  if (!ok) { out.clear(); rows = cols = 0; }
+  if (!ok) {
+    out.clear();
+    rows = cols = 0;
+  }
   return ok;
 }
 
@@ -63,7 +68,18 @@ std::string read_str_attr(hid_t f, const char* name) {
   hid_t a = H5Aopen(f, name, H5P_DEFAULT);
   hid_t t = H5Aget_type(a);
   std::string s;
-  if (H5Tget_class(t) == H5T_STRING && !H5Tis_variable_str(t)) {
+  if (H5Tget_class(t) == H5T_STRING && H5Tis_variable_str(t) > 0) {
+    // Variable-length (h5py's default for str attributes).
+    hid_t mt = H5Tcopy(H5T_C_S1);
+    H5Tset_size(mt, H5T_VARIABLE);
+    H5Tset_cset(mt, H5Tget_cset(t));
+    char* p = nullptr;
+    if (H5Aread(a, mt, &p) >= 0 && p) {
+      s = p;
+      H5free_memory(p);
+    }
+    H5Tclose(mt);
+  } else if (H5Tget_class(t) == H5T_STRING) {
     std::vector<char> buf(H5Tget_size(t) + 1, 0);
     hid_t mt = H5Tcopy(t);
     if (H5Aread(a, mt, buf.data()) >= 0) s = buf.data();
@@ -85,9 +101,13 @@ double read_num_attr(hid_t f, const char* name, double dflt) {
 
 hid_t open_read(const std::string& path, const char* what) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  if (!file_exists(path)) throw InputError("no " + std::string(what) + ": '" + path + "' does not exist (was `gouge run` run into this directory?)");
+  if (!file_exists(path))
+    throw InputError("no " + std::string(what) + ": '" + path +
+                     "' does not exist (was `gouge run` run into this directory?)");
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) throw InputError("'" + path + "' is not a readable HDF5 file (truncated or still being written?)");
+  if (f < 0)
+    throw InputError("'" + path +
+                     "' is not a readable HDF5 file (truncated or still being written?)");
   return f;
 }
 } // namespace
@@ -95,35 +115,53 @@ hid_t open_read(const std::string& path, const char* what) {
 SensorData read_sensors(const std::string& path, std::size_t expected) {
   hid_t f = open_read(path, "sensor file");
   SensorData s;
-  struct Closer { hid_t f; ~Closer() { H5Fclose(f); } } closer{f};
+  struct Closer {
+    hid_t f;
+    ~Closer() { H5Fclose(f); }
+  } closer{f};
   std::size_t r, c;
   if (!read_ds(f, "/time", s.time, r, c) || r == 0)
-    throw InputError("'" + path + "' holds no samples (/time missing or empty): the run stopped before its first sample");
+    throw InputError(
+        "'" + path +
+        "' holds no samples (/time missing or empty): the run stopped before its first sample");
   std::size_t nt = r;
   // 1-D series; a missing one stays empty (and is reported).
-  struct S1 { const char* name; std::vector<double>* v; bool needed; };
-  const S1 one[] = {{"/stage", &s.stage, false},          {"/friction", &s.friction, true},
-                    {"/friction_upper", &s.friction_upper, false}, {"/friction_lower", &s.friction_lower, false},
-                    {"/shear_force", &s.shear_force, false}, {"/normal_force", &s.normal_force, false},
+  struct S1 {
+    const char* name;
+    std::vector<double>* v;
+    bool needed;
+  };
+  const S1 one[] = {{"/stage", &s.stage, false},
+                    {"/friction", &s.friction, true},
+                    {"/friction_upper", &s.friction_upper, false},
+                    {"/friction_lower", &s.friction_lower, false},
+                    {"/shear_force", &s.shear_force, false},
+                    {"/normal_force", &s.normal_force, false},
                     {"/layer_thickness", &s.layer_thickness, false}};
   for (const auto& q : one) {
     if (!read_ds(f, q.name, *q.v, r, c)) {
       s.warnings.push_back(std::string(q.name) + " missing");
-      if (q.needed) throw InputError("'" + path + "' has no " + q.name + " (not a gouge-scene run?)");
+      if (q.needed)
+        throw InputError("'" + path + "' has no " + q.name + " (not a gouge-scene run?)");
       continue;
     }
     nt = std::min(nt, r);
   }
-  struct S2 { const char* name; std::vector<double>* v; std::size_t* width; };
+  struct S2 {
+    const char* name;
+    std::vector<double>* v;
+    std::size_t* width;
+  };
   std::size_t ntop = 0, nbot = 0, w = 0;
-  const S2 two[] = {{"/sensors/top/vx", &s.top_vx, &ntop},    {"/sensors/top/vy", &s.top_vy, &w},
-                    {"/sensors/top/x", &s.top_x, &w},         {"/sensors/bottom/vx", &s.bot_vx, &nbot},
-                    {"/sensors/bottom/vy", &s.bot_vy, &w},    {"/sensors/bottom/x", &s.bot_x, &w},
-                    {"/farfield/vx", &s.ff_vx, &s.nff},       {"/farfield/vy", &s.ff_vy, &w}};
+  const S2 two[] = {{"/sensors/top/vx", &s.top_vx, &ntop}, {"/sensors/top/vy", &s.top_vy, &w},
+                    {"/sensors/top/x", &s.top_x, &w},      {"/sensors/bottom/vx", &s.bot_vx, &nbot},
+                    {"/sensors/bottom/vy", &s.bot_vy, &w}, {"/sensors/bottom/x", &s.bot_x, &w},
+                    {"/farfield/vx", &s.ff_vx, &s.nff},    {"/farfield/vy", &s.ff_vy, &w}};
   std::map<std::string, std::size_t> width;
   for (const auto& q : two) {
     if (!read_ds(f, q.name, *q.v, r, c)) {
-      if (std::string(q.name).rfind("/farfield", 0) != 0) throw InputError("'" + path + "' has no " + q.name);
+      if (std::string(q.name).rfind("/farfield", 0) != 0)
+        throw InputError("'" + path + "' has no " + q.name);
       s.warnings.push_back(std::string(q.name) + " missing (no far-field sensors)");
       continue;
     }
@@ -132,9 +170,10 @@ SensorData read_sensors(const std::string& path, std::size_t expected) {
     nt = std::min(nt, r);
   }
   if (ntop != nbot)
-    throw InputError("sensor count mismatch in '" + path + "': " + std::to_string(ntop) + " top sensors but " +
-                     std::to_string(nbot) + " bottom sensors");
-  for (const char* n : {"/sensors/top/vy", "/sensors/top/x", "/sensors/bottom/vy", "/sensors/bottom/x"})
+    throw InputError("sensor count mismatch in '" + path + "': " + std::to_string(ntop) +
+                     " top sensors but " + std::to_string(nbot) + " bottom sensors");
+  for (const char* n :
+       {"/sensors/top/vy", "/sensors/top/x", "/sensors/bottom/vy", "/sensors/bottom/x"})
     if (width[n] != ntop)
       throw InputError(std::string("sensor count mismatch in '") + path + "': " + n + " has " +
                        std::to_string(width[n]) + " columns, expected " + std::to_string(ntop));
@@ -143,24 +182,30 @@ SensorData read_sensors(const std::string& path, std::size_t expected) {
                      " sensor pairs but the scene declares " + std::to_string(expected));
   s.ns = ntop;
   if (nt < s.time.size())
-    s.warnings.push_back("series of unequal length (run interrupted?): kept the first " + std::to_string(nt) +
-                         " of " + std::to_string(s.time.size()) + " samples");
+    s.warnings.push_back("series of unequal length (run interrupted?): kept the first " +
+                         std::to_string(nt) + " of " + std::to_string(s.time.size()) + " samples");
   s.nt = nt;
-  for (auto* v : {&s.time, &s.stage, &s.friction, &s.friction_upper, &s.friction_lower, &s.shear_force,
-                  &s.normal_force, &s.layer_thickness})
+  for (auto* v : {&s.time, &s.stage, &s.friction, &s.friction_upper, &s.friction_lower,
+                  &s.shear_force, &s.normal_force, &s.layer_thickness})
     if (v->size() > nt) v->resize(nt);
-  for (auto* v : {&s.top_vx, &s.top_vy, &s.top_x, &s.bot_vx, &s.bot_vy, &s.bot_x}) v->resize(nt * s.ns);
+  for (auto* v : {&s.top_vx, &s.top_vy, &s.top_x, &s.bot_vx, &s.bot_vy, &s.bot_x})
+    v->resize(nt * s.ns);
   if (s.ff_vx.size() >= nt * s.nff && s.ff_vy.size() >= nt * s.nff) {
     s.ff_vx.resize(nt * s.nff);
     s.ff_vy.resize(nt * s.nff);
   } else {
-    s.ff_vx.clear(); s.ff_vy.clear(); s.nff = 0;
+    s.ff_vx.clear();
+    s.ff_vy.clear();
+    s.nff = 0;
   }
   s.scene_toml = read_str_attr(f, "scene");
   s.shear_start_time = read_num_attr(f, "shear_start_time", -1);
   if (s.shear_start_time < 0)
     for (std::size_t i = 0; i < s.stage.size(); ++i)
-      if (s.stage[i] >= 1) { s.shear_start_time = s.time[i]; break; }
+      if (s.stage[i] >= 1) {
+        s.shear_start_time = s.time[i];
+        break;
+      }
   return s;
 }
 
@@ -171,13 +216,16 @@ FramesFile::FramesFile(const std::string& path) : path_(path) {
   if (!read_ds(f, "/mesh/tri", mesh_.tri, r, c) || c != 3) {
     H5Fclose(f);
     file_ = -1;
-    throw InputError("'" + path + "' has no /mesh/tri (n x 3): not a frames file, or the run stopped before writing its mesh");
+    throw InputError("'" + path +
+                     "' has no /mesh/tri (n x 3): not a frames file, or the run stopped before "
+                     "writing its mesh");
   }
   mesh_.ne = r;
   read_ds(f, "/mesh/x0", mesh_.x0, r, c);
   read_ds(f, "/mesh/y0", mesh_.y0, r2, c2);
   mesh_.nn = std::min(mesh_.x0.size(), mesh_.y0.size());
-  if (!read_ds(f, "/mesh/body", mesh_.body, r, c) || mesh_.body.size() != mesh_.ne) mesh_.body.assign(mesh_.ne, 0);
+  if (!read_ds(f, "/mesh/body", mesh_.body, r, c) || mesh_.body.size() != mesh_.ne)
+    mesh_.body.assign(mesh_.ne, 0);
   if (!read_ds(f, "/mesh/particle", mesh_.particle, r, c) || mesh_.particle.size() != mesh_.ne)
     mesh_.particle.assign(mesh_.ne, -1);
   scene_ = read_str_attr(f, "scene");
@@ -194,18 +242,29 @@ FramesFile::FramesFile(const std::string& path) : path_(path) {
       if (!ok) break;
       hid_t d = exists(f, G + n) ? H5Dopen2(f, (G + n).c_str(), H5P_DEFAULT) : -1;
       ok = d >= 0;
-      if (ok) { hid_t sp = H5Dget_space(d); ok = hsize_t(H5Sget_simple_extent_npoints(sp)) == mesh_.nn; H5Sclose(sp); H5Dclose(d); }
+      if (ok) {
+        hid_t sp = H5Dget_space(d);
+        ok = hsize_t(H5Sget_simple_extent_npoints(sp)) == mesh_.nn;
+        H5Sclose(sp);
+        H5Dclose(d);
+      }
     }
     for (const char* n : {"/stress_xx", "/stress_yy", "/stress_xy", "/sigma1", "/sigma2"}) {
       if (!ok) break;
       hid_t d = exists(f, G + n) ? H5Dopen2(f, (G + n).c_str(), H5P_DEFAULT) : -1;
       ok = d >= 0;
-      if (ok) { hid_t sp = H5Dget_space(d); ok = hsize_t(H5Sget_simple_extent_npoints(sp)) == mesh_.ne; H5Sclose(sp); H5Dclose(d); }
+      if (ok) {
+        hid_t sp = H5Dget_space(d);
+        ok = hsize_t(H5Sget_simple_extent_npoints(sp)) == mesh_.ne;
+        H5Sclose(sp);
+        H5Dclose(d);
+      }
     }
     for (const char* n : {"/contacts/pair", "/contacts/normal_force"})
       if (ok) ok = exists(f, G + n);
     if (!ok) {
-      warnings_.push_back("frame " + G + " is incomplete (run interrupted while writing it?): skipped");
+      warnings_.push_back("frame " + G +
+                          " is incomplete (run interrupted while writing it?): skipped");
       continue;
     }
     names_.push_back(G);
@@ -224,24 +283,32 @@ long FramesFile::index_of_number(long number) const {
 }
 
 Frame FramesFile::read(std::size_t i) const {
-  if (i >= names_.size()) throw InputError("frame index " + std::to_string(i) + " out of range (" + std::to_string(names_.size()) + " frames in '" + path_ + "')");
+  if (i >= names_.size())
+    throw InputError("frame index " + std::to_string(i) + " out of range (" +
+                     std::to_string(names_.size()) + " frames in '" + path_ + "')");
   const hid_t f = hid_t(file_);
   const std::string& G = names_[i];
   Frame fr;
   fr.time = times_[i];
   std::size_t r, c;
-  struct Q { const char* n; std::vector<double>* v; };
-  for (const Q& q : {Q{"/x", &fr.x}, Q{"/y", &fr.y}, Q{"/vx", &fr.vx}, Q{"/vy", &fr.vy}, Q{"/stress_xx", &fr.sxx},
-                     Q{"/stress_yy", &fr.syy}, Q{"/stress_xy", &fr.sxy}, Q{"/sigma1", &fr.sigma1},
-                     Q{"/sigma2", &fr.sigma2}, Q{"/contacts/normal_force", &fr.contact_fn},
-                     Q{"/contacts/tangential_force", &fr.contact_ft}, Q{"/contacts/nx", &fr.contact_nx},
-                     Q{"/contacts/ny", &fr.contact_ny}})
-    if (!read_ds(f, G + q.n, *q.v, r, c) && q.v != &fr.contact_ft && q.v != &fr.contact_nx && q.v != &fr.contact_ny)
+  struct Q {
+    const char* n;
+    std::vector<double>* v;
+  };
+  for (const Q& q : {Q{"/x", &fr.x}, Q{"/y", &fr.y}, Q{"/vx", &fr.vx}, Q{"/vy", &fr.vy},
+                     Q{"/stress_xx", &fr.sxx}, Q{"/stress_yy", &fr.syy}, Q{"/stress_xy", &fr.sxy},
+                     Q{"/sigma1", &fr.sigma1}, Q{"/sigma2", &fr.sigma2},
+                     Q{"/contacts/normal_force", &fr.contact_fn},
+                     Q{"/contacts/tangential_force", &fr.contact_ft},
+                     Q{"/contacts/nx", &fr.contact_nx}, Q{"/contacts/ny", &fr.contact_ny}})
+    if (!read_ds(f, G + q.n, *q.v, r, c) && q.v != &fr.contact_ft && q.v != &fr.contact_nx &&
+        q.v != &fr.contact_ny)
       throw std::runtime_error("cannot read " + G + q.n + " from '" + path_ + "'");
   read_ds(f, G + "/contacts/pair", fr.contact_pair, r, c);
   read_ds(f, G + "/contacts/sliding", fr.contact_sliding, r, c);
   if (fr.contact_pair.size() != 2 * fr.contact_fn.size())
-    throw std::runtime_error(G + "/contacts: pair and normal_force sizes differ in '" + path_ + "'");
+    throw std::runtime_error(G + "/contacts: pair and normal_force sizes differ in '" + path_ +
+                             "'");
   return fr;
 }
 
@@ -261,7 +328,8 @@ struct W {
       if (id >= 0) H5Gclose(id);
     }
   }
-  void ds(const std::string& name, hid_t ft, hid_t mt, const void* v, std::size_t rows, std::size_t cols) {
+  void ds(const std::string& name, hid_t ft, hid_t mt, const void* v, std::size_t rows,
+          std::size_t cols) {
     group(name);
     hsize_t dims[2] = {rows, cols};
     hid_t sp = H5Screate_simple(cols ? 2 : 1, dims, nullptr);
@@ -285,7 +353,10 @@ struct W {
     H5Tset_size(t, value.size() + 1);
     hid_t sp = H5Screate(H5S_SCALAR);
     hid_t a = H5Acreate2(f, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
-    if (a >= 0) { H5Awrite(a, t, value.c_str()); H5Aclose(a); }
+    if (a >= 0) {
+      H5Awrite(a, t, value.c_str());
+      H5Aclose(a);
+    }
     H5Sclose(sp);
     H5Tclose(t);
   }
@@ -304,16 +375,24 @@ hid_t create(const std::string& path) {
 void write_sensors_h5(const std::string& path, const SensorData& s) {
   W w{create(path)};
   try {
-    for (auto [n, v] : {std::pair{"/time", &s.time}, {"/stage", &s.stage}, {"/friction", &s.friction},
-                        {"/friction_upper", &s.friction_upper}, {"/friction_lower", &s.friction_lower},
-                        {"/shear_force", &s.shear_force}, {"/normal_force", &s.normal_force},
+    for (auto [n, v] : {std::pair{"/time", &s.time},
+                        {"/stage", &s.stage},
+                        {"/friction", &s.friction},
+                        {"/friction_upper", &s.friction_upper},
+                        {"/friction_lower", &s.friction_lower},
+                        {"/shear_force", &s.shear_force},
+                        {"/normal_force", &s.normal_force},
                         {"/layer_thickness", &s.layer_thickness}})
       if (!v->empty()) w.f64(n, *v);
     const std::size_t ns = s.ns, nf = s.nff;
-    for (auto [n, v, c] : {std::tuple{"/sensors/top/vx", &s.top_vx, ns}, {"/sensors/top/vy", &s.top_vy, ns},
-                           {"/sensors/top/x", &s.top_x, ns}, {"/sensors/bottom/vx", &s.bot_vx, ns},
-                           {"/sensors/bottom/vy", &s.bot_vy, ns}, {"/sensors/bottom/x", &s.bot_x, ns},
-                           {"/farfield/vx", &s.ff_vx, nf}, {"/farfield/vy", &s.ff_vy, nf}})
+    for (auto [n, v, c] : {std::tuple{"/sensors/top/vx", &s.top_vx, ns},
+                           {"/sensors/top/vy", &s.top_vy, ns},
+                           {"/sensors/top/x", &s.top_x, ns},
+                           {"/sensors/bottom/vx", &s.bot_vx, ns},
+                           {"/sensors/bottom/vy", &s.bot_vy, ns},
+                           {"/sensors/bottom/x", &s.bot_x, ns},
+                           {"/farfield/vx", &s.ff_vx, nf},
+                           {"/farfield/vy", &s.ff_vy, nf}})
       if (!v->empty() && c > 0) w.f64(n, *v, c);
     if (!s.scene_toml.empty()) w.attr("scene", s.scene_toml);
   } catch (...) {
@@ -333,18 +412,27 @@ void write_frames_h5(const std::string& path, const FrameMesh& m, const std::vec
     w.f64("/mesh/x0", m.x0);
     w.f64("/mesh/y0", m.y0);
     std::vector<double> ft;
-    for (const auto& fr : frames) ft.push_back(fr.time);
+    for (const auto& fr : frames)
+      ft.push_back(fr.time);
     w.f64("/frame_time", ft);
     for (std::size_t k = 0; k < frames.size(); ++k) {
       char g[64];
       std::snprintf(g, sizeof g, "/frames/%06zu", k);
       const std::string G = g;
       const Frame& fr = frames[k];
-      for (auto [n, v] : {std::pair{"/x", &fr.x}, {"/y", &fr.y}, {"/vx", &fr.vx}, {"/vy", &fr.vy},
-                          {"/stress_xx", &fr.sxx}, {"/stress_yy", &fr.syy}, {"/stress_xy", &fr.sxy},
-                          {"/sigma1", &fr.sigma1}, {"/sigma2", &fr.sigma2},
-                          {"/contacts/normal_force", &fr.contact_fn}, {"/contacts/tangential_force", &fr.contact_ft},
-                          {"/contacts/nx", &fr.contact_nx}, {"/contacts/ny", &fr.contact_ny}})
+      for (auto [n, v] : {std::pair{"/x", &fr.x},
+                          {"/y", &fr.y},
+                          {"/vx", &fr.vx},
+                          {"/vy", &fr.vy},
+                          {"/stress_xx", &fr.sxx},
+                          {"/stress_yy", &fr.syy},
+                          {"/stress_xy", &fr.sxy},
+                          {"/sigma1", &fr.sigma1},
+                          {"/sigma2", &fr.sigma2},
+                          {"/contacts/normal_force", &fr.contact_fn},
+                          {"/contacts/tangential_force", &fr.contact_ft},
+                          {"/contacts/nx", &fr.contact_nx},
+                          {"/contacts/ny", &fr.contact_ny}})
         w.f64(G + n, *v);
       w.i32(G + "/contacts/pair", fr.contact_pair, 2);
       w.ds(G + "/contacts/sliding", H5T_STD_U8LE, H5T_NATIVE_UINT8, fr.contact_sliding.data(),
@@ -362,8 +450,10 @@ void write_arrays_h5(const std::string& path, const std::vector<H5Array>& arrays
   W w{create(path)};
   try {
     for (const auto& a : arrays) {
-      if (a.f64) w.f64(a.name, *a.f64, a.cols);
-      else if (a.i32) w.i32(a.name, *a.i32, a.cols);
+      if (a.f64)
+        w.f64(a.name, *a.f64, a.cols);
+      else if (a.i32)
+        w.i32(a.name, *a.i32, a.cols);
     }
   } catch (...) {
     H5Fclose(w.f);

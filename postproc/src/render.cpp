@@ -9,9 +9,9 @@
 #include <vtkCellData.h>
 #include <vtkCoordinate.h>
 #include <vtkDoubleArray.h>
+#include <vtkImageData.h>
 #include <vtkLookupTable.h>
 #include <vtkNew.h>
-#include <vtkImageData.h>
 #include <vtkPNGReader.h>
 #include <vtkPNGWriter.h>
 #include <vtkPointData.h>
@@ -28,6 +28,7 @@
 #include <vtkWindowToImageFilter.h>
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
@@ -37,6 +38,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <set>
 #include <thread>
@@ -54,37 +56,65 @@ XServer::XServer() {
   if (d && *d) return;
   std::string why = "Xvfb could not be started (is the xvfb package installed?)";
   for (int n = 90; n < 190; ++n) {
-    const std::string sock = "/tmp/.X11-unix/X" + std::to_string(n), lock = "/tmp/.X" + std::to_string(n) + "-lock";
+    const std::string sock = "/tmp/.X11-unix/X" + std::to_string(n),
+                      lock = "/tmp/.X" + std::to_string(n) + "-lock";
     if (path_exists(sock) || path_exists(lock)) continue;
     const std::string disp = ":" + std::to_string(n);
+    // Xvfb writes the display number to -displayfd once it accepts connections.
+    int ready[2];
+    if (pipe(ready) != 0) throw std::runtime_error("cannot create a pipe to start Xvfb");
     const pid_t pid = fork();
     if (pid < 0) throw std::runtime_error("cannot fork to start Xvfb");
     if (pid == 0) {
       prctl(PR_SET_PDEATHSIG, SIGTERM); // never outlive the renderer
+      close(ready[0]);
       const int nul = open("/dev/null", O_RDWR);
-      if (nul >= 0) { dup2(nul, 0); dup2(nul, 1); dup2(nul, 2); }
-      execlp("Xvfb", "Xvfb", disp.c_str(), "-screen", "0", "1600x1200x24", "-nolisten", "tcp", (char*)nullptr);
+      if (nul >= 0) {
+        dup2(nul, 0);
+        dup2(nul, 1);
+        dup2(nul, 2);
+      }
+      const std::string fd = std::to_string(ready[1]);
+      execlp("Xvfb", "Xvfb", disp.c_str(), "-screen", "0", "1600x1200x24", "-nolisten", "tcp",
+             "-displayfd", fd.c_str(), (char*)nullptr);
       _exit(127);
     }
+    close(ready[1]);
     bool up = false, died = false;
+    std::string got;
     for (int k = 0; k < 200 && !up && !died; ++k) { // up to 10 s
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      pollfd pf{ready[0], POLLIN, 0};
+      if (poll(&pf, 1, 50) > 0) {
+        char buf[32];
+        const ssize_t r = ::read(ready[0], buf, sizeof buf);
+        if (r > 0) got.append(buf, std::size_t(r));
+      }
       int st = 0;
       if (waitpid(pid, &st, WNOHANG) == pid) {
         died = true;
         if (WIFEXITED(st) && WEXITSTATUS(st) == 127) {
-          throw std::runtime_error("cannot render: no DISPLAY and the Xvfb program was not found (apt-get install xvfb)");
+          close(ready[0]);
+          throw std::runtime_error("cannot render: no DISPLAY and the Xvfb program was not found "
+                                   "(apt-get install xvfb)");
         }
       }
-      up = path_exists(sock);
+      // Ready when our own child has announced its display (a server that
+      // another process started on the same display a moment earlier makes
+      // ours exit: Linux abstract sockets are exclusive).
+      up = !died && got.find('\n') != std::string::npos && std::atoi(got.c_str()) == n;
     }
+    close(ready[0]);
     if (up) {
       pid_ = pid;
       display_ = n;
       setenv("DISPLAY", disp.c_str(), 1);
       return;
     }
-    if (!died) { kill(pid, SIGTERM); waitpid(pid, nullptr, 0); why = "Xvfb started but its socket did not appear"; }
+    if (!died) {
+      kill(pid, SIGTERM);
+      waitpid(pid, nullptr, 0);
+      why = "Xvfb started but did not announce its display within 10 s";
+    }
   }
   throw std::runtime_error("cannot render: no DISPLAY and " + why);
 }
@@ -106,15 +136,35 @@ double nice_length(double target) {
 }
 std::string length_label(double l) {
   char b[32];
-  if (l >= 1e-3) std::snprintf(b, sizeof b, "%g mm", l * 1e3);
-  else std::snprintf(b, sizeof b, "%g um", l * 1e6);
+  if (l >= 1e-3)
+    std::snprintf(b, sizeof b, "%g mm", l * 1e3);
+  else
+    std::snprintf(b, sizeof b, "%g um", l * 1e6);
   return b;
 }
 void hsv_rgb(double h, double s, double v, unsigned char rgb[3]) {
-  const double c = v * s, hp = std::fmod(h * 6.0, 6.0), x = c * (1 - std::fabs(std::fmod(hp, 2.0) - 1));
+  const double c = v * s, hp = std::fmod(h * 6.0, 6.0),
+               x = c * (1 - std::fabs(std::fmod(hp, 2.0) - 1));
   double r = 0, g = 0, b = 0;
-  if (hp < 1) { r = c; g = x; } else if (hp < 2) { r = x; g = c; } else if (hp < 3) { g = c; b = x; }
-  else if (hp < 4) { g = x; b = c; } else if (hp < 5) { r = x; b = c; } else { r = c; b = x; }
+  if (hp < 1) {
+    r = c;
+    g = x;
+  } else if (hp < 2) {
+    r = x;
+    g = c;
+  } else if (hp < 3) {
+    g = c;
+    b = x;
+  } else if (hp < 4) {
+    g = x;
+    b = c;
+  } else if (hp < 5) {
+    r = x;
+    b = c;
+  } else {
+    r = c;
+    b = x;
+  }
   const double m = v - c;
   rgb[0] = (unsigned char)std::lround(255 * (r + m));
   rgb[1] = (unsigned char)std::lround(255 * (g + m));
@@ -122,10 +172,12 @@ void hsv_rgb(double h, double s, double v, unsigned char rgb[3]) {
 }
 } // namespace
 
-void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p, const std::string& png) {
+void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p,
+                  const std::string& png) {
   const std::string field = p.field;
   if (field != "sigma1" && field != "chains" && field != "particles" && field != "velocity")
-    throw InputError("unknown field '" + field + "' (choose sigma1, chains, particles or velocity)");
+    throw InputError("unknown field '" + field +
+                     "' (choose sigma1, chains, particles or velocity)");
   const double L = p.period;
 
   // Element geometry, each element compact and (periodic) wrapped by centroid.
@@ -141,17 +193,22 @@ void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p, con
       c += ex[3 * e + q] / 3;
     }
     const double sh = L > 0 ? wrap(c, L) - c : 0.0;
-    for (int q = 0; q < 3; ++q) ex[3 * e + q] += sh;
+    for (int q = 0; q < 3; ++q)
+      ex[3 * e + q] += sh;
     if (m.particle[e] >= 0)
       for (int q = 0; q < 3; ++q) {
-        gx0 = std::min(gx0, ex[3 * e + q]); gx1 = std::max(gx1, ex[3 * e + q]);
-        gy0 = std::min(gy0, ey[3 * e + q]); gy1 = std::max(gy1, ey[3 * e + q]);
+        gx0 = std::min(gx0, ex[3 * e + q]);
+        gx1 = std::max(gx1, ex[3 * e + q]);
+        gy0 = std::min(gy0, ey[3 * e + q]);
+        gy1 = std::max(gy1, ey[3 * e + q]);
       }
   }
   if (!(gx1 > gx0)) { // no grains: the whole mesh
     for (std::size_t i = 0; i < 3 * m.ne; ++i) {
-      gx0 = std::min(gx0, ex[i]); gx1 = std::max(gx1, ex[i]);
-      gy0 = std::min(gy0, ey[i]); gy1 = std::max(gy1, ey[i]);
+      gx0 = std::min(gx0, ex[i]);
+      gx1 = std::max(gx1, ex[i]);
+      gy0 = std::min(gy0, ey[i]);
+      gy1 = std::max(gy1, ey[i]);
     }
   }
   double vx0 = L > 0 ? 0.0 : gx0, vx1 = L > 0 ? L : gx1;
@@ -163,6 +220,16 @@ void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p, con
   const double H = p.layer_thickness > 0 ? p.layer_thickness : (gy1 - gy0);
   const double vy0 = gy0 - 0.6 * H, vy1 = gy1 + 0.6 * H;
 
+  // Image size and the visible box (parallel projection fitting the view box).
+  int height = p.height;
+  if (height <= 0)
+    height = std::clamp(int(std::lround(p.width * (vy1 - vy0) / (vx1 - vx0))), 200, 1200);
+  const double aspect = double(p.width) / double(height);
+  const double w = vx1 - vx0, h = vy1 - vy0;
+  const double half_h = 0.5 * std::max(h, w / aspect);
+  const double view_w = 2 * half_h * aspect, view_h = 2 * half_h;
+  const double lx0 = 0.5 * (vx0 + vx1) - 0.5 * view_w, ly0 = 0.5 * (vy0 + vy1) - 0.5 * view_h;
+
   // Cells inside the view, each with its own three points.
   vtkNew<vtkPoints> pts;
   vtkNew<vtkCellArray> cells;
@@ -170,10 +237,11 @@ void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p, con
   for (std::size_t e = 0; e < m.ne; ++e) {
     const double* X = &ex[3 * e];
     const double* Y = &ey[3 * e];
-    if (std::max({X[0], X[1], X[2]}) < vx0 || std::min({X[0], X[1], X[2]}) > vx1) continue;
-    if (std::max({Y[0], Y[1], Y[2]}) < vy0 || std::min({Y[0], Y[1], Y[2]}) > vy1) continue;
+    if (std::max({X[0], X[1], X[2]}) < lx0 || std::min({X[0], X[1], X[2]}) > lx0 + view_w) continue;
+    if (std::max({Y[0], Y[1], Y[2]}) < ly0 || std::min({Y[0], Y[1], Y[2]}) > ly0 + view_h) continue;
     vtkIdType id[3];
-    for (int q = 0; q < 3; ++q) id[q] = pts->InsertNextPoint(X[q], Y[q], 0.0);
+    for (int q = 0; q < 3; ++q)
+      id[q] = pts->InsertNextPoint(X[q], Y[q], 0.0);
     cells->InsertNextCell(3, id);
     keep.push_back(e);
   }
@@ -192,10 +260,12 @@ void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p, con
     vtkNew<vtkDoubleArray> s;
     s->SetName("sigma_1 (compression)");
     double hi = 0;
-    for (std::size_t e : keep) hi = std::max(hi, -f.sigma2[e]);
+    for (std::size_t e : keep)
+      hi = std::max(hi, -f.sigma2[e]);
     if (!(hi > 0)) hi = 1;
     const double lo = hi * 1e-3;
-    for (std::size_t e : keep) s->InsertNextValue(std::max(lo, -f.sigma2[e]));
+    for (std::size_t e : keep)
+      s->InsertNextValue(std::max(lo, -f.sigma2[e]));
     poly->GetCellData()->SetScalars(s);
     lut->SetScaleToLog10();
     lut->SetRange(lo, hi);
@@ -235,18 +305,32 @@ void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p, con
     if (field == "chains") {
       const ChainAnalysis ca = find_chains(chain_input(m, block_side(m), f), p.chains);
       chain = ca.chain_of;
-      for (const auto& ch : ca.chains) iso.push_back(ch.isolated);
+      for (const auto& ch : ca.chains)
+        iso.push_back(ch.isolated);
     }
     for (std::size_t e : keep) {
       unsigned char rgb[3] = {200, 200, 200};
       if (field == "particles") {
-        if (m.particle[e] >= 0) hsv_rgb(std::fmod(0.618033988749895 * m.particle[e], 1.0), 0.55, 0.95, rgb);
+        if (m.particle[e] >= 0)
+          hsv_rgb(std::fmod(0.618033988749895 * m.particle[e], 1.0), 0.55, 0.95, rgb);
       } else {
-        if (m.particle[e] >= 0) { rgb[0] = 246; rgb[1] = 241; rgb[2] = 226; }   // pale grain
-        else { rgb[0] = rgb[1] = rgb[2] = 225; }                               // block
+        if (m.particle[e] >= 0) {
+          rgb[0] = 246;
+          rgb[1] = 241;
+          rgb[2] = 226;
+        } // pale grain
+        else {
+          rgb[0] = rgb[1] = rgb[2] = 225;
+        } // block
         if (chain[e] >= 0) {
-          if (iso[std::size_t(chain[e])]) { rgb[0] = 214; rgb[1] = 39; rgb[2] = 40; } // isolated: red
-          else { rgb[0] = rgb[1] = rgb[2] = 0; }
+          if (iso[std::size_t(chain[e])]) {
+            rgb[0] = 214;
+            rgb[1] = 39;
+            rgb[2] = 40;
+          } // isolated: red
+          else {
+            rgb[0] = rgb[1] = rgb[2] = 0;
+          }
         }
       }
       c->InsertNextTypedTuple(rgb);
@@ -276,10 +360,6 @@ void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p, con
     ren->AddActor2D(bar);
   }
 
-  // Camera: parallel projection fitting the view box.
-  const double aspect = double(p.width) / double(p.height);
-  const double w = vx1 - vx0, h = vy1 - vy0;
-  const double half_h = 0.5 * std::max(h, w / aspect);
   vtkCamera* cam = ren->GetActiveCamera();
   cam->ParallelProjectionOn();
   cam->SetFocalPoint(0.5 * (vx0 + vx1), 0.5 * (vy0 + vy1), 0);
@@ -289,8 +369,6 @@ void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p, con
   cam->SetClippingRange(0.1, 10);
 
   // Scale bar: a black rectangle of a round length at the lower left, in world units.
-  const double view_w = 2 * half_h * aspect, view_h = 2 * half_h;
-  const double lx0 = 0.5 * (vx0 + vx1) - 0.5 * view_w, ly0 = 0.5 * (vy0 + vy1) - 0.5 * view_h;
   const double len = nice_length(0.15 * view_w);
   const double bx = lx0 + 0.03 * view_w, by = ly0 + 0.05 * view_h, bh = 0.012 * view_h;
   vtkNew<vtkPoints> bp;
@@ -331,7 +409,7 @@ void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p, con
 
   vtkNew<vtkRenderWindow> win;
   win->SetOffScreenRendering(1);
-  win->SetSize(p.width, p.height);
+  win->SetSize(p.width, height);
   win->AddRenderer(ren);
   win->Render();
   vtkNew<vtkWindowToImageFilter> grab;

@@ -22,9 +22,12 @@ RunInfo run_info(const std::string& toml) {
   scene::Scene s;
   try {
     s = toml.empty() ? scene::defaults() : scene::parse(toml, "scene attribute");
-    if (toml.empty()) r.warnings.push_back("no scene attribute in the HDF5 files: using the default scene's numbers");
+    if (toml.empty())
+      r.warnings.push_back(
+          "no scene attribute in the HDF5 files: using the default scene's numbers");
   } catch (const std::exception& e) {
-    r.warnings.push_back(std::string("scene attribute does not parse (") + e.what() + "): using defaults");
+    r.warnings.push_back(std::string("scene attribute does not parse (") + e.what() +
+                         "): using defaults");
     s = scene::defaults();
   }
   r.V0 = s.drive.velocity;
@@ -40,9 +43,13 @@ RunInfo run_info(const std::string& toml) {
   r.d_mean = 0.5 * (s.grains.d_small + s.grains.d_large);
   const double Gb = s.upper.youngs_modulus / (2 * (1 + s.upper.poisson_ratio));
   r.block_cs = s.upper.density > 0 ? std::sqrt(Gb / s.upper.density) : 0.0;
-  const double nu = s.upper.poisson_ratio, lam = s.upper.youngs_modulus * nu / ((1 + nu) * (1 - 2 * nu));
+  const double nu = s.upper.poisson_ratio,
+               lam = s.upper.youngs_modulus * nu / ((1 + nu) * (1 - 2 * nu));
   r.block_cp = s.upper.density > 0 ? std::sqrt((lam + 2 * Gb) / s.upper.density) : 0.0;
-  for (const auto& q : s.sensors.farfield) { r.ff_x.push_back(q[0]); r.ff_y.push_back(q[1]); }
+  for (const auto& q : s.sensors.farfield) {
+    r.ff_x.push_back(q[0]);
+    r.ff_y.push_back(q[1]);
+  }
   return r;
 }
 
@@ -56,14 +63,20 @@ std::vector<int8_t> block_side(const FrameMesh& m) {
   std::size_t ng = 0;
   int nb = 0;
   for (std::size_t e = 0; e < m.ne; ++e) {
-    if (m.particle[e] >= 0) { gy += cy(e); ++ng; }
+    if (m.particle[e] >= 0) {
+      gy += cy(e);
+      ++ng;
+    }
     nb = std::max(nb, m.body[e] + 1);
   }
   if (ng == 0) return side;
   gy /= double(ng);
   std::vector<double> by(std::size_t(nb), 0), bn(std::size_t(nb), 0);
   for (std::size_t e = 0; e < m.ne; ++e)
-    if (m.particle[e] < 0 && m.body[e] >= 0) { by[std::size_t(m.body[e])] += cy(e); bn[std::size_t(m.body[e])] += 1; }
+    if (m.particle[e] < 0 && m.body[e] >= 0) {
+      by[std::size_t(m.body[e])] += cy(e);
+      bn[std::size_t(m.body[e])] += 1;
+    }
   for (std::size_t e = 0; e < m.ne; ++e) {
     if (m.particle[e] >= 0 || m.body[e] < 0) continue;
     const std::size_t b = std::size_t(m.body[e]);
@@ -80,7 +93,8 @@ ChainInput chain_input(const FrameMesh& m, const std::vector<int8_t>& block, con
   in.x = f.x;
   in.y = f.y;
   in.s_comp.resize(m.ne);
-  for (std::size_t e = 0; e < m.ne; ++e) in.s_comp[e] = -f.sigma2[e];
+  for (std::size_t e = 0; e < m.ne; ++e)
+    in.s_comp[e] = -f.sigma2[e];
   const std::size_t nc = f.num_contacts();
   in.contact_a.resize(nc);
   in.contact_b.resize(nc);

@@ -9,16 +9,20 @@
 
 namespace gouge::solver {
 
-template <class T> static std::size_t vb(const std::vector<T>& v) { return v.capacity() * sizeof(T); }
+template <class T> static std::size_t vb(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
 
 std::size_t solver_bytes(const Solver& s) {
   std::size_t b = 0;
-  b += vb(s.x) + vb(s.y) + vb(s.vx) + vb(s.vy) + vb(s.fx) + vb(s.fy) + vb(s.mass) + vb(s.fext_x) + vb(s.fext_y);
+  b += vb(s.x) + vb(s.y) + vb(s.vx) + vb(s.vy) + vb(s.fx) + vb(s.fy) + vb(s.mass) + vb(s.fext_x) +
+       vb(s.fext_y);
   b += vb(s.fix) + vb(s.pvx) + vb(s.pvy) + vb(s.slave_of);
-  b += vb(s.tri) + vb(s.ref) + vb(s.emu) + vb(s.elam) + vb(s.eks) + vb(s.erho) + vb(s.eE) + vb(s.exi) + vb(s.eh);
+  b += vb(s.tri) + vb(s.ref) + vb(s.emu) + vb(s.elam) + vb(s.eks) + vb(s.erho) + vb(s.eE) +
+       vb(s.exi) + vb(s.eh);
   b += vb(s.group) + vb(s.side) + vb(s.celems);
-  b += vb(s.pa) + vb(s.pb) + vb(s.pshift) + vb(s.pft) + vb(s.pfn) + vb(s.pnx) + vb(s.pny) + vb(s.ptouch) +
-       vb(s.pslide) + vb(s.plaw) + vb(s.pforce);
+  b += vb(s.pa) + vb(s.pb) + vb(s.pshift) + vb(s.pft) + vb(s.pfn) + vb(s.pnx) + vb(s.pny) +
+       vb(s.ptouch) + vb(s.pslide) + vb(s.plaw) + vb(s.pforce);
   b += s.private_bytes();
   return b;
 }
@@ -43,6 +47,7 @@ void consolidate(Solver& sv, double max_time) {
 BenchResult bench_shear(const Solver& base, long steps, int threads) {
   omp_set_num_threads(threads);
   Solver sv(base);
+  sv.prm.parallel_min = 0; // time what the threads really give, at any size
   sv.timing = Timings{};
   double pairs = 0, touch = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -51,7 +56,8 @@ BenchResult bench_shear(const Solver& base, long steps, int threads) {
     pairs += double(sv.pa.size());
     if ((i & 15) == 0) {
       std::size_t c = 0;
-      for (auto t : sv.ptouch) c += t;
+      for (auto t : sv.ptouch)
+        c += t;
       touch += 16.0 * double(c);
     }
   }
@@ -62,7 +68,8 @@ BenchResult bench_shear(const Solver& base, long steps, int threads) {
   r.steps = steps;
   r.elements = sv.ne;
   r.nodes = sv.nn;
-  for (std::size_t e = 0; e < sv.ne; ++e) r.grain_elements += sv.side[e] == 0;
+  for (std::size_t e = 0; e < sv.ne; ++e)
+    r.grain_elements += sv.side[e] == 0;
   r.wall_s = w;
   r.elem_steps_per_s = double(steps) * double(sv.ne) / w;
   r.grain_elem_steps_per_s = double(steps) * double(r.grain_elements) / w;
@@ -79,25 +86,32 @@ mesh::Mesh tile(const Solver& sv, int k, std::vector<double> state[4]) {
   const double L = m.period;
   const std::size_t nn = m.num_nodes(), ne = m.num_triangles();
   int32_t npart = 0;
-  for (int32_t p : m.particle) npart = std::max(npart, p + 1);
+  for (int32_t p : m.particle)
+    npart = std::max(npart, p + 1);
   mesh::Mesh t;
   t.bodies = m.bodies;
   t.periodic_x = true;
   t.period = k * L;
-  for (int c = 0; c < 4; ++c) state[c].clear();
+  for (int c = 0; c < 4; ++c)
+    state[c].clear();
   for (int r = 0; r < k; ++r) {
     for (std::size_t i = 0; i < nn; ++i) {
-      t.x.push_back(m.x[i] + r * L); t.y.push_back(m.y[i]);
-      state[0].push_back(sv.x[i] + r * L); state[1].push_back(sv.y[i]);
-      state[2].push_back(sv.vx[i]); state[3].push_back(sv.vy[i]);
+      t.x.push_back(m.x[i] + r * L);
+      t.y.push_back(m.y[i]);
+      state[0].push_back(sv.x[i] + r * L);
+      state[1].push_back(sv.y[i]);
+      state[2].push_back(sv.vx[i]);
+      state[3].push_back(sv.vy[i]);
     }
-    for (std::size_t q = 0; q < 3 * ne; ++q) t.tri.push_back(m.tri[q] + int32_t(r * nn));
+    for (std::size_t q = 0; q < 3 * ne; ++q)
+      t.tri.push_back(m.tri[q] + int32_t(r * nn));
     for (std::size_t e = 0; e < ne; ++e) {
       t.body.push_back(m.body[e]);
       t.particle.push_back(m.particle[e] >= 0 ? m.particle[e] + r * npart : -1);
     }
     for (const auto& [name, v] : m.node_sets)
-      for (int32_t i : v) t.node_sets[name].push_back(i + int32_t(r * nn));
+      for (int32_t i : v)
+        t.node_sets[name].push_back(i + int32_t(r * nn));
     for (auto [sl, ma] : m.periodic_pairs)
       t.periodic_pairs.emplace_back(sl + int32_t(r * nn), ma + int32_t(((r + 1) % k) * nn));
   }

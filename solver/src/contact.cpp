@@ -9,13 +9,16 @@ namespace gouge::solver {
 namespace {
 
 // Barycentric coordinates of (px, py) in triangle (x, y); a2 = twice its area.
-inline void bary(const double x[3], const double y[3], double a2, double px, double py, double l[3]) {
+inline void bary(const double x[3], const double y[3], double a2, double px, double py,
+                 double l[3]) {
   l[0] = ((x[1] - px) * (y[2] - py) - (x[2] - px) * (y[1] - py)) / a2;
   l[1] = ((x[2] - px) * (y[0] - py) - (x[0] - px) * (y[2] - py)) / a2;
   l[2] = 1.0 - l[0] - l[1];
 }
 
-inline double min3(double a, double b, double c) { return std::min(a, std::min(b, c)); }
+inline double min3(double a, double b, double c) {
+  return std::min(a, std::min(b, c));
+}
 
 // Integrals over the part of the segment s in [0,1] (barycentric coordinates la
 // at s=0, lb at s=1 with respect to the target) that lies inside the target:
@@ -28,7 +31,10 @@ bool seg_integrals(const double la[3], const double lb[3], double& I, double& Is
     if (a >= 0 && b >= 0) continue;
     if (a < 0 && b < 0) return false;
     const double s = a / (a - b);
-    if (a < 0) s0 = std::max(s0, s); else s1 = std::min(s1, s);
+    if (a < 0)
+      s0 = std::max(s0, s);
+    else
+      s1 = std::min(s1, s);
   }
   if (!(s1 > s0)) return false;
   double pts[5];
@@ -44,10 +50,12 @@ bool seg_integrals(const double la[3], const double lb[3], double& I, double& Is
   }
   pts[np++] = s1;
   for (int a = 2; a < np - 1; ++a) // insertion sort of the <= 3 interior points
-    for (int b = a; b > 1 && pts[b] < pts[b - 1]; --b) std::swap(pts[b], pts[b - 1]);
+    for (int b = a; b > 1 && pts[b] < pts[b - 1]; --b)
+      std::swap(pts[b], pts[b - 1]);
   I = Is = Ik[0] = Ik[1] = Ik[2] = 0;
   auto phi_l = [&](double s, double l[3]) {
-    for (int k = 0; k < 3; ++k) l[k] = la[k] + s * (lb[k] - la[k]);
+    for (int k = 0; k < 3; ++k)
+      l[k] = la[k] + s * (lb[k] - la[k]);
     return 3.0 * std::max(0.0, min3(l[0], l[1], l[2]));
   };
   for (int q = 0; q + 1 < np; ++q) {
@@ -102,7 +110,11 @@ int clip(const double* px, const double* py, int n, double ax, double ay, double
     const int j = (i + 1) % n;
     const double si = ex * (py[i] - ay) - ey * (px[i] - ax);
     const double sj = ex * (py[j] - ay) - ey * (px[j] - ax);
-    if (si >= 0) { qx[m] = px[i]; qy[m] = py[i]; ++m; }
+    if (si >= 0) {
+      qx[m] = px[i];
+      qy[m] = py[i];
+      ++m;
+    }
     if ((si >= 0) != (sj >= 0)) {
       const double t = si / (si - sj);
       qx[m] = px[i] + t * (px[j] - px[i]);
@@ -158,18 +170,24 @@ bool potential_force(const double cx[3], const double cy[3], const double tx[3],
                      double p, double f[12], double* px, double* py) {
   const double ac = area2(cx, cy), at = area2(tx, ty);
   double lc[3][3], lt[3][3]; // lc[v]: vertex v of c in t; lt[v]: vertex v of t in c
-  for (int v = 0; v < 3; ++v) bary(tx, ty, at, cx[v], cy[v], lc[v]);
+  for (int v = 0; v < 3; ++v)
+    bary(tx, ty, at, cx[v], cy[v], lc[v]);
   for (int k = 0; k < 3; ++k)
     if (lc[0][k] < 0 && lc[1][k] < 0 && lc[2][k] < 0) return false;
-  for (int v = 0; v < 3; ++v) bary(cx, cy, ac, tx[v], ty[v], lt[v]);
+  for (int v = 0; v < 3; ++v)
+    bary(cx, cy, ac, tx[v], ty[v], lt[v]);
   for (int k = 0; k < 3; ++k)
     if (lt[0][k] < 0 && lt[1][k] < 0 && lt[2][k] < 0) return false;
-  for (int i = 0; i < 12; ++i) f[i] = 0;
+  for (int i = 0; i < 12; ++i)
+    f[i] = 0;
   double w = 0, sx = 0, sy = 0;
   edges_against(cx, cy, lc, p, f, f + 6, w, sx, sy);
   edges_against(tx, ty, lt, p, f + 6, f, w, sx, sy);
   if (!(w > 0)) return false;
-  if (px) { *px = sx / w; *py = sy / w; }
+  if (px) {
+    *px = sx / w;
+    *py = sy / w;
+  }
   return true;
 }
 
@@ -188,9 +206,13 @@ void pair_eval(const double cx[3], const double cy[3], const double cvx[3], cons
     o.touching = fnp > 0;
   }
   if (!o.touching) {
-    for (int i = 0; i < 12; ++i) o.f[i] = 0;
-    o.fn = 0; o.nx = o.ny = 0; o.ft = 0;
-    for (int k = 0; k < 3; ++k) o.lc[k] = o.lt[k] = 0;
+    for (int i = 0; i < 12; ++i)
+      o.f[i] = 0;
+    o.fn = 0;
+    o.nx = o.ny = 0;
+    o.ft = 0;
+    for (int k = 0; k < 3; ++k)
+      o.lc[k] = o.lt[k] = 0;
     return;
   }
   const double nx = fx / fnp, ny = fy / fnp, tax = -ny, tay = nx;
@@ -206,7 +228,9 @@ void pair_eval(const double cx[3], const double cy[3], const double cvx[3], cons
   double fd = -law.cn * vn;
   if (fnp + fd < 0) fd = -fnp;
   const double fn = fnp + fd;
-  o.fd = fd; o.vn = vn; o.vt = vt;
+  o.fd = fd;
+  o.vn = vn;
+  o.vt = vt;
   const double trial = ft_old - law.kt * vt * dt;
   const double cap = law.mu * fn;
   double ft = trial;
@@ -214,7 +238,10 @@ void pair_eval(const double cx[3], const double cy[3], const double cvx[3], cons
     ft = trial > 0 ? cap : -cap;
     o.sliding = true;
   }
-  o.fn = fn; o.nx = nx; o.ny = ny; o.ft = ft;
+  o.fn = fn;
+  o.nx = nx;
+  o.ny = ny;
+  o.ft = ft;
   const double gx = fd * nx + ft * tax, gy = fd * ny + ft * tay;
   for (int k = 0; k < 3; ++k) {
     o.f[2 * k] += lc[k] * gx;
@@ -224,8 +251,8 @@ void pair_eval(const double cx[3], const double cy[3], const double cvx[3], cons
   }
 }
 
-double potential_energy(const double cx[3], const double cy[3], const double tx[3], const double ty[3],
-                        double p) {
+double potential_energy(const double cx[3], const double cy[3], const double tx[3],
+                        const double ty[3], double p) {
   double ox[12], oy[12];
   const int m = clip_tri(cx, cy, 3, tx, ty, ox, oy);
   if (!m) return 0;
@@ -233,26 +260,39 @@ double potential_energy(const double cx[3], const double cy[3], const double tx[
 }
 
 void BroadPhase::find(const std::vector<int32_t>& elems, const std::vector<int32_t>& group,
-                      const int32_t* tri, const double* x, const double* y, double skin, double period,
-                      std::vector<int32_t>& pa, std::vector<int32_t>& pb, std::vector<double>& shift) {
-  pa.clear(); pb.clear(); shift.clear();
+                      const int32_t* tri, const double* x, const double* y, double skin,
+                      double period, std::vector<int32_t>& pa, std::vector<int32_t>& pb,
+                      std::vector<double>& shift) {
+  pa.clear();
+  pb.clear();
+  shift.clear();
   const std::size_t n = elems.size();
   if (n < 2) return;
-  bx0.resize(n); by0.resize(n); bx1.resize(n); by1.resize(n);
+  bx0.resize(n);
+  by0.resize(n);
+  bx1.resize(n);
+  by1.resize(n);
   double wmax = 0, ymin = 1e300, ymax = -1e300, xmin = 1e300, xmax = -1e300;
   const double h = 0.5 * skin;
   for (std::size_t i = 0; i < n; ++i) {
     const int32_t* t = tri + 3 * elems[i];
     double a0 = x[t[0]], a1 = x[t[0]], b0 = y[t[0]], b1 = y[t[0]];
     for (int k = 1; k < 3; ++k) {
-      a0 = std::min(a0, x[t[k]]); a1 = std::max(a1, x[t[k]]);
-      b0 = std::min(b0, y[t[k]]); b1 = std::max(b1, y[t[k]]);
+      a0 = std::min(a0, x[t[k]]);
+      a1 = std::max(a1, x[t[k]]);
+      b0 = std::min(b0, y[t[k]]);
+      b1 = std::max(b1, y[t[k]]);
     }
-    bx0[i] = a0 - h; bx1[i] = a1 + h; by0[i] = b0 - h; by1[i] = b1 + h;
+    bx0[i] = a0 - h;
+    bx1[i] = a1 + h;
+    by0[i] = b0 - h;
+    by1[i] = b1 + h;
     wmax = std::max(wmax, std::max(bx1[i] - bx0[i], by1[i] - by0[i]));
     const double cxm = 0.5 * (bx0[i] + bx1[i]), cym = 0.5 * (by0[i] + by1[i]);
-    ymin = std::min(ymin, cym); ymax = std::max(ymax, cym);
-    xmin = std::min(xmin, cxm); xmax = std::max(xmax, cxm);
+    ymin = std::min(ymin, cym);
+    ymax = std::max(ymax, cym);
+    xmin = std::min(xmin, cxm);
+    xmax = std::max(xmax, cxm);
   }
   const double cell = wmax * 1.0000001;
   const bool per = period > 0;
@@ -274,14 +314,17 @@ void BroadPhase::find(const std::vector<int32_t>& elems, const std::vector<int32
     int ix = int((cxm - x0) / cwx), iy = int((0.5 * (by0[i] + by1[i]) - ymin) / cell);
     ix = std::min(std::max(ix, 0), nx - 1);
     iy = std::min(std::max(iy, 0), ny - 1);
-    cix[i] = ix; ciy[i] = iy;
+    cix[i] = ix;
+    ciy[i] = iy;
     ++cell_start[std::size_t(iy) * nx + ix + 1];
   }
-  for (std::size_t c = 0; c + 1 < cell_start.size(); ++c) cell_start[c + 1] += cell_start[c];
+  for (std::size_t c = 0; c + 1 < cell_start.size(); ++c)
+    cell_start[c + 1] += cell_start[c];
   cell_items.resize(n);
   {
     std::vector<int32_t> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_items[fill[std::size_t(ciy[i]) * nx + cix[i]]++] = int32_t(i);
+    for (std::size_t i = 0; i < n; ++i)
+      cell_items[fill[std::size_t(ciy[i]) * nx + cix[i]]++] = int32_t(i);
   }
   std::vector<std::pair<int32_t, double>> found;
   const int rx = (per && nx < 3) ? 0 : 1; // with < 3 columns every column is a neighbour
@@ -295,15 +338,18 @@ void BroadPhase::find(const std::vector<int32_t>& elems, const std::vector<int32
       const int xa = rx ? -1 : 0, xb = rx ? 1 : nx - 1;
       for (int dxx = xa; dxx <= xb; ++dxx) {
         int jx = rx ? cix[i] + dxx : dxx;
-        if (per) jx = (jx % nx + nx) % nx;
-        else if (jx < 0 || jx >= nx) continue;
+        if (per)
+          jx = (jx % nx + nx) % nx;
+        else if (jx < 0 || jx >= nx)
+          continue;
         const std::size_t c = std::size_t(jy) * nx + jx;
         for (int32_t q = cell_start[c]; q < cell_start[c + 1]; ++q) {
           const int32_t j = cell_items[q];
           if (elems[j] <= elems[i] || group[elems[j]] == gi) continue;
           double s = 0;
           if (per) s = -period * std::round((0.5 * (bx0[j] + bx1[j]) - ci) / period);
-          if (bx0[j] + s > bx1[i] || bx1[j] + s < bx0[i] || by0[j] > by1[i] || by1[j] < by0[i]) continue;
+          if (bx0[j] + s > bx1[i] || bx1[j] + s < bx0[i] || by0[j] > by1[i] || by1[j] < by0[i])
+            continue;
           found.emplace_back(elems[j], s);
         }
       }

@@ -29,7 +29,9 @@ hid_t dcpl_plain() {
 } // namespace
 
 void H5File::check(bool ok, const std::string& what) const {
-  if (!ok) throw std::runtime_error("HDF5: cannot " + what + " in '" + path_ + "' (disk full, permissions, or path missing?)");
+  if (!ok)
+    throw std::runtime_error("HDF5: cannot " + what + " in '" + path_ +
+                             "' (disk full, permissions, or path missing?)");
 }
 
 H5File::H5File(const std::string& path) : path_(path) {
@@ -38,16 +40,22 @@ H5File::H5File(const std::string& path) : path_(path) {
   H5Pset_obj_track_times(fcpl, 0);
   file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
   H5Pclose(fcpl);
-  if (file_ < 0) throw std::runtime_error("cannot create HDF5 file '" + path + "' (does the directory exist and is it writable?)");
+  if (file_ < 0)
+    throw std::runtime_error("cannot create HDF5 file '" + path +
+                             "' (does the directory exist and is it writable?)");
 }
 
 H5File::~H5File() {
-  try { close(); } catch (...) {}
+  try {
+    close();
+  } catch (...) {
+  }
 }
 
 void H5File::close() {
   if (file_ < 0) return;
-  for (auto& [n, s] : series_) H5Dclose(s.id);
+  for (auto& [n, s] : series_)
+    H5Dclose(s.id);
   series_.clear();
   H5Fflush(file_, H5F_SCOPE_GLOBAL);
   H5Fclose(file_);
@@ -63,7 +71,7 @@ void H5File::append(const std::string& name, const double* v, std::size_t n) {
   if (it == series_.end()) {
     const int rank = n == 1 ? 1 : 2;
     hsize_t dims[2] = {0, n}, maxd[2] = {H5S_UNLIMITED, n};
-    hsize_t chunk[2] = {std::max<hsize_t>(1, 8192 / (n * 8)) , n};
+    hsize_t chunk[2] = {std::max<hsize_t>(1, 8192 / (n * 8)), n};
     if (rank == 1) chunk[0] = 1024;
     hid_t sp = H5Screate_simple(rank, dims, maxd);
     hid_t p = dcpl_plain();
@@ -91,8 +99,9 @@ void H5File::append(const std::string& name, const double* v, std::size_t n) {
   ++s.rows;
 }
 
-static void write_fixed(hid_t file, const std::string& name, hid_t ftype, hid_t mtype, const void* v,
-                        std::size_t rows, std::size_t cols, const H5File& self, bool& ok) {
+static void write_fixed(hid_t file, const std::string& name, hid_t ftype, hid_t mtype,
+                        const void* v, std::size_t rows, std::size_t cols, const H5File& self,
+                        bool& ok) {
   (void)self;
   hsize_t dims[2] = {rows, cols};
   hid_t sp = H5Screate_simple(cols ? 2 : 1, dims, nullptr);
@@ -106,12 +115,14 @@ static void write_fixed(hid_t file, const std::string& name, hid_t ftype, hid_t 
   H5Sclose(sp);
 }
 
-void H5File::write_f64(const std::string& name, const double* v, std::size_t rows, std::size_t cols) {
+void H5File::write_f64(const std::string& name, const double* v, std::size_t rows,
+                       std::size_t cols) {
   bool ok;
   write_fixed(file_, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v, rows, cols, *this, ok);
   check(ok, "write " + name);
 }
-void H5File::write_i32(const std::string& name, const int32_t* v, std::size_t rows, std::size_t cols) {
+void H5File::write_i32(const std::string& name, const int32_t* v, std::size_t rows,
+                       std::size_t cols) {
   bool ok;
   write_fixed(file_, name, H5T_STD_I32LE, H5T_NATIVE_INT32, v, rows, cols, *this, ok);
   check(ok, "write " + name);

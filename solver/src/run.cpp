@@ -14,11 +14,15 @@
 namespace gouge::solver {
 namespace {
 volatile std::sig_atomic_t g_signal = 0;
-extern "C" void on_signal(int s) { g_signal = s; }
+extern "C" void on_signal(int s) {
+  g_signal = s;
+}
 double wall() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
-double wrap(double v, double L) { return L > 0 ? v - L * std::floor(v / L) : v; }
+double wrap(double v, double L) {
+  return L > 0 ? v - L * std::floor(v / L) : v;
+}
 } // namespace
 
 RunSummary Solver::run(const RunOptions& o) {
@@ -29,7 +33,10 @@ RunSummary Solver::run(const RunOptions& o) {
   auto old_term = std::signal(SIGTERM, on_signal);
   struct Restore {
     decltype(old_int) a, b;
-    ~Restore() { std::signal(SIGINT, a); std::signal(SIGTERM, b); }
+    ~Restore() {
+      std::signal(SIGINT, a);
+      std::signal(SIGTERM, b);
+    }
   } restore{old_int, old_term};
 
   std::unique_ptr<H5File> sens, frames;
@@ -40,7 +47,8 @@ RunSummary Solver::run(const RunOptions& o) {
       f->attr("scene", scene.resolved_toml);
       f->attr("dt", dt);
       f->attr("dt_stable", dt_stable);
-      f->attr("solver", std::string("gouge FDEM: neo-Hookean CST, Munjiza potential contact, leapfrog"));
+      f->attr("solver",
+              std::string("gouge FDEM: neo-Hookean CST, Munjiza potential contact, leapfrog"));
     }
     std::vector<int32_t> body(mesh.body), part(mesh.particle);
     frames->write_i32("/mesh/tri", tri.data(), ne, 3);
@@ -53,14 +61,16 @@ RunSummary Solver::run(const RunOptions& o) {
   const double L = period > 0 ? period : scene.geometry.layer_length;
   const double H = scene.geometry.layer_thickness;
   double next_sample = t, next_frame = t, last_flush = wall();
-  long frame_no = 0;
+  long frame_no = 0, nsamples = 0;
   const bool tty = isatty(2);
   double last_prog = wall(), t_shear = -1;
   int last_pct = -1;
-  const double ke_scale = gouge_kind ? std::pow(scene.drive.normal_stress, 2) * L * H / scene.grain.youngs_modulus : 1;
+  const double ke_scale =
+      gouge_kind ? std::pow(scene.drive.normal_stress, 2) * L * H / scene.grain.youngs_modulus : 1;
   auto end_time = [&]() {
-    double e = gouge_kind ? (t_shear >= 0 ? t_shear : scene.drive.consolidation_time) + scene.run.duration
-                          : scene.run.duration;
+    double e = gouge_kind
+                   ? (t_shear >= 0 ? t_shear : scene.drive.consolidation_time) + scene.run.duration
+                   : scene.run.duration;
     if (o.until > 0) e = std::min(e, o.until);
     return e;
   };
@@ -74,7 +84,8 @@ RunSummary Solver::run(const RunOptions& o) {
     if (mech > prm.energy_growth_factor * (e0 + acc_boundary_abs) + 1e-12 * e_scale)
       throw SolverError("energy grew without work input: stored energy " + std::to_string(mech) +
                         " J/m exceeds " + std::to_string(prm.energy_growth_factor) +
-                        " x (initial energy + work done) at t = " + std::to_string(t) + " s; " + cause());
+                        " x (initial energy + work done) at t = " + std::to_string(t) + " s; " +
+                        cause());
     if (!sens) return E;
     sens->append("/time", t);
     sens->append("/stage", double(stage));
@@ -91,9 +102,11 @@ RunSummary Solver::run(const RunOptions& o) {
         const int sa = side[pa[k]], sb = side[pb[k]];
         const double* f = &pforce[12 * k];
         if (sa == 0 && (sb == 1 || sb == 2)) {
-          Fx[sb] += f[6] + f[8] + f[10]; Fy[sb] += f[7] + f[9] + f[11];
+          Fx[sb] += f[6] + f[8] + f[10];
+          Fy[sb] += f[7] + f[9] + f[11];
         } else if (sb == 0 && (sa == 1 || sa == 2)) {
-          Fx[sa] += f[0] + f[2] + f[4]; Fy[sa] += f[1] + f[3] + f[5];
+          Fx[sa] += f[0] + f[2] + f[4];
+          Fy[sa] += f[1] + f[3] + f[5];
         }
       }
       const double mu_u = Fy[1] != 0 ? -Fx[1] / Fy[1] : 0, mu_l = Fy[2] != 0 ? -Fx[2] / Fy[2] : 0;
@@ -106,7 +119,9 @@ RunSummary Solver::run(const RunOptions& o) {
         if (s.empty()) return;
         std::vector<double> a(s.size()), b(s.size()), c(s.size());
         for (std::size_t i = 0; i < s.size(); ++i) {
-          a[i] = vx[s[i]]; b[i] = vy[s[i]]; c[i] = wrap(x[s[i]], period);
+          a[i] = vx[s[i]];
+          b[i] = vy[s[i]];
+          c[i] = wrap(x[s[i]], period);
         }
         sens->append(g + "/vx", a.data(), a.size());
         sens->append(g + "/vy", b.data(), b.size());
@@ -116,13 +131,17 @@ RunSummary Solver::run(const RunOptions& o) {
       rows(sens_bot, "/sensors/bottom", true);
       rows(farfield, "/farfield", false);
       double yt = 0, yb = 0;
-      for (int32_t i : sens_top) yt += y[i];
-      for (int32_t i : sens_bot) yb += y[i];
+      for (int32_t i : sens_top)
+        yt += y[i];
+      for (int32_t i : sens_bot)
+        yb += y[i];
       double thick = H;
-      if (!sens_top.empty() && !sens_bot.empty()) thick = yt / sens_top.size() - yb / sens_bot.size();
+      if (!sens_top.empty() && !sens_bot.empty())
+        thick = yt / sens_top.size() - yb / sens_bot.size();
       sens->append("/layer_thickness", thick);
       double ly = 0;
-      for (int32_t i : load_nodes) ly += y[i] - mesh.y[i];
+      for (int32_t i : load_nodes)
+        ly += y[i] - mesh.y[i];
       sens->append("/load_edge/displacement", ly / double(load_nodes.size()));
       sens->append("/load_edge/velocity", load_v);
     } else {
@@ -135,11 +154,19 @@ RunSummary Solver::run(const RunOptions& o) {
           if (seen[i] || mass[i] == 0) continue;
           seen[i] = 1;
           const int32_t b = mesh.body[e];
-          m[b] += mass[i]; cx[b] += mass[i] * x[i]; cy[b] += mass[i] * y[i];
-          cvx[b] += mass[i] * vx[i]; cvy[b] += mass[i] * vy[i];
+          m[b] += mass[i];
+          cx[b] += mass[i] * x[i];
+          cy[b] += mass[i] * y[i];
+          cvx[b] += mass[i] * vx[i];
+          cvy[b] += mass[i] * vy[i];
         }
       for (std::size_t b = 0; b < nbod; ++b)
-        if (m[b] > 0) { cx[b] /= m[b]; cy[b] /= m[b]; cvx[b] /= m[b]; cvy[b] /= m[b]; }
+        if (m[b] > 0) {
+          cx[b] /= m[b];
+          cy[b] /= m[b];
+          cvx[b] /= m[b];
+          cvy[b] /= m[b];
+        }
       sens->append("/bodies/x", cx.data(), nbod);
       sens->append("/bodies/y", cy.data(), nbod);
       sens->append("/bodies/vx", cvx.data(), nbod);
@@ -164,10 +191,13 @@ RunSummary Solver::run(const RunOptions& o) {
     for (std::size_t e = 0; e < ne; ++e) {
       const int32_t* tn = &tri[3 * e];
       const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
-      const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]}, VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
+      const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]},
+                   VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
       CstOut c;
       cst_eval(X, Y, VX, VY, ref[e], emu[e], elam[e], eks[e], c);
-      sxx[e] = c.s[0]; syy[e] = c.s[1]; sxy[e] = c.s[2];
+      sxx[e] = c.s[0];
+      syy[e] = c.s[1];
+      sxy[e] = c.s[2];
       principal(c.s, s1[e], s2[e]);
     }
     frames->write_f64(G + "/stress_xx", sxx.data(), ne);
@@ -180,8 +210,12 @@ RunSummary Solver::run(const RunOptions& o) {
     std::vector<uint8_t> sl;
     for (std::size_t k = 0; k < pa.size(); ++k) {
       if (!ptouch[k]) continue;
-      pr.push_back(pa[k]); pr.push_back(pb[k]);
-      fn.push_back(pfn[k]); ft.push_back(pft[k]); nxv.push_back(pnx[k]); nyv.push_back(pny[k]);
+      pr.push_back(pa[k]);
+      pr.push_back(pb[k]);
+      fn.push_back(pfn[k]);
+      ft.push_back(pft[k]);
+      nxv.push_back(pnx[k]);
+      nyv.push_back(pny[k]);
       sl.push_back(pslide[k]);
     }
     frames->write_i32(G + "/contacts/pair", pr.data(), fn.size(), 2);
@@ -194,7 +228,10 @@ RunSummary Solver::run(const RunOptions& o) {
   };
 
   auto close_all = [&]() {
-    if (sens) { sens->attr("shear_start_time", t_shear); sens->close(); }
+    if (sens) {
+      sens->attr("shear_start_time", t_shear);
+      sens->close();
+    }
     if (frames) frames->close();
   };
   auto progress = [&](bool final) {
@@ -208,11 +245,15 @@ RunSummary Solver::run(const RunOptions& o) {
                   stage == 0 && gouge_kind ? "consolidation" : "shear", t, te, sps, eta);
     if (tty) {
       const int width = 24, fill = int(frac * width);
-      std::fprintf(stderr, "\r[%.*s%*s] %s", fill, "########################", width - fill, "", line);
+      std::fprintf(stderr, "\r[%.*s%*s] %s", fill, "########################", width - fill, "",
+                   line);
       if (final) std::fprintf(stderr, "\n");
     } else {
       const int pct = int(frac * 100);
-      if (final || pct / 5 > last_pct / 5) { std::fprintf(stderr, "%3d%% %s\n", pct, line); last_pct = pct; }
+      if (final || pct / 5 > last_pct / 5) {
+        std::fprintf(stderr, "%3d%% %s\n", pct, line);
+        last_pct = pct;
+      }
     }
   };
 
@@ -220,11 +261,18 @@ RunSummary Solver::run(const RunOptions& o) {
     for (;;) {
       if (t >= next_sample - 1e-9 * out.sensor_interval) {
         const Energies E = sample();
+        ++nsamples;
+        if (prm.flush_samples > 0 && nsamples % prm.flush_samples == 0) {
+          if (sens) sens->flush();
+          if (frames) frames->flush();
+        }
+        if (o.on_sample) o.on_sample(*this);
         next_sample += out.sensor_interval;
         if (next_sample <= t) next_sample = t + out.sensor_interval;
         if (gouge_kind && stage == 0) {
-          const bool settled = t >= prm.consolidation_min_fraction * scene.drive.consolidation_time &&
-                               E.kinetic / ke_scale < scene.drive.consolidation_ke;
+          const bool settled =
+              t >= prm.consolidation_min_fraction * scene.drive.consolidation_time &&
+              E.kinetic / ke_scale < scene.drive.consolidation_ke;
           if (settled || t >= scene.drive.consolidation_time) {
             set_stage(1);
             t_shear = t;
@@ -238,14 +286,15 @@ RunSummary Solver::run(const RunOptions& o) {
         next_frame += out.frame_interval;
         if (next_frame <= t) next_frame = t + out.frame_interval;
       }
-      if (gouge_kind ? (stage == 1 && t >= t_shear + scene.run.duration) : t >= scene.run.duration) break;
+      if (gouge_kind ? (stage == 1 && t >= t_shear + scene.run.duration) : t >= scene.run.duration)
+        break;
       if (o.until > 0 && t >= o.until) break;
       if (o.max_steps >= 0 && nstep - steps0 >= o.max_steps) break;
       if (g_signal) {
         const int s = g_signal;
         close_all();
-        throw SolverError("interrupted by signal " + std::to_string(s) + " at t = " + std::to_string(t) +
-                          " s; the HDF5 files hold every sample so far");
+        throw SolverError("interrupted by signal " + std::to_string(s) + " at t = " +
+                          std::to_string(t) + " s; the HDF5 files hold every sample so far");
       }
       step();
       pairs_acc += double(pa.size());
@@ -256,13 +305,20 @@ RunSummary Solver::run(const RunOptions& o) {
         last_flush = wall();
         timing.io += last_flush - ti;
       }
-      if ((nstep & 63) == 0 && (wall() - last_prog > 0.5 || !tty)) { progress(false); last_prog = wall(); }
+      if ((nstep & 63) == 0 && (wall() - last_prog > 0.5 || !tty)) {
+        progress(false);
+        last_prog = wall();
+      }
     }
-    for (std::size_t k = 0; k < ptouch.size(); ++k) touch_acc += ptouch[k];
+    for (std::size_t k = 0; k < ptouch.size(); ++k)
+      touch_acc += ptouch[k];
     if (sens) sample();
   } catch (...) {
     if (o.progress) std::fprintf(stderr, "\n");
-    try { close_all(); } catch (...) {}
+    try {
+      close_all();
+    } catch (...) {
+    }
     throw;
   }
   progress(true);

@@ -14,7 +14,9 @@
 namespace gouge::solver {
 namespace {
 constexpr std::size_t kBlock = 512; // fixed reduction block (independent of thread count)
-inline std::size_t nblocks(std::size_t n) { return (n + kBlock - 1) / kBlock; }
+inline std::size_t nblocks(std::size_t n) {
+  return (n + kBlock - 1) / kBlock;
+}
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -70,43 +72,64 @@ void Solver::build(const SolverParams& p) {
   ne = mesh.num_triangles();
   if (ne == 0) throw std::runtime_error("the mesh has no triangles");
   gouge_kind = scene.kind == "gouge";
-  x = mesh.x; y = mesh.y;
-  vx.assign(nn, 0); vy.assign(nn, 0); fx.assign(nn, 0); fy.assign(nn, 0);
-  fext_x.assign(nn, 0); fext_y.assign(nn, 0); mass.assign(nn, 0);
-  fix.assign(nn, 0); pvx.assign(nn, 0); pvy.assign(nn, 0);
+  x = mesh.x;
+  y = mesh.y;
+  vx.assign(nn, 0);
+  vy.assign(nn, 0);
+  fx.assign(nn, 0);
+  fy.assign(nn, 0);
+  fext_x.assign(nn, 0);
+  fext_y.assign(nn, 0);
+  mass.assign(nn, 0);
+  fix.assign(nn, 0);
+  pvx.assign(nn, 0);
+  pvy.assign(nn, 0);
   tri = mesh.tri;
   ref.resize(ne);
-  emu.resize(ne); elam.resize(ne); eks.resize(ne); erho.resize(ne); eE.resize(ne); exi.resize(ne); eh.resize(ne);
-  group.resize(ne); side.resize(ne);
+  emu.resize(ne);
+  elam.resize(ne);
+  eks.resize(ne);
+  erho.resize(ne);
+  eE.resize(ne);
+  exi.resize(ne);
+  eh.resize(ne);
+  group.resize(ne);
+  side.resize(ne);
   ef.assign(6 * ne, 0);
   esv.assign(3 * ne, 0);
   const double ms = scene.run.mass_scaling > 0 ? scene.run.mass_scaling : 1.0;
   std::vector<const scene::Material*> bmat;
-  for (const auto& b : mesh.bodies) bmat.push_back(&body_material(scene, b));
+  for (const auto& b : mesh.bodies)
+    bmat.push_back(&body_material(scene, b));
   double lower_mass = 0;
   e_scale = 0;
   for (std::size_t e = 0; e < ne; ++e) {
     const int32_t* t = &tri[3 * e];
     const double X[3] = {x[t[0]], x[t[1]], x[t[2]]}, Y[3] = {y[t[0]], y[t[1]], y[t[2]]};
     if (!cst_reference(X, Y, ref[e]))
-      throw std::runtime_error("element " + std::to_string(e) + " is degenerate or clockwise in the mesh");
+      throw std::runtime_error("element " + std::to_string(e) +
+                               " is degenerate or clockwise in the mesh");
     const int32_t b = mesh.body[e];
     const scene::Material& mt = *bmat[b];
     const double E = mt.youngs_modulus, nu = mt.poisson_ratio, rho = mt.density * ms;
     emu[e] = E / (2 * (1 + nu));
     elam[e] = E * nu / ((1 + nu) * (1 - 2 * nu));
-    erho[e] = rho; eE[e] = E; exi[e] = mt.damping;
+    erho[e] = rho;
+    eE[e] = E;
+    exi[e] = mt.damping;
     eh[e] = tri_min_altitude(X, Y);
     eks[e] = 2 * eh[e] * mt.damping * std::sqrt(E * rho); // Munjiza 2004, eq. 4.76
     any_viscous |= eks[e] != 0;
     const double me = rho * ref[e].area / 3;
-    for (int k = 0; k < 3; ++k) mass[t[k]] += me;
+    for (int k = 0; k < 3; ++k)
+      mass[t[k]] += me;
     e_scale += E * ref[e].area;
     const auto& bd = mesh.bodies[b];
     group[e] = mesh.particle[e] >= 0 ? mesh.particle[e] : (1 << 28) + b;
     side[e] = bd.kind == mesh::BodyKind::gouge ? 0
-              : bd.name == "formation_upper"  ? 1
-              : bd.name == "formation_lower"  ? 2 : 3;
+              : bd.name == "formation_upper"   ? 1
+              : bd.name == "formation_lower"   ? 2
+                                               : 3;
     if (side[e] == 2) lower_mass += rho * ref[e].area;
   }
   // boundary edges -> contact-capable elements
@@ -128,40 +151,53 @@ void Solver::build(const SolverParams& p) {
           hb = std::min(hb, 2 * ref[e].area / std::hypot(x[b] - x[a], y[b] - y[a]));
         }
       }
-      if (bnd) { celems.push_back(int32_t(e)); hbnd[e] = hb; }
+      if (bnd) {
+        celems.push_back(int32_t(e));
+        hbnd[e] = hb;
+      }
     }
   }
   // node -> element adjacency (fixed order: ascending 3e+local)
   nadj_start.assign(nn + 1, 0);
-  for (std::size_t q = 0; q < 3 * ne; ++q) ++nadj_start[tri[q] + 1];
-  for (std::size_t i = 0; i < nn; ++i) nadj_start[i + 1] += nadj_start[i];
+  for (std::size_t q = 0; q < 3 * ne; ++q)
+    ++nadj_start[tri[q] + 1];
+  for (std::size_t i = 0; i < nn; ++i)
+    nadj_start[i + 1] += nadj_start[i];
   nadj.resize(3 * ne);
   {
     std::vector<int32_t> fill(nadj_start.begin(), nadj_start.end() - 1);
-    for (std::size_t q = 0; q < 3 * ne; ++q) nadj[fill[tri[q]]++] = int32_t(q);
+    for (std::size_t q = 0; q < 3 * ne; ++q)
+      nadj[fill[tri[q]]++] = int32_t(q);
   }
   // periodicity: slaves (x = L) follow masters (x = 0)
   slave_of.assign(nn, -1);
   period = mesh.periodic_x ? mesh.period : 0;
-  for (auto [sl, ma] : mesh.periodic_pairs) slave_of[sl] = ma;
+  for (auto [sl, ma] : mesh.periodic_pairs)
+    slave_of[sl] = ma;
   for (std::size_t i = 0; i < nn; ++i)
     if (slave_of[i] >= 0) {
       int32_t m = slave_of[i];
-      while (slave_of[m] >= 0) m = slave_of[m];
+      while (slave_of[m] >= 0)
+        m = slave_of[m];
       slave_of[i] = m;
     }
   for (std::size_t i = 0; i < nn; ++i)
-    if (slave_of[i] >= 0) { mass[slave_of[i]] += mass[i]; mass[i] = 0; }
+    if (slave_of[i] >= 0) {
+      mass[slave_of[i]] += mass[i];
+      mass[i] = 0;
+    }
   auto set_of = [&](const std::string& n) {
     std::vector<int32_t> out;
     auto it = mesh.node_sets.find(n);
     if (it == mesh.node_sets.end()) return out;
-    for (int32_t i : it->second) out.push_back(i);
+    for (int32_t i : it->second)
+      out.push_back(i);
     return out;
   };
   auto masters = [&](std::vector<int32_t> v) {
     std::vector<int32_t> out;
-    for (int32_t i : v) out.push_back(slave_of[i] >= 0 ? slave_of[i] : i);
+    for (int32_t i : v)
+      out.push_back(slave_of[i] >= 0 ? slave_of[i] : i);
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
     return out;
@@ -173,8 +209,10 @@ void Solver::build(const SolverParams& p) {
     load_nodes = masters(set_of("load_edge"));
     if (drive_nodes.empty() || load_nodes.empty())
       throw std::runtime_error("gouge mesh lacks the node sets drive_edge / load_edge");
-    for (int32_t i : drive_nodes) fix[i] |= 3;
-    for (int32_t i : load_nodes) fix[i] |= 3 | 4; // 4: y is the rigid load body
+    for (int32_t i : drive_nodes)
+      fix[i] |= 3;
+    for (int32_t i : load_nodes)
+      fix[i] |= 3 | 4; // 4: y is the rigid load body
     sens_top = set_of("sensors_top");
     sens_bot = set_of("sensors_bottom");
     farfield = set_of("farfield");
@@ -187,19 +225,30 @@ void Solver::build(const SolverParams& p) {
       const auto nodes = set_of(b.name + ".all");
       if (nodes.empty()) throw std::runtime_error("mesh lacks node set '" + b.name + ".all'");
       double cx = 0, cy = 0, mt = 0;
-      for (int32_t i : nodes) { cx += mass[i] * x[i]; cy += mass[i] * y[i]; mt += mass[i]; }
-      if (mt > 0) { cx /= mt; cy /= mt; }
+      for (int32_t i : nodes) {
+        cx += mass[i] * x[i];
+        cy += mass[i] * y[i];
+        mt += mass[i];
+      }
+      if (mt > 0) {
+        cx /= mt;
+        cy /= mt;
+      }
       for (int32_t i : nodes) {
         vx[i] = b.velocity[0] - b.angular_velocity * (y[i] - cy);
         vy[i] = b.velocity[1] + b.angular_velocity * (x[i] - cx);
       }
       if (b.fixed)
-        for (int32_t i : nodes) { fix[i] |= 3; vx[i] = vy[i] = 0; }
+        for (int32_t i : nodes) {
+          fix[i] |= 3;
+          vx[i] = vy[i] = 0;
+        }
       if (b.shape == "disk") rmin = rmin > 0 ? std::min(rmin, b.radius) : b.radius;
     }
     for (const auto& l : scene.loads) {
       const auto nodes = masters(set_of(l.nodes));
-      if (nodes.empty()) throw std::runtime_error("load names node set '" + l.nodes + "', which the mesh lacks");
+      if (nodes.empty())
+        throw std::runtime_error("load names node set '" + l.nodes + "', which the mesh lacks");
       if (l.type == "velocity")
         for (int32_t i : nodes) {
           if (l.components[0]) fix[i] |= 1;
@@ -211,7 +260,8 @@ void Solver::build(const SolverParams& p) {
     }
     if (rmin <= 0) {
       double hmin = 1e300;
-      for (int32_t e : celems) hmin = std::min(hmin, eh[e]);
+      for (int32_t e : celems)
+        hmin = std::min(hmin, eh[e]);
       rmin = 4 * hmin;
     }
   }
@@ -220,13 +270,15 @@ void Solver::build(const SolverParams& p) {
   skin = scene.contact.buffer * rmin;
   // ---- time step: each element's own highest frequency --------------------
   std::vector<uint8_t> is_c(ne, 0);
-  for (int32_t e : celems) is_c[e] = 1;
+  for (int32_t e : celems)
+    is_c[e] = 1;
   const double alpha = scene.contact.penalty_factor, xin = scene.contact.normal_damping;
   dt_stable = 1e300;
   dt_element = 1e300;
   for (std::size_t e = 0; e < ne; ++e) {
     const int32_t* t = &tri[3 * e];
-    const double X[3] = {mesh.x[t[0]], mesh.x[t[1]], mesh.x[t[2]]}, Y[3] = {mesh.y[t[0]], mesh.y[t[1]], mesh.y[t[2]]};
+    const double X[3] = {mesh.x[t[0]], mesh.x[t[1]], mesh.x[t[2]]},
+                 Y[3] = {mesh.y[t[0]], mesh.y[t[1]], mesh.y[t[2]]};
     const double nu = elam[e] / (2 * (elam[e] + emu[e]));
     const double we = cst_omega_max(X, Y, erho[e], eE[e], nu);
     double w2 = we * we, xi = exi[e];
@@ -238,14 +290,19 @@ void Solver::build(const SolverParams& p) {
     }
     dt_element = std::min(dt_element, 2.0 / we);
     const double d = 2.0 / std::sqrt(w2) * (std::sqrt(1 + xi * xi) - xi);
-    if (d < dt_stable) { dt_stable = d; dt_critical_element = int32_t(e); }
+    if (d < dt_stable) {
+      dt_stable = d;
+      dt_critical_element = int32_t(e);
+    }
   }
   if (!(p.dt_override > 0) && !(scene.run.dt_safety > 0 && scene.run.dt_safety <= 1))
-    throw std::runtime_error("run.dt_safety must lie in (0, 1], got " + fmt("%g", scene.run.dt_safety));
+    throw std::runtime_error("run.dt_safety must lie in (0, 1], got " +
+                             fmt("%g", scene.run.dt_safety));
   dt = p.dt_override > 0 ? p.dt_override : scene.run.dt_safety * dt_stable;
   // initial energy
   e0 = 0;
-  for (std::size_t i = 0; i < nn; ++i) e0 += 0.5 * mass[i] * (vx[i] * vx[i] + vy[i] * vy[i]);
+  for (std::size_t i = 0; i < nn; ++i)
+    e0 += 0.5 * mass[i] * (vx[i] * vx[i] + vy[i] * vy[i]);
   set_stage(0);
 }
 
@@ -253,13 +310,8 @@ void Solver::set_stage(int s) {
   stage = s;
   if (s == 0) {
     double c = prm.consolidation_damping;
-    if (c < 0 && gouge_kind) {
-      const auto& m = scene.lower;
-      const double lam = m.youngs_modulus * m.poisson_ratio / ((1 + m.poisson_ratio) * (1 - 2 * m.poisson_ratio));
-      const double mu = m.youngs_modulus / (2 * (1 + m.poisson_ratio));
-      const double cp = std::sqrt((lam + 2 * mu) / (m.density * (scene.run.mass_scaling > 0 ? scene.run.mass_scaling : 1)));
-      c = cp / (scene.geometry.layer_thickness + 2 * scene.geometry.block_thickness);
-    }
+    if (c < 0 && gouge_kind && scene.drive.consolidation_time > 0)
+      c = 50.0 / scene.drive.consolidation_time;
     mass_damping = std::max(0.0, c);
     local_damping = gouge_kind ? prm.consolidation_local_damping : 0.0;
   } else {
@@ -278,13 +330,27 @@ void Solver::rebuild_contacts() {
   // carry the friction history by element pair (both lists sorted)
   std::size_t j = 0;
   for (std::size_t k = 0; k < pa.size(); ++k) {
-    while (j < n && (na[j] < pa[k] || (na[j] == pa[k] && nb[j] < pb[k]))) ++j;
-    if (j < n && na[j] == pa[k] && nb[j] == pb[k]) nft[j] = pft[k];
-    else if (pft[k] != 0 && plaw[k].kt > 0) acc_fric += 0.5 * pft[k] * pft[k] / plaw[k].kt;
+    while (j < n && (na[j] < pa[k] || (na[j] == pa[k] && nb[j] < pb[k])))
+      ++j;
+    if (j < n && na[j] == pa[k] && nb[j] == pb[k])
+      nft[j] = pft[k];
+    else if (pft[k] != 0 && plaw[k].kt > 0)
+      acc_fric += 0.5 * pft[k] * pft[k] / plaw[k].kt;
   }
-  pa.swap(na); pb.swap(nb); pshift.swap(ns); pft.swap(nft);
-  pfn.assign(n, 0); pnx.assign(n, 0); pny.assign(n, 0); ptouch.assign(n, 0); pslide.assign(n, 0);
-  pfd.assign(n, 0); pvn.assign(n, 0); pvt.assign(n, 0); pds.assign(n, 0); pw.assign(6 * n, 0);
+  pa.swap(na);
+  pb.swap(nb);
+  pshift.swap(ns);
+  pft.swap(nft);
+  pfn.assign(n, 0);
+  pnx.assign(n, 0);
+  pny.assign(n, 0);
+  ptouch.assign(n, 0);
+  pslide.assign(n, 0);
+  pfd.assign(n, 0);
+  pvn.assign(n, 0);
+  pvt.assign(n, 0);
+  pds.assign(n, 0);
+  pw.assign(6 * n, 0);
   pforce.assign(12 * n, 0);
   plaw.resize(n);
   const auto& c = scene.contact;
@@ -301,8 +367,12 @@ void Solver::rebuild_contacts() {
     L.mu = (grain_a && grain_b) ? c.friction_grain : c.friction_block;
   }
   cadj_start.assign(ne + 1, 0);
-  for (std::size_t k = 0; k < n; ++k) { ++cadj_start[pa[k] + 1]; ++cadj_start[pb[k] + 1]; }
-  for (std::size_t e = 0; e < ne; ++e) cadj_start[e + 1] += cadj_start[e];
+  for (std::size_t k = 0; k < n; ++k) {
+    ++cadj_start[pa[k] + 1];
+    ++cadj_start[pb[k] + 1];
+  }
+  for (std::size_t e = 0; e < ne; ++e)
+    cadj_start[e + 1] += cadj_start[e];
   cadj.resize(2 * n);
   std::vector<int32_t> fill(cadj_start.begin(), cadj_start.end() - 1);
   for (std::size_t k = 0; k < n; ++k) {
@@ -315,13 +385,20 @@ void Solver::rebuild_contacts() {
 
 void Solver::apply_loads() {
   if (gouge_kind) {
-    for (int32_t i : drive_nodes) { pvx[i] = drive_v; pvy[i] = 0; }
-    for (int32_t i : load_nodes) pvx[i] = 0;
+    for (int32_t i : drive_nodes) {
+      pvx[i] = drive_v;
+      pvy[i] = 0;
+    }
+    for (int32_t i : load_nodes)
+      pvx[i] = 0;
     return;
   }
   const bool any_force = std::any_of(scene.loads.begin(), scene.loads.end(),
                                      [](const scene::Load& l) { return l.type == "force"; });
-  if (any_force) { std::fill(fext_x.begin(), fext_x.end(), 0); std::fill(fext_y.begin(), fext_y.end(), 0); }
+  if (any_force) {
+    std::fill(fext_x.begin(), fext_x.end(), 0);
+    std::fill(fext_y.begin(), fext_y.end(), 0);
+  }
   for (const auto& l : scene.loads) {
     const auto it = mesh.node_sets.find(l.nodes);
     const double g = time_function(l, t);
@@ -333,7 +410,8 @@ void Solver::apply_loads() {
       }
     } else {
       std::size_t cnt = 0;
-      for (int32_t i : it->second) cnt += slave_of[i] < 0;
+      for (int32_t i : it->second)
+        cnt += slave_of[i] < 0;
       for (int32_t i : it->second)
         if (slave_of[i] < 0) {
           if (l.components[0]) fext_x[i] += g * l.value[0] / double(cnt);
@@ -347,7 +425,8 @@ std::string Solver::cause() const {
   return "likely cause: the time step (dt = " + fmt("%.3g", dt) + " s, stable estimate " +
          fmt("%.3g", dt_stable) + " s) is too large, or the contact penalty (alpha = " +
          fmt("%.3g", scene.contact.penalty_factor) +
-         ") is too low so that grains pass through each other; lower run.dt_safety or raise contact.penalty_factor";
+         ") is too low so that grains pass through each other; lower run.dt_safety or raise "
+         "contact.penalty_factor";
 }
 
 void Solver::fail_element(int32_t e, const std::string& what) const {
@@ -360,9 +439,10 @@ void Solver::fail_element(int32_t e, const std::string& what) const {
 void Solver::fail_node(int32_t n, const std::string& what) const {
   int32_t e = nadj_start[n] < nadj_start[n + 1] ? nadj[nadj_start[n]] / 3 : -1;
   std::string where = "node " + std::to_string(n);
-  if (e >= 0) where += " (element " + std::to_string(e) + ", body " + mesh.bodies[mesh.body[e]].name + ")";
-  throw SolverError(where + " " + what + " at t = " + fmt("%.6g", t) + " s (step " + std::to_string(nstep) +
-                    "); " + cause());
+  if (e >= 0)
+    where += " (element " + std::to_string(e) + ", body " + mesh.bodies[mesh.body[e]].name + ")";
+  throw SolverError(where + " " + what + " at t = " + fmt("%.6g", t) + " s (step " +
+                    std::to_string(nstep) + "); " + cause());
 }
 
 void Solver::step() {
@@ -376,100 +456,160 @@ void Solver::forces() {
   double t1 = now();
   timing.detection += t1 - t0;
   // ---- contact forces: one pair at a time, fixed blocks ---------------------
+  apply_loads();
   const std::size_t np = pa.size();
   const std::size_t nbp = nblocks(np);
-  std::vector<double> part_dd(nbp, 0), part_df(nbp, 0);
-#pragma omp parallel for schedule(static) if (np > std::size_t(prm.parallel_min))
-  for (std::size_t blk = 0; blk < nbp; ++blk) {
-    double sdd = 0, sdf = 0;
-    const std::size_t k1 = std::min(np, (blk + 1) * kBlock);
-    for (std::size_t k = blk * kBlock; k < k1; ++k) {
-      const int32_t* ta = &tri[3 * pa[k]];
-      const int32_t* tb = &tri[3 * pb[k]];
-      const double s = pshift[k];
-      double cx[3], cy[3], cvx[3], cvy[3], tx[3], ty[3], tvx[3], tvy[3];
-      for (int q = 0; q < 3; ++q) {
-        cx[q] = x[ta[q]]; cy[q] = y[ta[q]]; cvx[q] = vx[ta[q]]; cvy[q] = vy[ta[q]];
-        tx[q] = x[tb[q]] + s; ty[q] = y[tb[q]]; tvx[q] = vx[tb[q]]; tvy[q] = vy[tb[q]];
-      }
-      // quick reject on boxes before the exact test
-      const double ax0 = std::min(cx[0], std::min(cx[1], cx[2])), ax1 = std::max(cx[0], std::max(cx[1], cx[2]));
-      const double bx0 = std::min(tx[0], std::min(tx[1], tx[2])), bx1 = std::max(tx[0], std::max(tx[1], tx[2]));
-      const double ay0 = std::min(cy[0], std::min(cy[1], cy[2])), ay1 = std::max(cy[0], std::max(cy[1], cy[2]));
-      const double by0 = std::min(ty[0], std::min(ty[1], ty[2])), by1 = std::max(ty[0], std::max(ty[1], ty[2]));
-      double* f = &pforce[12 * k];
-      const double ft_prev = pft[k];
-      if (ax0 > bx1 || bx0 > ax1 || ay0 > by1 || by0 > ay1) {
-        if (ptouch[k] || ft_prev != 0) {
-          for (int q = 0; q < 12; ++q) f[q] = 0;
-          if (plaw[k].kt > 0) sdf += 0.5 * ft_prev * ft_prev / plaw[k].kt; // spring released
-          pft[k] = 0; pfn[k] = 0; ptouch[k] = 0; pslide[k] = 0; pfd[k] = 0;
-        }
-        continue;
-      }
-      PairOut o;
-      pair_eval(cx, cy, cvx, cvy, tx, ty, tvx, tvy, plaw[k], ft_prev, dt, o);
-      for (int q = 0; q < 12; ++q) f[q] = o.f[q];
-      pft[k] = o.ft; pfn[k] = o.fn; pnx[k] = o.nx; pny[k] = o.ny;
-      ptouch[k] = o.touching; pslide[k] = o.sliding;
-      pfd[k] = o.fd; pvn[k] = o.vn; pvt[k] = o.vt;
-      for (int q = 0; q < 3; ++q) { pw[6 * k + q] = o.lc[q]; pw[6 * k + 3 + q] = o.lt[q]; }
-      if (!o.touching) {
-        if (plaw[k].kt > 0) sdf += 0.5 * ft_prev * ft_prev / plaw[k].kt;
-        pds[k] = 0;
-      } else {
-        pds[k] = plaw[k].kt > 0 ? 0.5 * (o.ft * o.ft - ft_prev * ft_prev) / plaw[k].kt : 0;
-      }
-    }
-    part_dd[blk] = sdd;
-    part_df[blk] = sdf;
-  }
-  for (std::size_t b = 0; b < nbp; ++b) { acc_damp += part_dd[b]; acc_fric += part_df[b]; }
-  double t2 = now();
-  timing.contact += t2 - t1;
-  // ---- element forces + contact gather --------------------------------------
   const std::size_t nbe = nblocks(ne);
-  std::vector<double> part_v(nbe, 0);
-  std::vector<int32_t> part_bad(nbe, -1);
+  std::vector<double>& part_dd = scratch[0];
+  std::vector<double>& part_df = scratch[1];
+  std::vector<double>& part_v = scratch[2];
+  part_dd.assign(nbp, 0);
+  part_df.assign(nbp, 0);
+  part_v.assign(nbe, 0);
+  part_bad.assign(nbe, -1);
   const bool have_c = !cadj_start.empty();
-#pragma omp parallel for schedule(static) if (ne > std::size_t(prm.parallel_min))
-  for (std::size_t blk = 0; blk < nbe; ++blk) {
-    double sv = 0;
-    int32_t bad = -1;
-    const std::size_t e1 = std::min(ne, (blk + 1) * kBlock);
-    for (std::size_t e = blk * kBlock; e < e1; ++e) {
-      const int32_t* tn = &tri[3 * e];
-      const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
-      const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]}, VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
-      CstOut o;
-      cst_eval(X, Y, VX, VY, ref[e], emu[e], elam[e], eks[e], o);
-      if (!(o.J > 0) && bad < 0) bad = int32_t(e);
-      double* g = &ef[6 * e];
-      for (int q = 0; q < 6; ++q) g[q] = o.f[q];
-      sv += o.visc_power;
-      if (eks[e] != 0) {
-        const double a = X[1] - X[0], b = X[2] - X[0], c = Y[1] - Y[0], d = Y[2] - Y[0];
-        const double J = (a * d - b * c) / (2 * ref[e].area);
-        // viscous part of the stress, kept for the work over the step
-        double sxx = 0, syy = 0, sxy = 0;
-        if (J > 0) {
-          const double F00 = a * ref[e].dinv[0] + b * ref[e].dinv[2], F01 = a * ref[e].dinv[1] + b * ref[e].dinv[3];
-          const double F10 = c * ref[e].dinv[0] + d * ref[e].dinv[2], F11 = c * ref[e].dinv[1] + d * ref[e].dinv[3];
-          const double iJ = 1.0 / J, lnJ = std::log(J), mJ = emu[e] * iJ, vol = elam[e] * lnJ * iJ;
-          sxx = o.s[0] - (mJ * (F00 * F00 + F01 * F01 - 1.0) + vol);
-          syy = o.s[1] - (mJ * (F10 * F10 + F11 * F11 - 1.0) + vol);
-          sxy = o.s[2] - mJ * (F00 * F10 + F01 * F11);
+  double t2 = 0, t3 = 0;
+#pragma omp parallel if (ne > std::size_t(prm.parallel_min))
+  {
+#pragma omp for schedule(static)
+    for (std::size_t blk = 0; blk < nbp; ++blk) {
+      double sdd = 0, sdf = 0;
+      const std::size_t k1 = std::min(np, (blk + 1) * kBlock);
+      for (std::size_t k = blk * kBlock; k < k1; ++k) {
+        const int32_t* ta = &tri[3 * pa[k]];
+        const int32_t* tb = &tri[3 * pb[k]];
+        const double s = pshift[k];
+        double cx[3], cy[3], cvx[3], cvy[3], tx[3], ty[3], tvx[3], tvy[3];
+        for (int q = 0; q < 3; ++q) {
+          cx[q] = x[ta[q]];
+          cy[q] = y[ta[q]];
+          cvx[q] = vx[ta[q]];
+          cvy[q] = vy[ta[q]];
+          tx[q] = x[tb[q]] + s;
+          ty[q] = y[tb[q]];
+          tvx[q] = vx[tb[q]];
+          tvy[q] = vy[tb[q]];
         }
-        esv[3 * e] = sxx; esv[3 * e + 1] = syy; esv[3 * e + 2] = sxy;
+        // quick reject on boxes before the exact test
+        const double ax0 = std::min(cx[0], std::min(cx[1], cx[2])),
+                     ax1 = std::max(cx[0], std::max(cx[1], cx[2]));
+        const double bx0 = std::min(tx[0], std::min(tx[1], tx[2])),
+                     bx1 = std::max(tx[0], std::max(tx[1], tx[2]));
+        const double ay0 = std::min(cy[0], std::min(cy[1], cy[2])),
+                     ay1 = std::max(cy[0], std::max(cy[1], cy[2]));
+        const double by0 = std::min(ty[0], std::min(ty[1], ty[2])),
+                     by1 = std::max(ty[0], std::max(ty[1], ty[2]));
+        double* f = &pforce[12 * k];
+        const double ft_prev = pft[k];
+        if (ax0 > bx1 || bx0 > ax1 || ay0 > by1 || by0 > ay1) {
+          if (ptouch[k] || ft_prev != 0) {
+            for (int q = 0; q < 12; ++q)
+              f[q] = 0;
+            if (plaw[k].kt > 0) sdf += 0.5 * ft_prev * ft_prev / plaw[k].kt; // spring released
+            pft[k] = 0;
+            pfn[k] = 0;
+            ptouch[k] = 0;
+            pslide[k] = 0;
+            pfd[k] = 0;
+          }
+          continue;
+        }
+        PairOut o;
+        pair_eval(cx, cy, cvx, cvy, tx, ty, tvx, tvy, plaw[k], ft_prev, dt, o);
+        for (int q = 0; q < 12; ++q)
+          f[q] = o.f[q];
+        pft[k] = o.ft;
+        pfn[k] = o.fn;
+        pnx[k] = o.nx;
+        pny[k] = o.ny;
+        ptouch[k] = o.touching;
+        pslide[k] = o.sliding;
+        pfd[k] = o.fd;
+        pvn[k] = o.vn;
+        pvt[k] = o.vt;
+        for (int q = 0; q < 3; ++q) {
+          pw[6 * k + q] = o.lc[q];
+          pw[6 * k + 3 + q] = o.lt[q];
+        }
+        if (!o.touching) {
+          if (plaw[k].kt > 0) sdf += 0.5 * ft_prev * ft_prev / plaw[k].kt;
+          pds[k] = 0;
+        } else {
+          pds[k] = plaw[k].kt > 0 ? 0.5 * (o.ft * o.ft - ft_prev * ft_prev) / plaw[k].kt : 0;
+        }
       }
-      if (have_c)
-        for (int32_t q = cadj_start[e]; q < cadj_start[e + 1]; ++q) {
-          const double* cf = &pforce[12 * (cadj[q] >> 1) + 6 * (cadj[q] & 1)];
-          for (int r = 0; r < 6; ++r) g[r] += cf[r];
-        }
+      part_dd[blk] = sdd;
+      part_df[blk] = sdf;
     }
-    part_v[blk] = 0.5 * sv * dt; // first half of the trapezoid in v
-    part_bad[blk] = bad;
+#pragma omp master
+    t2 = now();
+    // ---- element forces + contact gather --------------------------------------
+#pragma omp for schedule(static)
+    for (std::size_t blk = 0; blk < nbe; ++blk) {
+      double sv = 0;
+      int32_t bad = -1;
+      const std::size_t e1 = std::min(ne, (blk + 1) * kBlock);
+      for (std::size_t e = blk * kBlock; e < e1; ++e) {
+        const int32_t* tn = &tri[3 * e];
+        const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
+        const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]},
+                     VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
+        CstOut o;
+        cst_eval(X, Y, VX, VY, ref[e], emu[e], elam[e], eks[e], o);
+        if (!(o.J > 0) && bad < 0) bad = int32_t(e);
+        double* g = &ef[6 * e];
+        for (int q = 0; q < 6; ++q)
+          g[q] = o.f[q];
+        sv += o.visc_power;
+        if (eks[e] != 0) {
+          const double a = X[1] - X[0], b = X[2] - X[0], c = Y[1] - Y[0], d = Y[2] - Y[0];
+          const double J = (a * d - b * c) / (2 * ref[e].area);
+          // viscous part of the stress, kept for the work over the step
+          double sxx = 0, syy = 0, sxy = 0;
+          if (J > 0) {
+            const double F00 = a * ref[e].dinv[0] + b * ref[e].dinv[2],
+                         F01 = a * ref[e].dinv[1] + b * ref[e].dinv[3];
+            const double F10 = c * ref[e].dinv[0] + d * ref[e].dinv[2],
+                         F11 = c * ref[e].dinv[1] + d * ref[e].dinv[3];
+            const double iJ = 1.0 / J, lnJ = std::log(J), mJ = emu[e] * iJ,
+                         vol = elam[e] * lnJ * iJ;
+            sxx = o.s[0] - (mJ * (F00 * F00 + F01 * F01 - 1.0) + vol);
+            syy = o.s[1] - (mJ * (F10 * F10 + F11 * F11 - 1.0) + vol);
+            sxy = o.s[2] - mJ * (F00 * F10 + F01 * F11);
+          }
+          esv[3 * e] = sxx;
+          esv[3 * e + 1] = syy;
+          esv[3 * e + 2] = sxy;
+        }
+        if (have_c)
+          for (int32_t q = cadj_start[e]; q < cadj_start[e + 1]; ++q) {
+            const double* cf = &pforce[12 * (cadj[q] >> 1) + 6 * (cadj[q] & 1)];
+            for (int r = 0; r < 6; ++r)
+              g[r] += cf[r];
+          }
+      }
+      part_v[blk] = 0.5 * sv * dt; // first half of the trapezoid in v
+      part_bad[blk] = bad;
+    }
+#pragma omp master
+    t3 = now();
+    // ---- nodal forces ------------------------------------------------------------
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < nn; ++i) {
+      double sx = fext_x[i], sy = fext_y[i];
+      for (int32_t q = nadj_start[i]; q < nadj_start[i + 1]; ++q) {
+        sx += ef[2 * nadj[q]];
+        sy += ef[2 * nadj[q] + 1];
+      }
+      fx[i] = sx;
+      fy[i] = sy;
+    }
+  } // omp parallel
+  timing.contact += t2 - t1;
+  timing.elements += t3 - t2;
+  for (std::size_t b = 0; b < nbp; ++b) {
+    acc_damp += part_dd[b];
+    acc_fric += part_df[b];
   }
   for (std::size_t b = 0; b < nbe; ++b) {
     acc_damp += part_v[b];
@@ -479,28 +619,17 @@ void Solver::forces() {
       const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
       const double a = X[1] - X[0], bb = X[2] - X[0], c = Y[1] - Y[0], d = Y[2] - Y[0];
       const double J = (a * d - bb * c) / (2 * ref[e].area);
-      fail_element(e, std::isfinite(J) ? "inverted (J = " + fmt("%.3g", J) + ")" : "has a non-finite position");
+      fail_element(e, std::isfinite(J) ? "inverted (J = " + fmt("%.3g", J) + ")"
+                                       : "has a non-finite position");
     }
-  }
-  double t3 = now();
-  timing.elements += t3 - t2;
-  // ---- nodal forces ------------------------------------------------------------
-  apply_loads();
-  const double gx = scene.gravity[0], gy = scene.gravity[1];
-#pragma omp parallel for schedule(static) if (nn > std::size_t(prm.parallel_min))
-  for (std::size_t i = 0; i < nn; ++i) {
-    double sx = fext_x[i], sy = fext_y[i];
-    for (int32_t q = nadj_start[i]; q < nadj_start[i + 1]; ++q) {
-      sx += ef[2 * nadj[q]];
-      sy += ef[2 * nadj[q] + 1];
-    }
-    fx[i] = sx; fy[i] = sy;
   }
   if (period > 0)
     for (std::size_t i = 0; i < nn; ++i)
       if (slave_of[i] >= 0) {
-        fx[slave_of[i]] += fx[i]; fy[slave_of[i]] += fy[i];
-        fx[i] = 0; fy[i] = 0;
+        fx[slave_of[i]] += fx[i];
+        fy[slave_of[i]] += fy[i];
+        fx[i] = 0;
+        fy[i] = 0;
       }
   timing.update += now() - t3;
 }
@@ -511,13 +640,17 @@ void Solver::advance() {
   // load edge: one rigid body in y (Newton with N L and the block reaction)
   if (gouge_kind) {
     double F = load_force, M = load_mass_extra;
-    for (int32_t i : load_nodes) { F += fy[i] + mass[i] * gy; M += mass[i]; }
+    for (int32_t i : load_nodes) {
+      F += fy[i] + mass[i] * gy;
+      M += mass[i];
+    }
     const double vold = load_v;
     F -= mass_damping * M * vold;
     const double Fl = -local_damping * std::fabs(F) * (vold > 0 ? 1.0 : vold < 0 ? -1.0 : 0.0);
     F += Fl;
     load_v = vold + dt * F / M;
-    for (int32_t i : load_nodes) pvy[i] = load_v;
+    for (int32_t i : load_nodes)
+      pvy[i] = load_v;
     acc_boundary += load_force * 0.5 * (vold + load_v) * dt;
     acc_boundary_abs += std::fabs(load_force * 0.5 * (vold + load_v) * dt);
     acc_damp += (mass_damping * M * vold - Fl) * 0.5 * (vold + load_v) * dt;
@@ -525,50 +658,82 @@ void Solver::advance() {
   }
   // ---- update ------------------------------------------------------------------
   const std::size_t nbn = nblocks(nn);
-  std::vector<double> part_w(nbn, 0), part_wa(nbn, 0), part_vm(nbn, 0), part_md(nbn, 0);
+  std::vector<double>& part_w = scratch[3];
+  std::vector<double>& part_wa = scratch[4];
+  std::vector<double>& part_vm = scratch[5];
+  std::vector<double>& part_md = scratch[6];
+  part_w.assign(nbn, 0);
+  part_wa.assign(nbn, 0);
+  part_vm.assign(nbn, 0);
+  part_md.assign(nbn, 0);
+  const std::size_t nbp = nblocks(pa.size()), nbe = nblocks(ne);
+  scratch[7].assign(nbp, 0);
+  scratch[8].assign(nbp, 0);
+  scratch[9].assign(nbe, 0);
   const double h = dt, cm = mass_damping, al = local_damping;
-#pragma omp parallel for schedule(static) if (nn > std::size_t(prm.parallel_min))
-  for (std::size_t blk = 0; blk < nbn; ++blk) {
-    double sw = 0, swa = 0, vm = 0, smd = 0;
-    const std::size_t i1 = std::min(nn, (blk + 1) * kBlock);
-    for (std::size_t i = blk * kBlock; i < i1; ++i) {
-      if (slave_of[i] >= 0) continue;
-      const double m = mass[i];
-      const double ox = vx[i], oy = vy[i];
-      double ftx = fx[i] + m * gx - cm * m * ox, fty = fy[i] + m * gy - cm * m * oy;
-      double lx = 0, ly = 0; // local damping forces
-      if (al != 0) {
-        lx = -al * std::fabs(ftx) * (ox > 0 ? 1.0 : ox < 0 ? -1.0 : 0.0);
-        ly = -al * std::fabs(fty) * (oy > 0 ? 1.0 : oy < 0 ? -1.0 : 0.0);
-        ftx += lx;
-        fty += ly;
+#pragma omp parallel if (ne > std::size_t(prm.parallel_min))
+  {
+#pragma omp for schedule(static)
+    for (std::size_t blk = 0; blk < nbn; ++blk) {
+      double sw = 0, swa = 0, vm = 0, smd = 0;
+      const std::size_t i1 = std::min(nn, (blk + 1) * kBlock);
+      for (std::size_t i = blk * kBlock; i < i1; ++i) {
+        if (slave_of[i] >= 0) continue;
+        const double m = mass[i];
+        const double ox = vx[i], oy = vy[i];
+        double ftx = fx[i] + m * gx - cm * m * ox, fty = fy[i] + m * gy - cm * m * oy;
+        double lx = 0, ly = 0; // local damping forces
+        if (al != 0) {
+          lx = -al * std::fabs(ftx) * (ox > 0 ? 1.0 : ox < 0 ? -1.0 : 0.0);
+          ly = -al * std::fabs(fty) * (oy > 0 ? 1.0 : oy < 0 ? -1.0 : 0.0);
+          ftx += lx;
+          fty += ly;
+        }
+        double nxv = ox + h * ftx / m, nyv = oy + h * fty / m;
+        double w = 0;
+        const uint8_t fb = fix[i];
+        if (fb & 1) {
+          nxv = pvx[i];
+          w += (m * (nxv - ox) - h * (fx[i] - fext_x[i])) * 0.5 * (ox + nxv);
+        } else {
+          w += h * (fext_x[i] + m * gx) * 0.5 * (ox + nxv);
+        }
+        if (fb & 2) {
+          nyv = pvy[i];
+          if (!(fb & 4)) w += (m * (nyv - oy) - h * (fy[i] - fext_y[i])) * 0.5 * (oy + nyv);
+        } else {
+          w += h * (fext_y[i] + m * gy) * 0.5 * (oy + nyv);
+        }
+        vx[i] = nxv;
+        vy[i] = nyv;
+        if (cm != 0 || al != 0) {
+          if (!(fb & 1)) smd += (cm * m * ox - lx) * 0.5 * (ox + nxv) * h;
+          if (!(fb & 2)) smd += (cm * m * oy - ly) * 0.5 * (oy + nyv) * h;
+        }
+        sw += w;
+        swa += std::fabs(w);
+        vm = std::max(vm, std::max(std::fabs(nxv), std::fabs(nyv)));
       }
-      double nxv = ox + h * ftx / m, nyv = oy + h * fty / m;
-      double w = 0;
-      const uint8_t fb = fix[i];
-      if (fb & 1) {
-        nxv = pvx[i];
-        w += (m * (nxv - ox) - h * (fx[i] - fext_x[i])) * 0.5 * (ox + nxv);
-      } else {
-        w += h * (fext_x[i] + m * gx) * 0.5 * (ox + nxv);
-      }
-      if (fb & 2) {
-        nyv = pvy[i];
-        if (!(fb & 4)) w += (m * (nyv - oy) - h * (fy[i] - fext_y[i])) * 0.5 * (oy + nyv);
-      } else {
-        w += h * (fext_y[i] + m * gy) * 0.5 * (oy + nyv);
-      }
-      vx[i] = nxv; vy[i] = nyv;
-      if (cm != 0 || al != 0) {
-        if (!(fb & 1)) smd += (cm * m * ox - lx) * 0.5 * (ox + nxv) * h;
-        if (!(fb & 2)) smd += (cm * m * oy - ly) * 0.5 * (oy + nyv) * h;
-      }
-      sw += w;
-      swa += std::fabs(w);
-      vm = std::max(vm, std::max(std::fabs(nxv), std::fabs(nyv)));
+      part_w[blk] = sw;
+      part_wa[blk] = swa;
+      part_vm[blk] = vm;
+      part_md[blk] = smd;
     }
-    part_w[blk] = sw; part_wa[blk] = swa; part_vm[blk] = vm; part_md[blk] = smd;
-  }
+    if (period > 0) {
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < nn; ++i)
+        if (slave_of[i] >= 0) {
+          vx[i] = vx[slave_of[i]];
+          vy[i] = vy[slave_of[i]];
+        }
+    }
+    dissipation_work(); // orphaned worksharing: runs inside this region
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < nn; ++i) {
+      x[i] += h * vx[i];
+      y[i] += h * vy[i];
+    }
+  } // omp parallel
   double vmax = 0;
   for (std::size_t b = 0; b < nbn; ++b) {
     acc_boundary += part_w[b];
@@ -576,15 +741,12 @@ void Solver::advance() {
     acc_damp += part_md[b];
     vmax = std::max(vmax, part_vm[b]);
   }
-  if (period > 0)
-    for (std::size_t i = 0; i < nn; ++i)
-      if (slave_of[i] >= 0) { vx[i] = vx[slave_of[i]]; vy[i] = vy[slave_of[i]]; }
-  dissipation_work();
-#pragma omp parallel for schedule(static) if (nn > std::size_t(prm.parallel_min))
-  for (std::size_t i = 0; i < nn; ++i) {
-    x[i] += h * vx[i];
-    y[i] += h * vy[i];
+  for (std::size_t b = 0; b < nbp; ++b) {
+    acc_damp += scratch[7][b];
+    acc_fric += scratch[8][b];
   }
+  for (std::size_t b = 0; b < scratch[9].size(); ++b)
+    acc_damp += scratch[9][b];
   if (period > 0)
     for (std::size_t i = 0; i < nn; ++i)
       if (slave_of[i] >= 0) {
@@ -597,23 +759,27 @@ void Solver::advance() {
   disp_acc += 2 * std::sqrt(2.0) * vmax * dt;
   if (!(vmax < 1e300)) {
     for (std::size_t i = 0; i < nn; ++i)
-      if (!std::isfinite(vx[i]) || !std::isfinite(vy[i])) fail_node(int32_t(i), "has a non-finite velocity");
+      if (!std::isfinite(vx[i]) || !std::isfinite(vy[i]))
+        fail_node(int32_t(i), "has a non-finite velocity");
   }
   if (prm.check_interval > 0 && nstep % prm.check_interval == 0) {
     for (std::size_t i = 0; i < nn; ++i)
-      if (!std::isfinite(x[i]) || !std::isfinite(y[i])) fail_node(int32_t(i), "has a non-finite position");
+      if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
+        fail_node(int32_t(i), "has a non-finite position");
   }
   timing.update += now() - t3;
 }
 
 // Work of the damping and friction forces over the step, with the trapezoid
 // (v(t - dt/2) + v(t + dt/2)) / 2 of the leapfrog energy identity, on the
-// geometry at t. Contact damping and the viscous stress go to acc_damp; the
-// friction force's work less the change of its spring energy to acc_fric.
+// geometry at t. Contact damping and the viscous stress go to scratch[7] and
+// scratch[9] (block sums), the friction force's work less the change of its
+// spring energy to scratch[8]. Called inside advance()'s parallel region.
 void Solver::dissipation_work() {
   const std::size_t np = pa.size(), nbp = nblocks(np);
-  std::vector<double> pd(nbp, 0), pf(nbp, 0);
-#pragma omp parallel for schedule(static) if (np > std::size_t(prm.parallel_min))
+  std::vector<double>& pd = scratch[7];
+  std::vector<double>& pf = scratch[8];
+#pragma omp for schedule(static) nowait
   for (std::size_t blk = 0; blk < nbp; ++blk) {
     double sd = 0, sf = 0;
     const std::size_t k1 = std::min(np, (blk + 1) * kBlock);
@@ -634,23 +800,22 @@ void Solver::dissipation_work() {
     pd[blk] = sd;
     pf[blk] = sf;
   }
-  for (std::size_t b = 0; b < nbp; ++b) { acc_damp += pd[b]; acc_fric += pf[b]; }
-  if (!any_viscous) return;
-  const std::size_t nbe = nblocks(ne);
-  std::vector<double> pe(nbe, 0);
-#pragma omp parallel for schedule(static) if (ne > std::size_t(prm.parallel_min))
+  const std::size_t nbe = any_viscous ? nblocks(ne) : 0;
+  std::vector<double>& pe = scratch[9];
+#pragma omp for schedule(static)
   for (std::size_t blk = 0; blk < nbe; ++blk) {
     double s = 0;
     const std::size_t e1 = std::min(ne, (blk + 1) * kBlock);
     for (std::size_t e = blk * kBlock; e < e1; ++e) {
       if (eks[e] == 0) continue;
       const int32_t* tn = &tri[3 * e];
-      const double a = x[tn[1]] - x[tn[0]], b = x[tn[2]] - x[tn[0]], c = y[tn[1]] - y[tn[0]], d = y[tn[2]] - y[tn[0]];
+      const double a = x[tn[1]] - x[tn[0]], b = x[tn[2]] - x[tn[0]], c = y[tn[1]] - y[tn[0]],
+                   d = y[tn[2]] - y[tn[0]];
       const double det = a * d - b * c;
       if (!(det > 0)) continue;
       const double id = 1.0 / det;
-      const double ua = vx[tn[1]] - vx[tn[0]], ub = vx[tn[2]] - vx[tn[0]], va = vy[tn[1]] - vy[tn[0]],
-                   vb = vy[tn[2]] - vy[tn[0]];
+      const double ua = vx[tn[1]] - vx[tn[0]], ub = vx[tn[2]] - vx[tn[0]],
+                   va = vy[tn[1]] - vy[tn[0]], vb = vy[tn[2]] - vy[tn[0]];
       const double L00 = (ua * d - ub * c) * id, L01 = (-ua * b + ub * a) * id;
       const double L10 = (va * d - vb * c) * id, L11 = (-va * b + vb * a) * id;
       const double* sv = &esv[3 * e];
@@ -658,18 +823,19 @@ void Solver::dissipation_work() {
     }
     pe[blk] = 0.5 * s * dt;
   }
-  for (std::size_t b = 0; b < nbe; ++b) acc_damp += pe[b];
 }
 
 std::size_t Solver::private_bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return b(nadj_start) + b(nadj) + b(cadj_start) + b(cadj) + b(ef) + b(pfd) + b(pvn) + b(pvt) + b(pds) + b(pw) +
-         b(esv) + b(bp.cell_start) + b(bp.cell_items) + b(bp.bx0) + b(bp.by0) + b(bp.bx1) + b(bp.by1);
+  return b(nadj_start) + b(nadj) + b(cadj_start) + b(cadj) + b(ef) + b(pfd) + b(pvn) + b(pvt) +
+         b(pds) + b(pw) + b(esv) + b(bp.cell_start) + b(bp.cell_items) + b(bp.bx0) + b(bp.by0) +
+         b(bp.bx1) + b(bp.by1);
 }
 
 Energies Solver::energies() const {
   Energies E;
-  for (std::size_t i = 0; i < nn; ++i) E.kinetic += 0.5 * mass[i] * (vx[i] * vx[i] + vy[i] * vy[i]);
+  for (std::size_t i = 0; i < nn; ++i)
+    E.kinetic += 0.5 * mass[i] * (vx[i] * vx[i] + vy[i] * vy[i]);
   if (gouge_kind) E.kinetic += 0.5 * load_mass_extra * load_v * load_v;
   for (std::size_t e = 0; e < ne; ++e) {
     const int32_t* tn = &tri[3 * e];
@@ -682,8 +848,10 @@ Energies Solver::energies() const {
     const int32_t* tb = &tri[3 * pb[k]];
     double cx[3], cy[3], tx[3], ty[3];
     for (int q = 0; q < 3; ++q) {
-      cx[q] = x[ta[q]]; cy[q] = y[ta[q]];
-      tx[q] = x[tb[q]] + pshift[k]; ty[q] = y[tb[q]];
+      cx[q] = x[ta[q]];
+      cy[q] = y[ta[q]];
+      tx[q] = x[tb[q]] + pshift[k];
+      ty[q] = y[tb[q]];
     }
     E.contact += potential_energy(cx, cy, tx, ty, plaw[k].p);
     if (plaw[k].kt > 0) E.contact += 0.5 * pft[k] * pft[k] / plaw[k].kt;

@@ -1,5 +1,9 @@
 #include "synthetic.hpp"
 
+#include <hdf5.h>
+
+#include <stdexcept>
+
 namespace synth {
 
 Lattice lattice(int nx, int ny, double d, double background) {
@@ -13,8 +17,8 @@ Lattice lattice(int nx, int ny, double d, double background) {
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const double x0 = i * d, y0 = j * d;
-      const int32_t a = node(x0, y0), b = node(x0 + d, y0), c = node(x0 + d, y0 + d), e = node(x0, y0 + d),
-                    m = node(x0 + d / 2, y0 + d / 2);
+      const int32_t a = node(x0, y0), b = node(x0 + d, y0), c = node(x0 + d, y0 + d),
+                    e = node(x0, y0 + d), m = node(x0 + d / 2, y0 + d / 2);
       const int32_t t[4][3] = {{a, b, m}, {b, c, m}, {c, e, m}, {e, a, m}};
       for (auto& q : t) {
         in.tri.insert(in.tri.end(), q, q + 3);
@@ -57,17 +61,24 @@ void lattice_frames(const Lattice& L, gouge::postproc::FrameMesh& m, gouge::post
   m.tri = in.tri;
   m.particle = in.particle;
   m.body.clear();
-  for (auto b : in.block) m.body.push_back(b == 0 ? 2 : b > 0 ? 1 : 0);
+  for (auto b : in.block)
+    m.body.push_back(b == 0 ? 2 : b > 0 ? 1 : 0);
   m.x0 = in.x;
   m.y0 = in.y;
   f = {};
   f.time = 0.5;
   f.x = in.x;
   f.y = in.y;
-  for (double x : in.x) { f.vx.push_back(1e-4 * x); f.vy.push_back(0); }
+  for (double x : in.x) {
+    f.vx.push_back(1e-4 * x);
+    f.vy.push_back(0);
+  }
   for (double s : in.s_comp) {
-    f.sxx.push_back(-s); f.syy.push_back(-s); f.sxy.push_back(0);
-    f.sigma1.push_back(-s); f.sigma2.push_back(-s);
+    f.sxx.push_back(-s);
+    f.syy.push_back(-s);
+    f.sxy.push_back(0);
+    f.sigma1.push_back(-s);
+    f.sigma2.push_back(-s);
   }
   for (std::size_t k = 0; k < in.contact_a.size(); ++k) {
     f.contact_pair.push_back(in.contact_a[k]);
@@ -78,6 +89,21 @@ void lattice_frames(const Lattice& L, gouge::postproc::FrameMesh& m, gouge::post
     f.contact_ny.push_back(1);
     f.contact_sliding.push_back(0);
   }
+}
+
+void replace_dataset(const std::string& file, const std::string& name, std::size_t rows,
+                     std::size_t cols) {
+  hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (f < 0) throw std::runtime_error("cannot open " + file);
+  H5Ldelete(f, name.c_str(), H5P_DEFAULT);
+  hsize_t dims[2] = {rows, cols};
+  hid_t sp = H5Screate_simple(cols ? 2 : 1, dims, nullptr);
+  hid_t d = H5Dcreate2(f, name.c_str(), H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  std::vector<double> z(rows * (cols ? cols : 1), 0.0);
+  H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, z.data());
+  H5Dclose(d);
+  H5Sclose(sp);
+  H5Fclose(f);
 }
 
 } // namespace synth

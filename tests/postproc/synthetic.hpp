@@ -4,6 +4,7 @@
 #include "gouge/postproc/chains.hpp"
 #include "gouge/postproc/io.hpp"
 
+#include <string>
 #include <vector>
 
 namespace synth {
@@ -20,7 +21,8 @@ struct Lattice {
   gouge::postproc::ChainInput in;
   int elem(int i, int j, int q) const { return 4 * (j * nx + i) + q; }
   void load_grain(int i, int j, double s) {
-    for (int q = 0; q < 4; ++q) in.s_comp[std::size_t(elem(i, j, q))] = s;
+    for (int q = 0; q < 4; ++q)
+      in.s_comp[std::size_t(elem(i, j, q))] = s;
   }
 };
 Lattice lattice(int nx, int ny, double d, double background);
@@ -28,5 +30,10 @@ Lattice lattice(int nx, int ny, double d, double background);
 /// The same lattice as a frames.h5 mesh + one frame (stress from s_comp:
 /// sxx = syy = -s_comp, sxy = 0; sigma1 = sigma2 = -s_comp).
 void lattice_frames(const Lattice& L, gouge::postproc::FrameMesh& m, gouge::postproc::Frame& f);
+
+/// Replaces dataset `name` of an existing HDF5 file by rows x cols zeros
+/// (cols 0: 1-D), as a killed or mismatched run would leave it.
+void replace_dataset(const std::string& file, const std::string& name, std::size_t rows,
+                     std::size_t cols);
 
 } // namespace synth

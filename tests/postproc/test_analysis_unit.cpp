@@ -16,7 +16,8 @@
 
 using namespace gouge::postproc;
 
-TEST_CASE("friction: three planted drops are found with their size, a sub-threshold one is not", "[postproc][friction]") {
+TEST_CASE("friction: three planted drops are found with their size, a sub-threshold one is not",
+          "[postproc][friction]") {
   // Loading at 0.05 /s from mu = 0.5, drops at t = 1, 2, 3 s of 4 %, 8 %, 2 %
   // (each over 5 samples), a 0.3 % dip at t = 2.5 s, and 1e-5 ripple.
   const double dt = 1e-3, slope = 0.05;
@@ -69,13 +70,18 @@ namespace {
 // Background V0/2 on both sides. Each planted event puts a Gaussian (sigma 2
 // s) half-sine pulse of +A on the T sensors around xT and of -A on the B
 // sensors around xT + dn s (sign flipped for the B pulse when mixed).
-struct Planted { int row0, rows; double xT, dn; bool mixed; };
+struct Planted {
+  int row0, rows;
+  double xT, dn;
+  bool mixed;
+};
 SensorGrid plant(const std::vector<Planted>& ev, int shift, double L, double s, double V0) {
   SensorGrid g;
   g.nt = 400;
   g.ns = 80;
   const double x0 = 1e-3, A = 50 * V0, dt = 1e-5;
-  for (std::size_t t = 0; t < g.nt; ++t) g.time.push_back(t * dt);
+  for (std::size_t t = 0; t < g.nt; ++t)
+    g.time.push_back(t * dt);
   g.top_vx.assign(g.nt * g.ns, V0 / 2);
   g.bot_vx = g.top_vx;
   g.top_x.resize(g.nt * g.ns);
@@ -101,18 +107,21 @@ SensorGrid plant(const std::vector<Planted>& ev, int shift, double L, double s, 
 }
 } // namespace
 
-TEST_CASE("dipole: two planted events of known tether separation, sensors paired by current x", "[postproc][dipole]") {
+TEST_CASE("dipole: two planted events of known tether separation, sensors paired by current x",
+          "[postproc][dipole]") {
   const double s = 0.24e-3, H = 10 * s, V0 = 5e-4;
   const double x0 = 1e-3;
   for (double L : {0.0, 80 * s}) {
     DYNAMIC_SECTION("period " << L) {
       // Events around T sensors 30 and 60; B centroids +4 and -6 spacings away.
-      SensorGrid g = plant({{100, 30, x0 + 30 * s, 4.0, false}, {250, 30, x0 + 60 * s, -6.0, false}}, 5, L, s, V0);
+      SensorGrid g = plant(
+          {{100, 30, x0 + 30 * s, 4.0, false}, {250, 30, x0 + 60 * s, -6.0, false}}, 5, L, s, V0);
       PairingParams pp;
       pp.period = L;
       DipoleField f = dipole_field(g, pp);
       CHECK(f.spacing == Approx(s).epsilon(1e-9));
-      // B sensor n + 5 sits under T sensor n; without a period the last 5 T sensors have no partner.
+      // B sensor n + 5 sits under T sensor n; without a period the last 5 T sensors have no
+      // partner.
       CHECK(f.pair[10 * 80 + 20] == 25);
       if (L > 0) {
         CHECK(f.pair[10 * 80 + 77] == 2);
@@ -130,8 +139,10 @@ TEST_CASE("dipole: two planted events of known tether separation, sensors paired
       CHECK(ev[0].t0 >= 100);
       CHECK(ev[0].t1 < 130);
       CHECK(ev[1].t0 >= 250);
-      // Peak midway between the T and B pulses (4 s apart): A exp(-(2^2)/8) x sin peak of the half-sine.
-      CHECK(ev[0].peak == Approx(50 * V0 * std::exp(-0.5) * std::sin(M_PI * 14.5 / 30)).epsilon(1e-3));
+      // Peak midway between the T and B pulses (4 s apart): A exp(-(2^2)/8) x sin peak of the
+      // half-sine.
+      CHECK(ev[0].peak ==
+            Approx(50 * V0 * std::exp(-0.5) * std::sin(M_PI * 14.5 / 30)).epsilon(1e-3));
       CHECK(label[115 * 80 + 30] == 0);
       CHECK(label[265 * 80 + 60] == 1);
       CHECK(label[50 * 80 + 30] == -1);
@@ -176,24 +187,33 @@ TEST_CASE("dipole: magnitude bands and the log spectrum", "[postproc][dipole]") 
   CHECK(std::vector<int>(b.begin(), b.end()) == std::vector<int>{0, 1, 2, 3, -1});
   std::vector<double> v;
   for (int k = 0; k < 6; ++k)
-    for (int i = 0; i < 10; ++i) v.push_back(std::pow(10.0, -8 + k + 0.05));
+    for (int i = 0; i < 10; ++i)
+      v.push_back(std::pow(10.0, -8 + k + 0.05));
   Histogram h = histogram_log(v, 6, 1e-8, 1e-2);
   REQUIRE(h.counts.size() == 6);
-  for (double c : h.counts) CHECK(c == 10);
+  for (double c : h.counts)
+    CHECK(c == 10);
   double sum = 0;
-  for (std::size_t k = 0; k < 6; ++k) sum += h.density[k] * (h.edges[k + 1] - h.edges[k]);
+  for (std::size_t k = 0; k < 6; ++k)
+    sum += h.density[k] * (h.edges[k + 1] - h.edges[k]);
   CHECK(sum == Approx(1.0));
 }
 
-TEST_CASE("chains: a planted spanning chain, a non-spanning one and a branched network", "[postproc][chains]") {
+TEST_CASE("chains: a planted spanning chain, a non-spanning one and a branched network",
+          "[postproc][chains]") {
   const double d = 1e-3;
   synth::Lattice L = synth::lattice(20, 5, d, 0.1e6);
   // Chain A: a staircase from grain (3,0) to (5,4): spans, a single strand.
-  for (auto [i, j] : {std::pair{3, 0}, {3, 1}, {4, 1}, {4, 2}, {4, 3}, {5, 3}, {5, 4}}) L.load_grain(i, j, 1e6);
+  for (auto [i, j] : {std::pair{3, 0}, {3, 1}, {4, 1}, {4, 2}, {4, 3}, {5, 3}, {5, 4}})
+    L.load_grain(i, j, 1e6);
   // Chain B: (12,1)-(12,3), touching neither block.
-  for (int j = 1; j <= 3; ++j) L.load_grain(12, j, 1e6);
+  for (int j = 1; j <= 3; ++j)
+    L.load_grain(12, j, 1e6);
   // Network C: columns 15 and 18, bridged at row 2: spans, two strands.
-  for (int j = 0; j < 5; ++j) { L.load_grain(15, j, 2e6); L.load_grain(18, j, 2e6); }
+  for (int j = 0; j < 5; ++j) {
+    L.load_grain(15, j, 2e6);
+    L.load_grain(18, j, 2e6);
+  }
   L.load_grain(16, 2, 2e6);
   L.load_grain(17, 2, 2e6);
   ChainParams p;
@@ -234,7 +254,8 @@ TEST_CASE("chains: a planted spanning chain, a non-spanning one and a branched n
   CHECK(r2.chains.size() == 1);
 }
 
-TEST_CASE("chains: periodic wrap joins a chain across x = L and signs r_G by minimum image", "[postproc][chains]") {
+TEST_CASE("chains: periodic wrap joins a chain across x = L and signs r_G by minimum image",
+          "[postproc][chains]") {
   const double d = 1e-3;
   synth::Lattice L = synth::lattice(10, 3, d, 0);
   // Grains (9,0) -> (0,1) -> (0,2) across the periodic seam: contact (9,0)-(0,0)
@@ -244,7 +265,8 @@ TEST_CASE("chains: periodic wrap joins a chain across x = L and signs r_G by min
     L.in.contact_b.push_back(L.elem(0, j, 3));
     L.in.contact_fn.push_back(1.0);
   }
-  for (auto [i, j] : {std::pair{9, 0}, {0, 0}, {0, 1}, {0, 2}}) L.load_grain(i, j, 1e6);
+  for (auto [i, j] : {std::pair{9, 0}, {0, 0}, {0, 1}, {0, 2}})
+    L.load_grain(i, j, 1e6);
   ChainParams p;
   p.layer_thickness = 3 * d;
   p.period = 10 * d;
@@ -260,7 +282,8 @@ TEST_CASE("ae: cross-correlation finds a known lag of either sign", "[postproc][
   std::normal_distribution<double> N(0, 1);
   std::vector<double> a(2000);
   double q = 0;
-  for (auto& v : a) v = q = 0.7 * q + N(rng);
+  for (auto& v : a)
+    v = q = 0.7 * q + N(rng);
   for (int lag : {7, -12}) {
     std::vector<double> b(a.size());
     for (std::size_t i = 0; i < b.size(); ++i) {
@@ -277,7 +300,7 @@ TEST_CASE("ae: cross-correlation finds a known lag of either sign", "[postproc][
 TEST_CASE("ae: bursts, match rate and the Gutenberg-Richter b-value", "[postproc][ae]") {
   std::vector<double> s(100, 0.0);
   s[10] = s[11] = 2;
-  s[13] = 3;  // merged with the first across a gap of 1
+  s[13] = 3; // merged with the first across a gap of 1
   s[50] = 5;
   auto b = find_bursts(s, 1.0, 2);
   REQUIRE(b.size() == 2);
@@ -291,7 +314,8 @@ TEST_CASE("ae: bursts, match rate and the Gutenberg-Richter b-value", "[postproc
   std::mt19937 rng(3);
   std::exponential_distribution<double> E(1.2 * std::log(10.0));
   std::vector<double> M(4000);
-  for (auto& m : M) m = 1.0 + E(rng);
+  for (auto& m : M)
+    m = 1.0 + E(rng);
   BValue bv = b_value(M, {});
   CHECK(bv.b == Approx(1.2).margin(3 * bv.sigma));
   CHECK(bv.sigma == Approx(bv.b / std::sqrt(4000.0)));

@@ -49,19 +49,8 @@ SensorData small_sensors(std::size_t nt, std::size_t ns) {
   return s;
 }
 
-// Replaces dataset `name` of an existing file by a rows x cols array of zeros.
-void replace(const std::string& file, const std::string& name, hsize_t rows, hsize_t cols) {
-  hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  REQUIRE(f >= 0);
-  H5Ldelete(f, name.c_str(), H5P_DEFAULT);
-  hsize_t dims[2] = {rows, cols};
-  hid_t sp = H5Screate_simple(cols ? 2 : 1, dims, nullptr);
-  hid_t d = H5Dcreate2(f, name.c_str(), H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  std::vector<double> z(rows * (cols ? cols : 1), 0.0);
-  H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, z.data());
-  H5Dclose(d);
-  H5Sclose(sp);
-  H5Fclose(f);
+void replace(const std::string& file, const std::string& name, std::size_t rows, std::size_t cols) {
+  synth::replace_dataset(file, name, rows, cols);
 }
 } // namespace
 
@@ -88,8 +77,8 @@ TEST_CASE("io: sensors.h5 round trip, a killed run, and clear errors", "[postpro
   SECTION("top and bottom sensor counts differ") {
     replace(p, "/sensors/bottom/vx", 10, 3);
     CHECK_THROWS_AS(read_sensors(p), InputError);
-    CHECK_THROWS_WITH(read_sensors(p), Catch::Contains("sensor count mismatch") && Catch::Contains("4 top") &&
-                                           Catch::Contains("3 bottom"));
+    CHECK_THROWS_WITH(read_sensors(p), Catch::Contains("sensor count mismatch") &&
+                                           Catch::Contains("4 top") && Catch::Contains("3 bottom"));
   }
   SECTION("the scene declares another count") {
     CHECK_THROWS_WITH(read_sensors(p, 80), Catch::Contains("scene declares 80"));
@@ -138,12 +127,14 @@ TEST_CASE("io: frames.h5 skips a frame cut short and reports none when empty", "
 TEST_CASE("export: VTU frames and a PVD that meshio reads back", "[postproc][export]") {
   const std::string d = out_dir("export");
   synth::Lattice L = synth::lattice(8, 4, 1e-3, 0.1e6);
-  for (int j = 0; j < 4; ++j) L.load_grain(2, j, 1e6); // one spanning chain of 16 elements
+  for (int j = 0; j < 4; ++j)
+    L.load_grain(2, j, 1e6); // one spanning chain of 16 elements
   FrameMesh m;
   Frame f;
   synth::lattice_frames(L, m, f);
   std::vector<Frame> frames(4, f);
-  for (int k = 0; k < 4; ++k) frames[std::size_t(k)].time = 0.1 * k;
+  for (int k = 0; k < 4; ++k)
+    frames[std::size_t(k)].time = 0.1 * k;
   write_frames_h5(d + "/frames.h5", m, frames);
   ExportParams ep;
   ep.every = 2;
@@ -160,16 +151,26 @@ TEST_CASE("export: VTU frames and a PVD that meshio reads back", "[postproc][exp
   // meshio sees every field; node 7's vx is 1e-4 x its x.
   char vx[32];
   std::snprintf(vx, sizeof vx, "%.17g", 1e-4 * L.in.x[7]);
-  const std::string cmd = std::string(GOUGE_PYTHON) + " " + GOUGE_SOURCE_DIR + "/tests/postproc/read_vtu.py " + d +
-                          "/vtu/frame_00002.vtu " + std::to_string(m.nn) + " " + std::to_string(m.ne) + " 16 7 " + vx;
+  const std::string cmd = std::string(GOUGE_PYTHON) + " " + GOUGE_SOURCE_DIR +
+                          "/tests/postproc/read_vtu.py " + d + "/vtu/frame_00002.vtu " +
+                          std::to_string(m.nn) + " " + std::to_string(m.ne) + " 16 7 " + vx;
   CHECK(std::system(cmd.c_str()) == 0);
+  // VTK's own XML reader, the one ParaView uses, sees the same.
+  const VtuInfo vi = read_vtu_info(d + "/vtu/frame_00002.vtu");
+  CHECK(vi.points == long(m.nn));
+  CHECK(vi.cells == long(m.ne));
+  CHECK(vi.point_arrays == std::vector<std::string>{"velocity", "displacement"});
+  CHECK(vi.cell_arrays ==
+        std::vector<std::string>{"stress", "sigma_1", "sigma_2", "particle", "body", "chain_id"});
 }
 
 TEST_CASE("render: a headless PNG of the chain fabric and of sigma1", "[postproc][render]") {
   const std::string d = out_dir("render");
   synth::Lattice L = synth::lattice(16, 4, 1e-3, 0.1e6);
-  for (int j = 0; j < 4; ++j) L.load_grain(3, j, 1e6);
-  for (int j = 1; j < 3; ++j) L.load_grain(10, j, 1e6);
+  for (int j = 0; j < 4; ++j)
+    L.load_grain(3, j, 1e6);
+  for (int j = 1; j < 3; ++j)
+    L.load_grain(10, j, 1e6);
   FrameMesh m;
   Frame f;
   synth::lattice_frames(L, m, f);
@@ -184,8 +185,8 @@ TEST_CASE("render: a headless PNG of the chain fabric and of sigma1", "[postproc
   ImageStats st = image_stats(d + "/chains.png");
   CHECK(st.width == 320);
   CHECK(st.height == 120);
-  CHECK(st.colours >= 3);            // background, pale grains, black / red chain at least
-  CHECK(st.dark_fraction > 0.001);   // the scale bar and its label at least
+  CHECK(st.colours >= 3);          // background, pale grains, black / red chain at least
+  CHECK(st.dark_fraction > 0.001); // the scale bar and its label at least
   p.field = "sigma1";
   p.window = true;
   p.x0 = 2e-3;

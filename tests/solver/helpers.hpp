@@ -9,10 +9,14 @@
 
 namespace gouge::test {
 
-inline scene::Material material(double E = 1e9, double nu = 0.25, double rho = 2500, double xi = 0) {
+inline scene::Material material(double E = 1e9, double nu = 0.25, double rho = 2500,
+                                double xi = 0) {
   scene::Material m;
   m.name = "m";
-  m.youngs_modulus = E; m.poisson_ratio = nu; m.density = rho; m.damping = xi;
+  m.youngs_modulus = E;
+  m.poisson_ratio = nu;
+  m.density = rho;
+  m.damping = xi;
   return m;
 }
 
@@ -31,17 +35,19 @@ inline scene::Scene bodies_scene(const scene::Material& m = material()) {
 }
 
 /// Appends a 24-wedge fan disk as body `name` (particle = body index).
-inline void add_fan(mesh::Mesh& M, scene::Scene& S, const std::string& name, double cx, double cy, double r,
-                    int n = 24, double rot = 0) {
+inline void add_fan(mesh::Mesh& M, scene::Scene& S, const std::string& name, double cx, double cy,
+                    double r, int n = 24, double rot = 0) {
   const int32_t b = int32_t(M.bodies.size());
   M.bodies.push_back({name, mesh::BodyKind::disk, "m"});
   const int32_t c = int32_t(M.x.size());
-  M.x.push_back(cx); M.y.push_back(cy);
+  M.x.push_back(cx);
+  M.y.push_back(cy);
   auto& all = M.node_sets[name + ".all"];
   all.push_back(c);
   for (int i = 0; i < n; ++i) {
     const double a = rot + 2 * M_PI * i / n;
-    M.x.push_back(cx + r * std::cos(a)); M.y.push_back(cy + r * std::sin(a));
+    M.x.push_back(cx + r * std::cos(a));
+    M.y.push_back(cy + r * std::sin(a));
     all.push_back(c + 1 + i);
   }
   for (int i = 0; i < n; ++i) {
@@ -51,20 +57,26 @@ inline void add_fan(mesh::Mesh& M, scene::Scene& S, const std::string& name, dou
   }
   M.node_sets[name + ".center"] = {c};
   scene::BodySpec bs;
-  bs.name = name; bs.shape = "disk"; bs.material = "m"; bs.center = {cx, cy}; bs.radius = r; bs.triangles = n;
+  bs.name = name;
+  bs.shape = "disk";
+  bs.material = "m";
+  bs.center = {cx, cy};
+  bs.radius = r;
+  bs.triangles = n;
   S.bodies.push_back(bs);
 }
 
 /// Appends an nx x ny structured rectangle (each cell cut along a diagonal).
-inline void add_rect(mesh::Mesh& M, scene::Scene& S, const std::string& name, double x0, double y0, double w,
-                     double h, int nx, int ny, bool fixed = false) {
+inline void add_rect(mesh::Mesh& M, scene::Scene& S, const std::string& name, double x0, double y0,
+                     double w, double h, int nx, int ny, bool fixed = false) {
   const int32_t b = int32_t(M.bodies.size());
   M.bodies.push_back({name, mesh::BodyKind::solid, "m"});
   const int32_t base = int32_t(M.x.size());
   auto id = [&](int i, int j) { return base + j * (nx + 1) + i; };
   for (int j = 0; j <= ny; ++j)
     for (int i = 0; i <= nx; ++i) {
-      M.x.push_back(x0 + w * i / nx); M.y.push_back(y0 + h * j / ny);
+      M.x.push_back(x0 + w * i / nx);
+      M.y.push_back(y0 + h * j / ny);
       M.node_sets[name + ".all"].push_back(id(i, j));
       if (i == 0) M.node_sets[name + ".left"].push_back(id(i, j));
       if (i == nx) M.node_sets[name + ".right"].push_back(id(i, j));
@@ -75,11 +87,19 @@ inline void add_rect(mesh::Mesh& M, scene::Scene& S, const std::string& name, do
     for (int i = 0; i < nx; ++i) {
       M.tri.insert(M.tri.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1)});
       M.tri.insert(M.tri.end(), {id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-      for (int k = 0; k < 2; ++k) { M.body.push_back(b); M.particle.push_back(-1); }
+      for (int k = 0; k < 2; ++k) {
+        M.body.push_back(b);
+        M.particle.push_back(-1);
+      }
     }
   scene::BodySpec bs;
-  bs.name = name; bs.shape = "rectangle"; bs.material = "m"; bs.origin = {x0, y0}; bs.size = {w, h};
-  bs.cells = {nx, ny}; bs.fixed = fixed;
+  bs.name = name;
+  bs.shape = "rectangle";
+  bs.material = "m";
+  bs.origin = {x0, y0};
+  bs.size = {w, h};
+  bs.cells = {nx, ny};
+  bs.fixed = fixed;
   S.bodies.push_back(bs);
 }
 

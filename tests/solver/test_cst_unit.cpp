@@ -15,14 +15,16 @@ namespace {
 // Analytic neo-Hookean Cauchy stress for a homogeneous F.
 void nh_stress(const double F[4], double mu, double lam, double s[3]) {
   const double J = F[0] * F[3] - F[1] * F[2];
-  const double Bxx = F[0] * F[0] + F[1] * F[1], Byy = F[2] * F[2] + F[3] * F[3], Bxy = F[0] * F[2] + F[1] * F[3];
+  const double Bxx = F[0] * F[0] + F[1] * F[1], Byy = F[2] * F[2] + F[3] * F[3],
+               Bxy = F[0] * F[2] + F[1] * F[3];
   s[0] = mu / J * (Bxx - 1) + lam * std::log(J) / J;
   s[1] = mu / J * (Byy - 1) + lam * std::log(J) / J;
   s[2] = mu / J * Bxy;
 }
 } // namespace
 
-TEST_CASE("CST patch test: affine field gives exact uniform stress and balanced interior nodes", "[cst][unit]") {
+TEST_CASE("CST patch test: affine field gives exact uniform stress and balanced interior nodes",
+          "[cst][unit]") {
   // 3 x 3 rectangle patch with its interior nodes moved off the grid.
   mesh::Mesh M;
   auto S = test::bodies_scene();
@@ -30,8 +32,12 @@ TEST_CASE("CST patch test: affine field gives exact uniform stress and balanced 
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> U(-0.25e-2 / 3, 0.25e-2 / 3);
   for (std::size_t i = 0; i < M.x.size(); ++i) {
-    const bool edge = M.x[i] == 0 || M.y[i] == 0 || std::fabs(M.x[i] - 1e-2) < 1e-12 || std::fabs(M.y[i] - 1e-2) < 1e-12;
-    if (!edge) { M.x[i] += U(rng); M.y[i] += U(rng); }
+    const bool edge = M.x[i] == 0 || M.y[i] == 0 || std::fabs(M.x[i] - 1e-2) < 1e-12 ||
+                      std::fabs(M.y[i] - 1e-2) < 1e-12;
+    if (!edge) {
+      M.x[i] += U(rng);
+      M.y[i] += U(rng);
+    }
   }
   Solver sv(M, S);
   const double F[4] = {1.003, 0.002, -0.001, 0.996}; // small finite strain with rotation
@@ -44,16 +50,19 @@ TEST_CASE("CST patch test: affine field gives exact uniform stress and balanced 
   const double tol = 1e-9 * std::fabs(s_exact[0]) + 1e-6;
   for (std::size_t e = 0; e < sv.ne; ++e) {
     const int32_t* t = &sv.tri[3 * e];
-    const double X[3] = {sv.x[t[0]], sv.x[t[1]], sv.x[t[2]]}, Y[3] = {sv.y[t[0]], sv.y[t[1]], sv.y[t[2]]};
+    const double X[3] = {sv.x[t[0]], sv.x[t[1]], sv.x[t[2]]},
+                 Y[3] = {sv.y[t[0]], sv.y[t[1]], sv.y[t[2]]};
     const double Z[3] = {0, 0, 0};
     CstOut o;
     cst_eval(X, Y, Z, Z, sv.ref[e], sv.emu[e], sv.elam[e], sv.eks[e], o);
-    for (int k = 0; k < 3; ++k) REQUIRE(o.s[k] == Approx(s_exact[k]).margin(tol));
+    for (int k = 0; k < 3; ++k)
+      REQUIRE(o.s[k] == Approx(s_exact[k]).margin(tol));
   }
   sv.forces();
   const double fscale = std::fabs(s_exact[0]) * 1e-2;
   for (std::size_t i = 0; i < sv.nn; ++i) {
-    const bool edge = M.x[i] == 0 || M.y[i] == 0 || std::fabs(M.x[i] - 1e-2) < 1e-12 || std::fabs(M.y[i] - 1e-2) < 1e-12;
+    const bool edge = M.x[i] == 0 || M.y[i] == 0 || std::fabs(M.x[i] - 1e-2) < 1e-12 ||
+                      std::fabs(M.y[i] - 1e-2) < 1e-12;
     if (edge) continue;
     CHECK(std::fabs(sv.fx[i]) < 1e-10 * fscale);
     CHECK(std::fabs(sv.fy[i]) < 1e-10 * fscale);
@@ -77,7 +86,8 @@ TEST_CASE("CST carries no stress under large rigid rotations, also while spinnin
     CstOut o;
     cst_eval(x, y, vx, vy, r, mu, lam, ks, o);
     INFO("theta = " << th);
-    for (int k = 0; k < 3; ++k) CHECK(std::fabs(o.s[k]) < 1e-9 * mu);
+    for (int k = 0; k < 3; ++k)
+      CHECK(std::fabs(o.s[k]) < 1e-9 * mu);
     CHECK(o.visc_power < 1e-12);
     CHECK(std::fabs(cst_energy(x, y, r, mu, lam)) < 1e-15 * mu * r.area);
   }
@@ -94,14 +104,16 @@ TEST_CASE("CST nodal forces sum to zero and carry no moment", "[cst][unit]") {
     for (int k = 0; k < 3; ++k) {
       x[k] = X[k] + 1e-4 * U(rng);
       y[k] = Y[k] + 1e-4 * U(rng);
-      vx[k] = U(rng); vy[k] = U(rng);
+      vx[k] = U(rng);
+      vy[k] = U(rng);
     }
     CstOut o;
     cst_eval(x, y, vx, vy, r, 4e8, 6e8, 30, o);
     REQUIRE(o.J > 0);
     double sx = 0, sy = 0, mz = 0, fmax = 0;
     for (int k = 0; k < 3; ++k) {
-      sx += o.f[2 * k]; sy += o.f[2 * k + 1];
+      sx += o.f[2 * k];
+      sy += o.f[2 * k + 1];
       mz += x[k] * o.f[2 * k + 1] - y[k] * o.f[2 * k];
       fmax = std::max(fmax, std::hypot(o.f[2 * k], o.f[2 * k + 1]));
     }
@@ -111,7 +123,8 @@ TEST_CASE("CST nodal forces sum to zero and carry no moment", "[cst][unit]") {
   }
 }
 
-TEST_CASE("lumped-mass CST frequency: 0.82 h_min / c_p for an equilateral element and a fan wedge", "[cst][unit]") {
+TEST_CASE("lumped-mass CST frequency: 0.82 h_min / c_p for an equilateral element and a fan wedge",
+          "[cst][unit]") {
   const double E = 1e9, nu = 0.25, rho = 2500;
   const double lam = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
   const double cp = std::sqrt((lam + 2 * mu) / rho);
@@ -139,7 +152,9 @@ double single_element_growth(double dt_factor, double& dt_el) {
   M.bodies.push_back({"t", mesh::BodyKind::solid, "m"});
   M.node_sets["t.all"] = {0, 1, 2};
   scene::BodySpec b;
-  b.name = "t"; b.shape = "rectangle"; b.material = "m";
+  b.name = "t";
+  b.shape = "rectangle";
+  b.material = "m";
   S.bodies.push_back(b);
   Solver probe(M, S);
   dt_el = probe.dt_element;
@@ -147,10 +162,14 @@ double single_element_growth(double dt_factor, double& dt_el) {
   p.dt_override = dt_factor * probe.dt_element;
   Solver sv(M, S, p);
   const double v[6] = {1e-3, -0.5e-3, -0.7e-3, 0.9e-3, 0.2e-3, -0.3e-3};
-  for (int k = 0; k < 3; ++k) { sv.vx[k] = v[2 * k]; sv.vy[k] = v[2 * k + 1]; }
+  for (int k = 0; k < 3; ++k) {
+    sv.vx[k] = v[2 * k];
+    sv.vy[k] = v[2 * k + 1];
+  }
   const double e0 = sv.energies().kinetic;
   try {
-    for (int i = 0; i < 400; ++i) sv.step();
+    for (int i = 0; i < 400; ++i)
+      sv.step();
   } catch (const SolverError&) {
     return 1e30;
   }

@@ -9,6 +9,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -37,11 +38,14 @@ std::string bytes(const std::string& p) {
 struct Tiny {
   scene::Scene s;
   mesh::Built b;
-  Tiny() : s(scene::load(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml")), b(mesh::build_mesh(s)) {}
+  Tiny()
+      : s(scene::load(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml")),
+        b(mesh::build_mesh(s)) {}
 };
 } // namespace
 
-TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, energy closes", "[gouge][integration]") {
+TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, energy closes",
+          "[gouge][integration]") {
   Tiny T;
   T.s.run.duration = 3e-4; // short shear stage
   solver::Solver sv(T.b.mesh, T.s);
@@ -55,11 +59,27 @@ TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, e
   INFO("consolidated at t = " << r.t_shear_start << " s after " << r.steps << " steps");
   hid_t f = H5Fopen((dir / "sensors.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   REQUIRE(f >= 0);
-  const char* names[] = {"/time", "/friction", "/friction_upper", "/friction_lower", "/shear_force", "/normal_force",
-                         "/sensors/top/vx", "/sensors/top/vy", "/sensors/top/x", "/sensors/bottom/vx",
-                         "/sensors/bottom/vy", "/sensors/bottom/x", "/farfield/vx", "/farfield/vy",
-                         "/energy/kinetic", "/energy/elastic", "/energy/contact", "/energy/boundary_work",
-                         "/energy/damping_dissipated", "/energy/friction_dissipated", "/layer_thickness"};
+  const char* names[] = {"/time",
+                         "/friction",
+                         "/friction_upper",
+                         "/friction_lower",
+                         "/shear_force",
+                         "/normal_force",
+                         "/sensors/top/vx",
+                         "/sensors/top/vy",
+                         "/sensors/top/x",
+                         "/sensors/bottom/vx",
+                         "/sensors/bottom/vy",
+                         "/sensors/bottom/x",
+                         "/farfield/vx",
+                         "/farfield/vy",
+                         "/energy/kinetic",
+                         "/energy/elastic",
+                         "/energy/contact",
+                         "/energy/boundary_work",
+                         "/energy/damping_dissipated",
+                         "/energy/friction_dissipated",
+                         "/layer_thickness"};
   const auto time = read1(f, "/time");
   REQUIRE(time.size() > 10);
   for (const char* n : names) {
@@ -69,7 +89,8 @@ TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, e
     REQUIRE(!v.empty());
     CHECK(v.size() == time.size() * cols);
     bool finite = true;
-    for (double x : v) finite &= std::isfinite(x);
+    for (double x : v)
+      finite &= std::isfinite(x);
     CHECK(finite);
   }
   std::size_t ns = 0;
@@ -80,14 +101,18 @@ TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, e
   double sum = 0;
   int n = 0;
   for (std::size_t i = 0; i < nf.size(); ++i)
-    if (stage[i] == 1) { sum += nf[i]; ++n; }
+    if (stage[i] == 1) {
+      sum += nf[i];
+      ++n;
+    }
   REQUIRE(n > 5);
   const double target = T.s.drive.normal_stress * T.b.mesh.period;
   INFO("mean normal force " << sum / n << " N/m, target " << target);
   CHECK(std::fabs(sum / n / target - 1) < 0.02);
   // energy balance from t = 0 to the end
-  const auto W = read1(f, "/energy/boundary_work"), K = read1(f, "/energy/kinetic"), U = read1(f, "/energy/elastic"),
-             C = read1(f, "/energy/contact"), D = read1(f, "/energy/damping_dissipated"),
+  const auto W = read1(f, "/energy/boundary_work"), K = read1(f, "/energy/kinetic"),
+             U = read1(f, "/energy/elastic"), C = read1(f, "/energy/contact"),
+             D = read1(f, "/energy/damping_dissipated"),
              F = read1(f, "/energy/friction_dissipated");
   const std::size_t e = W.size() - 1;
   const double res = W[e] - (K[e] + U[e] + C[e] + D[e] + F[e]);
@@ -96,8 +121,12 @@ TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, e
   H5Fclose(f);
 }
 
-TEST_CASE("tiny scene reruns give byte-identical HDF5 files, also on another thread count", "[gouge][determinism]") {
+TEST_CASE("tiny scene reruns give byte-identical HDF5 files, also on another thread count",
+          "[gouge][determinism]") {
   Tiny T;
+  // Wall-clock flushes would make the file layout depend on timing; the
+  // deterministic flush every SolverParams::flush_samples samples stays on.
+  T.s.output.flush_interval = 1e9;
   const fs::path base = fs::path(GOUGE_BINARY_DIR) / "test_out" / "solver_rerun";
   auto go = [&](const std::string& sub, int threads) {
     const fs::path d = base / sub;
@@ -118,4 +147,32 @@ TEST_CASE("tiny scene reruns give byte-identical HDF5 files, also on another thr
   REQUIRE(a.size() > 1000);
   CHECK(a == b);
   CHECK(a == c);
+}
+
+TEST_CASE("SIGINT during a run flushes, closes and reports; the files stay readable",
+          "[gouge][robustness]") {
+  Tiny T;
+  const fs::path dir = fs::path(GOUGE_BINARY_DIR) / "test_out" / "solver_sigint";
+  fs::create_directories(dir);
+  solver::Solver sv(T.b.mesh, T.s);
+  solver::RunOptions o;
+  o.out_dir = dir.string();
+  o.progress = false;
+  int samples = 0;
+  o.on_sample = [&](const solver::Solver&) {
+    if (++samples == 5) std::raise(SIGINT); // the run's handler is installed now
+  };
+  std::string msg;
+  try {
+    sv.run(o);
+  } catch (const solver::SolverError& e) {
+    msg = e.what();
+  }
+  INFO(msg);
+  CHECK_THAT(msg, Catch::Contains("interrupted by signal"));
+  hid_t f = H5Fopen((dir / "sensors.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  REQUIRE(f >= 0);
+  CHECK(read1(f, "/time").size() == 5);
+  CHECK(read1(f, "/energy/kinetic").size() == 5);
+  H5Fclose(f);
 }

@@ -35,15 +35,16 @@ double match_rate(const std::vector<double>& t_event, const std::vector<double>&
 /// Maximum-likelihood b-value of magnitudes M >= m_c (Aki 1965; Utsu's
 /// half-bin correction when bin > 0): b = log10(e) / (mean(M) - (m_c - bin/2)).
 struct BValue {
-  double b = 0, sigma = 0;  ///< sigma = b / sqrt(n) (Aki 1965)
-  double a = 0;             ///< log10 N(>= M) = a - b M
+  double b = 0, sigma = 0; ///< sigma = b / sqrt(n) (Aki 1965)
+  double a = 0;            ///< log10 N(>= M) = a - b M
   double m_c = 0;
   std::size_t n = 0;
-  bool reliable = false;    ///< n >= min_events
+  bool reliable = false; ///< n >= min_events
 };
 struct BValueParams {
-  double m_c = std::numeric_limits<double>::quiet_NaN(); ///< completeness; NaN = the smallest magnitude
-  double bin = 0;           ///< magnitude binning [-]; 0 = continuous
+  double m_c =
+      std::numeric_limits<double>::quiet_NaN(); ///< completeness; NaN = the smallest magnitude
+  double bin = 0;                               ///< magnitude binning [-]; 0 = continuous
   std::size_t min_events = 50;
 };
 BValue b_value(const std::vector<double>& M, BValueParams p);

@@ -26,7 +26,8 @@ struct Histogram {
 Histogram histogram_linear(const std::vector<double>& v, std::size_t nbins, double lo, double hi);
 /// Logarithmic bins on [lo, hi] (lo > 0); non-positive values are ignored.
 /// lo <= 0 or hi <= lo: taken from the positive data (min, max).
-Histogram histogram_log(const std::vector<double>& v, std::size_t nbins, double lo = 0, double hi = 0);
+Histogram histogram_log(const std::vector<double>& v, std::size_t nbins, double lo = 0,
+                        double hi = 0);
 
 /// v mapped into [0, L) (identity when L <= 0).
 double wrap(double v, double L);
@@ -35,7 +36,8 @@ double min_image(double d, double L);
 /// Weighted circular mean of positions x on a period L (ordinary weighted
 /// mean when L <= 0). The result is the image nearest to `ref`. Weights must
 /// share one sign; returns NaN if their sum is 0.
-double circular_mean(const std::vector<double>& x, const std::vector<double>& w, double L, double ref);
+double circular_mean(const std::vector<double>& x, const std::vector<double>& w, double L,
+                     double ref);
 
 /// Mean and sample standard deviation of the finite entries (NaN if none; sd 0 for one).
 void mean_sd(const std::vector<double>& v, double& mean, double& sd);

@@ -15,14 +15,14 @@ namespace gouge::postproc {
 /// T and B sensor velocities and current positions, nt x ns each, row-major.
 struct SensorGrid {
   std::size_t nt = 0, ns = 0;
-  std::vector<double> time;                   ///< [s], nt
-  std::vector<double> top_vx, bot_vx;         ///< [m/s]
-  std::vector<double> top_x, bot_x;           ///< [m], current x (wrapped into [0, L) if periodic)
+  std::vector<double> time;           ///< [s], nt
+  std::vector<double> top_vx, bot_vx; ///< [m/s]
+  std::vector<double> top_x, bot_x;   ///< [m], current x (wrapped into [0, L) if periodic)
 };
 
 struct PairingParams {
-  double period = 0;        ///< L [m] of a periodic cell; 0 = not periodic
-  double spacing = 0;       ///< s [m]; 0 = median spacing of the T sensors at t = 0
+  double period = 0;          ///< L [m] of a periodic cell; 0 = not periodic
+  double spacing = 0;         ///< s [m]; 0 = median spacing of the T sensors at t = 0
   double max_distance = 0.75; ///< [s] a T sensor with no B sensor this close is unpaired
 };
 
@@ -31,10 +31,10 @@ struct PairingParams {
 /// when periodic), -1 if none within max_distance; D is NaN there.
 struct DipoleField {
   std::size_t nt = 0, ns = 0;
-  double spacing = 0;              ///< s [m] used
-  std::vector<double> D;           ///< [m/s]
+  double spacing = 0;    ///< s [m] used
+  std::vector<double> D; ///< [m/s]
   std::vector<int32_t> pair;
-  std::size_t unpaired = 0;        ///< (t, n) points without a partner
+  std::size_t unpaired = 0; ///< (t, n) points without a partner
 };
 
 DipoleField dipole_field(const SensorGrid& g, const PairingParams& p = {});
@@ -47,20 +47,20 @@ std::vector<int8_t> dipole_bands(const std::vector<double>& D, const double edge
 /// connect when |dt| <= gap_t rows and |dn| <= gap_n sensors (1, 1 gives
 /// 8-connectivity on the grid).
 struct EventParams {
-  double threshold = 0;  ///< [m/s]; must be > 0
+  double threshold = 0; ///< [m/s]; must be > 0
   int gap_t = 1, gap_n = 1;
   std::size_t min_points = 2; ///< smaller clusters are dropped as noise
 };
 
 struct DipoleEvent {
-  std::size_t t0 = 0, t1 = 0;   ///< first and last time rows (inclusive)
-  int n0 = 0, n1 = 0;           ///< lowest and highest T sensor index
-  std::size_t points = 0;       ///< grid points in the cluster
-  std::size_t sensors = 0;      ///< distinct T sensors involved
-  double peak = 0;              ///< max |D| [m/s]
-  std::size_t t_peak = 0;       ///< row of the peak
-  int n_peak = 0;               ///< T sensor of the peak
-  double centre_n = 0;          ///< |D|-weighted mean T sensor index
+  std::size_t t0 = 0, t1 = 0; ///< first and last time rows (inclusive)
+  int n0 = 0, n1 = 0;         ///< lowest and highest T sensor index
+  std::size_t points = 0;     ///< grid points in the cluster
+  std::size_t sensors = 0;    ///< distinct T sensors involved
+  double peak = 0;            ///< max |D| [m/s]
+  std::size_t t_peak = 0;     ///< row of the peak
+  int n_peak = 0;             ///< T sensor of the peak
+  double centre_n = 0;        ///< |D|-weighted mean T sensor index
 };
 
 /// Events sorted by start row. label (optional, nt x ns) gets the event index
@@ -81,13 +81,13 @@ struct TetherParams {
 };
 
 struct Tether {
-  bool valid = false;       ///< simple, single-signed on both sides, both sums non-zero
-  const char* reason = "";  ///< why not valid
-  double x_centre = 0;      ///< event centre x [m] (T sensor x at centre_n, at t_peak)
-  double n_T = 0, n_B = 0;  ///< centroids in sensor spacings from x_centre
-  double dn = 0;            ///< Delta n = n_B - n_T
-  double r_F = 0;           ///< s Delta n / H
-  double dT = 0, dB = 0;    ///< sum of d_X^T and d_X^B over the sensors used [m]
+  bool valid = false;      ///< simple, single-signed on both sides, both sums non-zero
+  const char* reason = ""; ///< why not valid
+  double x_centre = 0;     ///< event centre x [m] (T sensor x at centre_n, at t_peak)
+  double n_T = 0, n_B = 0; ///< centroids in sensor spacings from x_centre
+  double dn = 0;           ///< Delta n = n_B - n_T
+  double r_F = 0;          ///< s Delta n / H
+  double dT = 0, dB = 0;   ///< sum of d_X^T and d_X^B over the sensors used [m]
   double opposite_T = 0, opposite_B = 0; ///< shares of |d| against the sign of the sum
 };
 

@@ -24,17 +24,24 @@ void write_frame_vtu(const FrameMesh& m, const Frame& f, const std::vector<int32
 void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& entries);
 
 struct ExportParams {
-  std::size_t every = 1;   ///< every K-th complete frame
-  ChainParams chains;      ///< for chain_id (layer_thickness / period filled from the scene if 0)
+  std::size_t every = 1; ///< every K-th complete frame
+  ChainParams chains;    ///< for chain_id (layer_thickness / period filled from the scene if 0)
 };
 
 struct ExportSummary {
-  std::size_t frames = 0;             ///< written
+  std::size_t frames = 0; ///< written
   std::vector<std::string> warnings;
 };
 
 /// DIR/frames.h5 -> DIR/vtu/frame_NNNNN.vtu (NNNNN = frame number in the file)
 /// and DIR/fields.pvd. Throws InputError when there is no frame to export.
 ExportSummary export_run(const std::string& dir, const ExportParams& p = {});
+
+/// What VTK's own XML reader (the one ParaView uses) sees in a .vtu file.
+struct VtuInfo {
+  long points = 0, cells = 0;
+  std::vector<std::string> point_arrays, cell_arrays;
+};
+VtuInfo read_vtu_info(const std::string& path);
 
 } // namespace gouge::postproc

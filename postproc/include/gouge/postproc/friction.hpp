@@ -10,10 +10,12 @@ namespace gouge::postproc {
 /// Detection of stress drops ("zig-zag" with hysteresis, postproc/README.md).
 /// A drop starts at a running maximum mu_p of mu(t) and is confirmed once mu
 /// falls below mu_p (1 - min_drop); it ends at the lowest value reached before
-/// mu climbs back by more than `rebound` x mu_p above that minimum.
+/// mu climbs back by more than `rebound` x mu_p above that minimum. Only
+/// peaks with mu_p > 0 open a drop (Delta mu / mu means nothing near mu = 0).
 struct StickSlipParams {
-  double min_drop = 0.01;  ///< [-] smallest Delta mu / mu reported (the 1 % of issue 5)
-  double rebound = 0.005;  ///< [-] rise above the running minimum, relative to mu_p, that ends a drop
+  double min_drop = 0.01; ///< [-] smallest Delta mu / mu reported (the 1 % of issue 5)
+  double rebound =
+      0.005; ///< [-] rise above the running minimum, relative to mu_p, that ends a drop
 };
 
 struct StickSlipEvent {
@@ -34,7 +36,7 @@ struct LoadingSegment {
 struct FrictionAnalysis {
   std::vector<StickSlipEvent> events;
   std::vector<LoadingSegment> loading;
-  double mean_mu = 0;           ///< over the samples given
+  double mean_mu = 0;            ///< over the samples given
   double mean_loading_slope = 0; ///< mean of the segments' slopes [1/s], NaN if none
   double max_drop_rel = 0;       ///< largest Delta mu / mu in the catalogue (0 if none)
 };

@@ -31,24 +31,25 @@ private:
 
 struct RenderParams {
   std::string field = "sigma1"; ///< sigma1 | chains | particles | velocity
-  int width = 1600, height = 500; ///< [px]
+  int width = 1600, height = 0; ///< [px]; height 0 = from the view's aspect (200 to 1200 px)
   bool window = false;          ///< zoom on x in [x0, x1] [m]
   double x0 = 0, x1 = 0;
-  double period = 0;            ///< L [m]: elements are wrapped into [0, L) for drawing
-  ChainParams chains;           ///< field = chains: threshold, H, period
-  double layer_thickness = 0;   ///< H [m]: sets the vertical extent (gouge +- H); 0 = from the mesh
-  std::string title;            ///< drawn top-left when not empty
+  double period = 0;          ///< L [m]: elements are wrapped into [0, L) for drawing
+  ChainParams chains;         ///< field = chains: threshold, H, period
+  double layer_thickness = 0; ///< H [m]: sets the vertical extent (gouge +- H); 0 = from the mesh
+  std::string title;          ///< drawn top-left when not empty
 };
 
 /// Renders one frame into a PNG. Needs an X display (see XServer). Throws
 /// InputError for an unknown field, std::runtime_error if VTK fails.
-void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p, const std::string& png);
+void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p,
+                  const std::string& png);
 
 /// Size and colour count of a PNG (for tests and sanity checks).
 struct ImageStats {
   int width = 0, height = 0;
-  std::size_t colours = 0;   ///< distinct RGB values (counted up to 4096)
-  double dark_fraction = 0;  ///< share of pixels with all channels < 64
+  std::size_t colours = 0;  ///< distinct RGB values (counted up to 4096)
+  double dark_fraction = 0; ///< share of pixels with all channels < 64
 };
 ImageStats image_stats(const std::string& png);
 

@@ -14,20 +14,20 @@ namespace gouge::postproc {
 /// Scene numbers used by the analysis, SI. From the "scene" attribute when it
 /// parses, else the defaults of gouge::scene (and a warning).
 struct RunInfo {
-  double V0 = 0;             ///< drive velocity [m/s]
-  double H = 0;              ///< nominal layer thickness [m]
-  double L = 0;              ///< cell length [m]
+  double V0 = 0; ///< drive velocity [m/s]
+  double H = 0;  ///< nominal layer thickness [m]
+  double L = 0;  ///< cell length [m]
   bool periodic = false;
   double period() const { return periodic ? L : 0.0; }
-  double spacing = 0;        ///< sensor spacing s [m]
-  int sensors = 0;           ///< sensor pairs declared
-  double normal_stress = 0;  ///< N [Pa]
+  double spacing = 0;                              ///< sensor spacing s [m]
+  int sensors = 0;                                 ///< sensor pairs declared
+  double normal_stress = 0;                        ///< N [Pa]
   double grain_E = 0, grain_nu = 0, grain_rho = 0; ///< [Pa], [-], [kg/m^3]
-  double d_mean = 0;         ///< mean of the two grain diameters [m]
-  double block_cs = 0;       ///< shear-wave speed of the upper block [m/s]
-  double block_cp = 0;       ///< plane-strain P-wave speed of the upper block [m/s]
+  double d_mean = 0;                               ///< mean of the two grain diameters [m]
+  double block_cs = 0;                             ///< shear-wave speed of the upper block [m/s]
+  double block_cp = 0;            ///< plane-strain P-wave speed of the upper block [m/s]
   std::vector<double> ff_x, ff_y; ///< far-field sensor positions [m], scene order
-  double grain_cs() const;   ///< sqrt(G / rho) [m/s]
+  double grain_cs() const;        ///< sqrt(G / rho) [m/s]
   /// Grain shear-wave transit time d_mean / c_s [s], the unit of the dimensionless durations.
   double transit_time() const;
   std::vector<std::string> warnings;

@@ -20,18 +20,18 @@ namespace gouge::solver {
 
 /// Per-pair constants of the contact law.
 struct PairLaw {
-  double p;      ///< normal penalty [Pa]
-  double kt;     ///< tangential spring [Pa] (force per length per slip)
-  double cn;     ///< normal damping coefficient [Pa s] (force per length per m/s)
-  double mu;     ///< Coulomb friction [-]
+  double p;  ///< normal penalty [Pa]
+  double kt; ///< tangential spring [Pa] (force per length per slip)
+  double cn; ///< normal damping coefficient [Pa s] (force per length per m/s)
+  double mu; ///< Coulomb friction [-]
 };
 
 /// Output of one pair evaluation. Forces on the 6 nodes: c0, c1, c2, t0, t1, t2.
 struct PairOut {
   double f[12];
-  double fn;       ///< normal force magnitude on c (potential + damping, >= 0) [N/m]
-  double nx, ny;   ///< unit normal, pointing from t towards c
-  double ft;       ///< updated tangential spring force along (-ny, nx) [N/m]
+  double fn;           ///< normal force magnitude on c (potential + damping, >= 0) [N/m]
+  double nx, ny;       ///< unit normal, pointing from t towards c
+  double ft;           ///< updated tangential spring force along (-ny, nx) [N/m]
   double fd;           ///< normal damping force on c along n (<= 0 pulls) [N/m]
   double vn, vt;       ///< relative velocity of c w.r.t. t at the contact point [m/s]
   double lc[3], lt[3]; ///< barycentric weights of the contact point in c and t
@@ -53,8 +53,8 @@ void pair_eval(const double cx[3], const double cy[3], const double cvx[3], cons
 
 /// Contact potential energy p Int_{c cap t} (phi_c + phi_t) dA [J/m]; its
 /// negative gradient under rigid motions of either triangle is the force above.
-double potential_energy(const double cx[3], const double cy[3], const double tx[3], const double ty[3],
-                        double p);
+double potential_energy(const double cx[3], const double cy[3], const double tx[3],
+                        const double ty[3], double p);
 
 /// Cell-grid broad phase over the contact-capable elements. Finds all pairs
 /// (a < b, different contact groups) whose bounding boxes, each grown by

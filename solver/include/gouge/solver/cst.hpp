@@ -25,18 +25,20 @@ inline bool cst_reference(const double X[3], const double Y[3], CstRef& r) {
   const double a = X[1] - X[0], b = X[2] - X[0], c = Y[1] - Y[0], d = Y[2] - Y[0];
   const double det = a * d - b * c;
   if (!(det > 0)) return false;
-  r.dinv[0] = d / det;  r.dinv[1] = -b / det;
-  r.dinv[2] = -c / det; r.dinv[3] = a / det;
+  r.dinv[0] = d / det;
+  r.dinv[1] = -b / det;
+  r.dinv[2] = -c / det;
+  r.dinv[3] = a / det;
   r.area = 0.5 * det;
   return true;
 }
 
 /// Result of one element evaluation.
 struct CstOut {
-  double f[6];      ///< nodal forces (fx0, fy0, fx1, fy1, fx2, fy2) [N/m]
-  double s[3];      ///< total Cauchy stress (xx, yy, xy) [Pa], elastic + viscous
-  double J;         ///< det F
-  double visc_power;///< sigma_v : D * A [W/m], >= 0
+  double f[6];       ///< nodal forces (fx0, fy0, fx1, fy1, fx2, fy2) [N/m]
+  double s[3];       ///< total Cauchy stress (xx, yy, xy) [Pa], elastic + viscous
+  double J;          ///< det F
+  double visc_power; ///< sigma_v : D * A [W/m], >= 0
 };
 
 /// Evaluates one element. x, y, vx, vy: current node coordinates and
@@ -57,7 +59,8 @@ inline void cst_eval(const double x[3], const double y[3], const double vx[3], c
     o.visc_power = 0;
     return;
   }
-  const double Bxx = F00 * F00 + F01 * F01, Byy = F10 * F10 + F11 * F11, Bxy = F00 * F10 + F01 * F11;
+  const double Bxx = F00 * F00 + F01 * F01, Byy = F10 * F10 + F11 * F11,
+               Bxy = F00 * F10 + F01 * F11;
   const double iJ = 1.0 / J, lnJ = std::log(J);
   const double mJ = mu * iJ, vol = lam * lnJ * iJ;
   sxx = mJ * (Bxx - 1.0) + vol;
@@ -77,7 +80,9 @@ inline void cst_eval(const double x[3], const double y[3], const double vx[3], c
     sxy += ks * Dxy;
     o.visc_power = ks * (Dxx * Dxx + Dyy * Dyy + 2 * Dxy * Dxy) * 0.5 * detDs;
   }
-  o.s[0] = sxx; o.s[1] = syy; o.s[2] = sxy;
+  o.s[0] = sxx;
+  o.s[1] = syy;
+  o.s[2] = sxy;
   // outward normals (CCW): edge a->b has n = (yb - ya, -(xb - xa))
   const double n0x = y[2] - y[1], n0y = -(x[2] - x[1]); // opposite node 0
   const double n1x = y[0] - y[2], n1y = -(x[0] - x[2]); // opposite node 1
@@ -90,7 +95,8 @@ inline void cst_eval(const double x[3], const double y[3], const double vx[3], c
 }
 
 /// Strain energy of the element [J/m]: A0 (mu/2 (tr B - 2 - 2 ln J) + lam/2 ln^2 J).
-inline double cst_energy(const double x[3], const double y[3], const CstRef& r, double mu, double lam) {
+inline double cst_energy(const double x[3], const double y[3], const CstRef& r, double mu,
+                         double lam) {
   const double a = x[1] - x[0], b = x[2] - x[0], c = y[1] - y[0], d = y[2] - y[0];
   const double F00 = a * r.dinv[0] + b * r.dinv[2], F01 = a * r.dinv[1] + b * r.dinv[3];
   const double F10 = c * r.dinv[0] + d * r.dinv[2], F11 = c * r.dinv[1] + d * r.dinv[3];
@@ -103,7 +109,8 @@ inline double cst_energy(const double x[3], const double y[3], const CstRef& r, 
 
 /// Principal stresses of (sxx, syy, sxy): s1 >= s2 (tension positive).
 inline void principal(const double s[3], double& s1, double& s2) {
-  const double m = 0.5 * (s[0] + s[1]), r = std::sqrt(0.25 * (s[0] - s[1]) * (s[0] - s[1]) + s[2] * s[2]);
+  const double m = 0.5 * (s[0] + s[1]),
+               r = std::sqrt(0.25 * (s[0] - s[1]) * (s[0] - s[1]) + s[2] * s[2]);
   s1 = m + r;
   s2 = m - r;
 }

@@ -37,7 +37,10 @@ public:
   const std::string& path() const { return path_; }
 
 private:
-  struct Series { int64_t id; std::size_t cols, rows; };
+  struct Series {
+    int64_t id;
+    std::size_t cols, rows;
+  };
   int64_t file_ = -1;
   std::string path_;
   std::map<std::string, Series> series_;

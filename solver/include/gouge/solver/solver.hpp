@@ -13,6 +13,7 @@
 #include "gouge/solver/cst.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,21 +23,29 @@ namespace gouge::solver {
 /// Solver-side parameters not (yet) in the scene schema (solver/README.md).
 struct SolverParams {
   double consolidation_min_fraction = 0.2; ///< [-] of drive.consolidation_time before KE may end it
-  double energy_growth_factor = 10;        ///< [-] mech. energy above factor x (E0 + |work|) is a blow-up
-  int check_interval = 50;                 ///< [steps] NaN / Inf scan period
-  double dt_override = 0;                  ///< [s] > 0 replaces the estimate (tests)
+  double energy_growth_factor = 10; ///< [-] mech. energy above factor x (E0 + |work|) is a blow-up
+  int check_interval = 50;          ///< [steps] NaN / Inf scan period
+  double dt_override = 0;           ///< [s] > 0 replaces the estimate (tests)
   /// Mass-proportional damping rate during consolidation [1/s]; < 0 picks
   /// c_p / (H + 2 T) of the lower block (about critical for the stack's first mode).
-  double consolidation_damping = 0;
+  /// (< 0: 50 / drive.consolidation_time, so that even a free rattler's kinetic
+  /// energy falls by e^-100 before the cap)
+  double consolidation_damping = -1;
   /// Cundall's local (non-viscous) damping during consolidation [-]: each free
   /// node's force is reduced by alpha |f| against its velocity; 0 = off.
   double consolidation_local_damping = 0.7;
-  double shear_damping = 0;                ///< same during shear [1/s] (0: none)
-  long parallel_min = 2048;                ///< loops shorter than this run on one thread
+  double shear_damping = 0; ///< same during shear [1/s] (0: none)
+  /// Scenes with fewer elements run on one thread: on the shared 2-core
+  /// machine 2 threads only paid off at ~80k elements (docs/solver-notes.md).
+  long parallel_min = 16384;
   /// Length in the contact frequency (2/h) sqrt(alpha E / rho): false = the
   /// element's altitude over its boundary edge(s) (measured 5x margin, see
   /// docs/solver-notes.md), true = its smallest altitude (physics.md, ~4x smaller dt on fans).
   bool contact_dt_min_altitude = false;
+  /// Flush the HDF5 files every this many sensor samples (a simulated-time
+  /// schedule, so identical runs flush at identical points); output.flush_interval
+  /// (wall seconds) flushes too, which makes the bytes depend on wall time.
+  long flush_samples = 200;
 };
 
 /// A failed run: the message names the element or node, the time and a cause.
@@ -50,7 +59,9 @@ struct Energies {
   double kinetic = 0, elastic = 0, contact = 0, boundary_work = 0, damping = 0, friction = 0;
   double initial = 0; ///< mechanical energy at t = 0 (initial velocities)
   /// initial + work - (stored + dissipated); 0 for an exact balance.
-  double residual() const { return initial + boundary_work - (kinetic + elastic + contact + damping + friction); }
+  double residual() const {
+    return initial + boundary_work - (kinetic + elastic + contact + damping + friction);
+  }
 };
 
 struct RunOptions {
@@ -59,9 +70,13 @@ struct RunOptions {
   double until = -1;          ///< stop at this simulated time [s] (-1 = scene end)
   bool progress = true;       ///< progress bar on stderr
   bool stop_at_shear = false; ///< return as soon as consolidation has settled (benchmarks)
+  /// Called after every sensor sample (tests, front-end hooks); may raise signals.
+  std::function<void(const class Solver&)> on_sample;
 };
 
-struct Timings { double elements = 0, detection = 0, contact = 0, update = 0, io = 0; };
+struct Timings {
+  double elements = 0, detection = 0, contact = 0, update = 0, io = 0;
+};
 
 struct RunSummary {
   long steps = 0;
@@ -77,17 +92,17 @@ public:
   Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p = {});
 
   // ---- one step and its parts -------------------------------------------
-  void step();                   ///< one leapfrog step: forces() then advance()
-  void forces();                 ///< contact + element forces at the current state into fx, fy
-  void advance();                ///< velocities to t+dt/2, positions to t+dt, constraints
+  void step();    ///< one leapfrog step: forces() then advance()
+  void forces();  ///< contact + element forces at the current state into fx, fy
+  void advance(); ///< velocities to t+dt/2, positions to t+dt, constraints
   RunSummary run(const RunOptions& o);
-  Energies energies() const;     ///< the book at the current state
-  void set_stage(int stage);     ///< 0 consolidation (V0 = 0), 1 shear
+  Energies energies() const; ///< the book at the current state
+  void set_stage(int stage); ///< 0 consolidation (V0 = 0), 1 shear
 
   // ---- time step ----------------------------------------------------------
-  double dt = 0;                 ///< [s] in use
-  double dt_stable = 0;          ///< [s] estimate before the safety factor
-  double dt_element = 0;         ///< [s] elements alone (no contact, no damping)
+  double dt = 0;         ///< [s] in use
+  double dt_stable = 0;  ///< [s] estimate before the safety factor
+  double dt_element = 0; ///< [s] elements alone (no contact, no damping)
   int32_t dt_critical_element = -1;
 
   // ---- state (plain arrays, SI) ------------------------------------------
@@ -98,17 +113,17 @@ public:
   double t = 0;
   long nstep = 0;
   int stage = 0;
-  double load_v = 0;                  ///< load-edge rigid velocity [m/s]
-  double mass_damping = 0;            ///< mass-proportional damping rate now [1/s]
-  double local_damping = 0;           ///< local damping alpha now [-]
-  double drive_v = 0;                 ///< drive-edge velocity now [m/s]
+  double load_v = 0;        ///< load-edge rigid velocity [m/s]
+  double mass_damping = 0;  ///< mass-proportional damping rate now [1/s]
+  double local_damping = 0; ///< local damping alpha now [-]
+  double drive_v = 0;       ///< drive-edge velocity now [m/s]
 
   // contact list: sorted by (a, b); ft is the friction history
   std::vector<int32_t> pa, pb;
   std::vector<double> pshift, pft, pfn, pnx, pny;
   std::vector<uint8_t> ptouch, pslide;
   std::vector<PairLaw> plaw;
-  std::vector<double> pforce;         ///< 12 per pair (c nodes then t nodes)
+  std::vector<double> pforce; ///< 12 per pair (c nodes then t nodes)
   long rebuilds = 0;
 
   // ---- model (static) -----------------------------------------------------
@@ -118,14 +133,15 @@ public:
   std::size_t nn = 0, ne = 0;
   std::vector<int32_t> tri;
   std::vector<CstRef> ref;
-  std::vector<double> emu, elam, eks, erho, eE, exi, eh, hbnd; ///< hbnd: altitude over the boundary edge
-  std::vector<int32_t> group;         ///< contact group (same group never touches)
-  std::vector<int8_t> side;           ///< 0 grain, 1 upper block, 2 lower block, 3 other
-  std::vector<int32_t> celems;        ///< contact-capable elements, ascending
-  std::vector<int32_t> slave_of;      ///< periodic: master node of a slave, else -1
-  std::vector<uint8_t> fix;           ///< bit 1: vx prescribed, bit 2: vy prescribed
-  std::vector<double> pvx, pvy;       ///< prescribed velocities
-  std::vector<int32_t> constrained;   ///< nodes with any fix bit, ascending
+  std::vector<double> emu, elam, eks, erho, eE, exi, eh,
+      hbnd;                         ///< hbnd: altitude over the boundary edge
+  std::vector<int32_t> group;       ///< contact group (same group never touches)
+  std::vector<int8_t> side;         ///< 0 grain, 1 upper block, 2 lower block, 3 other
+  std::vector<int32_t> celems;      ///< contact-capable elements, ascending
+  std::vector<int32_t> slave_of;    ///< periodic: master node of a slave, else -1
+  std::vector<uint8_t> fix;         ///< bit 1: vx prescribed, bit 2: vy prescribed
+  std::vector<double> pvx, pvy;     ///< prescribed velocities
+  std::vector<int32_t> constrained; ///< nodes with any fix bit, ascending
   std::vector<int32_t> load_nodes, drive_nodes, sens_top, sens_bot, farfield;
   double load_mass_extra = 0, load_force = 0, period = 0, skin = 0;
   bool gouge_kind = true, has_gravity = false;
@@ -138,14 +154,17 @@ public:
   std::size_t private_bytes() const;
 
 private:
-  std::vector<int32_t> nadj_start, nadj;  // node -> 3e+local
-  std::vector<int32_t> cadj_start, cadj;  // element -> 2k+side for the pair list
-  std::vector<double> ef;                 // 6 per element
-  std::vector<double> pfd, pvn, pvt, pds, pw; // per pair: damping force, velocities, spring-energy change, weights
-  std::vector<double> esv;                // viscous stress per element (3)
+  std::vector<int32_t> nadj_start, nadj; // node -> 3e+local
+  std::vector<int32_t> cadj_start, cadj; // element -> 2k+side for the pair list
+  std::vector<double> ef;                // 6 per element
+  std::vector<double> pfd, pvn, pvt, pds,
+      pw;                  // per pair: damping force, velocities, spring-energy change, weights
+  std::vector<double> esv; // viscous stress per element (3)
   bool any_viscous = false;
+  std::vector<double> scratch[10]; // per-block partial sums (fixed blocks)
+  std::vector<int32_t> part_bad;
   void dissipation_work();
-  std::vector<double> load_set_f;         // per load (bodies): per-node force share
+  std::vector<double> load_set_f; // per load (bodies): per-node force share
   BroadPhase bp;
   double disp_acc = 1e300;
   void build(const SolverParams& p);

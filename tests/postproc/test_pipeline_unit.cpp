@@ -1,0 +1,196 @@
+// `analyze_run` end to end on a synthetic run directory whose answers are
+// planted: three stress drops, three dipole events of known tether
+// separation, far-field bursts one travel time later, and frames with one
+// isolated spanning chain of known tilt.
+#include "synthetic.hpp"
+
+#include "gouge/postproc/analyze.hpp"
+#include "gouge/postproc/io.hpp"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+using namespace gouge::postproc;
+namespace fs = std::filesystem;
+
+namespace {
+const char* kScene = R"(kind = "gouge"
+name = "synthetic"
+[geometry]
+layer_length = 24.0e-3
+layer_thickness = 2.4e-3
+block_thickness = 10.0e-3
+periodic = false
+[drive]
+velocity = 0.5e-3
+normal_stress = 28.0e3
+[sensors]
+count = 80
+spacing = 0.24e-3
+farfield = [[12.0e-3, 6.0e-3]]
+)";
+
+struct Planted {
+  std::size_t row;
+  double xT, dn;
+};
+
+std::string make_run(const std::string& name, std::size_t ns = 80) {
+  const fs::path d = fs::path(GOUGE_BINARY_DIR) / "test-out" / "postproc" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const double V0 = 0.5e-3, s = 0.24e-3, dt = 1e-5, A = 50 * V0;
+  const std::size_t nt = 3000, warm = 100;
+  SensorData S;
+  S.nt = nt;
+  S.ns = ns;
+  S.nff = 1;
+  S.scene_toml = kScene;
+  const Planted ev[3] = {{800, 6e-3, 4.0}, {1600, 12e-3, 6.0}, {2400, 18e-3, -2.0}};
+  double mu = 0.4;
+  for (std::size_t t = 0; t < nt; ++t) {
+    S.time.push_back(double(t) * dt);
+    S.stage.push_back(t < warm ? 0 : 1);
+    mu += 1e-5;
+    for (const auto& e : ev)
+      if (t >= e.row && t < e.row + 10) mu -= 0.03 * 0.4 / 10;
+    S.friction.push_back(mu);
+    double ff = 1e-7 * std::sin(0.3 * double(t));
+    for (const auto& e : ev)
+      if (t >= e.row + 2 && t < e.row + 8)
+        ff += 50 * V0; // within one P travel time (7.2 us) + tolerance
+    S.ff_vx.push_back(ff);
+    S.ff_vy.push_back(0);
+    for (std::size_t n = 0; n < ns; ++n) {
+      const double x = 0.5e-3 + double(n) * s;
+      double vt = V0 / 2, vb = V0 / 2;
+      for (const auto& e : ev)
+        if (t >= e.row && t < e.row + 20) {
+          const double a = A * std::sin(M_PI * (double(t - e.row) + 0.5) / 20);
+          const double xt = (x - e.xT) / s, xb = (x - e.xT - e.dn * s) / s;
+          vt += a * std::exp(-xt * xt / 8);
+          vb -= a * std::exp(-xb * xb / 8);
+        }
+      S.top_vx.push_back(vt);
+      S.bot_vx.push_back(vb);
+      S.top_vy.push_back(0);
+      S.bot_vy.push_back(0);
+      S.top_x.push_back(x);
+      S.bot_x.push_back(x);
+    }
+  }
+  write_sensors_h5((d / "sensors.h5").string(), S);
+  // Frames: 40 x 4 grains of 0.6 mm (H = 2.4 mm, L = 24 mm), a staircase
+  // chain from (10, 0) up to (12, 3): r_G = (10.5 - 12.5) 0.6 / 2.4 = -0.5.
+  synth::Lattice L = synth::lattice(40, 4, 0.6e-3, 0.05e6);
+  for (auto [i, j] : {std::pair{10, 0}, {10, 1}, {11, 1}, {11, 2}, {12, 2}, {12, 3}})
+    L.load_grain(i, j, 1e6);
+  for (int j = 1; j <= 2; ++j)
+    L.load_grain(30, j, 1e6);
+  FrameMesh m;
+  Frame f;
+  synth::lattice_frames(L, m, f);
+  std::vector<Frame> frames(3, f);
+  for (int k = 0; k < 3; ++k)
+    frames[std::size_t(k)].time = 0.005 + 0.01 * k;
+  write_frames_h5((d / "frames.h5").string(), m, frames, kScene);
+  return d.string();
+}
+} // namespace
+
+TEST_CASE("analyze: planted answers come out in summary.json and the tables",
+          "[postproc][pipeline]") {
+  const std::string d = make_run("pipeline");
+  AnalyzeParams p;
+  p.plots = false;
+  p.renders = false;
+  AnalyzeResult r = analyze_run(d, p);
+  const auto J = nlohmann::json::parse(r.summary_json);
+  INFO(r.summary_json);
+  CHECK(J["warnings"].size() ==
+        5); // friction_upper/lower, shear, normal force, layer thickness absent; nothing else
+  CHECK(J["stick_slip_events"] == 3);
+  CHECK(J["max_drop_rel"].get<double>() == Approx(0.03).margin(0.002));
+  CHECK(J["dipole_events"] == 3);
+  CHECK(J["tether_events"] == 3);
+  // r_F = s dn / H = 0.1 dn: 0.4, 0.6, -0.2.
+  CHECK(J["r_F_mean"].get<double>() == Approx((0.4 + 0.6 - 0.2) / 3).margin(0.01));
+  CHECK(J["r_F_positive_share"].get<double>() == Approx(2.0 / 3));
+  CHECK(J["isolated_chains"] == 3); // one per frame
+  CHECK(J["r_G_mean"].get<double>() == Approx(-0.5).margin(1e-9));
+  CHECK(J["chains_per_length"].get<double>() ==
+        Approx(2 / 24e-3)); // 2 strands at mid-height in 24 mm
+  CHECK(J["farfield_match_rate"].get<double>() == Approx(1.0));
+  CHECK(J["farfield_arrivals"] == 3);
+  CHECK(J["ae_events"] == 3);
+  CHECK_FALSE(J["b_value_reliable"].get<bool>());
+  CHECK(J["vbar_top_over_V0"].get<double>() == Approx(0.5).margin(0.2));
+  for (const char* f : {"friction.csv", "stick_slip.csv", "loading.csv", "dipole_spectrum.csv",
+                        "dipole.h5", "events.csv", "rF_pdf.csv", "chains.csv", "chains_frames.csv",
+                        "chain_elements.csv", "sigma_spectrum.csv", "rG_pdf.csv",
+                        "ae_catalogue.csv", "gr.csv", "xcorr_D_farfield.csv", "summary.json"})
+    CHECK(fs::exists(fs::path(d) / "analysis" / f));
+  std::ifstream ev(fs::path(d) / "analysis" / "events.csv");
+  std::string header;
+  std::getline(ev, header);
+  CHECK(header.rfind("id,t_start,t_end,duration", 0) == 0);
+}
+
+TEST_CASE("analyze: plots from the tables through Debian's python", "[postproc][pipeline]") {
+  const std::string d = make_run("pipeline_plots");
+  AnalyzeParams p;
+  p.renders = true;
+  AnalyzeResult r = analyze_run(d, p);
+  INFO(r.summary_json);
+  CHECK(r.plots_ok);
+  for (const char* f : {"fig1_particles.png", "fig2_friction.png", "fig3_dipole.png",
+                        "fig4_event.png", "fig5_pdfs.png", "fig6b_chains.png",
+                        "fig6b_chains_render.png", "fig6a_sigma1.png", "ae_gutenberg_richter.png"})
+    CHECK(fs::exists(fs::path(d) / "figures" / f));
+}
+
+TEST_CASE("analyze: bad run directories give clear errors", "[postproc][pipeline]") {
+  const fs::path d = fs::path(GOUGE_BINARY_DIR) / "test-out" / "postproc" / "bad_run";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  CHECK_THROWS_WITH(analyze_run(d.string()),
+                    Catch::Contains("sensors.h5") && Catch::Contains("does not exist"));
+  CHECK_THROWS_AS(analyze_run((d / "nope").string()), InputError);
+  // The scene says 80 pairs, the file holds 40.
+  const std::string m = make_run("bad_count", 40);
+  CHECK_THROWS_WITH(analyze_run(m),
+                    Catch::Contains("sensor count mismatch") && Catch::Contains("declares 80"));
+  // A run killed mid-way: /friction is 700 samples short of the sensor rows,
+  // and the last frame was cut short. The analysis uses what is complete.
+  const std::string killed = make_run("killed");
+  // Keep the real friction series but shorten it: read, cut, rewrite.
+  {
+    SensorData S = read_sensors(killed + "/sensors.h5");
+    S.friction.resize(2300);
+    write_sensors_h5(killed + "/sensors.h5", S);
+    synth::replace_dataset(killed + "/frames.h5", "/frames/000002/vx", 3, 0);
+    AnalyzeParams q;
+    q.plots = false;
+    q.renders = false;
+    const auto K = nlohmann::json::parse(analyze_run(killed, q).summary_json);
+    CHECK(K["samples"] == 2300);
+    CHECK(K["stick_slip_events"] == 2); // the third drop (row 2400) is past the cut
+    CHECK(K["dipole_events"] == 2);
+    CHECK(K["chain_frames"] == 2);
+    CHECK(K["warnings"].dump().find("interrupted") != std::string::npos);
+    CHECK(K["warnings"].dump().find("000002") != std::string::npos);
+  }
+  // Without frames.h5 the sensor analyses still run; the chains are reported missing.
+  const std::string nf = make_run("no_frames");
+  fs::remove(fs::path(nf) / "frames.h5");
+  AnalyzeParams p;
+  p.plots = false;
+  const auto J = nlohmann::json::parse(analyze_run(nf, p).summary_json);
+  CHECK(J["stick_slip_events"] == 3);
+  CHECK(J["chain_frames"] == 0);
+  CHECK(J["warnings"].dump().find("no frames.h5") != std::string::npos);
+}

@@ -94,8 +94,12 @@ TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, e
     CHECK(finite);
   }
   std::size_t ns = 0;
-  read1(f, "/sensors/top/x", &ns);
+  const auto sx = read1(f, "/sensors/top/x", &ns);
   CHECK(ns == std::size_t(T.s.sensors.count));
+  // sensors are material points reported in the periodic cell [0, L)
+  bool inside = true;
+  for (double v : sx) inside &= v >= 0 && v < T.b.mesh.period;
+  CHECK(inside);
   // mean normal stress over the shear stage against the target
   const auto nf = read1(f, "/normal_force"), stage = read1(f, "/stage");
   double sum = 0;
@@ -133,6 +137,7 @@ TEST_CASE("tiny scene reruns give byte-identical HDF5 files, also on another thr
     fs::create_directories(d);
     solver::SolverParams p;
     p.parallel_min = 0;
+    p.flush_samples = 2; // exercise the deterministic flushes
     omp_set_num_threads(threads);
     solver::Solver sv(T.b.mesh, T.s, p);
     solver::RunOptions o;

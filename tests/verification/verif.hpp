@@ -1,0 +1,80 @@
+// Shared pieces of the verification tests: scene loading, node-set means and
+// the one-line report every case prints (measured value, reference, error,
+// tolerance), so that docs/verification.md can quote the output verbatim.
+#pragma once
+
+#include "gouge/mesh/build.hpp"
+#include "gouge/scene/scene.hpp"
+#include "gouge/solver/solver.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gouge::verif {
+
+/// A scene from data/verification/, resolved.
+inline scene::Scene load_scene(const std::string& name) {
+  return scene::load(std::string(GOUGE_SOURCE_DIR) + "/data/verification/" + name + ".toml");
+}
+
+/// Scene, its mesh and a solver on them, kept together: the solver holds
+/// references to both, so they live on the heap and never move.
+struct Case {
+  scene::Scene scene;
+  mesh::Built built;
+  std::unique_ptr<solver::Solver> sv;
+  Case(const scene::Scene& s, const solver::SolverParams& p = {})
+      : scene(s), built(mesh::build_mesh(scene)) {
+    scene.run.threads = 1;
+    sv = std::make_unique<solver::Solver>(built.mesh, scene, p);
+  }
+  const std::vector<int32_t>& set(const std::string& n) const { return built.mesh.node_sets.at(n); }
+};
+
+/// Mass-weighted mean velocity of a node set [m/s].
+inline void mean_velocity(const solver::Solver& s, const std::vector<int32_t>& nodes, double& vx,
+                          double& vy) {
+  double m = 0;
+  vx = vy = 0;
+  for (int32_t i : nodes) {
+    m += s.mass[i];
+    vx += s.mass[i] * s.vx[i];
+    vy += s.mass[i] * s.vy[i];
+  }
+  vx /= m;
+  vy /= m;
+}
+
+inline double set_mass(const solver::Solver& s, const std::vector<int32_t>& nodes) {
+  double m = 0;
+  for (int32_t i : nodes) m += s.mass[i];
+  return m;
+}
+
+/// Prints "[case] what: measured M, reference R, error E (tolerance T)".
+inline void report(const std::string& tag, const std::string& what, double measured,
+                   double reference, double err, double tol) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "[%s] %s: measured %.6g, reference %.6g, error %.3g %% (tolerance %.3g %%)",
+                tag.c_str(), what.c_str(), measured, reference, 100 * err, 100 * tol);
+  std::cout << buf << std::endl;
+}
+
+/// Least-squares slope of y against x.
+inline double slope(const std::vector<double>& x, const std::vector<double>& y) {
+  const double n = double(x.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sx += x[i];
+    sy += y[i];
+    sxx += x[i] * x[i];
+    sxy += x[i] * y[i];
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+} // namespace gouge::verif

@@ -4,6 +4,7 @@
 
 #include "gouge/mesh/build.hpp"
 #include "gouge/mesh/io.hpp"
+#include "gouge/mesh/outputs.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/solver.hpp"
 
@@ -42,7 +43,7 @@ void add_run(CLI::App& app, Action& action) {
       } else {
         std::fprintf(stderr, "gouge run: %s missing, meshing the scene first\n", msh.c_str());
         mesh::Built b = mesh::build_mesh(s);
-        mesh::write_msh(b.mesh, msh);
+        mesh::write_outputs(b, dir); // the same four files as `gouge mesh`
         m = std::move(b.mesh);
       }
       const int nt =

@@ -244,6 +244,22 @@ void validate_gouge(Reader& r) {
     fail(where("geometry.roughness.wavelength"),
          "a roughness wavelength below two interface elements (" + num(2 * g.interface_size) +
              " m) cannot be meshed");
+  if ((g.roughness.profile == "sawtooth" || g.roughness.profile == "sinusoid") && g.periodic &&
+      !is_multiple(g.layer_length, g.roughness.wavelength)) {
+    double n = std::max(1.0, std::round(g.layer_length / g.roughness.wavelength));
+    fail(where("geometry.roughness.wavelength"),
+         "a periodic cell must hold a whole number of roughness periods; the nearest valid "
+         "wavelength is " + num(g.layer_length / n) + " m");
+  }
+  // The sawtooth's kinks (every half wavelength) must be face nodes, or the
+  // mesh clips its tips.
+  if (g.roughness.profile == "sawtooth" && !is_multiple(0.5 * g.roughness.wavelength, g.interface_size)) {
+    double k = std::max(1.0, std::round(0.5 * g.roughness.wavelength / g.interface_size));
+    fail(where("geometry.roughness.wavelength"),
+         "half a sawtooth wavelength must be a whole number of interface elements (" +
+             num(g.interface_size) + " m) so that its tips are mesh nodes; the nearest valid "
+             "wavelength is " + num(2 * k * g.interface_size) + " m");
+  }
   if (g.roughness.profile == "self_affine" && g.roughness.wavelength > g.layer_length)
     fail(where("geometry.roughness.wavelength"),
          "the shortest self-affine wavelength must not exceed the layer length");

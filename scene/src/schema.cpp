@@ -432,7 +432,7 @@ const Table<Scene>& scene_table() {
            "half peak-to-peak height (sawtooth, sinusoid) or rms height (self_affine)",
            [](Scene& s) -> double& { return s.geometry.roughness.amplitude; });
     mark(G);
-    t.real("geometry.roughness.wavelength", "m", 2e-3, 0, true, 10, false,
+    t.real("geometry.roughness.wavelength", "m", 2.4e-3, 0, true, 10, false,
            "period (sawtooth, sinusoid) or shortest wavelength (self_affine)",
            [](Scene& s) -> double& { return s.geometry.roughness.wavelength; });
     mark(G);

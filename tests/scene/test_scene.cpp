@@ -119,6 +119,10 @@ TEST_CASE("out-of-range values say what is allowed", "[scene][bad-input]") {
   CHECK(ring.find("6 K^2") != std::string::npos);
   auto far = error_of("[sensors]\nfarfield = [[0.01, 0.0]]\n");
   CHECK(far.find("not inside a block") != std::string::npos);
+  auto tips = error_of("[geometry.roughness]\nwavelength = 1.2e-3\n");
+  CHECK(tips.find("tips are mesh nodes") != std::string::npos);
+  auto periods = error_of("[geometry.roughness]\nwavelength = 2.16e-3\n");
+  CHECK(periods.find("whole number of roughness periods") != std::string::npos);
   auto grid = error_of("[geometry]\nlayer_length = 0.0241\n");
   CHECK(grid.find("nearest valid length") != std::string::npos);
 }

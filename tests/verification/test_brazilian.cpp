@@ -15,6 +15,7 @@ struct CentreStress {
   double sxx = 0, syy = 0;
   std::size_t triangles = 0;
   double sxx_ref = 0, syy_ref = 0;
+  double sxx_max = -1e300, syy_min = 1e300; ///< extremes over the centre triangles, final state
 };
 
 CentreStress run_disk(int triangles, const std::string& pattern) {
@@ -43,6 +44,7 @@ CentreStress run_disk(int triangles, const std::string& pattern) {
     sv.step();
     if (sv.t < t_avg) continue;
     double a = 0, sxx = 0, syy = 0;
+    const bool last = sv.t >= s.run.duration;
     for (int32_t e : els) {
       double X[3], Y[3], VX[3] = {0, 0, 0}, VY[3] = {0, 0, 0};
       for (int k = 0; k < 3; ++k) {
@@ -54,6 +56,10 @@ CentreStress run_disk(int triangles, const std::string& pattern) {
       sxx += sv.ref[e].area * o.s[0];
       syy += sv.ref[e].area * o.s[1];
       a += sv.ref[e].area;
+      if (last) {
+        out.sxx_max = std::max(out.sxx_max, o.s[0]);
+        out.syy_min = std::min(out.syy_min, o.s[1]);
+      }
     }
     out.sxx += sxx / a;
     out.syy += syy / a;
@@ -101,11 +107,11 @@ TEST_CASE("Brazilian disk: the 24-triangle fan's centre stress, a measured figur
   // prints the figure, and checks that the run produced a finite, loaded state.
   for (int n : {24, 96}) {
     const CentreStress r = run_disk(n, "fan");
-    const double e_x = std::fabs(r.sxx - r.sxx_ref) / std::fabs(r.sxx_ref);
-    const double e_y = std::fabs(r.syy - r.syy_ref) / std::fabs(r.syy_ref);
     const std::string tag = "brazilian fan " + std::to_string(n);
-    verif::report(tag, "mean sigma_xx of the wedges [Pa]", r.sxx, r.sxx_ref, e_x, 1e300);
-    verif::report(tag, "mean sigma_yy of the wedges [Pa]", r.syy, r.syy_ref, e_y, 1e300);
+    verif::figure(tag, "area-mean sigma_xx of the wedges [Pa]", r.sxx, r.sxx_ref);
+    verif::figure(tag, "area-mean sigma_yy of the wedges [Pa]", r.syy, r.syy_ref);
+    verif::figure(tag, "largest wedge sigma_xx [Pa]", r.sxx_max, r.sxx_ref);
+    verif::figure(tag, "most compressive wedge sigma_yy [Pa]", r.syy_min, r.syy_ref);
     CHECK(std::isfinite(r.sxx));
     CHECK(r.syy < 0);
   }

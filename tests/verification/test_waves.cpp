@@ -27,6 +27,7 @@ double peak_time(const std::vector<double>& t, const std::vector<double>& v) {
 struct WaveResult {
   double speed, elements_per_wavelength;
   long steps;
+  double courant, courant_element; ///< c dt / h in use, and with dt from the elements alone
 };
 
 /// Runs the scene with every cell count times `refine` and picks the pulse peak
@@ -57,7 +58,8 @@ WaveResult run_wave(const std::string& name, int refine, int comp, double c_ref)
   const double t1 = peak_time(t, v[0]), t2 = peak_time(t, v[1]);
   const double h = plate.size[0] / plate.cells[0];
   const auto& ld = s.loads.at(0);
-  return {(xr[1] - xr[0]) / (t2 - t1), c_ref * ld.duration / h, sv.nstep};
+  return {(xr[1] - xr[0]) / (t2 - t1), c_ref * ld.duration / h, sv.nstep, c_ref * sv.dt / h,
+          c_ref * s.run.dt_safety * sv.dt_element / h};
 }
 
 void wave_case(const std::string& name, int comp, const char* label) {
@@ -75,6 +77,8 @@ void wave_case(const std::string& name, int comp, const char* label) {
     std::snprintf(what, sizeof what, "%s speed at %.0f elements per wavelength (%ld steps)", label,
                   r.elements_per_wavelength, r.steps);
     verif::report(name, what, r.speed, c_ref, e, tol);
+    std::cout << "[" << name << "] Courant number c dt / h = " << r.courant
+              << " (dt from the elements alone would give " << r.courant_element << ")" << std::endl;
     err.push_back(e);
     lh.push_back(std::log(1.0 / r.elements_per_wavelength));
   }

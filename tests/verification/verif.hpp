@@ -64,6 +64,22 @@ inline void report(const std::string& tag, const std::string& what, double measu
   std::cout << buf << std::endl;
 }
 
+/// Prints "[case] what: measured M (reference R, deviation E %)": a figure with
+/// no tolerance. reference = 0: the measured value alone.
+inline void figure(const std::string& tag, const std::string& what, double measured,
+                   double reference = 0) {
+  char buf[512];
+  if (reference == 0)
+    std::snprintf(buf, sizeof buf, "[%s] %s: measured %.6g (a figure, no tolerance)", tag.c_str(),
+                  what.c_str(), measured);
+  else
+    std::snprintf(buf, sizeof buf,
+                  "[%s] %s: measured %.6g (reference %.6g, deviation %.3g %%; a figure, no tolerance)",
+                  tag.c_str(), what.c_str(), measured, reference,
+                  100 * std::fabs(measured - reference) / std::fabs(reference));
+  std::cout << buf << std::endl;
+}
+
 /// Least-squares slope of y against x.
 inline double slope(const std::vector<double>& x, const std::vector<double>& y) {
   const double n = double(x.size());

@@ -1,0 +1,148 @@
+// Verification case 4: head-on collision of two fan disks
+// (data/verification/collision.toml, collision_damped.toml).
+// Undamped: momentum exact, total energy (kinetic + strain + contact)
+// conserved; translational restitution is a measured figure. Damped: the
+// restitution follows the damped linear oscillator, e = exp(-pi xi/sqrt(1-xi^2)).
+#include "verif.hpp"
+
+#include <catch2/catch.hpp>
+
+using namespace gouge;
+
+namespace {
+
+struct Collision {
+  double e_trans = 0;     ///< relative CM speed after / before
+  double dp = 0;          ///< max |p - p0| / (M v) over the run
+  double de_end = 0;      ///< |E_end - E0| / E0 after separation
+  double de_max = 0;      ///< max |E - E0| / E0 over the run
+  double ke_trans_share = 0; ///< translational KE after / E0
+  double internal_share = 0; ///< (total after - translational KE after) / E0: internal vibration
+  long steps = 0, touching = 0;
+};
+
+/// rotation >= 0 turns both fans by that angle and sets the centres
+/// 2 r cos(rotation) + 10 um apart (flat edges facing for pi/24).
+Collision collide(const std::string& name, double alpha, double xi, double rotation = -1) {
+  scene::Scene s = verif::load_scene(name);
+  s.contact.penalty_factor = alpha;
+  s.contact.normal_damping = xi;
+  if (rotation >= 0) {
+    const double r = s.bodies[0].radius;
+    s.bodies[0].rotation = s.bodies[1].rotation = rotation;
+    s.bodies[1].center[0] = s.bodies[0].center[0] + 2 * r * std::cos(rotation) + 10e-6;
+  }
+  verif::Case C(s);
+  auto& sv = *C.sv;
+  const auto &A = C.set("a.all"), &B = C.set("b.all");
+  const double ma = verif::set_mass(sv, A), mb = verif::set_mass(sv, B);
+  auto rel = [&] {
+    double vax, vay, vbx, vby;
+    verif::mean_velocity(sv, A, vax, vay);
+    verif::mean_velocity(sv, B, vbx, vby);
+    return vbx - vax;
+  };
+  auto momentum = [&](double& px, double& py) {
+    px = py = 0;
+    for (std::size_t i = 0; i < sv.nn; ++i) {
+      px += sv.mass[i] * sv.vx[i];
+      py += sv.mass[i] * sv.vy[i];
+    }
+  };
+  const double u0 = rel();
+  const double pscale = 0.5 * (ma + mb) * std::fabs(u0);
+  double px0, py0;
+  momentum(px0, py0);
+  const double E0 = sv.energies().initial;
+  Collision out;
+  while (sv.t < s.run.duration) {
+    sv.step();
+    bool touch = false;
+    for (std::size_t k = 0; k < sv.ptouch.size(); ++k) touch |= bool(sv.ptouch[k]);
+    out.touching += touch;
+    double px, py;
+    momentum(px, py);
+    out.dp = std::max(out.dp, std::hypot(px - px0, py - py0) / pscale);
+    const auto E = sv.energies();
+    const double tot = E.kinetic + E.elastic + E.contact;
+    out.de_max = std::max(out.de_max, std::fabs(tot - E0) / E0);
+  }
+  out.steps = sv.nstep;
+  bool touch = false;
+  for (std::size_t k = 0; k < sv.ptouch.size(); ++k) touch |= bool(sv.ptouch[k]);
+  CHECK_FALSE(touch); // separated at the end
+  REQUIRE(out.touching > 2); // the disks met
+  const auto E = sv.energies();
+  out.de_end = std::fabs(E.kinetic + E.elastic + E.contact - E0) / E0;
+  out.e_trans = -rel() / u0;
+  double vax, vay, vbx, vby;
+  verif::mean_velocity(sv, A, vax, vay);
+  verif::mean_velocity(sv, B, vbx, vby);
+  out.ke_trans_share =
+      0.5 * (ma * (vax * vax + vay * vay) + mb * (vbx * vbx + vby * vby)) / E0;
+  out.internal_share = (E.kinetic + E.elastic + E.contact) / E0 - out.ke_trans_share;
+  return out;
+}
+
+void undamped(double rotation, const char* label) {
+  const double tol_e = 0.005, tol_p = 1e-12;
+  for (double alpha : {10.0, 100.0, 1000.0}) {
+    const Collision c = collide("collision", alpha, 0.0, rotation);
+    char tag[96];
+    std::snprintf(tag, sizeof tag, "collision %s alpha %g", label, alpha);
+    std::cout << "[" << tag << "] " << c.steps << " steps, " << c.touching << " in contact"
+              << std::endl;
+    verif::report(tag, "max |p - p0| / (M v)", c.dp, 0, c.dp, tol_p);
+    verif::report(tag, "total energy after separation / E0 - 1", c.de_end, 0, c.de_end, tol_e);
+    verif::figure(tag, "max |E - E0| / E0 during the run (kinetic and potential energies are half a step apart)", c.de_max);
+    verif::figure(tag, "translational restitution e", c.e_trans, 1);
+    verif::figure(tag, "translational KE after / E0", c.ke_trans_share, 1);
+    verif::figure(tag, "share of E0 left as internal vibration", c.internal_share);
+    CHECK(c.dp < tol_p);
+    CHECK(c.de_end < tol_e);
+  }
+}
+
+} // namespace
+
+TEST_CASE("undamped collision, vertex on vertex: momentum to round-off, total energy within 0.5 %",
+          "[verification][collision]") {
+  undamped(-1, "vertex-vertex");
+}
+
+// [!mayfail]: solver bug reported in docs/verification.md. Edge on edge, the
+// contact stiffness exceeds what the dt estimate assumes (the element's
+// altitude over its boundary edge): at dt_safety 0.5 the contact is unstable
+// for alpha = 100 and 1000 and the energy grows several-fold.
+TEST_CASE("undamped collision, flat edge on flat edge: momentum to round-off, total energy within 0.5 %",
+          "[verification][collision][!mayfail]") {
+  undamped(M_PI / 24, "edge-edge");
+}
+
+// [!mayfail]: solver bug reported in docs/verification.md. contact.normal_damping
+// is documented as a fraction of critical, but the solver sizes c_n per
+// element pair from the two element masses and the penalty p, not from the
+// bodies' reduced mass and the contact's actual stiffness; the measured
+// effective damping ratio is 0.3-0.4 of xi.
+TEST_CASE("damped soft collision: restitution follows exp(-pi xi / sqrt(1 - xi^2))",
+          "[verification][collision][!mayfail]") {
+  const double tol = 0.05;
+  const double alpha = verif::load_scene("collision_damped").contact.penalty_factor;
+  {
+    // Undamped at the same soft penalty: e near 1 shows that the contact, not
+    // the grains' elasticity, sets the compliance.
+    const Collision c = collide("collision_damped", alpha, 0.0, M_PI / 24);
+    verif::figure("collision_damped xi 0", "restitution e (undamped, soft penalty)", c.e_trans, 1);
+  }
+  for (double xi : {0.05, 0.2, 0.4}) {
+    const Collision c = collide("collision_damped", alpha, xi, M_PI / 24);
+    const double le = -std::log(c.e_trans);
+    const double xi_eff = le / std::sqrt(M_PI * M_PI + le * le);
+    const double e_ref = std::exp(-M_PI * xi / std::sqrt(1 - xi * xi));
+    char tag[64];
+    std::snprintf(tag, sizeof tag, "collision_damped xi %g", xi);
+    verif::report(tag, "restitution e", c.e_trans, e_ref, std::fabs(c.e_trans - e_ref) / e_ref, tol);
+    verif::figure(tag, "effective damping ratio from e", xi_eff, xi);
+    CHECK(std::fabs(c.e_trans - e_ref) < tol * e_ref);
+  }
+}

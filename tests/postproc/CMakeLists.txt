@@ -4,7 +4,8 @@
 file(GLOB TEST_POSTPROC_SRC CONFIGURE_DEPENDS *.cpp)
 add_executable(test_postproc ${TEST_POSTPROC_SRC})
 target_link_libraries(test_postproc PRIVATE gouge_postproc gouge_test_main)
-catch_discover_tests(test_postproc PROPERTIES LABELS unit)
+# Renders start a private Xvfb: one such test at a time.
+catch_discover_tests(test_postproc PROPERTIES LABELS unit RESOURCE_LOCK xvfb)
 # The interrupted-file tests edit HDF5 files directly.
 target_include_directories(test_postproc PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(test_postproc PRIVATE ${HDF5_C_LIBRARIES})
@@ -13,5 +14,5 @@ target_link_libraries(test_postproc PRIVATE ${HDF5_C_LIBRARIES})
 if(TARGET gouge)
   add_test(NAME postproc.cli_bad_input
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_postproc.sh $<TARGET_FILE:gouge> ${CMAKE_BINARY_DIR}/test-out/postproc-cli)
-  set_tests_properties(postproc.cli_bad_input PROPERTIES LABELS unit)
+  set_tests_properties(postproc.cli_bad_input PROPERTIES LABELS unit RESOURCE_LOCK xvfb)
 endif()

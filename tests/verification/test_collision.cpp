@@ -16,6 +16,7 @@ struct Collision {
   double dp = 0;          ///< max |p - p0| / (M v) over the run
   double de_end = 0;      ///< |E_end - E0| / E0 after separation
   double de_max = 0;      ///< max |E - E0| / E0 over the run
+  double de_max_c = 0;    ///< the same with the kinetic energy centred on the potentials' time
   double ke_trans_share = 0; ///< translational KE after / E0
   double internal_share = 0; ///< (total after - translational KE after) / E0: internal vibration
   long steps = 0, touching = 0;
@@ -55,6 +56,7 @@ Collision collide(const std::string& name, double alpha, double xi, double rotat
   momentum(px0, py0);
   const double E0 = sv.energies().initial;
   Collision out;
+  double k_prev = -1, u_prev = 0; // kinetic at t - dt/2 and potentials at t, one step back
   while (sv.t < s.run.duration) {
     sv.step();
     bool touch = false;
@@ -66,6 +68,12 @@ Collision collide(const std::string& name, double alpha, double xi, double rotat
     const auto E = sv.energies();
     const double tot = E.kinetic + E.elastic + E.contact;
     out.de_max = std::max(out.de_max, std::fabs(tot - E0) / E0);
+    // After a step the kinetic energy belongs to t - dt/2 and the potentials to
+    // t; the mean of two successive kinetic energies is centred on the earlier t.
+    if (k_prev >= 0)
+      out.de_max_c = std::max(out.de_max_c, std::fabs(0.5 * (k_prev + E.kinetic) + u_prev - E0) / E0);
+    k_prev = E.kinetic;
+    u_prev = E.elastic + E.contact;
   }
   out.steps = sv.nstep;
   bool touch = false;
@@ -95,11 +103,14 @@ void undamped(double rotation, const char* label) {
     verif::report(tag, "max |p - p0| / (M v)", c.dp, 0, c.dp, tol_p);
     verif::report(tag, "total energy after separation / E0 - 1", c.de_end, 0, c.de_end, tol_e);
     verif::figure(tag, "max |E - E0| / E0 during the run (kinetic and potential energies are half a step apart)", c.de_max);
+    verif::report(tag, "max |E - E0| / E0 during the run, kinetic energy time-centred", c.de_max_c, 0,
+                  c.de_max_c, tol_e);
     verif::figure(tag, "translational restitution e", c.e_trans, 1);
     verif::figure(tag, "translational KE after / E0", c.ke_trans_share, 1);
     verif::figure(tag, "share of E0 left as internal vibration", c.internal_share);
     CHECK(c.dp < tol_p);
     CHECK(c.de_end < tol_e);
+    CHECK(c.de_max_c < tol_e);
   }
 }
 

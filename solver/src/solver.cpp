@@ -362,9 +362,10 @@ void Solver::rebuild_contacts() {
     const double ma = erho[a] * ref[a].area, mb = erho[b] * ref[b].area;
     L.cn = 2 * c.normal_damping * std::sqrt(L.p * ma * mb / (ma + mb));
     const auto ka = mesh.bodies[mesh.body[a]].kind, kb = mesh.bodies[mesh.body[b]].kind;
-    const bool grain_a = ka == mesh::BodyKind::gouge || ka == mesh::BodyKind::disk;
-    const bool grain_b = kb == mesh::BodyKind::gouge || kb == mesh::BodyKind::disk;
-    L.mu = (grain_a && grain_b) ? c.friction_grain : c.friction_block;
+    // friction_block is the grain-formation value; every other pair (grains,
+    // and the bodies of a verification scene) takes friction_grain.
+    const bool formation = ka == mesh::BodyKind::formation || kb == mesh::BodyKind::formation;
+    L.mu = formation ? c.friction_block : c.friction_grain;
   }
   cadj_start.assign(ne + 1, 0);
   for (std::size_t k = 0; k < n; ++k) {

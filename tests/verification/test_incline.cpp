@@ -59,13 +59,11 @@ TEST_CASE("block on an incline slides with a = g (sin - mu cos) and sticks when 
   }
 }
 
-// [!mayfail]: solver bug reported in docs/verification.md. The scene schema
-// says contact.friction_grain acts "between grains (and between verification
-// bodies)", and contact.friction_block cannot be set in a bodies scene; but the
-// solver uses friction_grain only when both triangles belong to disks, so two
-// rectangles always slide with the default friction_block = 0.3.
+// contact.friction_grain acts between every pair of bodies of a verification
+// scene (friction_block is the grain-formation value and cannot be set there).
+// This once failed: two rectangles slid with the default friction_block = 0.3.
 TEST_CASE("friction_grain is the friction coefficient between two rectangles of a bodies scene",
-          "[verification][friction][!mayfail]") {
+          "[verification][friction]") {
   const double mu = 0.5, theta = 30 * M_PI / 180;
   const double g = std::hypot(verif::load_scene("incline").gravity[0],
                               verif::load_scene("incline").gravity[1]);

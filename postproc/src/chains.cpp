@@ -10,20 +10,6 @@
 
 namespace gouge::postproc {
 namespace {
-struct UF {
-  std::vector<int32_t> p;
-  explicit UF(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
-  int32_t find(int32_t a) {
-    while (p[a] != a)
-      a = p[a] = p[p[a]];
-    return a;
-  }
-  void join(int32_t a, int32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) p[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // Number of separate intervals after merging those closer than gap; with a
 // period L > 0 the intervals lie on a circle. Fills the strand centres.
@@ -97,7 +83,7 @@ ChainAnalysis find_chains(const ChainInput& in, const ChainParams& p) {
   }
 
   // Links: shared nodes (within a grain: grains share no nodes), contacts.
-  UF uf(ne);
+  UnionFind uf(ne);
   std::vector<int32_t> node_last(in.x.size(), -1);
   for (std::size_t e = 0; e < ne; ++e) {
     if (!above[e]) continue;

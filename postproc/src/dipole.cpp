@@ -18,20 +18,6 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-struct UnionFind {
-  std::vector<int32_t> p;
-  explicit UnionFind(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
-  int32_t find(int32_t a) {
-    while (p[a] != a)
-      a = p[a] = p[p[a]];
-    return a;
-  }
-  void join(int32_t a, int32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) p[std::max(a, b)] = std::min(a, b);
-  }
-};
 } // namespace
 
 DipoleField dipole_field(const SensorGrid& g, const PairingParams& p) {

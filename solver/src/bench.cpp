@@ -1,9 +1,12 @@
 // Shear-stage benchmark (see bench.hpp).
 #include "gouge/solver/bench.hpp"
 
+#include "gouge/mesh/build.hpp"
+
 #include <omp.h>
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -116,6 +119,44 @@ mesh::Mesh tile(const Solver& sv, int k, std::vector<double> state[4]) {
       t.periodic_pairs.emplace_back(sl + int32_t(r * nn), ma + int32_t(((r + 1) % k) * nn));
   }
   return t;
+}
+
+void bench_table(const scene::Scene& s, long steps, const std::vector<int>& scales,
+                 const std::vector<int>& threads, double max_cons) {
+  std::printf("%ld timed shear steps after an untimed consolidation (criterion or t = %.3g s)\n",
+              steps, max_cons);
+  const mesh::Built b = mesh::build_mesh(s);
+  Solver base(b.mesh, s);
+  consolidate(base, max_cons);
+  std::printf("consolidated 1x cell to t = %.4g s (stage %d), dt = %.4g s\n", base.t, base.stage,
+              base.dt);
+  std::printf("%-6s %-8s %-7s %-7s %-12s %-12s %-9s %-9s %-34s %s\n", "scale", "elements", "disks",
+              "threads", "elem-st/s", "grain-el/s", "pairs/st", "touch/st",
+              "elements/detect/contact/update %", "B/elem");
+  for (int k : scales) {
+    std::vector<double> st[4];
+    const mesh::Mesh tm = tile(base, k, st);
+    scene::Scene sk = s;
+    sk.geometry.layer_length *= k;
+    Solver sv(tm, sk);
+    sv.x = st[0];
+    sv.y = st[1];
+    sv.vx = st[2];
+    sv.vy = st[3];
+    sv.set_stage(1);
+    for (int t : threads) {
+      const auto r = bench_shear(sv, steps, t);
+      const double tot = r.time.elements + r.time.detection + r.time.contact + r.time.update;
+      std::printf("%-6d %-8zu %-7zu %-7d %-12.3g %-12.3g %-9.0f %-9.0f %5.1f / %5.1f / %5.1f / "
+                  "%5.1f        %.0f\n",
+                  k, r.elements, b.disks.size() * std::size_t(k), t, r.elem_steps_per_s,
+                  r.grain_elem_steps_per_s, r.pairs_per_step, r.touching_per_step,
+                  100 * r.time.elements / tot, 100 * r.time.detection / tot,
+                  100 * r.time.contact / tot, 100 * r.time.update / tot, r.bytes_per_element);
+      std::fflush(stdout);
+    }
+  }
+  std::printf("peak RSS %.1f MB\n", double(peak_rss_bytes()) / 1048576.0);
 }
 
 } // namespace gouge::solver

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -41,5 +43,22 @@ double circular_mean(const std::vector<double>& x, const std::vector<double>& w,
 
 /// Mean and sample standard deviation of the finite entries (NaN if none; sd 0 for one).
 void mean_sd(const std::vector<double>& v, double& mean, double& sd);
+
+/// Disjoint sets over 0..n-1 with path halving; the smaller index becomes
+/// the root, so cluster labels do not depend on the order of joins.
+struct UnionFind {
+  std::vector<int32_t> p;
+  explicit UnionFind(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
+  int32_t find(int32_t a) {
+    while (p[a] != a)
+      a = p[a] = p[p[a]];
+    return a;
+  }
+  void join(int32_t a, int32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) p[a > b ? a : b] = a < b ? a : b;
+  }
+};
 
 } // namespace gouge::postproc

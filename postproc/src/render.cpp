@@ -55,7 +55,13 @@ XServer::XServer() {
   const char* d = std::getenv("DISPLAY");
   if (d && *d) return;
   std::string why = "Xvfb could not be started (is the xvfb package installed?)";
-  for (int n = 90; n < 190; ++n) {
+  // Start the search at a display number drawn from the process id: a
+  // server of a process that has just exited may still be shutting down on
+  // a low number, and its exit removes the socket and lock files of that
+  // number, which broke a new server started there ("bad X server
+  // connection" from VTK in back-to-back test processes).
+  const int first = 100 + int((unsigned(getpid()) * 7919u) % 20000u);
+  for (int n = first; n < first + 100; ++n) {
     const std::string sock = "/tmp/.X11-unix/X" + std::to_string(n),
                       lock = "/tmp/.X" + std::to_string(n) + "-lock";
     if (path_exists(sock) || path_exists(lock)) continue;

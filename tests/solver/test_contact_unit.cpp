@@ -175,7 +175,7 @@ double slider_velocity(double T_over_muN, double& a_expected, double& mass) {
   const double w = 2e-3, h = 1e-3;
   test::add_rect(M, S, "base", -2e-3, -1e-3, 8e-3, 1e-3, 16, 2, true);
   test::add_rect(M, S, "slider", 0, 0.0, w, h, 4, 2);
-  S.contact.friction_block = 0.4;
+  S.contact.friction_grain = 0.4; // every pair of a bodies scene
   S.contact.normal_damping = 0.5;
   S.contact.penalty_factor = 30;
   S.materials["m"].damping = 0.2;

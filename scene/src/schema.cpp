@@ -568,6 +568,53 @@ const Table<Scene>& scene_table() {
         [](Scene& s, int64_t v) { s.run.threads = int(v); },
         [](Scene& s) { return int64_t(s.run.threads); });
     mark(GB);
+
+    // solver ------------------------------------------------------------------
+    // Numerical controls, measured in docs/solver-notes.md.
+    t.real("solver.consolidation_min_fraction", "-", 0.2, 0, false, 1, false,
+           "share of drive.consolidation_time before the kinetic-energy test may end consolidation",
+           [](Scene& s) -> double& { return s.solver.consolidation_min_fraction; });
+    mark(G);
+    t.real("solver.consolidation_damping", "1/s", -1, -1, false, inf, true,
+           "mass-proportional damping during consolidation; -1 = 50 / drive.consolidation_time",
+           [](Scene& s) -> double& { return s.solver.consolidation_damping; });
+    mark(G);
+    t.real("solver.consolidation_local_damping", "-", 0.7, 0, false, 1, true,
+           "Cundall local damping during consolidation (each free node's force reduced by "
+           "alpha |f| against its velocity)",
+           [](Scene& s) -> double& { return s.solver.consolidation_local_damping; });
+    mark(G);
+    t.real("solver.shear_damping", "1/s", 0, 0, false, inf, true,
+           "mass-proportional damping during shear (gouge) or the whole run (bodies)",
+           [](Scene& s) -> double& { return s.solver.shear_damping; });
+    mark(GB);
+    t.real("solver.energy_growth_factor", "-", 10, 1, true, inf, true,
+           "the run stops when stored energy exceeds this factor times (initial energy + |work|)",
+           [](Scene& s) -> double& { return s.solver.energy_growth_factor; });
+    mark(GB);
+    t.integer(
+        "solver.check_interval", "steps", 50, 1, 1000000, "period of the NaN / Inf scan",
+        [](Scene& s, int64_t v) { s.solver.check_interval = int(v); },
+        [](Scene& s) { return int64_t(s.solver.check_interval); });
+    mark(GB);
+    t.integer(
+        "solver.parallel_min", "elements", 16384, 0, int64_t(1) << 40,
+        "scenes with fewer elements run on one thread (2 threads paid off only at ~80k "
+        "elements on the shared 2-core machine)",
+        [](Scene& s, int64_t v) { s.solver.parallel_min = v; },
+        [](Scene& s) { return s.solver.parallel_min; });
+    mark(GB);
+    t.boolean("solver.contact_dt_min_altitude", false,
+              "contact frequency (2/h) sqrt(alpha E / rho) from each element's smallest altitude "
+              "(physics.md) instead of its altitude over the boundary edge",
+              [](Scene& s) -> bool& { return s.solver.contact_dt_min_altitude; });
+    mark(GB);
+    t.integer(
+        "solver.flush_samples", "samples", 200, 0, int64_t(1) << 40,
+        "flush the HDF5 files every this many sensor samples (deterministic); 0 = off",
+        [](Scene& s, int64_t v) { s.solver.flush_samples = v; },
+        [](Scene& s) { return s.solver.flush_samples; });
+    mark(GB);
     return t;
   }();
   return t;

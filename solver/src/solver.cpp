@@ -62,6 +62,21 @@ double time_function(const scene::Load& l, double t) {
                            "' (constant, ramp, ricker or halfsine)");
 }
 
+SolverParams::SolverParams() : SolverParams(scene::defaults()) {}
+
+SolverParams::SolverParams(const scene::Scene& s)
+    : consolidation_min_fraction(s.solver.consolidation_min_fraction),
+      energy_growth_factor(s.solver.energy_growth_factor),
+      check_interval(s.solver.check_interval),
+      consolidation_damping(s.solver.consolidation_damping),
+      consolidation_local_damping(s.solver.consolidation_local_damping),
+      shear_damping(s.solver.shear_damping),
+      parallel_min(long(s.solver.parallel_min)),
+      contact_dt_min_altitude(s.solver.contact_dt_min_altitude),
+      flush_samples(long(s.solver.flush_samples)) {}
+
+Solver::Solver(const mesh::Mesh& m, const scene::Scene& s) : Solver(m, s, SolverParams(s)) {}
+
 Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p)
     : mesh(m), scene(s), prm(p) {
   build(p);

@@ -90,6 +90,19 @@ struct Run {
   int threads{};           ///< 0 = all cores
 };
 
+/// Numerical controls of the solver ([solver] table; solver/README.md).
+struct SolverSettings {
+  double consolidation_min_fraction{}; ///< [-] of consolidation_time before the KE test may end it
+  double consolidation_damping{};      ///< [1/s] mass damping in consolidation; < 0 = 50 / consolidation_time
+  double consolidation_local_damping{};///< [-] Cundall local damping in consolidation
+  double shear_damping{};              ///< [1/s] mass damping in shear
+  double energy_growth_factor{};       ///< [-] blow-up threshold on stored energy
+  int check_interval{};                ///< [steps] NaN / Inf scan period
+  int64_t parallel_min{};              ///< [elements] smaller scenes run on one thread
+  bool contact_dt_min_altitude{};      ///< contact frequency from the smallest altitude
+  int64_t flush_samples{};             ///< [samples] deterministic HDF5 flush period; 0 = off
+};
+
 // ---- kind = "bodies" ------------------------------------------------------
 
 struct BodySpec {
@@ -135,6 +148,7 @@ struct Scene {
   Sensors sensors;
   Output output;
   Run run;
+  SolverSettings solver;
 
   std::map<std::string, Material> materials; ///< kind = bodies
   std::vector<BodySpec> bodies;

@@ -20,32 +20,28 @@
 
 namespace gouge::solver {
 
-/// Solver-side parameters not (yet) in the scene schema (solver/README.md).
+/// The solver's numerical controls. They are declared once, in the scene
+/// schema's [solver] table (scene/src/schema.cpp, docs/scene-format.md); this
+/// struct only carries them, plus one knob for tests.
 struct SolverParams {
-  double consolidation_min_fraction = 0.2; ///< [-] of drive.consolidation_time before KE may end it
-  double energy_growth_factor = 10; ///< [-] mech. energy above factor x (E0 + |work|) is a blow-up
-  int check_interval = 50;          ///< [steps] NaN / Inf scan period
-  double dt_override = 0;           ///< [s] > 0 replaces the estimate (tests)
+  SolverParams();                               ///< the declared defaults
+  explicit SolverParams(const scene::Scene& s); ///< the scene's [solver] table
+  double consolidation_min_fraction; ///< [-] of drive.consolidation_time before KE may end it
+  double energy_growth_factor;       ///< [-] mech. energy above factor x (E0 + |work|) is a blow-up
+  int check_interval;                ///< [steps] NaN / Inf scan period
   /// Mass-proportional damping rate during consolidation [1/s]; < 0 picks
-  /// c_p / (H + 2 T) of the lower block (about critical for the stack's first mode).
-  /// (< 0: 50 / drive.consolidation_time, so that even a free rattler's kinetic
-  /// energy falls by e^-100 before the cap)
-  double consolidation_damping = -1;
-  /// Cundall's local (non-viscous) damping during consolidation [-]: each free
-  /// node's force is reduced by alpha |f| against its velocity; 0 = off.
-  double consolidation_local_damping = 0.7;
-  double shear_damping = 0; ///< same during shear [1/s] (0: none)
-  /// Scenes with fewer elements run on one thread: on the shared 2-core
-  /// machine 2 threads only paid off at ~80k elements (docs/solver-notes.md).
-  long parallel_min = 16384;
+  /// 50 / drive.consolidation_time, so that even a free rattler's kinetic
+  /// energy falls by e^-100 before the cap.
+  double consolidation_damping;
+  /// Cundall's local (non-viscous) damping during consolidation [-].
+  double consolidation_local_damping;
+  double shear_damping; ///< mass damping during shear [1/s]
+  long parallel_min;    ///< scenes with fewer elements run on one thread
   /// Length in the contact frequency (2/h) sqrt(alpha E / rho): false = the
-  /// element's altitude over its boundary edge(s) (measured 5x margin, see
-  /// docs/solver-notes.md), true = its smallest altitude (physics.md, ~4x smaller dt on fans).
-  bool contact_dt_min_altitude = false;
-  /// Flush the HDF5 files every this many sensor samples (a simulated-time
-  /// schedule, so identical runs flush at identical points); output.flush_interval
-  /// (wall seconds) flushes too, which makes the bytes depend on wall time.
-  long flush_samples = 200;
+  /// element's altitude over its boundary edge(s), true = its smallest altitude.
+  bool contact_dt_min_altitude;
+  long flush_samples; ///< HDF5 flush every this many sensor samples (0 = off)
+  double dt_override = 0; ///< [s] > 0 replaces the estimate (tests only)
 };
 
 /// A failed run: the message names the element or node, the time and a cause.
@@ -89,7 +85,9 @@ struct RunSummary {
 
 class Solver {
 public:
-  Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p = {});
+  /// With the scene's [solver] settings.
+  Solver(const mesh::Mesh& m, const scene::Scene& s);
+  Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p);
 
   // ---- one step and its parts -------------------------------------------
   void step();    ///< one leapfrog step: forces() then advance()

@@ -3,10 +3,13 @@
 // `gouge check --list` prints every declared parameter.
 #include "commands.hpp"
 
+#include "gouge/mesh/build.hpp"
 #include "gouge/mesh/estimate.hpp"
+#include "gouge/solver/solver.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/scene/schema.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -116,14 +119,48 @@ void print_derived(const scene::Scene& s) {
   std::printf("  triangles / nodes         %.0f / %.0f (estimate)\n", e.triangles, e.nodes);
 }
 
+// The time step comes from the mesh (each element's own eigenvalue and the
+// contact frequency), so this builds the mesh in memory, writes nothing, and
+// times a short burst of steps on this machine for the cost estimate.
+void print_cost(const scene::Scene& s) {
+  auto t0 = std::chrono::steady_clock::now();
+  mesh::Built b = mesh::build_mesh(s);
+  solver::Solver sv(b.mesh, s);
+  double mesh_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const long probe = 200;
+  auto t1 = std::chrono::steady_clock::now();
+  for (long i = 0; i < probe; ++i) sv.step();
+  double per_step = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() / probe;
+  const bool gouge = s.kind == "gouge";
+  // Gouge runs: consolidation may end early, so its cap is an upper bound.
+  double t_total = gouge ? s.drive.consolidation_time + s.run.duration : s.run.duration;
+  double steps = t_total / sv.dt;
+  std::printf("\ntime step and cost (mesh built in memory in %.2f s; nothing written)\n", mesh_s);
+  std::printf("  elements / nodes          %zu / %zu\n", sv.ne, sv.nn);
+  std::printf("  dt                        %.4g s = %.2f x stable estimate %.4g s\n", sv.dt,
+              s.run.dt_safety, sv.dt_stable);
+  std::printf("  dt of the elements alone  %.4g s (critical element %d)\n", sv.dt_element,
+              int(sv.dt_critical_element));
+  if (gouge)
+    std::printf("  steps                     %.3g (consolidation up to %.3g + shear %.3g)\n", steps,
+                s.drive.consolidation_time / sv.dt, s.run.duration / sv.dt);
+  else
+    std::printf("  steps                     %.3g\n", steps);
+  std::printf("  cost                      %.3g s of wall time at %.3g s/step (timed over %ld "
+              "steps here, 1 thread)\n",
+              steps * per_step, per_step, probe);
+}
+
 void add_check(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("check", "validate a scene and print every resolved value and "
                                           "the derived figures");
   static std::string scene_path;
-  static bool list = false, markdown = false;
+  static bool list = false, markdown = false, cost = false, no_cost = false;
   cmd->add_option("scene", scene_path, "scene file (TOML)");
   cmd->add_flag("--list", list, "list every parameter: key, unit, default, range, help");
   cmd->add_flag("--markdown", markdown, "with --list: as the markdown table of docs/scene-format.md");
+  cmd->add_flag("--cost", cost, "build the mesh in memory for dt and the cost even if it is large");
+  cmd->add_flag("--no-cost", no_cost, "skip dt and the cost (no meshing)");
   cmd->callback([&action] {
     action = [] {
       if (list) {
@@ -135,6 +172,14 @@ void add_check(CLI::App& app, Action& action) {
       std::printf("scene %s is valid (kind = %s)\n\n", scene_path.c_str(), s.kind.c_str());
       print_resolved(s);
       print_derived(s);
+      // Meshing the paper scene takes half a minute: only small scenes get
+      // dt and the cost without asking.
+      const bool small = mesh::estimate(s).triangles < 3e4;
+      if (!no_cost && (cost || small))
+        print_cost(s);
+      else if (!no_cost)
+        std::printf("\ntime step and cost: the scene is large; `gouge check --cost` meshes it in "
+                    "memory to report them\n");
       return int(ok);
     };
   });

@@ -10,38 +10,11 @@
 
 #include <cmath>
 #include <cstdio>
+// The in-memory fan disks of the solver tests (no files, no parser).
+#include "../tests/solver/helpers.hpp"
 
 using namespace gouge;
 
-namespace {
-void fan(mesh::Mesh& M, scene::Scene& S, const std::string& name, double cx, double cy, double r,
-         double rot) {
-  const int32_t b = int32_t(M.bodies.size());
-  M.bodies.push_back({name, mesh::BodyKind::disk, "m"});
-  const int32_t c = int32_t(M.x.size());
-  M.x.push_back(cx);
-  M.y.push_back(cy);
-  auto& all = M.node_sets[name + ".all"];
-  all.push_back(c);
-  for (int i = 0; i < 24; ++i) {
-    const double a = rot + 2 * M_PI * i / 24;
-    M.x.push_back(cx + r * std::cos(a));
-    M.y.push_back(cy + r * std::sin(a));
-    all.push_back(c + 1 + i);
-  }
-  for (int i = 0; i < 24; ++i) {
-    M.tri.insert(M.tri.end(), {c, c + 1 + i, c + 1 + (i + 1) % 24});
-    M.body.push_back(b);
-    M.particle.push_back(b);
-  }
-  scene::BodySpec bs;
-  bs.name = name;
-  bs.shape = "disk";
-  bs.material = "m";
-  bs.radius = r;
-  S.bodies.push_back(bs);
-}
-} // namespace
 
 int main() {
   scene::Scene S = scene::defaults();
@@ -59,8 +32,8 @@ int main() {
   S.contact.friction_grain = 0.3;
   const double r = 0.7e-3;
   mesh::Mesh M;
-  fan(M, S, "a", 0, 0, r, 0);
-  fan(M, S, "b", 2 * r - 2e-6, 0.1e-3, r, 0.1);
+  test::add_fan(M, S, "a", 0, 0, r, 24, 0);
+  test::add_fan(M, S, "b", 2 * r - 2e-6, 0.1e-3, r, 24, 0.1);
   S.bodies[0].velocity = {1.0, 0};
   S.bodies[1].velocity = {-1.0, 0};
   solver::Solver probe(M, S);

@@ -9,7 +9,10 @@
 #include "gouge/scene/scene.hpp"
 #include "gouge/scene/schema.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <fstream>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -119,6 +122,91 @@ void print_derived(const scene::Scene& s) {
   std::printf("  triangles / nodes         %.0f / %.0f (estimate)\n", e.triangles, e.nodes);
 }
 
+// Settings for a target error, read from the measured speed/error sweep
+// (bench_accuracy, committed as docs/accuracy/accuracy.csv; docs/verification.md
+// "Speed versus error"). For each macroscopic quantity of the sheared gouge and
+// each target, the cheapest measured setting within the target gives the
+// largest inertial number I, the smallest alpha and the largest dt safety
+// factor that stayed within it; I is turned into this scene's V0 and mass
+// scaling (I = V0/H d sqrt(rho s / N), so at fixed I mass scaling is not an
+// independent saving).
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool q = false;
+  for (char c : line) {
+    if (c == '"')
+      q = !q;
+    else if (c == ',' && !q)
+      out.emplace_back();
+    else
+      out.back() += c;
+  }
+  return out;
+}
+
+void print_recommendations(const scene::Scene& s) {
+  const char* env = std::getenv("GOUGE_ACCURACY_CSV");
+  const std::string path =
+      env ? env : std::string(GOUGE_APP_SOURCE_DIR) + "/docs/accuracy/accuracy.csv";
+  std::ifstream f(path);
+  std::printf("\nsettings for a target error (measured sweep %s)\n", path.c_str());
+  if (!f) {
+    std::printf("  not available: the file is missing (make it with build/bench_accuracy -o "
+                "docs/accuracy)\n");
+    return;
+  }
+  std::string line;
+  std::getline(f, line);
+  const auto head = csv_fields(line);
+  auto col = [&](const char* n) {
+    for (std::size_t i = 0; i < head.size(); ++i)
+      if (head[i] == n) return int(i);
+    return -1;
+  };
+  const int cc = col("case"), cq = col("quantity"), ci = col("I"), ca = col("alpha"),
+            cs = col("dt_safety"), cw = col("wall_s"), ce = col("error");
+  if (std::min({cc, cq, ci, ca, cs, cw, ce}) < 0) {
+    std::printf("  not available: %s lacks the columns case, quantity, I, alpha, dt_safety, "
+                "wall_s, error\n",
+                path.c_str());
+    return;
+  }
+  struct R {
+    double I, alpha, safety, wall, err;
+  };
+  std::map<std::string, std::vector<R>> by_q;
+  while (std::getline(f, line)) {
+    const auto v = csv_fields(line);
+    if (int(v.size()) != int(head.size()) || v[cc] != "gouge") continue;
+    by_q[v[cq]].push_back({std::stod(v[ci]), std::stod(v[ca]), std::stod(v[cs]),
+                           std::stod(v[cw]), std::stod(v[ce])});
+  }
+  if (by_q.empty()) {
+    std::printf("  not available: no sheared-gouge rows in the file\n");
+    return;
+  }
+  const double d = 0.5 * (s.grains.d_small + s.grains.d_large), H = s.geometry.layer_thickness;
+  const double P = s.drive.normal_stress, rho = s.grain.density;
+  const double I_here = s.drive.velocity / H * d * std::sqrt(rho * s.run.mass_scaling / P);
+  for (const auto& [q, rows] : by_q)
+    for (double target : {0.05, 0.10}) {
+      const R* best = nullptr;
+      for (const auto& r : rows)
+        if (r.err <= target && (!best || r.wall < best->wall)) best = &r;
+      if (!best) {
+        std::printf("  %-20s within %2.0f %%: no measured setting\n", q.c_str(), 100 * target);
+        continue;
+      }
+      const double v0 = best->I * H / (d * std::sqrt(rho * s.run.mass_scaling / P));
+      const double ms = std::pow(best->I / (I_here / std::sqrt(s.run.mass_scaling)), 2);
+      std::printf("  %-20s within %2.0f %%: I up to %.2g (here: drive.velocity up to %.3g m/s, or "
+                  "run.mass_scaling up to %.3g at this V0), penalty_factor %.0f, dt_safety %.2g%s\n",
+                  q.c_str(), 100 * target, best->I, v0, ms, best->alpha, best->safety,
+                  I_here > best->I ? "  <- this scene is beyond it" : "");
+    }
+  std::printf("  (measured on tiny.toml against its most accurate setting; a guide, not a bound)\n");
+}
+
 // The time step comes from the mesh (each element's own eigenvalue and the
 // contact frequency), so this builds the mesh in memory, writes nothing, and
 // times a short burst of steps on this machine for the cost estimate.
@@ -172,6 +260,7 @@ void add_check(CLI::App& app, Action& action) {
       std::printf("scene %s is valid (kind = %s)\n\n", scene_path.c_str(), s.kind.c_str());
       print_resolved(s);
       print_derived(s);
+      if (s.kind == "gouge") print_recommendations(s);
       // Meshing the paper scene takes half a minute: only small scenes get
       // dt and the cost without asking.
       const bool small = mesh::estimate(s).triangles < 3e4;

@@ -9,6 +9,8 @@
 #include "gouge/postproc/render.hpp"
 #include "gouge/postproc/run.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -21,6 +23,51 @@ using postproc::InputError;
 void need_dir(const std::string& dir) {
   if (!fs::is_directory(dir)) throw InputError("run directory '" + dir + "' does not exist");
 }
+
+// The headline numbers of summary.json, next to the paper's where it gives one
+// (Gao et al. 2019: Fig. 3a for the D spectrum, Fig. 3b for the largest drop,
+// Fig. 5 for the r_F and r_G distributions; the paper states no mean friction,
+// event counts, chain density, match rate or b-value).
+void print_headline(const std::string& summary_json) {
+  const nlohmann::json J = nlohmann::json::parse(summary_json);
+  auto num = [&](const char* k, const char* f) {
+    char b[64];
+    if (!J.contains(k) || !J[k].is_number()) return std::string("n/a");
+    std::snprintf(b, sizeof b, f, J[k].get<double>());
+    return std::string(b);
+  };
+  auto row = [](const char* what, const std::string& ours, const char* paper) {
+    std::printf("  %-44s %-22s %s\n", what, ours.c_str(), paper);
+  };
+  std::printf("headline numbers (summary.json)             this run               paper\n");
+  row("mean friction mu", num("mean_mu", "%.3f"), "-");
+  row("stick-slip drops (Delta mu/mu >= threshold)", num("stick_slip_events", "%.0f"),
+      "many; largest ~0.2");
+  row("largest Delta mu/mu", num("max_drop_rel", "%.3f"), "~0.2 (Fig. 3b)");
+  row("mean normal stress / N (shear stage)", num("normal_stress_over_N", "%.4f"), "1");
+  row("background D / V0 (median)", num("D_median_over_V0", "%.3g"), "-");
+  row("Vbar_T / V0, Vbar_B / V0 (shear-stage mean)",
+      num("vbar_top_over_V0", "%.3f") + ", " + num("vbar_bottom_over_V0", "%.3f"),
+      "~0.5, ~0.5 background");
+  row("dipole events", num("dipole_events", "%.0f"), "-");
+  row("r_F mean, sd (small events)", num("r_F_mean", "%.2f") + ", " + num("r_F_sd", "%.2f"),
+      "mostly > 0 (Fig. 5)");
+  row("isolated chains", num("isolated_chains", "%.0f"), "-");
+  row("r_G mean, sd", num("r_G_mean", "%.2f") + ", " + num("r_G_sd", "%.2f"),
+      "mostly > 0, like r_F (Fig. 5)");
+  row("chains per metre (mid-layer strands)", num("chains_per_length", "%.1f"), "-");
+  row("far-field arrivals, match rate",
+      num("farfield_arrivals", "%.0f") + ", " + num("farfield_match_rate", "%.2f"), "-");
+  auto bval = [&](const char* k, const char* ks, const char* kr) {
+    std::string b = num(k, "%.2f") + " +- " + num(ks, "%.2f");
+    if (J.contains(kr) && J[kr].is_boolean() && !J[kr].get<bool>()) b += " (unreliable)";
+    return b;
+  };
+  row("b-value, far-field AE catalogue", bval("b_value", "b_value_sigma", "b_value_reliable"),
+      "-");
+  row("b-value, dipole events",
+      bval("b_value_dipole", "b_value_dipole_sigma", "b_value_dipole_reliable"), "-");
+}
 } // namespace
 
 void add_analyze(CLI::App& app, Action& action) {
@@ -28,7 +75,7 @@ void add_analyze(CLI::App& app, Action& action) {
       "analyze", "analyse a run: DIR/analysis/*.csv, summary.json, DIR/figures/*.png");
   static std::string dir;
   static postproc::AnalyzeParams p;
-  static bool no_plots = false, no_render = false;
+  static bool no_plots = false, no_render = false, brief = false;
   cmd->add_option("dir", dir, "run directory (holds sensors.h5, frames.h5)")->required();
   cmd->add_option("--min-drop", p.stick_slip.min_drop, "stick-slip threshold on Delta mu / mu [-]")
       ->capture_default_str()
@@ -49,6 +96,8 @@ void add_analyze(CLI::App& app, Action& action) {
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--no-plots", no_plots, "tables only, no matplotlib figures");
   cmd->add_flag("--no-render", no_render, "no VTK images");
+  cmd->add_flag("--brief", brief,
+                "print the headline numbers next to the paper's instead of the whole summary");
   cmd->callback([&action] {
     action = [] {
       need_dir(dir);
@@ -57,7 +106,10 @@ void add_analyze(CLI::App& app, Action& action) {
       const postproc::AnalyzeResult r = postproc::analyze_run(dir, p);
       for (const auto& w : r.warnings)
         std::fprintf(stderr, "gouge analyze: warning: %s\n", w.c_str());
-      std::printf("%s\n", r.summary_json.c_str());
+      if (brief)
+        print_headline(r.summary_json);
+      else
+        std::printf("%s\n", r.summary_json.c_str());
       std::printf("tables in %s/analysis/\n", dir.c_str());
       for (const auto& f : r.figures)
         std::printf("figure  %s\n", f.c_str());

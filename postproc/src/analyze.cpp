@@ -200,6 +200,16 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   J["loading_slope_per_strain"] = F.mean_loading_slope * H / V0;
   J["vbar_top_over_V0"] = vT_mean / V0;
   J["vbar_bottom_over_V0"] = vB_mean / V0;
+  // The load edge's control: the mean normal force over the shear stage
+  // against the target N L (solver issue: within 2 %).
+  if (S.normal_force.size() >= i0 + nt && info.normal_stress > 0 && info.L > 0) {
+    double sn = 0;
+    for (std::size_t k = 0; k < nt; ++k)
+      sn += S.normal_force[i0 + k];
+    J["normal_stress_over_N"] = sn / double(nt) / (info.normal_stress * info.L);
+  } else {
+    J["normal_stress_over_N"] = nullptr;
+  }
 
   // ---- 2. dipole field --------------------------------------------------------
   SensorGrid g;
@@ -216,7 +226,7 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   const DipoleField D = dipole_field(g, pp);
   if (D.unpaired)
     warn(std::to_string(D.unpaired) + " of " + std::to_string(nt * ns) +
-         " (t, n) points have no B sensor within 0.75 s of their T sensor (drift past the window): "
+         " (t, n) points have no B sensor within 0.75 sensor spacings of their T sensor (drift past the window): "
          "left out");
   std::vector<double> absD(D.D.size());
   for (std::size_t i = 0; i < D.D.size(); ++i)

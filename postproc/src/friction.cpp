@@ -37,7 +37,7 @@ FrictionAnalysis analyze_friction(const std::vector<double>& t, const std::vecto
     e.drop_rel = mu[ip] != 0 ? (mu[ip] - mu[it]) / std::fabs(mu[ip]) : 0;
     e.duration = t[it] - t[ip];
     e.slip = u.size() >= n ? u[it] - u[ip] : nan;
-    if (e.drop_rel >= p.min_drop) r.events.push_back(e);
+    if (e.drop_rel >= p.min_drop && mu[ip] >= p.min_mu_share * r.mean_mu) r.events.push_back(e);
   };
   for (std::size_t i = 1; i < n; ++i) {
     if (!dropping) {

@@ -40,8 +40,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <set>
 #include <thread>
+
+#include <X11/Xlib.h>
 
 namespace gouge::postproc {
 namespace {
@@ -49,6 +52,10 @@ bool path_exists(const std::string& p) {
   struct stat st;
   return ::stat(p.c_str(), &st) == 0;
 }
+} // namespace
+
+namespace {
+pid_t g_private_xvfb = -1; ///< the Xvfb this process started, if any
 } // namespace
 
 XServer::XServer() {
@@ -110,8 +117,36 @@ XServer::XServer() {
       up = !died && got.find('\n') != std::string::npos && std::atoi(got.c_str()) == n;
     }
     close(ready[0]);
+    // The announcement has been seen while a client could still not connect
+    // (VTK then aborts the whole process with "bad X server connection"), so
+    // a client connection is opened here first, retried for up to 5 s.
+    if (up) {
+      bool open = false;
+      for (int k = 0; k < 100 && !open; ++k) {
+        if (Display* dpy = XOpenDisplay(disp.c_str())) {
+          XCloseDisplay(dpy);
+          open = true;
+        } else {
+          int st = 0;
+          if (waitpid(pid, &st, WNOHANG) == pid) {
+            died = true;
+            break;
+          }
+          std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        }
+      }
+      if (!open) {
+        if (!died) {
+          kill(pid, SIGTERM);
+          waitpid(pid, nullptr, 0);
+        }
+        why = "Xvfb announced its display but no client could connect to it";
+        continue;
+      }
+    }
     if (up) {
       pid_ = pid;
+      g_private_xvfb = pid;
       display_ = n;
       setenv("DISPLAY", disp.c_str(), 1);
       return;
@@ -178,12 +213,10 @@ void hsv_rgb(double h, double s, double v, unsigned char rgb[3]) {
 }
 } // namespace
 
-void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p,
-                  const std::string& png) {
+namespace {
+void render_here(const FrameMesh& m, const Frame& f, const RenderParams& p,
+                 const std::string& png) {
   const std::string field = p.field;
-  if (field != "sigma1" && field != "chains" && field != "particles" && field != "velocity")
-    throw InputError("unknown field '" + field +
-                     "' (choose sigma1, chains, particles or velocity)");
   const double L = p.period;
 
   // Element geometry, each element compact and (periodic) wrapped by centroid.
@@ -428,6 +461,78 @@ void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p,
   pw->Write();
   if (pw->GetErrorCode() != 0 || !path_exists(png))
     throw std::runtime_error("cannot write '" + png + "' (is the directory writable?)");
+}
+} // namespace
+
+// VTK 9.1 aborts the whole process when its X connection fails ("bad X server
+// connection"), which we have seen intermittently under load even after a
+// client connection to the private Xvfb had succeeded. So each image is drawn
+// in a child process: an abort there costs one attempt, not the analysis. The
+// child writes PNG.tmp, renamed here on success, so that a killed attempt
+// leaves no PNG that looks complete. After a crash the private Xvfb is
+// replaced and the image retried, three attempts in all.
+void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p,
+                  const std::string& png) {
+  const std::string field = p.field;
+  if (field != "sigma1" && field != "chains" && field != "particles" && field != "velocity")
+    throw InputError("unknown field '" + field +
+                     "' (choose sigma1, chains, particles or velocity)");
+  const std::string tmp = png + ".tmp";
+  std::string why;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    if (attempt > 0) {
+      // Replace the private server (a no-op when DISPLAY came from the user).
+      if (g_private_xvfb > 0) {
+        kill(g_private_xvfb, SIGTERM);
+        waitpid(g_private_xvfb, nullptr, 0);
+        g_private_xvfb = -1;
+        unsetenv("DISPLAY");
+        static std::vector<std::unique_ptr<XServer>> spare;
+        spare.push_back(std::make_unique<XServer>());
+      }
+    }
+    int msg[2];
+    if (pipe(msg) != 0) throw std::runtime_error("cannot create a pipe to render '" + png + "'");
+    std::fflush(nullptr);
+    const pid_t pid = fork();
+    if (pid < 0) throw std::runtime_error("cannot fork to render '" + png + "'");
+    if (pid == 0) {
+      close(msg[0]);
+      int code = 0;
+      std::string err;
+      try {
+        render_here(m, f, p, tmp);
+      } catch (const std::exception& e) {
+        err = e.what();
+        code = 3;
+      }
+      if (!err.empty()) {
+        const ssize_t w = ::write(msg[1], err.data(), err.size());
+        (void)w;
+      }
+      _exit(code); // no atexit handlers: the parent's HDF5 files are not ours to flush
+    }
+    close(msg[1]);
+    std::string err;
+    char buf[512];
+    ssize_t r;
+    while ((r = ::read(msg[0], buf, sizeof buf)) > 0)
+      err.append(buf, std::size_t(r));
+    close(msg[0]);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    if (WIFEXITED(st) && WEXITSTATUS(st) == 0 && path_exists(tmp)) {
+      if (std::rename(tmp.c_str(), png.c_str()) != 0)
+        throw std::runtime_error("cannot write '" + png + "' (is the directory writable?)");
+      return;
+    }
+    std::remove(tmp.c_str());
+    if (WIFEXITED(st) && WEXITSTATUS(st) == 3) throw std::runtime_error(err);
+    why = WIFSIGNALED(st) ? "the renderer died with signal " + std::to_string(WTERMSIG(st))
+                          : "the renderer exited with status " + std::to_string(WEXITSTATUS(st));
+  }
+  throw std::runtime_error("cannot render '" + png + "': " + why +
+                           " three times (VTK lost its X connection; is Xvfb working?)");
 }
 
 ImageStats image_stats(const std::string& png) {

@@ -502,6 +502,11 @@ const Table<Scene>& scene_table() {
            "V0, x-velocity of the drive edge (top of the upper block)",
            [](Scene& s) -> double& { return s.drive.velocity; });
     mark(G);
+    t.real("drive.ramp_time", "s", 0, 0, false, 10, true,
+           "the drive velocity rises from 0 to V0 as (1 - cos(pi t / ramp_time)) / 2 over this "
+           "time at the start of shear, so the step does not ring the blocks; 0 = a step",
+           [](Scene& s) -> double& { return s.drive.ramp_time; });
+    mark(G);
     t.real("drive.normal_stress", "Pa", 28e3, 0, true, 1e10, false,
            "N, normal stress applied through the load edge (bottom of the lower block)",
            [](Scene& s) -> double& { return s.drive.normal_stress; });
@@ -510,8 +515,9 @@ const Table<Scene>& scene_table() {
            "longest consolidation stage (normal load on, no drive)",
            [](Scene& s) -> double& { return s.drive.consolidation_time; });
     mark(G);
-    t.real("drive.consolidation_ke", "-", 1e-6, 0, true, 1, false,
-           "consolidation ends when kinetic energy / (N^2 L H / E_grain) falls below this",
+    t.real("drive.consolidation_ke", "-", 1e-2, 0, true, 1, false,
+           "consolidation ends when kinetic energy / (M V0^2 / 2) falls below this (M: all "
+           "moving mass) and the normal force is within 2 % of N L",
            [](Scene& s) -> double& { return s.drive.consolidation_ke; });
     mark(G);
     t.real("drive.load_mass", "kg/m", 0, 0, false, inf, true,
@@ -575,8 +581,10 @@ const Table<Scene>& scene_table() {
            "share of drive.consolidation_time before the kinetic-energy test may end consolidation",
            [](Scene& s) -> double& { return s.solver.consolidation_min_fraction; });
     mark(G);
-    t.real("solver.consolidation_damping", "1/s", -1, -1, false, inf, true,
-           "mass-proportional damping during consolidation; -1 = 50 / drive.consolidation_time",
+    t.real("solver.consolidation_damping", "1/s", 0, -1, false, inf, true,
+           "mass-proportional damping during consolidation (it caps the load edge's approach "
+           "speed at N L / (M c), so the local damping alone is the default); "
+           "-1 = 50 / drive.consolidation_time",
            [](Scene& s) -> double& { return s.solver.consolidation_damping; });
     mark(G);
     t.real("solver.consolidation_local_damping", "-", 0.7, 0, false, 1, true,
@@ -589,7 +597,8 @@ const Table<Scene>& scene_table() {
            [](Scene& s) -> double& { return s.solver.shear_damping; });
     mark(GB);
     t.real("solver.energy_growth_factor", "-", 10, 1, true, inf, true,
-           "the run stops when stored energy exceeds this factor times (initial energy + |work|)",
+           "the run stops when stored energy exceeds this factor times (initial energy + |work|); "
+           "bodies scenes with no load and no gravity use at most 1.5",
            [](Scene& s) -> double& { return s.solver.energy_growth_factor; });
     mark(GB);
     t.integer(

@@ -259,6 +259,18 @@ double potential_energy(const double cx[3], const double cy[3], const double tx[
   return p * (poly_phi(ox, oy, m, cx, cy) + poly_phi(ox, oy, m, tx, ty));
 }
 
+double overlap_area(const double cx[3], const double cy[3], const double tx[3],
+                    const double ty[3]) {
+  double ox[12], oy[12];
+  const int m = clip_tri(cx, cy, 3, tx, ty, ox, oy);
+  double a = 0;
+  for (int k = 0; k < m; ++k) {
+    const int j = (k + 1) % m;
+    a += ox[k] * oy[j] - ox[j] * oy[k];
+  }
+  return 0.5 * std::fabs(a);
+}
+
 void BroadPhase::find(const std::vector<int32_t>& elems, const std::vector<int32_t>& group,
                       const int32_t* tri, const double* x, const double* y, double skin,
                       double period, std::vector<int32_t>& pa, std::vector<int32_t>& pb,

@@ -65,8 +65,34 @@ RunSummary Solver::run(const RunOptions& o) {
   const bool tty = isatty(2);
   double last_prog = wall(), t_shear = -1;
   int last_pct = -1;
-  const double ke_scale =
-      gouge_kind ? std::pow(scene.drive.normal_stress, 2) * L * H / scene.grain.youngs_modulus : 1;
+  // Consolidation has settled when the residual motion is small against the
+  // motion the drive is about to impose, KE < consolidation_ke * (M V0^2 / 2),
+  // and the layer carries the applied load, |F_n / (N L) - 1| < 2 %.
+  double moving_mass = 0;
+  for (double m : mass)
+    moving_mass += m;
+  const double v_ref = scene.drive.velocity > 0 ? scene.drive.velocity : 1e-3;
+  const double ke_scale = gouge_kind ? 0.5 * moving_mass * v_ref * v_ref : 1;
+  const double fn_target = gouge_kind ? scene.drive.normal_stress * L : 0;
+  // Forces the gouge exerts on each block (index 1 upper, 2 lower), summed
+  // over the touching pairs between a grain (side 0) and a block.
+  auto interface_forces = [&](double Fx[3], double Fy[3]) {
+    for (int i = 0; i < 3; ++i)
+      Fx[i] = Fy[i] = 0;
+    for (std::size_t k = 0; k < pa.size(); ++k) {
+      if (!ptouch[k]) continue;
+      const int sa = side[pa[k]], sb = side[pb[k]];
+      const double* f = &pforce[12 * k];
+      if (sa == 0 && (sb == 1 || sb == 2)) {
+        Fx[sb] += f[6] + f[8] + f[10];
+        Fy[sb] += f[7] + f[9] + f[11];
+      } else if (sb == 0 && (sa == 1 || sa == 2)) {
+        Fx[sa] += f[0] + f[2] + f[4];
+        Fy[sa] += f[1] + f[3] + f[5];
+      }
+    }
+  };
+  double last_fn = 0;
   auto end_time = [&]() {
     double e = gouge_kind
                    ? (t_shear >= 0 ? t_shear : scene.drive.consolidation_time) + scene.run.duration
@@ -86,6 +112,11 @@ RunSummary Solver::run(const RunOptions& o) {
                         " J/m exceeds " + std::to_string(prm.energy_growth_factor) +
                         " x (initial energy + work done) at t = " + std::to_string(t) + " s; " +
                         cause());
+    if (gouge_kind) {
+      double Fx[3], Fy[3];
+      interface_forces(Fx, Fy);
+      last_fn = 0.5 * (Fy[1] - Fy[2]);
+    }
     if (!sens) return E;
     sens->append("/time", t);
     sens->append("/stage", double(stage));
@@ -96,19 +127,8 @@ RunSummary Solver::run(const RunOptions& o) {
     sens->append("/energy/damping_dissipated", E.damping);
     sens->append("/energy/friction_dissipated", E.friction);
     if (gouge_kind) {
-      double Fx[3] = {0, 0, 0}, Fy[3] = {0, 0, 0};
-      for (std::size_t k = 0; k < pa.size(); ++k) {
-        if (!ptouch[k]) continue;
-        const int sa = side[pa[k]], sb = side[pb[k]];
-        const double* f = &pforce[12 * k];
-        if (sa == 0 && (sb == 1 || sb == 2)) {
-          Fx[sb] += f[6] + f[8] + f[10];
-          Fy[sb] += f[7] + f[9] + f[11];
-        } else if (sb == 0 && (sa == 1 || sa == 2)) {
-          Fx[sa] += f[0] + f[2] + f[4];
-          Fy[sa] += f[1] + f[3] + f[5];
-        }
-      }
+      double Fx[3], Fy[3];
+      interface_forces(Fx, Fy);
       const double mu_u = Fy[1] != 0 ? -Fx[1] / Fy[1] : 0, mu_l = Fy[2] != 0 ? -Fx[2] / Fy[2] : 0;
       sens->append("/friction", 0.5 * (mu_u + mu_l));
       sens->append("/friction_upper", mu_u);
@@ -272,7 +292,8 @@ RunSummary Solver::run(const RunOptions& o) {
         if (gouge_kind && stage == 0) {
           const bool settled =
               t >= prm.consolidation_min_fraction * scene.drive.consolidation_time &&
-              E.kinetic / ke_scale < scene.drive.consolidation_ke;
+              E.kinetic / ke_scale < scene.drive.consolidation_ke &&
+              std::abs(last_fn / fn_target - 1) < 0.02;
           if (settled || t >= scene.drive.consolidation_time) {
             set_stage(1);
             t_shear = t;

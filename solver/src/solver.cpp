@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 namespace gouge::solver {
 namespace {
@@ -318,6 +319,48 @@ void Solver::build(const SolverParams& p) {
   e0 = 0;
   for (std::size_t i = 0; i < nn; ++i)
     e0 += 0.5 * mass[i] * (vx[i] * vx[i] + vy[i] * vy[i]);
+  // Undriven scenes: nothing does work, so the stored energy can only fall;
+  // a tighter growth check catches contact instabilities that stay below the
+  // general factor (docs/verification.md, finding 1).
+  if (!gouge_kind && scene.loads.empty() && !has_gravity)
+    prm.energy_growth_factor = std::min(prm.energy_growth_factor, p.undriven_growth_factor);
+  // Initial overlaps: the contact list at t = 0 (the first step reuses it).
+  // A deep overlap is refused: the penalty would release an energy far beyond
+  // the scene's and fling the bodies apart. A shallow one is accepted and its
+  // potential energy counted in the initial energy, so that the book closes.
+  rebuild_contacts();
+  e_contact0 = 0;
+  double worst = 0;
+  std::size_t kw = 0;
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    const int32_t a = pa[k], b = pb[k];
+    double cx[3], cy[3], tx[3], ty[3];
+    for (int q = 0; q < 3; ++q) {
+      cx[q] = x[tri[3 * a + q]];
+      cy[q] = y[tri[3 * a + q]];
+      tx[q] = x[tri[3 * b + q]] + pshift[k];
+      ty[q] = y[tri[3 * b + q]];
+    }
+    const double ov = overlap_area(cx, cy, tx, ty);
+    if (!(ov > 0)) continue;
+    e_contact0 += potential_energy(cx, cy, tx, ty, plaw[k].p);
+    const double frac = ov / std::min(ref[a].area, ref[b].area);
+    if (frac > worst) {
+      worst = frac;
+      kw = k;
+    }
+  }
+  if (worst > p.max_initial_overlap) {
+    const int32_t a = pa[kw], b = pb[kw];
+    throw std::invalid_argument(
+        "initial overlap: body " + mesh.bodies[mesh.body[a]].name + " and body " +
+        mesh.bodies[mesh.body[b]].name + " overlap at t = 0 (elements " + std::to_string(a) +
+        " and " + std::to_string(b) + " by " + fmt("%.3g", 100 * worst) +
+        " % of the smaller one's area; limit " + fmt("%.3g", 100 * p.max_initial_overlap) +
+        " %); the penalty contact would release " + fmt("%.3g", e_contact0) +
+        " J/m (initial kinetic energy " + fmt("%.3g", e0) + " J/m); move the bodies apart");
+  }
+  e0 += e_contact0;
   set_stage(0);
 }
 
@@ -334,6 +377,7 @@ void Solver::set_stage(int s) {
     local_damping = 0;
   }
   drive_v = (gouge_kind && s == 1) ? scene.drive.velocity : 0.0;
+  if (s == 1) shear_t0 = t;
 }
 
 void Solver::rebuild_contacts() {
@@ -401,6 +445,12 @@ void Solver::rebuild_contacts() {
 
 void Solver::apply_loads() {
   if (gouge_kind) {
+    if (stage == 1 && scene.drive.ramp_time > 0) {
+      // Smooth start, evaluated at the half step the new velocities belong to.
+      const double s = (t + 0.5 * dt - shear_t0) / scene.drive.ramp_time;
+      drive_v = s >= 1 ? scene.drive.velocity
+                       : scene.drive.velocity * 0.5 * (1 - std::cos(M_PI * std::max(0.0, s)));
+    }
     for (int32_t i : drive_nodes) {
       pvx[i] = drive_v;
       pvy[i] = 0;

@@ -238,7 +238,10 @@ TEST_CASE("contacts wrap across the periodic boundary like an interior contact",
   // a just inside x = L, b just past x = 0: they overlap through the seam
   auto P = make(L - 0.69e-3, 0.69e-3, true);
   auto Q = make(L / 2 - 0.69e-3, L / 2 + 0.69e-3, false);
-  Solver sp(P->M, P->S), sq(Q->M, Q->S);
+  // the overlap is deliberate (a force check, not a run): allow it
+  SolverParams po(P->S);
+  po.max_initial_overlap = 1;
+  Solver sp(P->M, P->S, po), sq(Q->M, Q->S, po);
   sp.forces();
   sq.forces();
   std::size_t touching = 0;

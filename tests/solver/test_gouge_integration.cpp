@@ -181,3 +181,30 @@ TEST_CASE("SIGINT during a run flushes, closes and reports; the files stay reada
   CHECK(read1(f, "/energy/kinetic").size() == 5);
   H5Fclose(f);
 }
+
+TEST_CASE("drive.ramp_time starts the drive smoothly: V = V0 (1 - cos(pi s / ramp)) / 2",
+          "[gouge][integration]") {
+  Tiny T;
+  T.s.run.duration = 2e-4;
+  T.s.drive.ramp_time = 1e-4;
+  solver::Solver sv(T.b.mesh, T.s);
+  solver::RunOptions o;
+  o.progress = false;
+  std::vector<std::pair<double, double>> seen; // (time since shear start, drive velocity)
+  o.on_sample = [&](const solver::Solver& s) {
+    if (s.stage == 1 && s.shear_t0 >= 0) seen.emplace_back(s.t - s.shear_t0, s.drive_v);
+  };
+  sv.run(o);
+  REQUIRE(seen.size() > 10);
+  const double V0 = T.s.drive.velocity, R = T.s.drive.ramp_time;
+  int inside = 0;
+  for (auto [s, v] : seen) {
+    // drive_v belongs to the half step after the sample: allow one step of slope
+    const double sh = std::min(1.0, (s - 0.5 * sv.dt) / R);
+    const double want = s >= R + sv.dt ? V0 : V0 * 0.5 * (1 - std::cos(M_PI * std::max(0.0, sh)));
+    INFO("s = " << s << " s: drive " << v << " m/s, expected " << want);
+    CHECK(std::fabs(v - want) <= V0 * M_PI * sv.dt / R + 1e-12 * V0);
+    inside += s > 0.2 * R && s < 0.8 * R;
+  }
+  CHECK(inside > 3); // the ramp was sampled, not only its ends
+}

@@ -17,7 +17,7 @@ TEST_CASE("the scene's [solver] table sets the solver parameters", "[solver][uni
   CHECK(d.parallel_min == 16384);
   CHECK(d.check_interval == 50);
   CHECK(!d.contact_dt_min_altitude);
-  CHECK(d.consolidation_damping == -1);
+  CHECK(d.consolidation_damping == 0);
   CHECK(d.dt_override == 0);
   CHECK_THROWS_WITH(gouge::scene::parse("[solver]\ncheck_interval = 0\n"),
                     Catch::Contains("solver.check_interval") && Catch::Contains("[1, 1000000]"));

@@ -16,6 +16,9 @@ struct StickSlipParams {
   double min_drop = 0.01; ///< [-] smallest Delta mu / mu reported (the 1 % of issue 5)
   double rebound =
       0.005; ///< [-] rise above the running minimum, relative to mu_p, that ends a drop
+  /// [-] a drop counts only if mu_p >= this x the record's mean mu: relative
+  /// drops while mu is still near 0 (the run-in after the drive starts) mean nothing
+  double min_mu_share = 0.5;
 };
 
 struct StickSlipEvent {

@@ -64,9 +64,10 @@ struct Contact {
 
 struct Drive {
   double velocity{};          ///< V0 [m/s]
+  double ramp_time{};         ///< smooth start of the drive [s]; 0 = step
   double normal_stress{};       ///< N [Pa]
   double consolidation_time{};  ///< longest consolidation [s]
-  double consolidation_ke{};    ///< settle when KE / (N^2 L H / E_grain) below this [-]
+  double consolidation_ke{};    ///< settle when KE / (M V0^2 / 2) below this [-]
   double load_mass{};              ///< load-edge rigid mass [kg/m]; 0 = block mass
 };
 

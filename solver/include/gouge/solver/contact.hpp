@@ -56,6 +56,9 @@ void pair_eval(const double cx[3], const double cy[3], const double cvx[3], cons
 double potential_energy(const double cx[3], const double cy[3], const double tx[3],
                         const double ty[3], double p);
 
+/// Area of the intersection of triangles c and t [m^2] (0 when they are apart).
+double overlap_area(const double cx[3], const double cy[3], const double tx[3], const double ty[3]);
+
 /// Cell-grid broad phase over the contact-capable elements. Finds all pairs
 /// (a < b, different contact groups) whose bounding boxes, each grown by
 /// skin/2, overlap, using the minimum periodic image along x when period > 0.

@@ -42,6 +42,13 @@ struct SolverParams {
   bool contact_dt_min_altitude;
   long flush_samples; ///< HDF5 flush every this many sensor samples (0 = off)
   double dt_override = 0; ///< [s] > 0 replaces the estimate (tests only)
+  /// Undriven scenes (kind "bodies" without loads and gravity: nothing does
+  /// work, so the stored energy can only fall) use min(energy_growth_factor,
+  /// this) for the energy-growth blow-up check. Not a scene key.
+  double undriven_growth_factor = 1.5;
+  /// A pair of triangles overlapping at t = 0 by more than this fraction of the
+  /// smaller one's area is refused (std::invalid_argument). Not a scene key.
+  double max_initial_overlap = 1e-3;
 };
 
 /// A failed run: the message names the element or node, the time and a cause.
@@ -115,6 +122,7 @@ public:
   double mass_damping = 0;  ///< mass-proportional damping rate now [1/s]
   double local_damping = 0; ///< local damping alpha now [-]
   double drive_v = 0;       ///< drive-edge velocity now [m/s]
+  double shear_t0 = -1;     ///< time the shear stage began [s]
 
   // contact list: sorted by (a, b); ft is the friction history
   std::vector<int32_t> pa, pb;
@@ -146,6 +154,7 @@ public:
 
   // energy accumulators
   double acc_boundary = 0, acc_boundary_abs = 0, acc_damp = 0, acc_fric = 0, e0 = 0, e_scale = 0;
+  double e_contact0 = 0; ///< contact potential energy of initial overlaps (part of e0) [J/m]
   Timings timing;
 
   /// Bytes of the private arrays (for the memory figure).

@@ -1,0 +1,342 @@
+// bench_accuracy: speed against error (issue 4, docs/verification.md
+// "Speed versus error"). For each verification case it sweeps the knobs a
+// user turns to go faster, runs each setting once, and records wall time and
+// error against the analytic answer, or, for the sheared gouge, against the
+// most accurate setting run in the same sweep. Prints a table and writes
+// DIR/accuracy.csv (one row per setting); bench/plot_accuracy.py draws the
+// error-against-time plots (Pareto fronts).
+//
+//   build/bench_accuracy [-o DIR] [--quick]
+//
+// DIR defaults to out/accuracy. --quick drops the slowest settings (for a
+// smoke run); the documented figures come from the full sweep.
+#include "gouge/mesh/build.hpp"
+#include "gouge/postproc/friction.hpp"
+#include "gouge/postproc/io.hpp"
+#include "gouge/scene/scene.hpp"
+#include "gouge/solver/solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+using namespace gouge;
+namespace fs = std::filesystem;
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+scene::Scene verification(const std::string& name) {
+  return scene::load(std::string(GOUGE_BENCH_SOURCE_DIR) + "/data/verification/" + name + ".toml");
+}
+
+struct Row {
+  std::string case_name, setting, quantity;
+  double knob_dt_safety, knob_alpha, knob_triangles, knob_refine, knob_V0, inertial_number;
+  long steps;
+  double wall_s, value, reference, error;
+};
+std::vector<Row> rows;
+
+void record(Row r) {
+  std::printf("%-10s %-34s %-22s %10ld steps %8.2f s  value %-12.6g ref %-12.6g error %.3g %%\n",
+              r.case_name.c_str(), r.setting.c_str(), r.quantity.c_str(), r.steps, r.wall_s,
+              r.value, r.reference, 100 * r.error);
+  std::fflush(stdout);
+  rows.push_back(std::move(r));
+}
+
+/// Solver on a scene and its mesh, kept together (the solver holds references).
+struct Sim {
+  scene::Scene s;
+  mesh::Built b;
+  std::unique_ptr<solver::Solver> sv;
+  explicit Sim(const scene::Scene& sc, const solver::SolverParams& p = {})
+      : s(sc), b(mesh::build_mesh(s)) {
+    s.run.threads = 1;
+    sv = std::make_unique<solver::Solver>(b.mesh, s, p);
+  }
+};
+
+double set_mean_v(const solver::Solver& sv, const std::vector<int32_t>& nodes, int comp) {
+  double m = 0, v = 0;
+  for (int32_t i : nodes) {
+    m += sv.mass[i];
+    v += sv.mass[i] * (comp == 0 ? sv.vx[i] : sv.vy[i]);
+  }
+  return v / m;
+}
+
+// ---- case 1: P-wave speed (data/verification/waves_p.toml) -------------------
+// Arrival pick: time of the pulse peak at receiver lines x = 10 and 30 mm,
+// refined by a parabola (as in tests/verification/test_waves.cpp).
+void waves(bool quick) {
+  for (double safety : {0.3, 0.5, 0.9})
+    for (int refine : {1, 2, 4}) {
+      if (quick && refine == 4) continue;
+      scene::Scene s = verification("waves_p");
+      s.run.dt_safety = safety;
+      auto& plate = s.bodies.at(0);
+      plate.cells = {plate.cells[0] * refine, plate.cells[1] * refine};
+      const auto& m = s.materials.begin()->second;
+      const double E = m.youngs_modulus, nu = m.poisson_ratio, rho = m.density;
+      const double c_ref = std::sqrt(E * (1 - nu) / ((1 + nu) * (1 - 2 * nu) * rho));
+      Sim S(s);
+      auto& sv = *S.sv;
+      const double xr[2] = {0.010, 0.030};
+      std::vector<int32_t> rec[2];
+      for (int32_t i : S.b.mesh.node_sets.at("plate.all"))
+        for (int r = 0; r < 2; ++r)
+          if (std::fabs(S.b.mesh.x[i] - xr[r]) < 1e-9) rec[r].push_back(i);
+      std::vector<double> t, v[2];
+      const double w0 = now();
+      while (sv.t < s.run.duration) {
+        sv.step();
+        t.push_back(sv.t - 0.5 * sv.dt);
+        for (int r = 0; r < 2; ++r)
+          v[r].push_back(set_mean_v(sv, rec[r], 0));
+      }
+      const double wall = now() - w0;
+      auto peak = [&](const std::vector<double>& y) {
+        std::size_t k = std::max_element(y.begin(), y.end()) - y.begin();
+        if (k == 0 || k + 1 >= y.size()) return t[k];
+        const double a = y[k - 1], b = y[k], c = y[k + 1], den = a - 2 * b + c;
+        return t[k] + (den != 0 ? 0.5 * (a - c) / den : 0) * (t[k + 1] - t[k]);
+      };
+      const double c = (xr[1] - xr[0]) / (peak(v[1]) - peak(v[0]));
+      const double h = plate.size[0] / plate.cells[0];
+      const double epl = c_ref * s.loads.at(0).duration / h;
+      char set[96];
+      std::snprintf(set, sizeof set, "%.0f el/wavelength, dt_safety %.1f", epl, safety);
+      record({"waves_p", set, "P-wave speed [m/s]", safety, 0, 0, double(refine), 0, 0, sv.nstep,
+              wall, c, c_ref, std::fabs(c - c_ref) / c_ref});
+    }
+}
+
+// ---- case 4: undamped collision (data/verification/collision.toml) -----------
+// Error: |E_end - E0| / E0 after separation, E = kinetic + strain + contact.
+void collision(bool quick) {
+  for (double alpha : {10.0, 100.0, 1000.0})
+    for (double safety : {0.25, 0.5, 0.9}) {
+      if (quick && alpha == 1000) continue;
+      scene::Scene s = verification("collision");
+      s.contact.penalty_factor = alpha;
+      s.run.dt_safety = safety;
+      Sim S(s);
+      auto& sv = *S.sv;
+      const double E0 = sv.energies().initial;
+      const double w0 = now();
+      std::string fail;
+      try {
+        while (sv.t < s.run.duration)
+          sv.step();
+      } catch (const std::exception& e) {
+        fail = e.what();
+      }
+      const double wall = now() - w0;
+      const solver::Energies E = sv.energies();
+      const double mech = E.kinetic + E.elastic + E.contact;
+      char set[96];
+      std::snprintf(set, sizeof set, "alpha %.0f, dt_safety %.2f%s", alpha, safety,
+                    fail.empty() ? "" : " (stopped)");
+      record({"collision", set, "total energy [J/m]", safety, alpha, 24, 0, 0, 0, sv.nstep, wall, mech,
+              E0, fail.empty() ? std::fabs(mech - E0) / E0 : 1.0});
+    }
+}
+
+// ---- case 2: Brazilian disk (data/verification/brazilian.toml) ----------------
+// Error of the centre sigma_yy (area-weighted over the triangles at the centre
+// node, averaged over the last 1 ms) against -6P/(pi D).
+void brazilian(bool quick) {
+  const std::pair<int, const char*> meshes[] = {{12, "fan"},  {24, "fan"},   {48, "fan"},
+                                                {96, "ring"}, {216, "ring"}, {384, "ring"},
+                                                {864, "ring"}};
+  for (auto [n, pattern] : meshes) {
+    if (quick && n > 216) continue;
+    scene::Scene s = verification("brazilian");
+    auto& d = s.bodies.at(0);
+    d.triangles = n;
+    d.pattern = pattern;
+    solver::SolverParams p;
+    p.consolidation_damping = 4e4; // as the test (the scene's header explains it)
+    Sim S(s, p);
+    auto& sv = *S.sv;
+    const auto& M = S.b.mesh;
+    const int32_t c = M.node_sets.at("disk.center").at(0);
+    std::vector<int32_t> els;
+    for (std::size_t e = 0; e < M.num_triangles(); ++e)
+      for (int k = 0; k < 3; ++k)
+        if (M.tri[3 * e + k] == c) els.push_back(int32_t(e));
+    const double P = std::fabs(s.loads.at(0).value[1]), D = 2 * d.radius;
+    const double ref = -6 * P / (M_PI * D);
+    double acc = 0, cnt = 0;
+    const double w0 = now();
+    while (sv.t < s.run.duration) {
+      sv.step();
+      if (sv.t < s.run.duration - 1e-3) continue;
+      double a = 0, syy = 0;
+      for (int32_t e : els) {
+        double X[3], Y[3], V[3] = {0, 0, 0};
+        for (int k = 0; k < 3; ++k) {
+          X[k] = sv.x[sv.tri[3 * e + k]];
+          Y[k] = sv.y[sv.tri[3 * e + k]];
+        }
+        solver::CstOut o;
+        solver::cst_eval(X, Y, V, V, sv.ref[e], sv.emu[e], sv.elam[e], 0.0, o);
+        syy += sv.ref[e].area * o.s[1];
+        a += sv.ref[e].area;
+      }
+      acc += syy / a;
+      cnt += 1;
+    }
+    const double wall = now() - w0, v = acc / cnt;
+    char set[96];
+    std::snprintf(set, sizeof set, "%s, %d triangles", pattern, n);
+    record({"brazilian", set, "centre sigma_yy [Pa]", s.run.dt_safety, s.contact.penalty_factor,
+            double(n), 0, 0, 0, sv.nstep, wall, v, ref, std::fabs(v - ref) / std::fabs(ref)});
+  }
+}
+
+// ---- case 7 (macroscopic): the sheared tiny gouge ------------------------------
+// Knobs in dimensionless terms: the inertial number I (through V0), the
+// stiffness alpha (contact) and the dt safety factor; the number of steps to a
+// fixed slip scales as sqrt(alpha kappa) / I. Each setting shears the same
+// slip; errors are against the most accurate setting (lowest I, alpha = 100).
+struct GougeOut {
+  double mean_mu = 0, max_drop = 0, vtop_stick = 0;
+  long steps = 0;
+  double wall = 0;
+};
+
+GougeOut gouge_run(double V0, double alpha, double safety, double slip, const fs::path& dir) {
+  scene::Scene s = scene::load(std::string(GOUGE_BENCH_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  s.drive.velocity = V0;
+  s.contact.penalty_factor = alpha;
+  s.run.dt_safety = safety;
+  s.drive.ramp_time = 0.1 * slip / V0;
+  s.run.duration = slip / V0 + 0.5 * s.drive.ramp_time; // the same slip with the ramp
+  s.output.sensor_interval = s.run.duration / 2000;
+  s.output.frame_interval = s.run.duration; // frames are not used here
+  fs::create_directories(dir);
+  Sim S(s);
+  solver::RunOptions o;
+  o.out_dir = dir.string();
+  o.progress = false;
+  const double w0 = now();
+  const auto r = S.sv->run(o);
+  GougeOut g;
+  g.wall = now() - w0;
+  g.steps = r.steps;
+  const postproc::SensorData d = postproc::read_sensors((dir / "sensors.h5").string());
+  std::vector<double> t, mu, u;
+  std::vector<double> vt;
+  for (std::size_t k = 0; k < d.nt; ++k) {
+    if (d.stage[k] != 1 || d.time[k] < r.t_shear_start + s.drive.ramp_time) continue;
+    t.push_back(d.time[k]);
+    mu.push_back(d.friction[k]);
+    double a = 0;
+    for (std::size_t n = 0; n < d.ns; ++n)
+      a += d.top_vx[k * d.ns + n];
+    vt.push_back(a / double(d.ns) / V0);
+  }
+  const postproc::FrictionAnalysis F = postproc::analyze_friction(t, mu, u, {});
+  g.mean_mu = F.mean_mu;
+  g.max_drop = F.max_drop_rel;
+  std::sort(vt.begin(), vt.end());
+  g.vtop_stick = vt.empty() ? 0 : vt[vt.size() / 2]; // median: the background
+  return g;
+}
+
+void gouge_case(bool quick, const fs::path& out) {
+  const double slip = 5e-5; // m
+  struct Setting {
+    double V0, alpha, safety;
+  };
+  std::vector<Setting> set = {{1e-3, 100, 0.5}, {1e-3, 10, 0.5}, {2e-3, 10, 0.5},
+                              {5e-3, 10, 0.5},  {1e-2, 10, 0.5}, {2e-2, 10, 0.5},
+                              {5e-3, 10, 0.9},  {5e-3, 100, 0.5}};
+  if (quick) set = {{5e-3, 100, 0.5}, {1e-2, 10, 0.5}, {2e-2, 10, 0.5}};
+  const scene::Scene tiny =
+      scene::load(std::string(GOUGE_BENCH_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  const double dmean = 0.5 * (tiny.grains.d_small + tiny.grains.d_large);
+  const double kappa = tiny.grain.youngs_modulus / tiny.drive.normal_stress;
+  std::vector<GougeOut> res;
+  for (std::size_t i = 0; i < set.size(); ++i)
+    res.push_back(gouge_run(set[i].V0, set[i].alpha, set[i].safety, slip,
+                            out / ("gouge_" + std::to_string(i))));
+  const GougeOut& R = res[0];
+  for (std::size_t i = 0; i < set.size(); ++i) {
+    const auto& S = set[i];
+    const double I = S.V0 / tiny.geometry.layer_thickness * dmean *
+                     std::sqrt(tiny.grain.density / tiny.drive.normal_stress);
+    char lab[128];
+    std::snprintf(lab, sizeof lab, "I %.2g, alpha %.0f, dt_safety %.1f, sqrt(alpha kappa)/I %.2g%s",
+                  I, S.alpha, S.safety, std::sqrt(S.alpha * kappa) / I,
+                  i == 0 ? " (reference)" : "");
+    const auto& G = res[i];
+    auto rel = [](double a, double b) { return b != 0 ? std::fabs(a - b) / std::fabs(b) : 0.0; };
+    record({"gouge", lab, "mean friction", S.safety, S.alpha, 24, 0, S.V0, I, G.steps, G.wall,
+            G.mean_mu, R.mean_mu, rel(G.mean_mu, R.mean_mu)});
+    record({"gouge", lab, "largest drop dmu/mu", S.safety, S.alpha, 24, 0, S.V0, I, G.steps, G.wall,
+            G.max_drop, R.max_drop, rel(G.max_drop, R.max_drop)});
+    record({"gouge", lab, "median Vbar_T / V0", S.safety, S.alpha, 24, 0, S.V0, I, G.steps, G.wall,
+            G.vtop_stick, R.vtop_stick, rel(G.vtop_stick, R.vtop_stick)});
+  }
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  fs::path out = "out/accuracy";
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--quick"))
+      quick = true;
+    else if (!std::strcmp(argv[i], "-o") && i + 1 < argc)
+      out = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: bench_accuracy [-o DIR] [--quick]\n");
+      return 2;
+    }
+  }
+  fs::create_directories(out);
+  std::printf("bench_accuracy: one thread; wall times are single runs on a shared machine\n");
+  waves(quick);
+  collision(quick);
+  brazilian(quick);
+  gouge_case(quick, out / "runs");
+  const fs::path csv = out / "accuracy.csv", tmp = out / "accuracy.csv.tmp";
+  {
+    std::ofstream f(tmp);
+    f << "case,setting,quantity,dt_safety,alpha,triangles,refine,V0,I,steps,wall_s,value,reference,"
+         "error\n";
+    for (const auto& r : rows) {
+      char b[1024];
+      std::snprintf(b, sizeof b,
+                    "%s,\"%s\",%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%ld,%.6g,%.10g,%.10g,%.6g\n",
+                    r.case_name.c_str(), r.setting.c_str(), r.quantity.c_str(), r.knob_dt_safety,
+                    r.knob_alpha, r.knob_triangles, r.knob_refine, r.knob_V0, r.inertial_number,
+                    r.steps, r.wall_s,
+                    r.value, r.reference, r.error);
+      f << b;
+    }
+    if (!f) {
+      std::fprintf(stderr, "bench_accuracy: cannot write %s\n", tmp.c_str());
+      return 1;
+    }
+  }
+  fs::rename(tmp, csv);
+  std::printf("wrote %s (%zu rows); plot with: /usr/bin/python3 bench/plot_accuracy.py %s\n",
+              csv.c_str(), rows.size(), csv.c_str());
+  return 0;
+}

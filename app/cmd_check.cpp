@@ -125,9 +125,9 @@ void print_derived(const scene::Scene& s) {
 // Settings for a target error, read from the measured speed/error sweep
 // (bench_accuracy, committed as docs/accuracy/accuracy.csv; docs/verification.md
 // "Speed versus error"). For each macroscopic quantity of the sheared gouge and
-// each target, the cheapest measured setting within the target gives the
-// largest inertial number I, the smallest alpha and the largest dt safety
-// factor that stayed within it; I is turned into this scene's V0 and mass
+// each target, the cheapest measured setting within the target (whose safer
+// neighbours are within it too) gives the inertial number I, alpha and dt
+// safety factor to use; I is turned into this scene's V0 and mass
 // scaling (I = V0/H d sqrt(rho s / N), so at fixed I mass scaling is not an
 // independent saving).
 std::vector<std::string> csv_fields(const std::string& line) {
@@ -190,9 +190,20 @@ void print_recommendations(const scene::Scene& s) {
   const double I_here = s.drive.velocity / H * d * std::sqrt(rho * s.run.mass_scaling / P);
   for (const auto& [q, rows] : by_q)
     for (double target : {0.05, 0.10}) {
+      // The cheapest setting within the target whose every more conservative
+      // neighbour (I no larger, alpha no smaller, dt_safety no larger) is
+      // also within it: a setting that passes by chance next to a failing,
+      // safer one is not recommended (stick-slip is chaotic).
       const R* best = nullptr;
-      for (const auto& r : rows)
-        if (r.err <= target && (!best || r.wall < best->wall)) best = &r;
+      for (const auto& r : rows) {
+        if (r.err > target) continue;
+        bool safe = true;
+        for (const auto& o : rows)
+          if (o.I <= r.I * (1 + 1e-9) && o.alpha >= r.alpha && o.safety <= r.safety &&
+              o.err > target)
+            safe = false;
+        if (safe && (!best || r.wall < best->wall)) best = &r;
+      }
       if (!best) {
         std::printf("  %-20s within %2.0f %%: no measured setting\n", q.c_str(), 100 * target);
         continue;

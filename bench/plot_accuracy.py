@@ -27,6 +27,16 @@ def pareto(points):
     return sorted(front, key=lambda i: points[i][0])
 
 
+def short(setting):
+    """A compact point label: drop the step-count predictor, abbreviate knobs."""
+    parts = [p.strip() for p in setting.split(",") if not p.strip().startswith("sqrt")]
+    out = ", ".join(parts)
+    for a, b in (("dt_safety ", "s="), ("alpha ", "a="), ("I ", "I="), (" (reference)", " ref"),
+                 (" el/wavelength", " el/wl"), (" triangles", " tri")):
+        out = out.replace(a, b)
+    return out
+
+
 def main():
     if len(sys.argv) < 2:
         sys.exit(__doc__)
@@ -41,28 +51,28 @@ def main():
     cases = sorted({c for c, _ in groups})
     for case in cases:
         quants = [q for c, q in groups if c == case]
-        fig, axes = plt.subplots(1, len(quants), figsize=(6.2 * len(quants), 4.6), squeeze=False)
+        fig, axes = plt.subplots(1, len(quants), figsize=(5.4 * len(quants), 4.6), squeeze=False)
         for ax, q in zip(axes[0], quants):
             g = groups[(case, q)]
             pts = []
             for r in g:
                 e = float(r["error"])
                 # the reference itself has error 0: show it on the floor of the axis
-                pts.append((float(r["wall_s"]), max(e, 1e-6)))
+                pts.append((max(float(r["wall_s"]), 1e-3), max(e, 1e-6)))
             front = pareto(pts)
             ax.scatter([p[0] for p in pts], [p[1] for p in pts], c="tab:blue", zorder=3)
             ax.plot([pts[i][0] for i in front], [pts[i][1] for i in front], "--",
                     c="tab:red", label="Pareto front", zorder=2)
             for (t, e), r in zip(pts, g):
-                ax.annotate(r["setting"], (t, e), fontsize=6.5, xytext=(4, 3),
+                ax.annotate(short(r["setting"]), (t, e), fontsize=6.5, xytext=(4, 3),
                             textcoords="offset points")
             ax.set_xscale("log")
             ax.set_yscale("log")
             ax.set_xlabel("wall time [s] (one thread)")
-            ax.set_ylabel("relative error")
+            ax.set_ylabel("relative error (0 drawn at 1e-6)")
             ax.set_title(f"{case}: {q}", fontsize=10)
             ax.grid(True, which="both", alpha=0.3)
-            ax.legend(fontsize=8, loc="upper right")
+            ax.legend(fontsize=8, loc="lower left")
         fig.tight_layout()
         out = os.path.join(outdir, f"accuracy_{case}.png")
         fig.savefig(out, dpi=110)

@@ -107,6 +107,31 @@ SensorGrid plant(const std::vector<Planted>& ev, int shift, double L, double s, 
 }
 } // namespace
 
+TEST_CASE("friction: relative drops during the run-in (mu far below its mean) are not counted",
+          "[postproc][friction]") {
+  // mu rises from 0.01 to 0.3 over 1 s with a 50 % dip at mu = 0.02 (noise in
+  // the run-in), then holds 0.3 with one planted 5 % drop at t = 1.5 s.
+  std::vector<double> t, mu;
+  for (int i = 0; i < 2000; ++i) {
+    const double ti = i * 1e-3;
+    double m = ti < 1 ? 0.01 + 0.29 * ti : 0.3;
+    if (std::fabs(ti - 0.035) < 0.003) m *= 0.5;
+    if (ti >= 1.5 && ti < 1.505) m = 0.3 * (1 - 0.05 * (ti - 1.5) / 0.005);
+    if (ti >= 1.505) m = 0.285 + 0.02 * (ti - 1.505);
+    t.push_back(ti);
+    mu.push_back(m);
+  }
+  const FrictionAnalysis r = analyze_friction(t, mu, {}, {});
+  REQUIRE(r.events.size() == 1);
+  CHECK(r.events[0].t_start == Approx(1.5).margin(0.002));
+  CHECK(r.events[0].drop_rel == Approx(0.05).margin(0.003));
+  StickSlipParams all;
+  all.min_mu_share = 0; // the old behaviour: the run-in dip is a "50 % drop"
+  const FrictionAnalysis a = analyze_friction(t, mu, {}, all);
+  CHECK(a.events.size() == 2);
+  CHECK(a.max_drop_rel > 0.4);
+}
+
 TEST_CASE("dipole: two planted events of known tether separation, sensors paired by current x",
           "[postproc][dipole]") {
   const double s = 0.24e-3, H = 10 * s, V0 = 5e-4;

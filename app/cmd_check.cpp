@@ -215,7 +215,9 @@ void print_recommendations(const scene::Scene& s) {
                   q.c_str(), 100 * target, best->I, v0, ms, best->alpha, best->safety,
                   I_here > best->I ? "  <- this scene is beyond it" : "");
     }
-  std::printf("  (measured on tiny.toml against its most accurate setting; a guide, not a bound)\n");
+  std::printf("  (measured on tiny.toml against its most accurate setting; a guide, not a bound;\n"
+              "   mass scaling s also slows every wave by sqrt(s), so dipole and AE durations "
+              "scale with it)\n");
 }
 
 // The time step comes from the mesh (each element's own eigenvalue and the

@@ -50,11 +50,19 @@ void add_run(CLI::App& app, Action& action) {
           threads > 0 ? threads : (s.run.threads > 0 ? s.run.threads : omp_get_num_procs());
       omp_set_num_threads(nt);
       solver::Solver sv(m, s);
+      // The step loop goes parallel only above solver.parallel_min elements
+      // (below it the barriers cost more than they save; docs/performance.md).
+      const bool serial = sv.ne <= std::size_t(s.solver.parallel_min);
+      char thr[96];
+      if (serial && nt > 1)
+        std::snprintf(thr, sizeof thr, "1 thread (%d available; serial below solver.parallel_min = %ld elements)",
+                      nt, long(s.solver.parallel_min));
+      else
+        std::snprintf(thr, sizeof thr, "%d thread%s", nt, nt == 1 ? "" : "s");
       std::fprintf(stderr,
                    "gouge run: %zu elements, %zu nodes, dt = %.4g s (stable %.4g s, safety %.2f), "
-                   "%d threads, "
-                   "consolidation damping %.3g 1/s\n",
-                   sv.ne, sv.nn, sv.dt, sv.dt_stable, s.run.dt_safety, nt, sv.mass_damping);
+                   "%s, consolidation damping %.3g 1/s\n",
+                   sv.ne, sv.nn, sv.dt, sv.dt_stable, s.run.dt_safety, thr, sv.mass_damping);
       solver::RunOptions o;
       o.out_dir = dir;
       o.max_steps = steps;

@@ -208,12 +208,21 @@ void print_recommendations(const scene::Scene& s) {
         std::printf("  %-20s within %2.0f %%: no measured setting\n", q.c_str(), 100 * target);
         continue;
       }
+      if (best->err == 0) { // the reference itself: nothing cheaper stayed within the target
+        std::printf("  %-20s within %2.0f %%: no setting cheaper than the reference (I %.2g, "
+                    "penalty_factor %.0f, dt_safety %.2g)\n",
+                    q.c_str(), 100 * target, best->I, best->alpha, best->safety);
+        continue;
+      }
       const double v0 = best->I * H / (d * std::sqrt(rho * s.run.mass_scaling / P));
       const double ms = std::pow(best->I / (I_here / std::sqrt(s.run.mass_scaling)), 2);
       std::printf("  %-20s within %2.0f %%: I up to %.2g (here: drive.velocity up to %.3g m/s, or "
                   "run.mass_scaling up to %.3g at this V0), penalty_factor %.0f, dt_safety %.2g%s\n",
                   q.c_str(), 100 * target, best->I, v0, ms, best->alpha, best->safety,
-                  I_here > best->I ? "  <- this scene is beyond it" : "");
+                  I_here > best->I * (1 + 1e-9) || s.contact.penalty_factor < best->alpha ||
+                          s.run.dt_safety > best->safety
+                      ? "  <- this scene is beyond it"
+                      : "");
     }
   std::printf("  (measured on tiny.toml against its most accurate setting; a guide, not a bound;\n"
               "   mass scaling s also slows every wave by sqrt(s), so dipole and AE durations "

@@ -6,10 +6,12 @@
 // DIR/accuracy.csv (one row per setting); bench/plot_accuracy.py draws the
 // error-against-time plots (Pareto fronts).
 //
-//   build/bench_accuracy [-o DIR] [--quick]
+//   build/bench_accuracy [-o DIR] [--quick] [--seeds N] [--only CASE]
 //
 // DIR defaults to out/accuracy. --quick drops the slowest settings (for a
-// smoke run); the documented figures come from the full sweep.
+// smoke run); the documented figures come from the full sweep. --seeds sets
+// the gouge ensemble (packings grains.seed = 1..N, default 3); --only runs
+// one case (waves, collision, brazilian, gouge).
 #include "gouge/mesh/build.hpp"
 #include "gouge/postproc/friction.hpp"
 #include "gouge/postproc/io.hpp"
@@ -20,6 +22,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -45,6 +48,8 @@ struct Row {
   double knob_dt_safety, knob_alpha, knob_triangles, knob_refine, knob_V0, inertial_number;
   long steps;
   double wall_s, value, reference, error;
+  double scatter = 0; ///< standard error of the paired error over the ensemble (gouge)
+  int seeds = 1;      ///< runs per setting (wall_s and steps are per run)
 };
 std::vector<Row> rows;
 
@@ -211,15 +216,20 @@ void brazilian(bool quick) {
 // Knobs in dimensionless terms: the inertial number I (through V0), the
 // stiffness alpha (contact) and the dt safety factor; the number of steps to a
 // fixed slip scales as sqrt(alpha kappa) / I. Each setting shears the same
-// slip; errors are against the most accurate setting (lowest I, alpha = 100).
+// slip on an ensemble of packings (grains.seed = 1..seeds): stick-slip is
+// chaotic, so one run per setting measures the chaos as much as the knob.
+// Errors are paired per packing against the most accurate setting (lowest I,
+// alpha = 100, dt_safety 0.5) and averaged; `scatter` is their standard error.
 struct GougeOut {
-  double mean_mu = 0, max_drop = 0, vtop_stick = 0;
+  double mean_mu = 0, mean_drop = 0, vtop_stick = 0;
   long steps = 0;
   double wall = 0;
 };
 
-GougeOut gouge_run(double V0, double alpha, double safety, double slip, const fs::path& dir) {
+GougeOut gouge_run(double V0, double alpha, double safety, double slip, int seed,
+                   const fs::path& dir) {
   scene::Scene s = scene::load(std::string(GOUGE_BENCH_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  s.grains.seed = seed;
   s.drive.velocity = V0;
   s.contact.penalty_factor = alpha;
   s.run.dt_safety = safety;
@@ -251,13 +261,16 @@ GougeOut gouge_run(double V0, double alpha, double safety, double slip, const fs
   }
   const postproc::FrictionAnalysis F = postproc::analyze_friction(t, mu, u, {});
   g.mean_mu = F.mean_mu;
-  g.max_drop = F.max_drop_rel;
+  double sd = 0;
+  for (const auto& e : F.events)
+    sd += e.drop_rel;
+  g.mean_drop = F.events.empty() ? 0 : sd / double(F.events.size());
   std::sort(vt.begin(), vt.end());
   g.vtop_stick = vt.empty() ? 0 : vt[vt.size() / 2]; // median: the background
   return g;
 }
 
-void gouge_case(bool quick, const fs::path& out) {
+void gouge_case(bool quick, int seeds, const fs::path& out) {
   const double slip = 5e-5; // m
   struct Setting {
     double V0, alpha, safety;
@@ -270,27 +283,59 @@ void gouge_case(bool quick, const fs::path& out) {
       scene::load(std::string(GOUGE_BENCH_SOURCE_DIR) + "/data/scenes/tiny.toml");
   const double dmean = 0.5 * (tiny.grains.d_small + tiny.grains.d_large);
   const double kappa = tiny.grain.youngs_modulus / tiny.drive.normal_stress;
-  std::vector<GougeOut> res;
+  // Every setting runs on the same packings; errors are paired: for packing k,
+  // e_ik = |q_ik - q_0k| / |q_0k| against the reference run on that packing,
+  // averaged over the packings (what one run of this setting is off by, on
+  // average), with its standard error as `scatter`. Packing-to-packing
+  // differences cancel; chaotic divergence does not, and sets the floor.
+  std::vector<std::vector<GougeOut>> res(set.size());
   for (std::size_t i = 0; i < set.size(); ++i)
-    res.push_back(gouge_run(set[i].V0, set[i].alpha, set[i].safety, slip,
-                            out / ("gouge_" + std::to_string(i))));
-  const GougeOut& R = res[0];
+    for (int sd = 1; sd <= seeds; ++sd) {
+      res[i].push_back(gouge_run(set[i].V0, set[i].alpha, set[i].safety, slip, sd,
+                                 out / ("gouge_" + std::to_string(i) + "_seed" + std::to_string(sd))));
+      const GougeOut& g = res[i].back();
+      std::printf("  gouge setting %zu seed %d: %ld steps, %.1f s, mean mu %.4f, mean drop %.4f, "
+                  "median Vbar_T/V0 %.4f\n",
+                  i, sd, g.steps, g.wall, g.mean_mu, g.mean_drop, g.vtop_stick);
+      std::fflush(stdout);
+    }
+  auto q = [](const GougeOut& g, int k) {
+    return k == 0 ? g.mean_mu : k == 1 ? g.mean_drop : g.vtop_stick;
+  };
+  const char* names[3] = {"mean friction", "mean drop dmu/mu", "median Vbar_T / V0"};
   for (std::size_t i = 0; i < set.size(); ++i) {
     const auto& S = set[i];
     const double I = S.V0 / tiny.geometry.layer_thickness * dmean *
                      std::sqrt(tiny.grain.density / tiny.drive.normal_stress);
-    char lab[128];
-    std::snprintf(lab, sizeof lab, "I %.2g, alpha %.0f, dt_safety %.1f, sqrt(alpha kappa)/I %.2g%s",
-                  I, S.alpha, S.safety, std::sqrt(S.alpha * kappa) / I,
-                  i == 0 ? " (reference)" : "");
-    const auto& G = res[i];
-    auto rel = [](double a, double b) { return b != 0 ? std::fabs(a - b) / std::fabs(b) : 0.0; };
-    record({"gouge", lab, "mean friction", S.safety, S.alpha, 24, 0, S.V0, I, G.steps, G.wall,
-            G.mean_mu, R.mean_mu, rel(G.mean_mu, R.mean_mu)});
-    record({"gouge", lab, "largest drop dmu/mu", S.safety, S.alpha, 24, 0, S.V0, I, G.steps, G.wall,
-            G.max_drop, R.max_drop, rel(G.max_drop, R.max_drop)});
-    record({"gouge", lab, "median Vbar_T / V0", S.safety, S.alpha, 24, 0, S.V0, I, G.steps, G.wall,
-            G.vtop_stick, R.vtop_stick, rel(G.vtop_stick, R.vtop_stick)});
+    char lab[160];
+    std::snprintf(lab, sizeof lab,
+                  "I %.2g, alpha %.0f, dt_safety %.1f, sqrt(alpha kappa)/I %.2g%s", I, S.alpha,
+                  S.safety, std::sqrt(S.alpha * kappa) / I, i == 0 ? " (reference)" : "");
+    double wall = 0;
+    long steps = 0;
+    for (const auto& g : res[i]) {
+      wall += g.wall / double(seeds);
+      steps += g.steps / long(seeds);
+    }
+    for (int k = 0; k < 3; ++k) {
+      std::vector<double> e;
+      double val = 0, ref = 0;
+      for (int sd = 0; sd < seeds; ++sd) {
+        const double a = q(res[i][sd], k), b = q(res[0][sd], k);
+        val += a / double(seeds);
+        ref += b / double(seeds);
+        if (b != 0) e.push_back(std::fabs(a - b) / std::fabs(b));
+      }
+      double m = 0, ss = 0;
+      for (double x : e)
+        m += x / double(e.size());
+      for (double x : e)
+        ss += (x - m) * (x - m);
+      Row row{"gouge", lab, names[k], S.safety, S.alpha, 24, 0, S.V0, I, steps, wall, val, ref, m};
+      row.scatter = e.size() > 1 ? std::sqrt(ss / double(e.size() - 1) / double(e.size())) : 0.0;
+      row.seeds = seeds;
+      record(row);
+    }
   }
 }
 
@@ -299,35 +344,46 @@ void gouge_case(bool quick, const fs::path& out) {
 int main(int argc, char** argv) {
   fs::path out = "out/accuracy";
   bool quick = false;
+  int seeds = 3;
+  std::string only;
+  auto usage = [] {
+    std::fprintf(stderr, "usage: bench_accuracy [-o DIR] [--quick] [--seeds N (1-20, gouge "
+                         "ensemble; default 3)] [--only waves|collision|brazilian|gouge]\n");
+    return 2;
+  };
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick"))
       quick = true;
     else if (!std::strcmp(argv[i], "-o") && i + 1 < argc)
       out = argv[++i];
-    else {
-      std::fprintf(stderr, "usage: bench_accuracy [-o DIR] [--quick]\n");
-      return 2;
-    }
+    else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
+      seeds = std::atoi(argv[++i]);
+      if (seeds < 1 || seeds > 20) return usage();
+    } else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) {
+      only = argv[++i];
+      if (only != "waves" && only != "collision" && only != "brazilian" && only != "gouge")
+        return usage();
+    } else
+      return usage();
   }
   fs::create_directories(out);
   std::printf("bench_accuracy: one thread; wall times are single runs on a shared machine\n");
-  waves(quick);
-  collision(quick);
-  brazilian(quick);
-  gouge_case(quick, out / "runs");
+  if (only.empty() || only == "waves") waves(quick);
+  if (only.empty() || only == "collision") collision(quick);
+  if (only.empty() || only == "brazilian") brazilian(quick);
+  if (only.empty() || only == "gouge") gouge_case(quick, seeds, out / "runs");
   const fs::path csv = out / "accuracy.csv", tmp = out / "accuracy.csv.tmp";
   {
     std::ofstream f(tmp);
     f << "case,setting,quantity,dt_safety,alpha,triangles,refine,V0,I,steps,wall_s,value,reference,"
-         "error\n";
+         "error,scatter,seeds\n";
     for (const auto& r : rows) {
       char b[1024];
       std::snprintf(b, sizeof b,
-                    "%s,\"%s\",%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%ld,%.6g,%.10g,%.10g,%.6g\n",
+                    "%s,\"%s\",%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%ld,%.6g,%.10g,%.10g,%.6g,%.6g,%d\n",
                     r.case_name.c_str(), r.setting.c_str(), r.quantity.c_str(), r.knob_dt_safety,
                     r.knob_alpha, r.knob_triangles, r.knob_refine, r.knob_V0, r.inertial_number,
-                    r.steps, r.wall_s,
-                    r.value, r.reference, r.error);
+                    r.steps, r.wall_s, r.value, r.reference, r.error, r.scatter, r.seeds);
       f << b;
     }
     if (!f) {

@@ -66,6 +66,13 @@ def main():
             for (t, e), r in zip(pts, g):
                 ax.annotate(short(r["setting"]), (t, e), fontsize=6.5, xytext=(4, 3),
                             textcoords="offset points")
+            sc = [float(r.get("scatter") or 0) for r in g]
+            if max(sc) > 0:
+                # standard error of each paired error over the ensemble of packings
+                lo = [min(s_, e * 0.999) for s_, (_, e) in zip(sc, pts)]
+                ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[lo, sc], fmt="none",
+                            ecolor="gray", elinewidth=0.8, capsize=2, zorder=1,
+                            label="standard error over %s packings" % g[0].get("seeds", "?"))
             ax.set_xscale("log")
             ax.set_yscale("log")
             ax.set_xlabel("wall time [s] (one thread)")

@@ -379,7 +379,9 @@ TEST_CASE("stability 7: tiny.toml consolidated under 10 x its normal stress: sta
   figure("7 tiny x10", "max KE / work", ke_max / (E.boundary_work + E.initial), "");
   figure("7 tiny x10", "energy residual / work", E.residual() / (E.boundary_work + E.initial), "bound 1e-3");
   CHECK(msg.empty());
-  CHECK(r.t_shear_start > 0); // consolidation settled
+  // settled by the criterion (kinetic energy and normal force), not by the cap
+  CHECK(r.t_shear_start > 0);
+  CHECK(r.t_shear_start < s.drive.consolidation_time);
   CHECK(jmin > 0.9);
   CHECK(ke_max < 0.2 * (E.boundary_work + E.initial));
   CHECK(std::fabs(E.residual()) < 1e-3 * (E.boundary_work + E.initial));

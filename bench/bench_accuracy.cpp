@@ -12,6 +12,8 @@
 // smoke run); the documented figures come from the full sweep. --seeds sets
 // the gouge ensemble (packings grains.seed = 1..N, default 3); --only runs
 // one case (waves, collision, brazilian, gouge).
+#include "../tests/verification/verif.hpp" // the verification cases' shared pieces
+
 #include "gouge/mesh/build.hpp"
 #include "gouge/postproc/friction.hpp"
 #include "gouge/postproc/io.hpp"
@@ -39,10 +41,6 @@ double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-scene::Scene verification(const std::string& name) {
-  return scene::load(std::string(GOUGE_BENCH_SOURCE_DIR) + "/data/verification/" + name + ".toml");
-}
-
 struct Row {
   std::string case_name, setting, quantity;
   double knob_dt_safety, knob_alpha, knob_triangles, knob_refine, knob_V0, inertial_number;
@@ -61,64 +59,40 @@ void record(Row r) {
   rows.push_back(std::move(r));
 }
 
-/// Solver on a scene and its mesh, kept together (the solver holds references).
-struct Sim {
-  scene::Scene s;
-  mesh::Built b;
-  std::unique_ptr<solver::Solver> sv;
-  explicit Sim(const scene::Scene& sc, const solver::SolverParams& p = {})
-      : s(sc), b(mesh::build_mesh(s)) {
-    s.run.threads = 1;
-    sv = std::make_unique<solver::Solver>(b.mesh, s, p);
-  }
-};
-
-double set_mean_v(const solver::Solver& sv, const std::vector<int32_t>& nodes, int comp) {
-  double m = 0, v = 0;
-  for (int32_t i : nodes) {
-    m += sv.mass[i];
-    v += sv.mass[i] * (comp == 0 ? sv.vx[i] : sv.vy[i]);
-  }
-  return v / m;
-}
-
 // ---- case 1: P-wave speed (data/verification/waves_p.toml) -------------------
 // Arrival pick: time of the pulse peak at receiver lines x = 10 and 30 mm,
-// refined by a parabola (as in tests/verification/test_waves.cpp).
+// refined by a parabola (verif::peak_time, as tests/verification/test_waves.cpp).
 void waves(bool quick) {
   for (double safety : {0.3, 0.5, 0.9})
     for (int refine : {1, 2, 4}) {
       if (quick && refine == 4) continue;
-      scene::Scene s = verification("waves_p");
+      scene::Scene s = verif::load_scene("waves_p");
       s.run.dt_safety = safety;
       auto& plate = s.bodies.at(0);
       plate.cells = {plate.cells[0] * refine, plate.cells[1] * refine};
       const auto& m = s.materials.begin()->second;
       const double E = m.youngs_modulus, nu = m.poisson_ratio, rho = m.density;
       const double c_ref = std::sqrt(E * (1 - nu) / ((1 + nu) * (1 - 2 * nu) * rho));
-      Sim S(s);
+      verif::Case S(s);
       auto& sv = *S.sv;
       const double xr[2] = {0.010, 0.030};
       std::vector<int32_t> rec[2];
-      for (int32_t i : S.b.mesh.node_sets.at("plate.all"))
+      for (int32_t i : S.built.mesh.node_sets.at("plate.all"))
         for (int r = 0; r < 2; ++r)
-          if (std::fabs(S.b.mesh.x[i] - xr[r]) < 1e-9) rec[r].push_back(i);
+          if (std::fabs(S.built.mesh.x[i] - xr[r]) < 1e-9) rec[r].push_back(i);
       std::vector<double> t, v[2];
       const double w0 = now();
       while (sv.t < s.run.duration) {
         sv.step();
         t.push_back(sv.t - 0.5 * sv.dt);
-        for (int r = 0; r < 2; ++r)
-          v[r].push_back(set_mean_v(sv, rec[r], 0));
+        for (int r = 0; r < 2; ++r) {
+          double vx, vy;
+          verif::mean_velocity(sv, rec[r], vx, vy);
+          v[r].push_back(vx);
+        }
       }
       const double wall = now() - w0;
-      auto peak = [&](const std::vector<double>& y) {
-        std::size_t k = std::max_element(y.begin(), y.end()) - y.begin();
-        if (k == 0 || k + 1 >= y.size()) return t[k];
-        const double a = y[k - 1], b = y[k], c = y[k + 1], den = a - 2 * b + c;
-        return t[k] + (den != 0 ? 0.5 * (a - c) / den : 0) * (t[k + 1] - t[k]);
-      };
-      const double c = (xr[1] - xr[0]) / (peak(v[1]) - peak(v[0]));
+      const double c = (xr[1] - xr[0]) / (verif::peak_time(t, v[1]) - verif::peak_time(t, v[0]));
       const double h = plate.size[0] / plate.cells[0];
       const double epl = c_ref * s.loads.at(0).duration / h;
       char set[96];
@@ -134,10 +108,10 @@ void collision(bool quick) {
   for (double alpha : {10.0, 100.0, 1000.0})
     for (double safety : {0.25, 0.5, 0.9}) {
       if (quick && alpha == 1000) continue;
-      scene::Scene s = verification("collision");
+      scene::Scene s = verif::load_scene("collision");
       s.contact.penalty_factor = alpha;
       s.run.dt_safety = safety;
-      Sim S(s);
+      verif::Case S(s);
       auto& sv = *S.sv;
       const double E0 = sv.energies().initial;
       const double w0 = now();
@@ -168,20 +142,17 @@ void brazilian(bool quick) {
                                                 {864, "ring"}};
   for (auto [n, pattern] : meshes) {
     if (quick && n > 216) continue;
-    scene::Scene s = verification("brazilian");
+    scene::Scene s = verif::load_scene("brazilian");
     auto& d = s.bodies.at(0);
     d.triangles = n;
     d.pattern = pattern;
     solver::SolverParams p;
     p.consolidation_damping = 4e4; // as the test (the scene's header explains it)
-    Sim S(s, p);
+    verif::Case S(s, p);
     auto& sv = *S.sv;
-    const auto& M = S.b.mesh;
+    const auto& M = S.built.mesh;
     const int32_t c = M.node_sets.at("disk.center").at(0);
-    std::vector<int32_t> els;
-    for (std::size_t e = 0; e < M.num_triangles(); ++e)
-      for (int k = 0; k < 3; ++k)
-        if (M.tri[3 * e + k] == c) els.push_back(int32_t(e));
+    const std::vector<int32_t> els = verif::elements_at(M, c);
     const double P = std::fabs(s.loads.at(0).value[1]), D = 2 * d.radius;
     const double ref = -6 * P / (M_PI * D);
     double acc = 0, cnt = 0;
@@ -191,14 +162,9 @@ void brazilian(bool quick) {
       if (sv.t < s.run.duration - 1e-3) continue;
       double a = 0, syy = 0;
       for (int32_t e : els) {
-        double X[3], Y[3], V[3] = {0, 0, 0};
-        for (int k = 0; k < 3; ++k) {
-          X[k] = sv.x[sv.tri[3 * e + k]];
-          Y[k] = sv.y[sv.tri[3 * e + k]];
-        }
-        solver::CstOut o;
-        solver::cst_eval(X, Y, V, V, sv.ref[e], sv.emu[e], sv.elam[e], 0.0, o);
-        syy += sv.ref[e].area * o.s[1];
+        double st[3];
+        verif::element_stress(sv, e, st);
+        syy += sv.ref[e].area * st[1];
         a += sv.ref[e].area;
       }
       acc += syy / a;
@@ -228,7 +194,7 @@ struct GougeOut {
 
 GougeOut gouge_run(double V0, double alpha, double safety, double slip, int seed,
                    const fs::path& dir) {
-  scene::Scene s = scene::load(std::string(GOUGE_BENCH_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  scene::Scene s = scene::load(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
   s.grains.seed = seed;
   s.drive.velocity = V0;
   s.contact.penalty_factor = alpha;
@@ -238,7 +204,7 @@ GougeOut gouge_run(double V0, double alpha, double safety, double slip, int seed
   s.output.sensor_interval = s.run.duration / 2000;
   s.output.frame_interval = s.run.duration; // frames are not used here
   fs::create_directories(dir);
-  Sim S(s);
+  verif::Case S(s);
   solver::RunOptions o;
   o.out_dir = dir.string();
   o.progress = false;
@@ -280,7 +246,7 @@ void gouge_case(bool quick, int seeds, const fs::path& out) {
                               {5e-3, 10, 0.9},  {5e-3, 100, 0.5}};
   if (quick) set = {{5e-3, 100, 0.5}, {1e-2, 10, 0.5}, {2e-2, 10, 0.5}};
   const scene::Scene tiny =
-      scene::load(std::string(GOUGE_BENCH_SOURCE_DIR) + "/data/scenes/tiny.toml");
+      scene::load(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
   const double dmean = 0.5 * (tiny.grains.d_small + tiny.grains.d_large);
   const double kappa = tiny.grain.youngs_modulus / tiny.drive.normal_stress;
   // Every setting runs on the same packings; errors are paired: for packing k,

@@ -3,9 +3,8 @@
 file(GLOB GOUGE_POSTPROC_SRC CONFIGURE_DEPENDS src/*.cpp)
 add_library(gouge_postproc ${GOUGE_POSTPROC_SRC})
 target_include_directories(gouge_postproc PUBLIC include PRIVATE ${HDF5_INCLUDE_DIRS})
-find_package(X11 REQUIRED) # libx11-dev, a dependency of libvtk9-dev: probes the private Xvfb
 target_link_libraries(gouge_postproc PUBLIC gouge_mesh gouge_scene
-  PRIVATE ${HDF5_C_LIBRARIES} ${VTK_LIBRARIES} X11::X11)
+  PRIVATE ${HDF5_C_LIBRARIES} ${VTK_LIBRARIES})
 target_compile_definitions(gouge_postproc PRIVATE
   GOUGE_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/plot.py"
   GOUGE_PYTHON="${GOUGE_PYTHON}")

@@ -44,8 +44,6 @@
 #include <set>
 #include <thread>
 
-#include <X11/Xlib.h>
-
 namespace gouge::postproc {
 namespace {
 bool path_exists(const std::string& p) {
@@ -117,33 +115,6 @@ XServer::XServer() {
       up = !died && got.find('\n') != std::string::npos && std::atoi(got.c_str()) == n;
     }
     close(ready[0]);
-    // The announcement has been seen while a client could still not connect
-    // (VTK then aborts the whole process with "bad X server connection"), so
-    // a client connection is opened here first, retried for up to 5 s.
-    if (up) {
-      bool open = false;
-      for (int k = 0; k < 100 && !open; ++k) {
-        if (Display* dpy = XOpenDisplay(disp.c_str())) {
-          XCloseDisplay(dpy);
-          open = true;
-        } else {
-          int st = 0;
-          if (waitpid(pid, &st, WNOHANG) == pid) {
-            died = true;
-            break;
-          }
-          std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        }
-      }
-      if (!open) {
-        if (!died) {
-          kill(pid, SIGTERM);
-          waitpid(pid, nullptr, 0);
-        }
-        why = "Xvfb announced its display but no client could connect to it";
-        continue;
-      }
-    }
     if (up) {
       pid_ = pid;
       g_private_xvfb = pid;
@@ -465,8 +436,8 @@ void render_here(const FrameMesh& m, const Frame& f, const RenderParams& p,
 } // namespace
 
 // VTK 9.1 aborts the whole process when its X connection fails ("bad X server
-// connection"), which we have seen intermittently under load even after a
-// client connection to the private Xvfb had succeeded. So each image is drawn
+// connection"), which we have seen intermittently under load even after
+// our Xvfb had announced its display and accepted a test client. So each image is drawn
 // in a child process: an abort there costs one attempt, not the analysis. The
 // child writes PNG.tmp, renamed here on success, so that a killed attempt
 // leaves no PNG that looks complete. After a crash the private Xvfb is

@@ -112,8 +112,10 @@ RunSummary Solver::run(const RunOptions& o) {
                         " J/m exceeds " + std::to_string(prm.energy_growth_factor) +
                         " x (initial energy + work done) at t = " + std::to_string(t) + " s; " +
                         cause());
+    // Forces on the blocks: the consolidation test needs the normal force even
+    // without files; summed once per sample and written below.
+    double Fx[3] = {0, 0, 0}, Fy[3] = {0, 0, 0};
     if (gouge_kind) {
-      double Fx[3], Fy[3];
       interface_forces(Fx, Fy);
       last_fn = 0.5 * (Fy[1] - Fy[2]);
     }
@@ -127,8 +129,6 @@ RunSummary Solver::run(const RunOptions& o) {
     sens->append("/energy/damping_dissipated", E.damping);
     sens->append("/energy/friction_dissipated", E.friction);
     if (gouge_kind) {
-      double Fx[3], Fy[3];
-      interface_forces(Fx, Fy);
       const double mu_u = Fy[1] != 0 ? -Fx[1] / Fy[1] : 0, mu_l = Fy[2] != 0 ? -Fx[2] / Fy[2] : 0;
       sens->append("/friction", 0.5 * (mu_u + mu_l));
       sens->append("/friction_upper", mu_u);

@@ -34,6 +34,23 @@ inline scene::Scene bodies_scene(const scene::Material& m = material()) {
   return s;
 }
 
+/// A single free triangle (body "t", fairly distorted: altitudes 0.05-0.8 mm)
+/// in mesh M, and its body in scene S; for the single-element dt tests.
+inline void add_single_element(mesh::Mesh& M, scene::Scene& S) {
+  M.x = {0, 1e-3, 0.35e-3};
+  M.y = {0, 0.05e-3, 0.8e-3};
+  M.tri = {0, 1, 2};
+  M.body = {0};
+  M.particle = {-1};
+  M.bodies.push_back({"t", mesh::BodyKind::solid, "m"});
+  M.node_sets["t.all"] = {0, 1, 2};
+  scene::BodySpec b;
+  b.name = "t";
+  b.shape = "rectangle";
+  b.material = "m";
+  S.bodies.push_back(b);
+}
+
 /// Appends a 24-wedge fan disk as body `name` (particle = body index).
 inline void add_fan(mesh::Mesh& M, scene::Scene& S, const std::string& name, double cx, double cy,
                     double r, int n = 24, double rot = 0) {

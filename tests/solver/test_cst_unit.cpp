@@ -144,18 +144,7 @@ namespace {
 double single_element_growth(double dt_factor, double& dt_el) {
   mesh::Mesh M;
   auto S = test::bodies_scene();
-  M.x = {0, 1e-3, 0.35e-3};
-  M.y = {0, 0.05e-3, 0.8e-3};
-  M.tri = {0, 1, 2};
-  M.body = {0};
-  M.particle = {-1};
-  M.bodies.push_back({"t", mesh::BodyKind::solid, "m"});
-  M.node_sets["t.all"] = {0, 1, 2};
-  scene::BodySpec b;
-  b.name = "t";
-  b.shape = "rectangle";
-  b.material = "m";
-  S.bodies.push_back(b);
+  test::add_single_element(M, S);
   Solver probe(M, S);
   dt_el = probe.dt_element;
   SolverParams p;

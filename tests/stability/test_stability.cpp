@@ -145,18 +145,7 @@ struct OneElement {
   mesh::Mesh M;
   scene::Scene S = test::bodies_scene();
   OneElement() {
-    M.x = {0, 1e-3, 0.35e-3};
-    M.y = {0, 0.05e-3, 0.8e-3};
-    M.tri = {0, 1, 2};
-    M.body = {0};
-    M.particle = {-1};
-    M.bodies.push_back({"t", mesh::BodyKind::solid, "m"});
-    M.node_sets["t.all"] = {0, 1, 2};
-    scene::BodySpec b;
-    b.name = "t";
-    b.shape = "rectangle";
-    b.material = "m";
-    S.bodies.push_back(b);
+    test::add_single_element(M, S);
     // nothing to touch: a negligible penalty keeps the contact frequency out of
     // the estimate, so that dt_stable is the element's own limit
     S.contact.penalty_factor = 1e-9;

@@ -29,10 +29,7 @@ CentreStress run_disk(int triangles, const std::string& pattern) {
   auto& sv = *C.sv;
   const auto& M = C.built.mesh;
   const int32_t c = C.set("disk.center").at(0);
-  std::vector<int32_t> els;
-  for (std::size_t e = 0; e < M.num_triangles(); ++e)
-    for (int k = 0; k < 3; ++k)
-      if (M.tri[3 * e + k] == c) els.push_back(int32_t(e));
+  const std::vector<int32_t> els = verif::elements_at(M, c);
   CentreStress out;
   out.triangles = M.num_triangles();
   const double P = std::fabs(s.loads.at(0).value[1]), D = 2 * d.radius;
@@ -46,19 +43,14 @@ CentreStress run_disk(int triangles, const std::string& pattern) {
     double a = 0, sxx = 0, syy = 0;
     const bool last = sv.t >= s.run.duration;
     for (int32_t e : els) {
-      double X[3], Y[3], VX[3] = {0, 0, 0}, VY[3] = {0, 0, 0};
-      for (int k = 0; k < 3; ++k) {
-        X[k] = sv.x[sv.tri[3 * e + k]];
-        Y[k] = sv.y[sv.tri[3 * e + k]];
-      }
-      solver::CstOut o;
-      solver::cst_eval(X, Y, VX, VY, sv.ref[e], sv.emu[e], sv.elam[e], 0.0, o);
-      sxx += sv.ref[e].area * o.s[0];
-      syy += sv.ref[e].area * o.s[1];
+      double st[3];
+      verif::element_stress(sv, e, st);
+      sxx += sv.ref[e].area * st[0];
+      syy += sv.ref[e].area * st[1];
       a += sv.ref[e].area;
       if (last) {
-        out.sxx_max = std::max(out.sxx_max, o.s[0]);
-        out.syy_min = std::min(out.syy_min, o.s[1]);
+        out.sxx_max = std::max(out.sxx_max, st[0]);
+        out.syy_min = std::min(out.syy_min, st[1]);
       }
     }
     out.sxx += sxx / a;

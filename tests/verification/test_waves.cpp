@@ -11,19 +11,6 @@ using namespace gouge;
 
 namespace {
 
-/// Time of the largest sample of v, refined by a parabola through it and its
-/// neighbours [s].
-double peak_time(const std::vector<double>& t, const std::vector<double>& v) {
-  std::size_t k = 0;
-  for (std::size_t i = 1; i < v.size(); ++i)
-    if (v[i] > v[k]) k = i;
-  if (k == 0 || k + 1 >= v.size()) return t[k];
-  const double a = v[k - 1], b = v[k], c = v[k + 1];
-  const double den = a - 2 * b + c;
-  const double off = den != 0 ? 0.5 * (a - c) / den : 0;
-  return t[k] + off * (t[k + 1] - t[k]);
-}
-
 struct WaveResult {
   double speed, elements_per_wavelength;
   long steps;
@@ -55,7 +42,7 @@ WaveResult run_wave(const std::string& name, int refine, int comp, double c_ref)
       v[r].push_back(comp == 0 ? vx : vy);
     }
   }
-  const double t1 = peak_time(t, v[0]), t2 = peak_time(t, v[1]);
+  const double t1 = verif::peak_time(t, v[0]), t2 = verif::peak_time(t, v[1]);
   const double h = plate.size[0] / plate.cells[0];
   const auto& ld = s.loads.at(0);
   return {(xr[1] - xr[0]) / (t2 - t1), c_ref * ld.duration / h, sv.nstep, c_ref * sv.dt / h,

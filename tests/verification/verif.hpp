@@ -80,6 +80,42 @@ inline void figure(const std::string& tag, const std::string& what, double measu
   std::cout << buf << std::endl;
 }
 
+/// Time of the largest sample of v, refined by a parabola through it and its
+/// neighbours [s] (the arrival pick of the wave cases).
+inline double peak_time(const std::vector<double>& t, const std::vector<double>& v) {
+  std::size_t k = 0;
+  for (std::size_t i = 1; i < v.size(); ++i)
+    if (v[i] > v[k]) k = i;
+  if (k == 0 || k + 1 >= v.size()) return t[k];
+  const double a = v[k - 1], b = v[k], c = v[k + 1];
+  const double den = a - 2 * b + c;
+  const double off = den != 0 ? 0.5 * (a - c) / den : 0;
+  return t[k] + off * (t[k + 1] - t[k]);
+}
+
+/// The triangles that share mesh node `node` (e.g. a disk's centre).
+inline std::vector<int32_t> elements_at(const mesh::Mesh& M, int32_t node) {
+  std::vector<int32_t> els;
+  for (std::size_t e = 0; e < M.num_triangles(); ++e)
+    for (int k = 0; k < 3; ++k)
+      if (M.tri[3 * e + k] == node) els.push_back(int32_t(e));
+  return els;
+}
+
+/// Cauchy stress (xx, yy, xy) of element e at the solver's current positions,
+/// without the viscous part [Pa].
+inline void element_stress(const solver::Solver& sv, int32_t e, double s[3]) {
+  double X[3], Y[3], V[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k) {
+    X[k] = sv.x[sv.tri[3 * e + k]];
+    Y[k] = sv.y[sv.tri[3 * e + k]];
+  }
+  solver::CstOut o;
+  solver::cst_eval(X, Y, V, V, sv.ref[e], sv.emu[e], sv.elam[e], 0.0, o);
+  for (int k = 0; k < 3; ++k)
+    s[k] = o.s[k];
+}
+
 /// Least-squares slope of y against x.
 inline double slope(const std::vector<double>& x, const std::vector<double>& y) {
   const double n = double(x.size());

@@ -12,9 +12,10 @@
 namespace gouge::postproc {
 
 /// Makes sure DISPLAY names a working X server. If DISPLAY is unset or empty,
-/// starts `Xvfb :N -screen 0 1600x1200x24 -nolisten tcp` on the first free N
-/// (from 90), waits for its socket /tmp/.X11-unix/XN and sets DISPLAY; the
-/// destructor stops it and restores the environment. Throws
+/// starts `Xvfb :N -screen 0 1600x1200x24 -nolisten tcp -displayfd FD` on a
+/// free N (searched from a number drawn from the process id), waits until it
+/// announces N on FD and sets DISPLAY. The server lives until the process
+/// exits (PR_SET_PDEATHSIG), so later renders reuse it. Throws
 /// std::runtime_error if no server could be started.
 class XServer {
 public:

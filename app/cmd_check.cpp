@@ -5,16 +5,16 @@
 
 #include "gouge/mesh/build.hpp"
 #include "gouge/mesh/estimate.hpp"
-#include "gouge/solver/solver.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/scene/schema.hpp"
+#include "gouge/solver/solver.hpp"
 
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
-#include <fstream>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -47,13 +47,14 @@ void list_parameters(bool markdown) {
   }
   std::printf("%-36s %-10s %-22s %-16s %s\n", "key", "unit", "default", "allowed", "help");
   for (auto& p : scene::parameters())
-    std::printf("%-36s %-10s %-22s %-16s %s [%s]\n", p.key.c_str(), p.unit.c_str(),
-                p.def.c_str(), p.range.c_str(), p.help.c_str(), p.kinds.c_str());
+    std::printf("%-36s %-10s %-22s %-16s %s [%s]\n", p.key.c_str(), p.unit.c_str(), p.def.c_str(),
+                p.range.c_str(), p.help.c_str(), p.kinds.c_str());
 }
 
 void print_resolved(const scene::Scene& s) {
   std::map<std::string, std::string> unit;
-  for (auto& p : scene::parameters()) unit[p.key] = p.unit;
+  for (auto& p : scene::parameters())
+    unit[p.key] = p.unit;
   std::istringstream in(s.resolved_toml);
   std::string line, section;
   while (std::getline(in, line)) {
@@ -178,8 +179,8 @@ void print_recommendations(const scene::Scene& s) {
   while (std::getline(f, line)) {
     const auto v = csv_fields(line);
     if (int(v.size()) != int(head.size()) || v[cc] != "gouge") continue;
-    by_q[v[cq]].push_back({std::stod(v[ci]), std::stod(v[ca]), std::stod(v[cs]),
-                           std::stod(v[cw]), std::stod(v[ce])});
+    by_q[v[cq]].push_back(
+        {std::stod(v[ci]), std::stod(v[ca]), std::stod(v[cs]), std::stod(v[cw]), std::stod(v[ce])});
   }
   if (by_q.empty()) {
     std::printf("  not available: no sheared-gouge rows in the file\n");
@@ -216,13 +217,14 @@ void print_recommendations(const scene::Scene& s) {
       }
       const double v0 = best->I * H / (d * std::sqrt(rho * s.run.mass_scaling / P));
       const double ms = std::pow(best->I / (I_here / std::sqrt(s.run.mass_scaling)), 2);
-      std::printf("  %-20s within %2.0f %%: I up to %.2g (here: drive.velocity up to %.3g m/s, or "
-                  "run.mass_scaling up to %.3g at this V0), penalty_factor %.0f, dt_safety %.2g%s\n",
-                  q.c_str(), 100 * target, best->I, v0, ms, best->alpha, best->safety,
-                  I_here > best->I * (1 + 1e-9) || s.contact.penalty_factor < best->alpha ||
-                          s.run.dt_safety > best->safety
-                      ? "  <- this scene is beyond it"
-                      : "");
+      std::printf(
+          "  %-20s within %2.0f %%: I up to %.2g (here: drive.velocity up to %.3g m/s, or "
+          "run.mass_scaling up to %.3g at this V0), penalty_factor %.0f, dt_safety %.2g%s\n",
+          q.c_str(), 100 * target, best->I, v0, ms, best->alpha, best->safety,
+          I_here > best->I * (1 + 1e-9) || s.contact.penalty_factor < best->alpha ||
+                  s.run.dt_safety > best->safety
+              ? "  <- this scene is beyond it"
+              : "");
     }
   std::printf("  (measured on tiny.toml against its most accurate setting; a guide, not a bound;\n"
               "   mass scaling s also slows every wave by sqrt(s), so dipole and AE durations "
@@ -239,8 +241,10 @@ void print_cost(const scene::Scene& s) {
   double mesh_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const long probe = 200;
   auto t1 = std::chrono::steady_clock::now();
-  for (long i = 0; i < probe; ++i) sv.step();
-  double per_step = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() / probe;
+  for (long i = 0; i < probe; ++i)
+    sv.step();
+  double per_step =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() / probe;
   const bool gouge = s.kind == "gouge";
   // Gouge runs: consolidation may end early, so its cap is an upper bound.
   double t_total = gouge ? s.drive.consolidation_time + s.run.duration : s.run.duration;
@@ -268,7 +272,8 @@ void add_check(CLI::App& app, Action& action) {
   static bool list = false, markdown = false, cost = false, no_cost = false;
   cmd->add_option("scene", scene_path, "scene file (TOML)");
   cmd->add_flag("--list", list, "list every parameter: key, unit, default, range, help");
-  cmd->add_flag("--markdown", markdown, "with --list: as the markdown table of docs/scene-format.md");
+  cmd->add_flag("--markdown", markdown,
+                "with --list: as the markdown table of docs/scene-format.md");
   cmd->add_flag("--cost", cost, "build the mesh in memory for dt and the cost even if it is large");
   cmd->add_flag("--no-cost", no_cost, "skip dt and the cost (no meshing)");
   cmd->callback([&action] {

@@ -63,8 +63,7 @@ void print_headline(const std::string& summary_json) {
     if (J.contains(kr) && J[kr].is_boolean() && !J[kr].get<bool>()) b += " (unreliable)";
     return b;
   };
-  row("b-value, far-field AE catalogue", bval("b_value", "b_value_sigma", "b_value_reliable"),
-      "-");
+  row("b-value, far-field AE catalogue", bval("b_value", "b_value_sigma", "b_value_reliable"), "-");
   row("b-value, dipole events",
       bval("b_value_dipole", "b_value_dipole_sigma", "b_value_dipole_reliable"), "-");
 }

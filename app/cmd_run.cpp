@@ -55,7 +55,8 @@ void add_run(CLI::App& app, Action& action) {
       const bool serial = sv.ne <= std::size_t(s.solver.parallel_min);
       char thr[96];
       if (serial && nt > 1)
-        std::snprintf(thr, sizeof thr, "1 thread (%d available; serial below solver.parallel_min = %ld elements)",
+        std::snprintf(thr, sizeof thr,
+                      "1 thread (%d available; serial below solver.parallel_min = %ld elements)",
                       nt, long(s.solver.parallel_min));
       else
         std::snprintf(thr, sizeof thr, "%d thread%s", nt, nt == 1 ? "" : "s");

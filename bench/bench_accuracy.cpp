@@ -128,8 +128,8 @@ void collision(bool quick) {
       char set[96];
       std::snprintf(set, sizeof set, "alpha %.0f, dt_safety %.2f%s", alpha, safety,
                     fail.empty() ? "" : " (stopped)");
-      record({"collision", set, "total energy [J/m]", safety, alpha, 24, 0, 0, 0, sv.nstep, wall, mech,
-              E0, fail.empty() ? std::fabs(mech - E0) / E0 : 1.0});
+      record({"collision", set, "total energy [J/m]", safety, alpha, 24, 0, 0, 0, sv.nstep, wall,
+              mech, E0, fail.empty() ? std::fabs(mech - E0) / E0 : 1.0});
     }
 }
 
@@ -241,12 +241,10 @@ void gouge_case(bool quick, int seeds, const fs::path& out) {
   struct Setting {
     double V0, alpha, safety;
   };
-  std::vector<Setting> set = {{1e-3, 100, 0.5}, {1e-3, 10, 0.5}, {2e-3, 10, 0.5},
-                              {5e-3, 10, 0.5},  {1e-2, 10, 0.5}, {2e-2, 10, 0.5},
-                              {5e-3, 10, 0.9},  {5e-3, 100, 0.5}};
+  std::vector<Setting> set = {{1e-3, 100, 0.5}, {1e-3, 10, 0.5}, {2e-3, 10, 0.5}, {5e-3, 10, 0.5},
+                              {1e-2, 10, 0.5},  {2e-2, 10, 0.5}, {5e-3, 10, 0.9}, {5e-3, 100, 0.5}};
   if (quick) set = {{5e-3, 100, 0.5}, {1e-2, 10, 0.5}, {2e-2, 10, 0.5}};
-  const scene::Scene tiny =
-      scene::load(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  const scene::Scene tiny = scene::load(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
   const double dmean = 0.5 * (tiny.grains.d_small + tiny.grains.d_large);
   const double kappa = tiny.grain.youngs_modulus / tiny.drive.normal_stress;
   // Every setting runs on the same packings; errors are paired: for packing k,
@@ -257,8 +255,9 @@ void gouge_case(bool quick, int seeds, const fs::path& out) {
   std::vector<std::vector<GougeOut>> res(set.size());
   for (std::size_t i = 0; i < set.size(); ++i)
     for (int sd = 1; sd <= seeds; ++sd) {
-      res[i].push_back(gouge_run(set[i].V0, set[i].alpha, set[i].safety, slip, sd,
-                                 out / ("gouge_" + std::to_string(i) + "_seed" + std::to_string(sd))));
+      res[i].push_back(
+          gouge_run(set[i].V0, set[i].alpha, set[i].safety, slip, sd,
+                    out / ("gouge_" + std::to_string(i) + "_seed" + std::to_string(sd))));
       const GougeOut& g = res[i].back();
       std::printf("  gouge setting %zu seed %d: %ld steps, %.1f s, mean mu %.4f, mean drop %.4f, "
                   "median Vbar_T/V0 %.4f\n",
@@ -274,9 +273,9 @@ void gouge_case(bool quick, int seeds, const fs::path& out) {
     const double I = S.V0 / tiny.geometry.layer_thickness * dmean *
                      std::sqrt(tiny.grain.density / tiny.drive.normal_stress);
     char lab[160];
-    std::snprintf(lab, sizeof lab,
-                  "I %.2g, alpha %.0f, dt_safety %.1f, sqrt(alpha kappa)/I %.2g%s", I, S.alpha,
-                  S.safety, std::sqrt(S.alpha * kappa) / I, i == 0 ? " (reference)" : "");
+    std::snprintf(lab, sizeof lab, "I %.2g, alpha %.0f, dt_safety %.1f, sqrt(alpha kappa)/I %.2g%s",
+                  I, S.alpha, S.safety, std::sqrt(S.alpha * kappa) / I,
+                  i == 0 ? " (reference)" : "");
     double wall = 0;
     long steps = 0;
     for (const auto& g : res[i]) {
@@ -345,11 +344,12 @@ int main(int argc, char** argv) {
          "error,scatter,seeds\n";
     for (const auto& r : rows) {
       char b[1024];
-      std::snprintf(b, sizeof b,
-                    "%s,\"%s\",%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%ld,%.6g,%.10g,%.10g,%.6g,%.6g,%d\n",
-                    r.case_name.c_str(), r.setting.c_str(), r.quantity.c_str(), r.knob_dt_safety,
-                    r.knob_alpha, r.knob_triangles, r.knob_refine, r.knob_V0, r.inertial_number,
-                    r.steps, r.wall_s, r.value, r.reference, r.error, r.scatter, r.seeds);
+      std::snprintf(
+          b, sizeof b,
+          "%s,\"%s\",%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%ld,%.6g,%.10g,%.10g,%.6g,%.6g,%d\n",
+          r.case_name.c_str(), r.setting.c_str(), r.quantity.c_str(), r.knob_dt_safety,
+          r.knob_alpha, r.knob_triangles, r.knob_refine, r.knob_V0, r.inertial_number, r.steps,
+          r.wall_s, r.value, r.reference, r.error, r.scatter, r.seeds);
       f << b;
     }
     if (!f) {

@@ -15,7 +15,6 @@
 
 using namespace gouge;
 
-
 int main() {
   scene::Scene S = scene::defaults();
   S.kind = "bodies";

@@ -15,7 +15,8 @@
 #include <vector>
 
 int main(int argc, char** argv) {
-  std::string path = argc > 1 ? argv[1] : std::string(GOUGE_BENCH_SOURCE_DIR) + "/data/scenes/paper.toml";
+  std::string path =
+      argc > 1 ? argv[1] : std::string(GOUGE_BENCH_SOURCE_DIR) + "/data/scenes/paper.toml";
   int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
   auto s = gouge::scene::load(path);
   std::vector<double> secs;

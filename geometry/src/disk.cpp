@@ -44,7 +44,8 @@ std::string check_disk_pattern(DiskPattern pattern, int n) {
   }
   if (ring_count(n) > 0) return "";
   return "a ring disk needs 6 K^2 triangles for K = 1, 2, 3, ...: 6, 24, 54, 96, "
-         "150, 216, 294, 384, 486, 600, ... (got " + std::to_string(n) + ")";
+         "150, 216, 294, 384, 486, 600, ... (got " +
+         std::to_string(n) + ")";
 }
 
 int disk_boundary_nodes(DiskPattern pattern, int n) {
@@ -77,7 +78,8 @@ DiskMesh mesh_disk(double cx, double cy, double r, int n, DiskPattern pattern, d
       m.boundary.push_back(1 + i);
     }
     m.tri.reserve(3 * static_cast<size_t>(n));
-    for (int i = 0; i < n; ++i) push_ccw(m, 0, 1 + i, 1 + (i + 1) % n);
+    for (int i = 0; i < n; ++i)
+      push_ccw(m, 0, 1 + i, 1 + (i + 1) % n);
     return m;
   }
 
@@ -99,7 +101,8 @@ DiskMesh mesh_disk(double cx, double cy, double r, int n, DiskPattern pattern, d
     }
   }
   m.tri.reserve(3 * static_cast<size_t>(n));
-  for (int j = 0; j < 6; ++j) push_ccw(m, 0, first[1] + j, first[1] + (j + 1) % 6);
+  for (int j = 0; j < 6; ++j)
+    push_ccw(m, 0, first[1] + j, first[1] + (j + 1) % 6);
 
   // Band between rings k-1 and k: merge the two sorted angle lists. Walking
   // CCW, each step advances whichever ring has the nearer next node, adding
@@ -121,7 +124,8 @@ DiskMesh mesh_disk(double cx, double cy, double r, int n, DiskPattern pattern, d
       }
     }
   }
-  for (int j = 0; j < 6 * K; ++j) m.boundary.push_back(first[K] + j);
+  for (int j = 0; j < 6 * K; ++j)
+    m.boundary.push_back(first[K] + j);
   return m;
 }
 

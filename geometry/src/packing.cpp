@@ -51,7 +51,8 @@ using Kernel = CGAL::Simple_cartesian<double>;
 using Point = Kernel::Point_2;
 using Segment = Kernel::Segment_2;
 using PointMap = CGAL::Pointer_property_map<Point>::const_type;
-using TreeTraits = CGAL::Search_traits_adapter<std::size_t, PointMap, CGAL::Search_traits_2<Kernel>>;
+using TreeTraits =
+    CGAL::Search_traits_adapter<std::size_t, PointMap, CGAL::Search_traits_2<Kernel>>;
 using Tree = CGAL::Kd_tree<TreeTraits>;
 using Circle = CGAL::Fuzzy_sphere<TreeTraits>;
 
@@ -111,7 +112,8 @@ struct Face {
     for (int s = 0; s < segments(); ++s) {
       const int b0 = std::clamp(static_cast<int>(std::floor(x[s] / bin_w)), 0, nbins - 1);
       const int b1 = std::clamp(static_cast<int>(std::floor(x[s + 1] / bin_w)), 0, nbins - 1);
-      for (int b = b0; b <= b1; ++b) lists[b].push_back(s);
+      for (int b = b0; b <= b1; ++b)
+        lists[b].push_back(s);
     }
     bin_start.assign(1, 0);
     bin_seg.clear();
@@ -155,7 +157,8 @@ Face make_face(const std::vector<double>& px, const std::vector<double>& py, dou
     if (!std::isfinite(px[i]) || !std::isfinite(py[i]))
       throw std::invalid_argument(who + "has a non-finite coordinate");
     if (i > 0 && !(px[i] > px[i - 1]))
-      throw std::invalid_argument(who + "x must be strictly ascending (index " + std::to_string(i) + ")");
+      throw std::invalid_argument(who + "x must be strictly ascending (index " + std::to_string(i) +
+                                  ")");
   }
   const double tol = 1e-9 * length;
   if (px.front() > tol || px.back() < length - tol)
@@ -179,7 +182,8 @@ Face make_face(const std::vector<double>& px, const std::vector<double>& py, dou
 
 double face_integral(const Face& f) {
   double a = 0;
-  for (int s = 0; s < f.segments(); ++s) a += 0.5 * (f.y[s] + f.y[s + 1]) * (f.x[s + 1] - f.x[s]);
+  for (int s = 0; s < f.segments(); ++s)
+    a += 0.5 * (f.y[s] + f.y[s + 1]) * (f.x[s + 1] - f.x[s]);
   return a;
 }
 
@@ -197,7 +201,9 @@ private:
   void build_lists(double s);
   bool lists_stale(double s) const;
   // ---- relaxation --------------------------------------------------------
-  struct Sweep { double energy = 0, max_overlap = 0, fmax = 0; };
+  struct Sweep {
+    double energy = 0, max_overlap = 0, fmax = 0;
+  };
   Sweep forces(bool per_disk);
   enum class Relax { converged, stalled, capped };
   Relax relax(double s, int max_steps, double tol, int& steps);
@@ -205,8 +211,8 @@ private:
   void anneal(Rng& rng, double s_from, double temperature, long max_steps);
   void erase(const std::vector<char>& drop);
   int fill(int max_trials, double tol);
-  double empty_radius(const Tree& tree, const std::vector<Point>& pts, const std::vector<int32_t>& owner,
-                      double qx, double qy) const;
+  double empty_radius(const Tree& tree, const std::vector<Point>& pts,
+                      const std::vector<int32_t>& owner, double qx, double qy) const;
   // ---- exact check ------------------------------------------------------
   std::vector<double> clearances(double& min_c) const;
   void wrap();
@@ -216,8 +222,8 @@ private:
   double unit_ = 1, L_ = 1, g_ = 0, margin_ = 0, skin_ = 0.3, rmax_ = 0;
   double rs_ = 0, rl_ = 0; // scaled radii
   bool periodic_ = true;
-  Face face_[2];          // 0 lower, 1 upper
-  double gap_area_ = 0;   // scaled
+  Face face_[2];        // 0 lower, 1 upper
+  double gap_area_ = 0; // scaled
   int target_small_ = 0, target_large_ = 0;
 
   // Per-disk state, one array per property (scaled units).
@@ -267,21 +273,27 @@ void Packer::setup() {
   for (int f = 0; f < 2; ++f)
     for (double xv : face_[f].x) {
       const double h = face_[1].y_at(xv) - face_[0].y_at(xv);
-      if (h < thin) { thin = h; thin_x = xv; }
+      if (h < thin) {
+        thin = h;
+        thin_x = xv;
+      }
     }
   if (thin < 2 * rmax_ + 2 * g_)
-    throw std::runtime_error(
-        "pack_disks: the gap between the faces is " + std::to_string(thin * unit_ * 1e3) +
-        " mm at x = " + std::to_string(thin_x * unit_) + " m, thinner than the largest grain (d_large + 2 gap = " +
-        std::to_string((p_.d_large + 2 * p_.gap) * 1e3) + " mm)");
-  for (auto& f : face_) f.build_bins(L_, 2 * rmax_);
+    throw std::runtime_error("pack_disks: the gap between the faces is " +
+                             std::to_string(thin * unit_ * 1e3) +
+                             " mm at x = " + std::to_string(thin_x * unit_) +
+                             " m, thinner than the largest grain (d_large + 2 gap = " +
+                             std::to_string((p_.d_large + 2 * p_.gap) * 1e3) + " mm)");
+  for (auto& f : face_)
+    f.build_bins(L_, 2 * rmax_);
   gap_area_ = face_integral(face_[1]) - face_integral(face_[0]);
 }
 
 void Packer::set_scale(double s) {
   sb_scale_ = s;
   re_.resize(r_.size());
-  for (size_t i = 0; i < r_.size(); ++i) re_[i] = s * r_[i];
+  for (size_t i = 0; i < r_.size(); ++i)
+    re_[i] = s * r_[i];
 }
 
 // Centres uniformly at random in the gap at the starting scale s (overlaps are
@@ -329,11 +341,20 @@ void Packer::build_lists(double s) {
   }
   if (periodic_)
     for (int i = 0; i < n; ++i) {
-      if (x_[i] < reach) { pts.emplace_back(x_[i] + L_, y_[i]); owner.push_back(i); shift.push_back(L_); }
-      if (x_[i] > L_ - reach) { pts.emplace_back(x_[i] - L_, y_[i]); owner.push_back(i); shift.push_back(-L_); }
+      if (x_[i] < reach) {
+        pts.emplace_back(x_[i] + L_, y_[i]);
+        owner.push_back(i);
+        shift.push_back(L_);
+      }
+      if (x_[i] > L_ - reach) {
+        pts.emplace_back(x_[i] - L_, y_[i]);
+        owner.push_back(i);
+        shift.push_back(-L_);
+      }
     }
-  Tree tree(boost::counting_iterator<std::size_t>(0), boost::counting_iterator<std::size_t>(pts.size()),
-            Tree::Splitter(), TreeTraits(PointMap(pts.data())));
+  Tree tree(boost::counting_iterator<std::size_t>(0),
+            boost::counting_iterator<std::size_t>(pts.size()), Tree::Splitter(),
+            TreeTraits(PointMap(pts.data())));
   tree.build();
 
   pi_.clear();
@@ -343,8 +364,9 @@ void Packer::build_lists(double s) {
   std::vector<std::pair<int32_t, double>> mine;
   for (int i = 0; i < n; ++i) {
     hits.clear();
-    tree.search(std::back_inserter(hits),
-                Circle(Point(x_[i], y_[i]), re_[i] + rmax_ + g_ + margin_ + skin_, 0.0, tree.traits()));
+    tree.search(
+        std::back_inserter(hits),
+        Circle(Point(x_[i], y_[i]), re_[i] + rmax_ + g_ + margin_ + skin_, 0.0, tree.traits()));
     mine.clear();
     for (std::size_t h : hits)
       if (owner[h] > i) mine.emplace_back(owner[h], shift[h]);
@@ -432,7 +454,12 @@ Packer::Sweep Packer::forces(bool per_disk) {
     };
     int q = fc_start_[i];
     for (int f = 0; f < 2; ++f) {
-      const int q_end = [&] { int e2 = q; while (e2 < fc_start_[i + 1] && (fc_seg_[e2] >> 30) == f) ++e2; return e2; }();
+      const int q_end = [&] {
+        int e2 = q;
+        while (e2 < fc_start_[i + 1] && (fc_seg_[e2] >> 30) == f)
+          ++e2;
+        return e2;
+      }();
       if (q == q_end) continue;
       const Face& F = face_[f];
       // A centre pushed through the face is sent straight back across it;
@@ -455,8 +482,10 @@ Packer::Sweep Packer::forces(bool per_disk) {
         const double d2 = dx * dx + dy * dy;
         if (d2 >= sig * sig) continue;
         const double d = std::sqrt(d2);
-        if (d > 0) push(sig - d, dx / d, dy / d);
-        else push(sig, 0.0, f == 0 ? 1.0 : -1.0);
+        if (d > 0)
+          push(sig - d, dx / d, dy / d);
+        else
+          push(sig, 0.0, f == 0 ? 1.0 : -1.0);
       }
     }
     if (!periodic_) {
@@ -469,7 +498,8 @@ Packer::Sweep Packer::forces(bool per_disk) {
     sw.max_overlap = std::max(sw.max_overlap, mo);
     if (per_disk) ov_[i] += 2 * mo / sig; // a face presses like a disk pair does
   }
-  for (int i = 0; i < n; ++i) sw.fmax = std::max(sw.fmax, std::abs(fx_[i]) + std::abs(fy_[i]));
+  for (int i = 0; i < n; ++i)
+    sw.fmax = std::max(sw.fmax, std::abs(fx_[i]) + std::abs(fy_[i]));
   return sw;
 }
 
@@ -557,7 +587,8 @@ void Packer::anneal(Rng& rng, double s, double temperature, long max_steps) {
   const double dt = 0.1, step_cap = 0.02, t_end = 1e-3 * temperature;
   const long grow_steps = max_steps / 2, stuck_max = 2000;
   const double ds = (1.0 - s) / (0.8 * grow_steps);
-  const double decay = std::pow(t_end / temperature, 1.0 / static_cast<double>(max_steps - grow_steps));
+  const double decay =
+      std::pow(t_end / temperature, 1.0 / static_cast<double>(max_steps - grow_steps));
   int n = static_cast<int>(x_.size());
   const double v0 = std::sqrt(3 * temperature);
   for (int i = 0; i < n; ++i) {
@@ -578,15 +609,22 @@ void Packer::anneal(Rng& rng, double s, double temperature, long max_steps) {
       vy_[i] += dt * fy_[i];
       double ux = dt * vx_[i], uy = dt * vy_[i];
       const double u = std::sqrt(ux * ux + uy * uy);
-      if (u > step_cap) { ux *= step_cap / u; uy *= step_cap / u; }
+      if (u > step_cap) {
+        ux *= step_cap / u;
+        uy *= step_cap / u;
+      }
       x_[i] += ux;
       y_[i] += uy;
     }
     if (step % 10 == 0) {
       double ke = 0;
-      for (int i = 0; i < n; ++i) ke += 0.5 * (vx_[i] * vx_[i] + vy_[i] * vy_[i]);
+      for (int i = 0; i < n; ++i)
+        ke += 0.5 * (vx_[i] * vx_[i] + vy_[i] * vy_[i]);
       const double f = ke > 0 ? std::sqrt(n * temperature / ke) : 1.0;
-      for (int i = 0; i < n; ++i) { vx_[i] *= f; vy_[i] *= f; }
+      for (int i = 0; i < n; ++i) {
+        vx_[i] *= f;
+        vy_[i] *= f;
+      }
     }
     if (sw.energy < temperature * n) {
       if (s < 1.0) set_scale(s = std::min(1.0, s + ds));
@@ -618,7 +656,8 @@ void Packer::erase(const std::vector<char>& drop) {
     large_[w] = large_[i];
     ++w;
   }
-  for (auto* v : {&x_, &y_, &r_, &vx_, &vy_, &fx_, &fy_, &ov_}) v->resize(w);
+  for (auto* v : {&x_, &y_, &r_, &vx_, &vy_, &fx_, &fy_, &ov_})
+    v->resize(w);
   large_.resize(w);
   re_.resize(w);
   set_scale(sb_scale_);
@@ -635,7 +674,8 @@ void Packer::remove_compressed(int k, double s) {
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return ov_[a] > ov_[b]; });
   int ns = 0, nl = 0;
-  for (int i = 0; i < n; ++i) (large_[i] ? nl : ns)++;
+  for (int i = 0; i < n; ++i)
+    (large_[i] ? nl : ns)++;
   std::vector<char> drop(n, 0);
   size_t cs = 0, cl = 0; // cursors into `order` for each size
   for (int m = 0; m < k; ++m) {
@@ -644,7 +684,8 @@ void Packer::remove_compressed(int k, double s) {
     const double ex_l = std::abs(ns - p_.number_ratio * (nl - 1));
     const bool take_large = (ex_l < ex_s && nl > 0) || ns == 0;
     size_t& c = take_large ? cl : cs;
-    while (c < order.size() && (large_[order[c]] != (take_large ? 1 : 0) || drop[order[c]])) ++c;
+    while (c < order.size() && (large_[order[c]] != (take_large ? 1 : 0) || drop[order[c]]))
+      ++c;
     if (c >= order.size()) break;
     drop[order[c]] = 1;
     (take_large ? nl : ns)--;
@@ -661,19 +702,33 @@ std::vector<double> Packer::clearances(double& min_c) const {
   std::vector<Point> pts;
   std::vector<int32_t> owner;
   std::vector<double> shift;
-  for (int i = 0; i < n; ++i) { pts.emplace_back(x_[i], y_[i]); owner.push_back(i); shift.push_back(0); }
+  for (int i = 0; i < n; ++i) {
+    pts.emplace_back(x_[i], y_[i]);
+    owner.push_back(i);
+    shift.push_back(0);
+  }
   if (periodic_)
     for (int i = 0; i < n; ++i) {
-      if (x_[i] < reach) { pts.emplace_back(x_[i] + L_, y_[i]); owner.push_back(i); shift.push_back(L_); }
-      if (x_[i] > L_ - reach) { pts.emplace_back(x_[i] - L_, y_[i]); owner.push_back(i); shift.push_back(-L_); }
+      if (x_[i] < reach) {
+        pts.emplace_back(x_[i] + L_, y_[i]);
+        owner.push_back(i);
+        shift.push_back(L_);
+      }
+      if (x_[i] > L_ - reach) {
+        pts.emplace_back(x_[i] - L_, y_[i]);
+        owner.push_back(i);
+        shift.push_back(-L_);
+      }
     }
-  Tree tree(boost::counting_iterator<std::size_t>(0), boost::counting_iterator<std::size_t>(pts.size()),
-            Tree::Splitter(), TreeTraits(PointMap(pts.data())));
+  Tree tree(boost::counting_iterator<std::size_t>(0),
+            boost::counting_iterator<std::size_t>(pts.size()), Tree::Splitter(),
+            TreeTraits(PointMap(pts.data())));
   std::vector<std::size_t> hits;
   std::vector<std::pair<int, double>> segs;
   for (int i = 0; i < n; ++i) {
     hits.clear();
-    tree.search(std::back_inserter(hits), Circle(Point(x_[i], y_[i]), r_[i] + rmax_ + g_ + skin_, 0.0, tree.traits()));
+    tree.search(std::back_inserter(hits),
+                Circle(Point(x_[i], y_[i]), r_[i] + rmax_ + g_ + skin_, 0.0, tree.traits()));
     for (std::size_t h : hits) {
       const int j = owner[h];
       if (j == i) continue;
@@ -688,26 +743,28 @@ std::vector<double> Packer::clearances(double& min_c) const {
       F.near(x_[i], r_[i] + g_ + skin_, periodic_, L_, segs);
       double d2 = std::numeric_limits<double>::infinity();
       for (auto& [sg, sh] : segs)
-        d2 = std::min(d2, CGAL::squared_distance(
-                              p, Segment(Point(F.x[sg] + sh, F.y[sg]), Point(F.x[sg + 1] + sh, F.y[sg + 1]))));
+        d2 = std::min(d2, CGAL::squared_distance(p, Segment(Point(F.x[sg] + sh, F.y[sg]),
+                                                            Point(F.x[sg + 1] + sh, F.y[sg + 1]))));
       const double d = std::sqrt(d2);
       c[i] = std::min(c[i], side > 0 ? d - r_[i] : -d - r_[i]);
     }
     if (!periodic_) c[i] = std::min({c[i], x_[i] - r_[i], L_ - x_[i] - r_[i]});
   }
   min_c = std::numeric_limits<double>::infinity();
-  for (double v : c) min_c = std::min(min_c, v);
+  for (double v : c)
+    min_c = std::min(min_c, v);
   return c;
 }
 
 // Largest circle centred at (qx, qy) that touches no disk, face or wall
 // (scaled units; negative inside a disk). `tree` holds the disk centres with
 // their periodic images.
-double Packer::empty_radius(const Tree& tree, const std::vector<Point>& pts, const std::vector<int32_t>& owner,
-                            double qx, double qy) const {
+double Packer::empty_radius(const Tree& tree, const std::vector<Point>& pts,
+                            const std::vector<int32_t>& owner, double qx, double qy) const {
   double e = std::numeric_limits<double>::infinity();
   std::vector<std::size_t> hits;
-  tree.search(std::back_inserter(hits), Circle(Point(qx, qy), 2 * rmax_ + skin_, 0.0, tree.traits()));
+  tree.search(std::back_inserter(hits),
+              Circle(Point(qx, qy), 2 * rmax_ + skin_, 0.0, tree.traits()));
   for (std::size_t h : hits) {
     const double dx = pts[h].x() - qx, dy = pts[h].y() - qy;
     e = std::min(e, std::sqrt(dx * dx + dy * dy) - r_[owner[h]]);
@@ -722,8 +779,8 @@ double Packer::empty_radius(const Tree& tree, const std::vector<Point>& pts, con
     F.near(qx, 2 * rmax_ + skin_, periodic_, L_, segs);
     double d2 = std::numeric_limits<double>::infinity();
     for (auto& [sg, sh] : segs)
-      d2 = std::min(d2, CGAL::squared_distance(
-                            p, Segment(Point(F.x[sg] + sh, F.y[sg]), Point(F.x[sg + 1] + sh, F.y[sg + 1]))));
+      d2 = std::min(d2, CGAL::squared_distance(p, Segment(Point(F.x[sg] + sh, F.y[sg]),
+                                                          Point(F.x[sg + 1] + sh, F.y[sg + 1]))));
     e = std::min(e, std::sqrt(d2));
   }
   if (!periodic_) e = std::min({e, qx, L_ - qx});
@@ -745,32 +802,49 @@ int Packer::fill(int max_trials, double tol) {
     std::vector<Point> pts;
     std::vector<int32_t> owner;
     const double reach = 2 * rmax_ + skin_ + 1.0;
-    for (int i = 0; i < n; ++i) { pts.emplace_back(x_[i], y_[i]); owner.push_back(i); }
+    for (int i = 0; i < n; ++i) {
+      pts.emplace_back(x_[i], y_[i]);
+      owner.push_back(i);
+    }
     if (periodic_)
       for (int i = 0; i < n; ++i) {
-        if (x_[i] < reach) { pts.emplace_back(x_[i] + L_, y_[i]); owner.push_back(i); }
-        if (x_[i] > L_ - reach) { pts.emplace_back(x_[i] - L_, y_[i]); owner.push_back(i); }
+        if (x_[i] < reach) {
+          pts.emplace_back(x_[i] + L_, y_[i]);
+          owner.push_back(i);
+        }
+        if (x_[i] > L_ - reach) {
+          pts.emplace_back(x_[i] - L_, y_[i]);
+          owner.push_back(i);
+        }
       }
-    Tree tree(boost::counting_iterator<std::size_t>(0), boost::counting_iterator<std::size_t>(pts.size()),
-              Tree::Splitter(), TreeTraits(PointMap(pts.data())));
+    Tree tree(boost::counting_iterator<std::size_t>(0),
+              boost::counting_iterator<std::size_t>(pts.size()), Tree::Splitter(),
+              TreeTraits(PointMap(pts.data())));
     tree.build();
     int ns = 0, nl = 0;
-    for (int i = 0; i < n; ++i) (large_[i] ? nl : ns)++;
-    const bool want_large = std::abs(ns - p_.number_ratio * (nl + 1)) < std::abs(ns + 1 - p_.number_ratio * nl);
+    for (int i = 0; i < n; ++i)
+      (large_[i] ? nl : ns)++;
+    const bool want_large =
+        std::abs(ns - p_.number_ratio * (nl + 1)) < std::abs(ns + 1 - p_.number_ratio * nl);
     const double r_new = want_large ? rl_ : rs_;
     // Grid scan of the empty-circle field.
     const double h = 0.1;
     double ymin = std::numeric_limits<double>::infinity(), ymax = -ymin;
-    for (double v : face_[0].y) ymin = std::min(ymin, v);
-    for (double v : face_[1].y) ymax = std::max(ymax, v);
-    struct Site { double e, x, y; };
+    for (double v : face_[0].y)
+      ymin = std::min(ymin, v);
+    for (double v : face_[1].y)
+      ymax = std::max(ymax, v);
+    struct Site {
+      double e, x, y;
+    };
     std::vector<Site> sites;
     for (double qx = 0.5 * h; qx < L_; qx += h)
       for (double qy = ymin + 0.5 * h; qy < ymax; qy += h) {
         const double e = empty_radius(tree, pts, owner, qx, qy);
         if (e > 0.55 * r_new) sites.push_back({e, qx, qy});
       }
-    std::stable_sort(sites.begin(), sites.end(), [](const Site& a, const Site& b) { return a.e > b.e; });
+    std::stable_sort(sites.begin(), sites.end(),
+                     [](const Site& a, const Site& b) { return a.e > b.e; });
     bool placed = false;
     for (std::size_t k = 0; k < sites.size() && !placed && trials < max_trials; ++k) {
       Site st = sites[k];
@@ -785,7 +859,10 @@ int Packer::fill(int max_trials, double tol) {
           const double dirs[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
           for (auto& d : dirs) {
             const double e = empty_radius(tree, pts, owner, st.x + step * d[0], st.y + step * d[1]);
-            if (e > st.e) { st = {e, st.x + step * d[0], st.y + step * d[1]}; moved = true; }
+            if (e > st.e) {
+              st = {e, st.x + step * d[0], st.y + step * d[1]};
+              moved = true;
+            }
           }
         }
       failed.emplace_back(st.x, st.y);
@@ -796,7 +873,8 @@ int Packer::fill(int max_trials, double tol) {
       y_.push_back(st.y);
       r_.push_back(r_new);
       large_.push_back(want_large ? 1 : 0);
-      for (auto* v : {&vx_, &vy_, &fx_, &fy_, &ov_}) v->push_back(0.0);
+      for (auto* v : {&vx_, &vy_, &fx_, &fy_, &ov_})
+        v->push_back(0.0);
       set_scale(1.0);
       have_lists_ = false;
       int steps = 0;
@@ -830,17 +908,23 @@ PackingResult Packer::run() {
   target_large_ = static_cast<int>(std::lround(n0 / (ratio + 1)));
   target_small_ = n0 - target_large_;
   large_.assign(n0, 0);
-  for (int i = target_small_; i < n0; ++i) large_[i] = 1;
-  for (int i = n0 - 1; i > 0; --i) std::swap(large_[i], large_[rng.below(i + 1)]); // Fisher-Yates
+  for (int i = target_small_; i < n0; ++i)
+    large_[i] = 1;
+  for (int i = n0 - 1; i > 0; --i)
+    std::swap(large_[i], large_[rng.below(i + 1)]); // Fisher-Yates
   r_.resize(n0);
-  for (int i = 0; i < n0; ++i) r_[i] = large_[i] ? rl_ : rs_;
-  for (auto* v : {&vx_, &vy_, &fx_, &fy_, &ov_}) v->assign(n0, 0.0);
+  for (int i = 0; i < n0; ++i)
+    r_[i] = large_[i] ? rl_ : rs_;
+  for (auto* v : {&vx_, &vy_, &fx_, &fy_, &ov_})
+    v->assign(n0, 0.0);
 
   const double s0 = std::sqrt(0.35 / phi_start);
   place(rng, s0);
   if (p_.verbose)
-    std::fprintf(stderr, "pack_disks: %d disks (%d small, %d large) in gap area %.4g m^2, growing from s = %.3f\n",
-                 n0, target_small_, target_large_, gap_area_ * unit_ * unit_, s0);
+    std::fprintf(
+        stderr,
+        "pack_disks: %d disks (%d small, %d large) in gap area %.4g m^2, growing from s = %.3f\n",
+        n0, target_small_, target_large_, gap_area_ * unit_ * unit_, s0);
 
   // Thermal growth with a budget of ~6e6 disk-steps (~0.5 s), 20000 to 60000
   // steps: longer anneals gained little in the measurements (README).
@@ -859,13 +943,15 @@ PackingResult Packer::run() {
     // leaves holes.
     forces(true);
     double rel = 0;
-    for (double v : ov_) rel += v;
+    for (double v : ov_)
+      rel += v;
     const int n = static_cast<int>(x_.size());
     rel /= std::max(1, n);
     const int k = std::clamp(static_cast<int>(n * rel / 3), 1, std::max(1, n / 50));
     if (p_.verbose)
-      std::fprintf(stderr, "pack_disks: round %d, %d disks jammed (mean rel. overlap %.2e), removing %d\n", round, n,
-                   rel, k);
+      std::fprintf(stderr,
+                   "pack_disks: round %d, %d disks jammed (mean rel. overlap %.2e), removing %d\n",
+                   round, n, rel, k);
     remove_compressed(k);
   }
 
@@ -882,8 +968,12 @@ PackingResult Packer::run() {
     std::vector<char> drop(c.size(), 0);
     int dropped = 0;
     for (size_t i = 0; i < c.size(); ++i)
-      if (c[i] < g_) { drop[i] = 1; ++dropped; }
-    if (p_.verbose) std::fprintf(stderr, "pack_disks: removing %d disks closer than gap\n", dropped);
+      if (c[i] < g_) {
+        drop[i] = 1;
+        ++dropped;
+      }
+    if (p_.verbose)
+      std::fprintf(stderr, "pack_disks: removing %d disks closer than gap\n", dropped);
     erase(drop);
     c = clearances(min_c);
   }
@@ -892,9 +982,8 @@ PackingResult Packer::run() {
   const int n = static_cast<int>(x_.size());
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
-    return x_[a] != x_[b] ? x_[a] < x_[b] : y_[a] < y_[b];
-  });
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return x_[a] != x_[b] ? x_[a] < x_[b] : y_[a] < y_[b]; });
   double area = 0;
   for (int i : order) {
     res.disks.push_back({x_[i] * unit_, y_[i] * unit_, r_[i] * unit_});
@@ -907,11 +996,14 @@ PackingResult Packer::run() {
   res.min_clearance = n > 0 ? min_c * unit_ : 0.0;
   if (p_.verbose) {
     int nl = 0;
-    for (int i = 0; i < n; ++i) nl += large_[i];
-    std::fprintf(stderr,
-                 "pack_disks: %d disks (%d small, %d large), disk fraction %.4f, polygon fraction %.4f, "
-                 "min clearance %.3g m, %ld FIRE steps, %ld list rebuilds\n",
-                 n, n - nl, nl, res.disk_fraction, res.polygon_fraction, res.min_clearance, steps_total_, rebuilds_);
+    for (int i = 0; i < n; ++i)
+      nl += large_[i];
+    std::fprintf(
+        stderr,
+        "pack_disks: %d disks (%d small, %d large), disk fraction %.4f, polygon fraction %.4f, "
+        "min clearance %.3g m, %ld FIRE steps, %ld list rebuilds\n",
+        n, n - nl, nl, res.disk_fraction, res.polygon_fraction, res.min_clearance, steps_total_,
+        rebuilds_);
   }
   return res;
 }

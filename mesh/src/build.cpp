@@ -36,7 +36,8 @@ void append_disk(Mesh& m, const geometry::DiskMesh& d, int32_t body, int32_t par
   int32_t base = int32_t(m.num_nodes());
   m.x.insert(m.x.end(), d.x.begin(), d.x.end());
   m.y.insert(m.y.end(), d.y.begin(), d.y.end());
-  for (int32_t v : d.tri) m.tri.push_back(base + v);
+  for (int32_t v : d.tri)
+    m.tri.push_back(base + v);
   for (std::size_t t = 0; t < d.tri.size() / 3; ++t) {
     m.body.push_back(body);
     m.particle.push_back(particle);
@@ -81,8 +82,10 @@ Built build_gouge(const scene::Scene& s, bool verbose, const Progress& progress)
   geometry::PackingParams pp;
   pp.length = g.layer_length;
   pp.periodic = g.periodic;
-  for (int32_t v : bm.lower_face) pp.lower_x.push_back(bm.x[v]), pp.lower_y.push_back(bm.y[v]);
-  for (int32_t v : bm.upper_face) pp.upper_x.push_back(bm.x[v]), pp.upper_y.push_back(bm.y[v]);
+  for (int32_t v : bm.lower_face)
+    pp.lower_x.push_back(bm.x[v]), pp.lower_y.push_back(bm.y[v]);
+  for (int32_t v : bm.upper_face)
+    pp.upper_x.push_back(bm.x[v]), pp.upper_y.push_back(bm.y[v]);
   pp.d_small = s.grains.d_small;
   pp.d_large = s.grains.d_large;
   pp.number_ratio = s.grains.number_ratio;
@@ -112,8 +115,7 @@ Built build_gouge(const scene::Scene& s, bool verbose, const Progress& progress)
   for (std::size_t p = 0; p < pr.disks.size(); ++p) {
     const auto& d = pr.disks[p];
     double rot = double(splitmix(rs) >> 11) * 0x1.0p-53 * 2 * M_PI;
-    append_disk(m, geometry::mesh_disk(d.x, d.y, d.r, s.grains.triangles, pat, rot), 2,
-                int32_t(p));
+    append_disk(m, geometry::mesh_disk(d.x, d.y, d.r, s.grains.triangles, pat, rot), 2, int32_t(p));
   }
   m.node_sets["drive_edge"] = bm.drive_edge;
   m.node_sets["load_edge"] = bm.load_edge;
@@ -177,7 +179,8 @@ Built build_bodies(const scene::Scene& s) {
                                    pattern_of(spec.pattern), spec.rotation);
       append_disk(m, d, int32_t(b), particle++);
       std::vector<int32_t> bnd;
-      for (int32_t v : d.boundary) bnd.push_back(base + v);
+      for (int32_t v : d.boundary)
+        bnd.push_back(base + v);
       add_extreme_sets(m, spec.name, bnd);
       if (d.center >= 0) m.node_sets[spec.name + ".center"] = {base + d.center};
       out.disks.push_back({spec.center[0], spec.center[1], spec.radius});
@@ -199,21 +202,27 @@ Built build_bodies(const scene::Scene& s) {
           // Alternate the diagonal cell by cell (a checkerboard), which keeps
           // the structured mesh free of a preferred direction on average.
           if ((i + j) % 2 == 0) {
-            for (int v : {a, bb, c, a, c, d}) m.tri.push_back(v);
+            for (int v : {a, bb, c, a, c, d})
+              m.tri.push_back(v);
           } else {
-            for (int v : {a, bb, d, bb, c, d}) m.tri.push_back(v);
+            for (int v : {a, bb, d, bb, c, d})
+              m.tri.push_back(v);
           }
-          for (int k = 0; k < 2; ++k) m.body.push_back(int32_t(b)), m.particle.push_back(-1);
+          for (int k = 0; k < 2; ++k)
+            m.body.push_back(int32_t(b)), m.particle.push_back(-1);
         }
       auto& L = m.node_sets[spec.name + ".left"];
       auto& R = m.node_sets[spec.name + ".right"];
-      for (int j = 0; j <= ny; ++j) L.push_back(id(0, j)), R.push_back(id(nx, j));
+      for (int j = 0; j <= ny; ++j)
+        L.push_back(id(0, j)), R.push_back(id(nx, j));
       auto& B = m.node_sets[spec.name + ".bottom"];
       auto& T = m.node_sets[spec.name + ".top"];
-      for (int i = 0; i <= nx; ++i) B.push_back(id(i, 0)), T.push_back(id(i, ny));
+      for (int i = 0; i <= nx; ++i)
+        B.push_back(id(i, 0)), T.push_back(id(i, ny));
     }
     std::vector<int32_t> all;
-    for (int32_t v = base; v < int32_t(m.num_nodes()); ++v) all.push_back(v);
+    for (int32_t v = base; v < int32_t(m.num_nodes()); ++v)
+      all.push_back(v);
     m.node_sets[spec.name + ".all"] = all;
   }
   out.report.disks = out.disks.size();

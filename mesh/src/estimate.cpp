@@ -28,9 +28,9 @@ Estimate estimate(const scene::Scene& s) {
     e.disks = std::floor(0.82 * g.layer_length * g.layer_thickness / mean_area);
     e.grain_triangles = e.disks * gr.triangles;
     // fan: N boundary + 1 centre; ring with K rings: 1 + 3K(K+1) nodes, N = 6K^2.
-    double per_disk = gr.pattern == "fan"
-                          ? gr.triangles + 1.0
-                          : 1 + 3 * std::sqrt(gr.triangles / 6.0) * (std::sqrt(gr.triangles / 6.0) + 1);
+    double per_disk = gr.pattern == "fan" ? gr.triangles + 1.0
+                                          : 1 + 3 * std::sqrt(gr.triangles / 6.0) *
+                                                    (std::sqrt(gr.triangles / 6.0) + 1);
     e.grain_nodes = e.disks * per_disk;
     e.interface_size = g.interface_size > 0 ? g.interface_size : s.sensors.spacing;
     const int n = 2000;

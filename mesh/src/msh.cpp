@@ -71,8 +71,10 @@ void write_msh(const Mesh& m, const std::string& path) {
     (is_point_set(name, nodes) ? point_sets : curve_sets).push_back(name);
   }
   std::map<std::string, int> set_phys;
-  for (auto& s : curve_sets) set_phys[s] = ptag, phys.push_back({1, ptag++, s});
-  for (auto& s : point_sets) set_phys[s] = ptag, phys.push_back({0, ptag++, s});
+  for (auto& s : curve_sets)
+    set_phys[s] = ptag, phys.push_back({1, ptag++, s});
+  for (auto& s : point_sets)
+    set_phys[s] = ptag, phys.push_back({0, ptag++, s});
 
   // --- surface entities: one per non-particle body, one per particle ------
   struct Surf {
@@ -100,7 +102,8 @@ void write_msh(const Mesh& m, const std::string& path) {
       for (int k = 0; k < 3; ++k)
         if (node_body[m.tri[3 * t + k]] < 0) node_body[m.tri[3 * t + k]] = m.body[t];
     std::map<int, std::vector<std::pair<int32_t, int32_t>>> by_body;
-    for (auto& pr : m.periodic_pairs) by_body[node_body[pr.first]].push_back(pr);
+    for (auto& pr : m.periodic_pairs)
+      by_body[node_body[pr.first]].push_back(pr);
     int ctag = 900;
     for (auto& [b, prs] : by_body) {
       sides.push_back({ctag, ctag + 1, prs});
@@ -139,7 +142,8 @@ void write_msh(const Mesh& m, const std::string& path) {
   }
   for (auto& sd : sides) {
     std::vector<int32_t> sl, ms;
-    for (auto& pr : sd.pairs) sl.push_back(pr.first), ms.push_back(pr.second);
+    for (auto& pr : sd.pairs)
+      sl.push_back(pr.first), ms.push_back(pr.second);
     curves.push_back({sd.tag_slave, sl, 0});
     curves.push_back({sd.tag_master, ms, 0});
     for (auto& pr : sd.pairs) {
@@ -171,7 +175,8 @@ void write_msh(const Mesh& m, const std::string& path) {
   std::ostringstream os;
   os << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
   os << "$PhysicalNames\n" << phys.size() << "\n";
-  for (auto& p : phys) os << p.dim << " " << p.tag << " \"" << p.name << "\"\n";
+  for (auto& p : phys)
+    os << p.dim << " " << p.tag << " \"" << p.name << "\"\n";
   os << "$EndPhysicalNames\n";
 
   os << "$Entities\n" << points.size() << " " << curves.size() << " " << surfs.size() << " 0\n";
@@ -185,7 +190,8 @@ void write_msh(const Mesh& m, const std::string& path) {
   for (auto& [tag, s] : surfs) {
     std::vector<int32_t> nodes;
     for (int32_t t : s.tris)
-      for (int k = 0; k < 3; ++k) nodes.push_back(m.tri[3 * t + k]);
+      for (int k = 0; k < 3; ++k)
+        nodes.push_back(m.tri[3 * t + k]);
     auto b = bbox(nodes);
     os << tag << " " << fmt(b[0]) << " " << fmt(b[1]) << " 0 " << fmt(b[2]) << " " << fmt(b[3])
        << " 0 1 " << body_phys[s.body] << " 0\n";
@@ -194,12 +200,15 @@ void write_msh(const Mesh& m, const std::string& path) {
 
   // $Nodes: blocks in entity order (points, curves, surfaces), nodes ascending.
   std::map<std::pair<int, int>, std::vector<int32_t>> blocks;
-  for (std::size_t v = 0; v < nn; ++v) blocks[{owner_dim[v], owner_tag[v]}].push_back(int32_t(v));
+  for (std::size_t v = 0; v < nn; ++v)
+    blocks[{owner_dim[v], owner_tag[v]}].push_back(int32_t(v));
   os << "$Nodes\n" << blocks.size() << " " << nn << " 1 " << nn << "\n";
   for (auto& [key, nodes] : blocks) {
     os << key.first << " " << key.second << " 0 " << nodes.size() << "\n";
-    for (int32_t v : nodes) os << v + 1 << "\n";
-    for (int32_t v : nodes) os << fmt(m.x[v]) << " " << fmt(m.y[v]) << " 0\n";
+    for (int32_t v : nodes)
+      os << v + 1 << "\n";
+    for (int32_t v : nodes)
+      os << fmt(m.x[v]) << " " << fmt(m.y[v]) << " 0\n";
   }
   os << "$EndNodes\n";
 
@@ -213,7 +222,8 @@ void write_msh(const Mesh& m, const std::string& path) {
   std::size_t nel = points.size() + nlines + nt;
   os << "$Elements\n" << nblocks << " " << nel << " 1 " << nel << "\n";
   std::size_t etag = 1;
-  for (auto& p : points) os << "0 " << p.tag << " 15 1\n" << etag++ << " " << p.node + 1 << "\n";
+  for (auto& p : points)
+    os << "0 " << p.tag << " 15 1\n" << etag++ << " " << p.node + 1 << "\n";
   for (auto& c : curves) {
     if (!c.phys || c.nodes.size() < 2) continue;
     os << "1 " << c.tag << " 1 " << c.nodes.size() - 1 << "\n";
@@ -234,7 +244,8 @@ void write_msh(const Mesh& m, const std::string& path) {
       os << "1 " << sd.tag_slave << " " << sd.tag_master << "\n";
       os << "16 1 0 0 " << fmt(m.period) << " 0 1 0 0 0 0 1 0 0 0 0 1\n";
       os << sd.pairs.size() << "\n";
-      for (auto& pr : sd.pairs) os << pr.first + 1 << " " << pr.second + 1 << "\n";
+      for (auto& pr : sd.pairs)
+        os << pr.first + 1 << " " << pr.second + 1 << "\n";
     }
     os << "$EndPeriodic\n";
   }
@@ -338,16 +349,20 @@ Mesh read_msh(const std::string& path) {
         auto& e = L.rec();
         int tag = L.get<int>(e, "entity tag");
         int ncoord = dim == 0 ? 3 : 6;
-        for (int k = 0; k < ncoord; ++k) L.get<double>(e, "coordinate");
+        for (int k = 0; k < ncoord; ++k)
+          L.get<double>(e, "coordinate");
         int nphys = L.get<int>(e, "physical count");
         for (int k = 0; k < nphys; ++k) {
           int p = L.get<int>(e, "physical tag");
           if (k == 0) ent_phys[{dim, tag}] = p;
         }
       };
-      for (std::size_t i = 0; i < np; ++i) read_ent(0);
-      for (std::size_t i = 0; i < nc; ++i) read_ent(1);
-      for (std::size_t i = 0; i < ns; ++i) read_ent(2);
+      for (std::size_t i = 0; i < np; ++i)
+        read_ent(0);
+      for (std::size_t i = 0; i < nc; ++i)
+        read_ent(1);
+      for (std::size_t i = 0; i < ns; ++i)
+        read_ent(2);
       if (nv) L.fail("volume entities are not supported in a 2-D gouge mesh");
       if (L.next_line() != "$EndEntities") L.fail("expected $EndEntities");
     } else if (s == "$Nodes") {
@@ -407,7 +422,8 @@ Mesh read_msh(const std::string& path) {
           int64_t v[3];
           for (int i = 0; i < nv; ++i) {
             v[i] = L.get<int64_t>(er, "node tag");
-            if (!tag_to_index.count(v[i])) L.fail("element refers to unknown node " + std::to_string(v[i]));
+            if (!tag_to_index.count(v[i]))
+              L.fail("element refers to unknown node " + std::to_string(v[i]));
           }
           if (type == 2) {
             tri_raw.push_back({v[0], v[1], v[2], tag, pit != ent_phys.end() ? pit->second : -1});
@@ -415,10 +431,13 @@ Mesh read_msh(const std::string& path) {
             auto [it, fresh] = set_pos.try_emplace(group, set_raw.size());
             if (fresh) set_raw.push_back({group, {}});
             auto& lst = set_raw[it->second].second;
-            if (type == 15) lst.push_back(v[0]);
+            if (type == 15)
+              lst.push_back(v[0]);
             else {
-              if (lst.empty()) lst.push_back(v[0]);
-              else if (lst.back() != v[0]) L.fail("edge set \"" + group + "\" is not a chain");
+              if (lst.empty())
+                lst.push_back(v[0]);
+              else if (lst.back() != v[0])
+                L.fail("edge set \"" + group + "\" is not a chain");
               lst.push_back(v[1]);
             }
           }
@@ -434,7 +453,8 @@ Mesh read_msh(const std::string& path) {
         auto& a = L.rec();
         int na = L.get<int>(a, "affine count");
         std::vector<double> aff(na);
-        for (auto& v : aff) v = L.get<double>(a, "affine value");
+        for (auto& v : aff)
+          v = L.get<double>(a, "affine value");
         if (na == 16) period = aff[3];
         auto& c = L.rec();
         std::size_t np = L.get<std::size_t>(c, "pair count");
@@ -465,7 +485,7 @@ Mesh read_msh(const std::string& path) {
   for (auto& [key, name] : phys_name)
     if (key.first == 2) {
       phys_body[key.second] = int32_t(m.bodies.size());
-      BodyKind kind = name == "gouge"                 ? BodyKind::gouge
+      BodyKind kind = name == "gouge"                    ? BodyKind::gouge
                       : name.rfind("formation_", 0) == 0 ? BodyKind::formation
                                                          : BodyKind::solid;
       std::string mat = name == "gouge" ? "grain" : kind == BodyKind::formation ? name : "";
@@ -473,7 +493,8 @@ Mesh read_msh(const std::string& path) {
     }
   std::set<int32_t> disk_bodies;
   for (auto& t : tri_raw) {
-    for (int k = 0; k < 3; ++k) m.tri.push_back(tag_to_index.at(t[k]));
+    for (int k = 0; k < 3; ++k)
+      m.tri.push_back(tag_to_index.at(t[k]));
     auto it = phys_body.find(int(t[4]));
     if (it == phys_body.end())
       throw std::runtime_error(path + ": triangles of surface " + std::to_string(t[3]) +
@@ -483,10 +504,12 @@ Mesh read_msh(const std::string& path) {
     m.particle.push_back(p);
     if (p >= 0 && m.bodies[it->second].kind == BodyKind::solid) disk_bodies.insert(it->second);
   }
-  for (int32_t b : disk_bodies) m.bodies[b].kind = BodyKind::disk;
+  for (int32_t b : disk_bodies)
+    m.bodies[b].kind = BodyKind::disk;
   for (auto& [name, tags] : set_raw) {
     auto& v = m.node_sets[name];
-    for (auto t : tags) v.push_back(tag_to_index.at(t));
+    for (auto t : tags)
+      v.push_back(tag_to_index.at(t));
   }
   // "<body>.all" for verification bodies.
   for (std::size_t b = 0; b < m.bodies.size(); ++b) {
@@ -494,13 +517,15 @@ Mesh read_msh(const std::string& path) {
     std::set<int32_t> all;
     for (std::size_t t = 0; t < m.num_triangles(); ++t)
       if (m.body[t] == int32_t(b))
-        for (int k = 0; k < 3; ++k) all.insert(m.tri[3 * t + k]);
+        for (int k = 0; k < 3; ++k)
+          all.insert(m.tri[3 * t + k]);
     m.node_sets[m.bodies[b].name + ".all"] = std::vector<int32_t>(all.begin(), all.end());
   }
   if (!periodic_raw.empty()) {
     m.periodic_x = true;
     m.period = period;
-    for (auto& [a, b] : periodic_raw) m.periodic_pairs.push_back({tag_to_index.at(a), tag_to_index.at(b)});
+    for (auto& [a, b] : periodic_raw)
+      m.periodic_pairs.push_back({tag_to_index.at(a), tag_to_index.at(b)});
   }
   return m;
 }

@@ -36,7 +36,8 @@ std::string fmt(double v) {
 void write_outputs(const Built& b, const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create output directory \"" + dir + "\": " + ec.message());
+  if (ec)
+    throw std::runtime_error("cannot create output directory \"" + dir + "\": " + ec.message());
   // mesh.msh marks a complete set: drop an old one first, so that a failure
   // below never leaves new CSVs beside a stale mesh.
   std::filesystem::remove(dir + "/mesh.msh", ec);

@@ -21,7 +21,8 @@ void write_vtu(const Mesh& m, const std::string& path) {
   vtkNew<vtkPoints> pts;
   pts->SetDataTypeToDouble();
   pts->SetNumberOfPoints(vtkIdType(m.num_nodes()));
-  for (std::size_t i = 0; i < m.num_nodes(); ++i) pts->SetPoint(vtkIdType(i), m.x[i], m.y[i], 0.0);
+  for (std::size_t i = 0; i < m.num_nodes(); ++i)
+    pts->SetPoint(vtkIdType(i), m.x[i], m.y[i], 0.0);
   vtkNew<vtkUnstructuredGrid> grid;
   grid->SetPoints(pts);
   grid->Allocate(vtkIdType(m.num_triangles()));
@@ -43,7 +44,8 @@ void write_vtu(const Mesh& m, const std::string& path) {
   body->SetName("body");
   material->SetName("material");
   particle->SetName("particle");
-  for (auto* a : {body.Get(), material.Get(), particle.Get()}) a->SetNumberOfTuples(vtkIdType(m.num_triangles()));
+  for (auto* a : {body.Get(), material.Get(), particle.Get()})
+    a->SetNumberOfTuples(vtkIdType(m.num_triangles()));
   for (std::size_t t = 0; t < m.num_triangles(); ++t) {
     body->SetValue(vtkIdType(t), m.body[t]);
     material->SetValue(vtkIdType(t), mat_id[m.bodies[m.body[t]].material]);

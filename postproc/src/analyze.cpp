@@ -226,7 +226,8 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   const DipoleField D = dipole_field(g, pp);
   if (D.unpaired)
     warn(std::to_string(D.unpaired) + " of " + std::to_string(nt * ns) +
-         " (t, n) points have no B sensor within 0.75 sensor spacings of their T sensor (drift past the window): "
+         " (t, n) points have no B sensor within 0.75 sensor spacings of their T sensor (drift "
+         "past the window): "
          "left out");
   std::vector<double> absD(D.D.size());
   for (std::size_t i = 0; i < D.D.size(); ++i)

@@ -33,7 +33,9 @@ namespace {
   throw SceneError(w.text() + ": " + what);
 }
 
-long line_of(const toml::node& n) { return long(n.source().begin.line); }
+long line_of(const toml::node& n) {
+  return long(n.source().begin.line);
+}
 
 std::string leaf(const std::string& k) {
   auto p = k.rfind('.');
@@ -61,8 +63,7 @@ void read_table(Obj& o, const Table<Obj>& t, const toml::table& tbl, const std::
     std::string key(k.str());
     Where w{file, line_of(node), prefix + key};
     const Field<Obj>* f = t.find(key);
-    if (!f)
-      fail(w, unknown(key, t.keys(), "`gouge check --list` shows every key"));
+    if (!f) fail(w, unknown(key, t.keys(), "`gouge check --list` shows every key"));
     f->read(o, node, w);
     if (seen) seen->insert(key);
   }
@@ -112,7 +113,8 @@ struct Reader {
     auto node = root.get("materials");
     if (!node) return;
     auto tbl = node->as_table();
-    if (!tbl) fail({file, line_of(*node), "materials"}, "expected a table of [materials.NAME] tables");
+    if (!tbl)
+      fail({file, line_of(*node), "materials"}, "expected a table of [materials.NAME] tables");
     for (auto&& [k, sub] : *tbl) {
       std::string name(k.str());
       Where w{file, line_of(sub), "materials." + name};
@@ -124,14 +126,16 @@ struct Reader {
         auto it = defs.find(name);
         if (it == defs.end()) {
           std::vector<std::string> names;
-          for (auto& d : defs) names.push_back(d.first);
+          for (auto& d : defs)
+            names.push_back(d.first);
           fail(w, unknown(name, names,
                           "a gouge scene has the materials grain, formation_upper and "
                           "formation_lower"));
         }
         m = it->second;
       } else {
-        for (auto& f : material_table().fields) f.set_default(m);
+        for (auto& f : material_table().fields)
+          f.set_default(m);
       }
       m.name = name;
       read_table(m, material_table(), *st, file, "materials." + name + ".", nullptr);
@@ -159,7 +163,8 @@ struct Reader {
     for (std::size_t i = 0; i < arr->size(); ++i) {
       auto& tbl = *arr->get(i)->as_table();
       Obj o;
-      for (auto& f : t.fields) f.set_default(o);
+      for (auto& f : t.fields)
+        f.set_default(o);
       std::set<std::string> seen;
       std::string prefix = std::string(name) + "[" + std::to_string(i) + "].";
       read_table(o, t, tbl, file, prefix, &seen);
@@ -197,18 +202,17 @@ void validate_gouge(Reader& r) {
   };
   for (auto& [key, w] : r.set_keys) {
     auto* f = scene_table().find(key);
-    if (f && f->info.kinds == "bodies")
-      fail(w, "applies only to kind = \"bodies\" scenes");
+    if (f && f->info.kinds == "bodies") fail(w, "applies only to kind = \"bodies\" scenes");
   }
   auto& g = s.geometry;
   auto& gr = s.grains;
   if (gr.d_small > gr.d_large)
-    fail(where("grains.diameter_small"),
-         "the small diameter (" + num(gr.d_small) + " m) exceeds the large one (" +
-             num(gr.d_large) + " m)");
-  if (auto msg = geometry::check_disk_pattern(
-          gr.pattern == "ring" ? geometry::DiskPattern::ring : geometry::DiskPattern::fan,
-          gr.triangles);
+    fail(where("grains.diameter_small"), "the small diameter (" + num(gr.d_small) +
+                                             " m) exceeds the large one (" + num(gr.d_large) +
+                                             " m)");
+  if (auto msg = geometry::check_disk_pattern(gr.pattern == "ring" ? geometry::DiskPattern::ring
+                                                                   : geometry::DiskPattern::fan,
+                                              gr.triangles);
       !msg.empty())
     fail(where("grains.triangles"), msg);
   double peak = profile_peak(g.roughness);
@@ -216,8 +220,9 @@ void validate_gouge(Reader& r) {
   if (gap < gr.d_large)
     fail(where("geometry.layer_thickness"),
          "the layer (H = " + num(g.layer_thickness) + " m, narrowest gap about " + num(gap) +
-             " m after roughness peaks of " + num(peak) + " m) is thinner than the largest grain (" +
-             num(gr.d_large) + " m); make H larger than d_large + 2 x peak");
+             " m after roughness peaks of " + num(peak) +
+             " m) is thinner than the largest grain (" + num(gr.d_large) +
+             " m); make H larger than d_large + 2 x peak");
   if (g.block_thickness <= 2 * peak)
     fail(where("geometry.block_thickness"),
          "the block must be thicker than twice the roughness peak (" + num(2 * peak) + " m)");
@@ -249,16 +254,20 @@ void validate_gouge(Reader& r) {
     double n = std::max(1.0, std::round(g.layer_length / g.roughness.wavelength));
     fail(where("geometry.roughness.wavelength"),
          "a periodic cell must hold a whole number of roughness periods; the nearest valid "
-         "wavelength is " + num(g.layer_length / n) + " m");
+         "wavelength is " +
+             num(g.layer_length / n) + " m");
   }
   // The sawtooth's kinks (every half wavelength) must be face nodes, or the
   // mesh clips its tips.
-  if (g.roughness.profile == "sawtooth" && !is_multiple(0.5 * g.roughness.wavelength, g.interface_size)) {
+  if (g.roughness.profile == "sawtooth" &&
+      !is_multiple(0.5 * g.roughness.wavelength, g.interface_size)) {
     double k = std::max(1.0, std::round(0.5 * g.roughness.wavelength / g.interface_size));
     fail(where("geometry.roughness.wavelength"),
          "half a sawtooth wavelength must be a whole number of interface elements (" +
-             num(g.interface_size) + " m) so that its tips are mesh nodes; the nearest valid "
-             "wavelength is " + num(2 * k * g.interface_size) + " m");
+             num(g.interface_size) +
+             " m) so that its tips are mesh nodes; the nearest valid "
+             "wavelength is " +
+             num(2 * k * g.interface_size) + " m");
   }
   if (g.roughness.profile == "self_affine" && g.roughness.wavelength > g.layer_length)
     fail(where("geometry.roughness.wavelength"),
@@ -281,12 +290,12 @@ void validate_gouge(Reader& r) {
     if (se.count > fit)
       fail(where("sensors.count"), std::to_string(se.count) + " sensors at " + num(se.spacing) +
                                        " m spacing do not fit in the layer of length " +
-                                       num(g.layer_length) + " m; at most " +
-                                       std::to_string(fit) + " fit");
+                                       num(g.layer_length) + " m; at most " + std::to_string(fit) +
+                                       " fit");
     if (x0 < -1e-12 || x1 > g.layer_length + 1e-12 || (g.periodic && x1 >= g.layer_length - 1e-12))
-      fail(where("sensors.center"),
-           "the sensor window [" + num(x0) + ", " + num(x1) + "] m leaves the layer [0, " +
-               num(g.layer_length) + (g.periodic ? ") m" : "] m") + "; move the centre");
+      fail(where("sensors.center"), "the sensor window [" + num(x0) + ", " + num(x1) +
+                                        "] m leaves the layer [0, " + num(g.layer_length) +
+                                        (g.periodic ? ") m" : "] m") + "; move the centre");
     double off = x0 / g.interface_size;
     if (std::fabs(off - std::round(off)) > 1e-6)
       fail(where("sensors.center"),
@@ -313,8 +322,7 @@ void validate_bodies(Reader& r, const std::vector<Where>& bw, const std::vector<
   Scene& s = r.s;
   for (auto& [key, w] : r.set_keys) {
     auto* f = scene_table().find(key);
-    if (f && f->info.kinds == "gouge")
-      fail(w, "applies only to kind = \"gouge\" scenes");
+    if (f && f->info.kinds == "gouge") fail(w, "applies only to kind = \"gouge\" scenes");
   }
   if (s.bodies.empty())
     fail({r.file, 0, "body"}, "a bodies scene needs at least one [[body]] table");
@@ -330,7 +338,8 @@ void validate_bodies(Reader& r, const std::vector<Where>& bw, const std::vector<
     if (b.material.empty()) fail(w, "body \"" + b.name + "\" needs a material");
     if (!s.materials.count(b.material)) {
       std::vector<std::string> mats;
-      for (auto& m : s.materials) mats.push_back(m.first);
+      for (auto& m : s.materials)
+        mats.push_back(m.first);
       std::string msg = "material \"" + b.material + "\" is not defined";
       auto near = closest(b.material, mats);
       if (!near.empty()) msg += " (did you mean \"" + near + "\"?)";
@@ -340,9 +349,9 @@ void validate_bodies(Reader& r, const std::vector<Where>& bw, const std::vector<
     for (auto k : b.shape == "disk" ? rect_only : disk_only)
       if (seen.count(k)) fail(w, "\"" + k + "\" does not apply to a " + b.shape + " body");
     if (b.shape == "disk") {
-      auto msg = geometry::check_disk_pattern(
-          b.pattern == "ring" ? geometry::DiskPattern::ring : geometry::DiskPattern::fan,
-          b.triangles);
+      auto msg = geometry::check_disk_pattern(b.pattern == "ring" ? geometry::DiskPattern::ring
+                                                                  : geometry::DiskPattern::fan,
+                                              b.triangles);
       if (!msg.empty()) fail(w, msg);
     } else {
       if (!(b.size[0] > 0 && b.size[1] > 0)) fail(w, "rectangle size must be positive");
@@ -389,21 +398,25 @@ std::string resolved_text(Scene& s) {
   }
   auto mat = [&](const std::string& name, Material m) {
     os << "\n[materials." << name << "]\n";
-    for (auto& f : material_table().fields) os << f.info.key << " = " << f.show(m) << "\n";
+    for (auto& f : material_table().fields)
+      os << f.info.key << " = " << f.show(m) << "\n";
   };
   if (s.kind == "gouge") {
     mat("grain", s.grain);
     mat("formation_upper", s.upper);
     mat("formation_lower", s.lower);
   } else {
-    for (auto& [n, m] : s.materials) mat(n, m);
+    for (auto& [n, m] : s.materials)
+      mat(n, m);
     for (auto& b : s.bodies) {
       os << "\n[[body]]\n";
       BodySpec c = b;
       for (auto& f : body_table().fields) {
         bool disk_key = false, rect_key = false;
-        for (auto k : disk_only) disk_key |= f.info.key == k;
-        for (auto k : rect_only) rect_key |= f.info.key == k;
+        for (auto k : disk_only)
+          disk_key |= f.info.key == k;
+        for (auto k : rect_only)
+          rect_key |= f.info.key == k;
         if ((b.shape == "disk" && rect_key) || (b.shape == "rectangle" && disk_key)) continue;
         os << f.info.key << " = " << f.show(c) << "\n";
       }
@@ -411,7 +424,8 @@ std::string resolved_text(Scene& s) {
     for (auto& l : s.loads) {
       os << "\n[[load]]\n";
       Load c = l;
-      for (auto& f : load_table().fields) os << f.info.key << " = " << f.show(c) << "\n";
+      for (auto& f : load_table().fields)
+        os << f.info.key << " = " << f.show(c) << "\n";
     }
   }
   return os.str();
@@ -420,12 +434,14 @@ std::string resolved_text(Scene& s) {
 Scene parse_table(const toml::table& root, const std::string& file) {
   Reader r;
   r.file = file;
-  for (auto& f : scene_table().fields) f.set_default(r.s);
+  for (auto& f : scene_table().fields)
+    f.set_default(r.s);
   r.s.grain = gouge_material_defaults().at("grain");
   r.s.upper = gouge_material_defaults().at("formation_upper");
   r.s.lower = gouge_material_defaults().at("formation_lower");
   // kind first: it decides which keys are allowed.
-  if (auto k = root.get("kind")) scene_table().find("kind")->read(r.s, *k, {file, line_of(*k), "kind"});
+  if (auto k = root.get("kind"))
+    scene_table().find("kind")->read(r.s, *k, {file, line_of(*k), "kind"});
   r.walk(root, "");
   r.read_materials(root);
   std::vector<Where> bw, lw;
@@ -465,6 +481,8 @@ Scene load(const std::string& path) {
   return parse(ss.str(), path);
 }
 
-Scene defaults() { return parse("", "<defaults>"); }
+Scene defaults() {
+  return parse("", "<defaults>");
+}
 
 } // namespace gouge::scene

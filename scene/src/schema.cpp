@@ -3,8 +3,8 @@
 // resolved-scene echo written into every output file and the parameter table
 // of docs/scene-format.md all read these declarations (style.md, point 4;
 // deal.II's ParameterHandler is the model).
-#include "gouge/scene/scene.hpp"
 #include "gouge/scene/schema.hpp"
+#include "gouge/scene/scene.hpp"
 #include "schema_impl.hpp"
 
 #include "gouge/geometry/disk.hpp"
@@ -74,13 +74,20 @@ std::string Where::text() const {
 
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
-  case toml::node_type::string: return "a string";
-  case toml::node_type::integer: return "an integer";
-  case toml::node_type::floating_point: return "a number";
-  case toml::node_type::boolean: return "a boolean";
-  case toml::node_type::array: return "an array";
-  case toml::node_type::table: return "a table";
-  default: return "a date/time";
+  case toml::node_type::string:
+    return "a string";
+  case toml::node_type::integer:
+    return "an integer";
+  case toml::node_type::floating_point:
+    return "a number";
+  case toml::node_type::boolean:
+    return "a boolean";
+  case toml::node_type::array:
+    return "an array";
+  case toml::node_type::table:
+    return "a table";
+  default:
+    return "a date/time";
   }
 }
 
@@ -107,8 +114,13 @@ void Table<Obj>::integer(std::string key, std::string unit, int64_t def, int64_t
                          std::string help, std::function<void(Obj&, int64_t)> set,
                          std::function<int64_t(Obj&)> get) {
   Field<Obj> f;
-  f.info = {key, "integer", unit, std::to_string(def),
-            "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", help, ""};
+  f.info = {key,
+            "integer",
+            unit,
+            std::to_string(def),
+            "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
+            help,
+            ""};
   f.set_default = [set, def](Obj& o) { set(o, def); };
   f.read = [=](Obj& o, const toml::node& n, const Where& w) {
     auto v = n.as_integer();
@@ -143,7 +155,8 @@ void Table<Obj>::choice(std::string key, std::string def, std::vector<std::strin
                         std::string help, std::function<std::string&(Obj&)> ref) {
   Field<Obj> f;
   std::string all;
-  for (auto& c : choices) all += (all.empty() ? "" : " | ") + c;
+  for (auto& c : choices)
+    all += (all.empty() ? "" : " | ") + c;
   f.info = {key, "string", "-", "\"" + def + "\"", all, help, ""};
   f.set_default = [ref, def](Obj& o) { ref(o) = def; };
   f.read = [=](Obj& o, const toml::node& n, const Where& w) {
@@ -177,7 +190,8 @@ void Table<Obj>::text(std::string key, std::string def, std::string help,
   };
   f.show = [ref](Obj& o) {
     std::string s = ref(o), out = "\"";
-    for (char c : s) out += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+    for (char c : s)
+      out += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
     return out + "\"";
   };
   fields.push_back(std::move(f));
@@ -187,8 +201,8 @@ template <class Obj>
 void Table<Obj>::vec2(std::string key, std::string unit, std::array<double, 2> def,
                       std::string help, std::function<std::array<double, 2>&(Obj&)> ref) {
   Field<Obj> f;
-  f.info = {key, "[real, real]", unit, "[" + fmt_real(def[0]) + ", " + fmt_real(def[1]) + "]",
-            "finite", help, ""};
+  f.info = {key,      "[real, real]", unit, "[" + fmt_real(def[0]) + ", " + fmt_real(def[1]) + "]",
+            "finite", help,           ""};
   f.set_default = [ref, def](Obj& o) { ref(o) = def; };
   f.read = [ref](Obj& o, const toml::node& n, const Where& w) {
     auto a = n.as_array();
@@ -199,9 +213,7 @@ void Table<Obj>::vec2(std::string key, std::string unit, std::array<double, 2> d
       ref(o)[i] = v;
     }
   };
-  f.show = [ref](Obj& o) {
-    return "[" + fmt_real(ref(o)[0]) + ", " + fmt_real(ref(o)[1]) + "]";
-  };
+  f.show = [ref](Obj& o) { return "[" + fmt_real(ref(o)[0]) + ", " + fmt_real(ref(o)[1]) + "]"; };
   fields.push_back(std::move(f));
 }
 
@@ -239,8 +251,7 @@ void Table<Obj>::flags2(std::string key, std::array<bool, 2> def, std::string he
                         std::function<std::array<bool, 2>&(Obj&)> ref) {
   Field<Obj> f;
   auto b = [](bool v) { return std::string(v ? "true" : "false"); };
-  f.info = {key, "[boolean, boolean]", "-", "[" + b(def[0]) + ", " + b(def[1]) + "]", "", help,
-            ""};
+  f.info = {key, "[boolean, boolean]", "-", "[" + b(def[0]) + ", " + b(def[1]) + "]", "", help, ""};
   f.set_default = [ref, def](Obj& o) { ref(o) = def; };
   f.read = [ref](Obj& o, const toml::node& n, const Where& w) {
     auto a = n.as_array();
@@ -289,7 +300,8 @@ template <class Obj> const Field<Obj>* Table<Obj>::find(const std::string& key) 
 
 template <class Obj> std::vector<std::string> Table<Obj>::keys() const {
   std::vector<std::string> k;
-  for (auto& f : fields) k.push_back(f.info.key);
+  for (auto& f : fields)
+    k.push_back(f.info.key);
   return k;
 }
 
@@ -302,7 +314,8 @@ template struct Table<Load>;
 
 static std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t j = 0; j <= b.size(); ++j)
+    prev[j] = j;
   for (std::size_t i = 1; i <= a.size(); ++i) {
     cur[0] = i;
     for (std::size_t j = 1; j <= b.size(); ++j)
@@ -320,8 +333,8 @@ std::string closest(const std::string& word, const std::vector<std::string>& can
     return p == std::string::npos ? k : k.substr(p + 1);
   };
   for (auto& c : candidates) {
-    std::size_t d = std::min(edit_distance(word, c), edit_distance(leaf(word), leaf(c)) +
-                                                         (leaf(word) == word ? 0 : 1));
+    std::size_t d = std::min(edit_distance(word, c),
+                             edit_distance(leaf(word), leaf(c)) + (leaf(word) == word ? 0 : 1));
     if (d < best_d) best_d = d, best = c;
   }
   // Accept a suggestion within about a third of the word's length, or one the
@@ -338,16 +351,17 @@ std::string closest(const std::string& word, const std::vector<std::string>& can
 constexpr double inf = HUGE_VAL;
 
 static void declare_material(Table<Material>& t) {
-  t.real("density", "kg/m^3", 2500, 0, true, 1e6, false,
-         "mass density (before run.mass_scaling)", [](Material& m) -> double& { return m.density; });
+  t.real("density", "kg/m^3", 2500, 0, true, 1e6, false, "mass density (before run.mass_scaling)",
+         [](Material& m) -> double& { return m.density; });
   t.real("youngs_modulus", "Pa", 1e9, 0, true, 1e13, false, "Young's modulus E",
          [](Material& m) -> double& { return m.youngs_modulus; });
   t.real("poisson_ratio", "-", 0.25, 0, false, 0.5, true,
          "Poisson's ratio nu (plane strain needs nu < 0.5)",
          [](Material& m) -> double& { return m.poisson_ratio; });
-  t.real("damping", "-", 0.0, 0, false, 1, true,
-         "viscous element damping as a fraction of critical (Munjiza 2004, k_s = 2 h xi sqrt(E rho))",
-         [](Material& m) -> double& { return m.damping; });
+  t.real(
+      "damping", "-", 0.0, 0, false, 1, true,
+      "viscous element damping as a fraction of critical (Munjiza 2004, k_s = 2 h xi sqrt(E rho))",
+      [](Material& m) -> double& { return m.damping; });
 }
 
 const Table<Material>& material_table() {
@@ -424,7 +438,8 @@ const Table<Scene>& scene_table() {
            "growth of the element size per unit distance from the face (dh/dd)",
            [](Scene& s) -> double& { return s.geometry.grading; });
     mark(G);
-    t.choice("geometry.roughness.profile", "sawtooth", {"flat", "sawtooth", "sinusoid", "self_affine"},
+    t.choice("geometry.roughness.profile", "sawtooth",
+             {"flat", "sawtooth", "sinusoid", "self_affine"},
              "shape of both formation faces toward the gouge",
              [](Scene& s) -> std::string& { return s.geometry.roughness.profile; });
     mark(G);
@@ -700,7 +715,8 @@ const Table<Load>& load_table() {
 std::vector<ParamInfo> parameters() {
   using namespace detail;
   std::vector<ParamInfo> out;
-  for (auto& f : scene_table().fields) out.push_back(f.info);
+  for (auto& f : scene_table().fields)
+    out.push_back(f.info);
   for (auto& f : material_table().fields) {
     auto i = f.info;
     i.key = "materials.NAME." + i.key;

@@ -67,12 +67,10 @@ SolverParams::SolverParams() : SolverParams(scene::defaults()) {}
 
 SolverParams::SolverParams(const scene::Scene& s)
     : consolidation_min_fraction(s.solver.consolidation_min_fraction),
-      energy_growth_factor(s.solver.energy_growth_factor),
-      check_interval(s.solver.check_interval),
+      energy_growth_factor(s.solver.energy_growth_factor), check_interval(s.solver.check_interval),
       consolidation_damping(s.solver.consolidation_damping),
       consolidation_local_damping(s.solver.consolidation_local_damping),
-      shear_damping(s.solver.shear_damping),
-      parallel_min(long(s.solver.parallel_min)),
+      shear_damping(s.solver.shear_damping), parallel_min(long(s.solver.parallel_min)),
       contact_dt_min_altitude(s.solver.contact_dt_min_altitude),
       flush_samples(long(s.solver.flush_samples)) {}
 

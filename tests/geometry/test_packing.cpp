@@ -41,8 +41,10 @@ double min_angle_deg(const DiskMesh& m) {
   double best = 180;
   for (size_t t = 0; t < m.tri.size() / 3; ++t)
     for (int k = 0; k < 3; ++k) {
-      const int a = m.tri[3 * t + k], b = m.tri[3 * t + (k + 1) % 3], c = m.tri[3 * t + (k + 2) % 3];
-      const double ux = m.x[b] - m.x[a], uy = m.y[b] - m.y[a], vx = m.x[c] - m.x[a], vy = m.y[c] - m.y[a];
+      const int a = m.tri[3 * t + k], b = m.tri[3 * t + (k + 1) % 3],
+                c = m.tri[3 * t + (k + 2) % 3];
+      const double ux = m.x[b] - m.x[a], uy = m.y[b] - m.y[a], vx = m.x[c] - m.x[a],
+                   vy = m.y[c] - m.y[a];
       const double cosang = (ux * vx + uy * vy) / std::hypot(ux, uy) / std::hypot(vx, vy);
       best = std::min(best, std::acos(std::clamp(cosang, -1.0, 1.0)) * 180 / kPi);
     }
@@ -66,7 +68,8 @@ void check_mesh(const DiskMesh& m, int n, double cx, double cy, double r) {
   // edge, so the triangles neither overlap nor leave holes.
   std::vector<std::pair<int, int>> edges;
   for (size_t t = 0; t < m.tri.size() / 3; ++t)
-    for (int k = 0; k < 3; ++k) edges.emplace_back(m.tri[3 * t + k], m.tri[3 * t + (k + 1) % 3]);
+    for (int k = 0; k < 3; ++k)
+      edges.emplace_back(m.tri[3 * t + k], m.tri[3 * t + (k + 1) % 3]);
   for (auto [a, b] : edges) {
     const bool twin = std::count(edges.begin(), edges.end(), std::make_pair(b, a)) == 1;
     const auto it = std::find(m.boundary.begin(), m.boundary.end(), a);
@@ -74,7 +77,8 @@ void check_mesh(const DiskMesh& m, int n, double cx, double cy, double r) {
                              m.boundary[(it - m.boundary.begin() + 1) % m.boundary.size()] == b;
     CHECK((twin != on_boundary));
   }
-  for (int b : m.boundary) CHECK(std::hypot(m.x[b] - cx, m.y[b] - cy) == Approx(r).epsilon(1e-12));
+  for (int b : m.boundary)
+    CHECK(std::hypot(m.x[b] - cx, m.y[b] - cy) == Approx(r).epsilon(1e-12));
 }
 
 // Flat faces at y = -H/2 and +H/2, sampled at `samples` points.
@@ -98,7 +102,10 @@ PackingParams flat_layer(double L, double H, bool periodic, uint64_t seed) {
 template <class F>
 PackingParams rough_layer(double L, double H, bool periodic, uint64_t seed, int samples, F h) {
   PackingParams p = flat_layer(L, H, periodic, seed);
-  p.lower_x.clear(); p.lower_y.clear(); p.upper_x.clear(); p.upper_y.clear();
+  p.lower_x.clear();
+  p.lower_y.clear();
+  p.upper_x.clear();
+  p.upper_y.clear();
   for (int i = 0; i <= samples; ++i) {
     const double x = L * i / samples;
     p.lower_x.push_back(x);
@@ -116,8 +123,8 @@ double seg_dist(double px, double py, double ax, double ay, double bx, double by
 }
 
 double interp(const std::vector<double>& xs, const std::vector<double>& ys, double x) {
-  const size_t i = std::min<size_t>(std::max<size_t>(std::upper_bound(xs.begin(), xs.end(), x) - xs.begin(), 1),
-                                    xs.size() - 1);
+  const size_t i = std::min<size_t>(
+      std::max<size_t>(std::upper_bound(xs.begin(), xs.end(), x) - xs.begin(), 1), xs.size() - 1);
   return ys[i - 1] + (x - xs[i - 1]) / (xs[i] - xs[i - 1]) * (ys[i] - ys[i - 1]);
 }
 
@@ -146,7 +153,9 @@ double brute_force_clearance(const PackingParams& p, const PackingResult& res) {
       const auto& fy = (f == &p.lower_x) ? p.lower_y : p.upper_y;
       for (size_t s = 0; s + 1 < f->size(); ++s)
         for (double sh : p.periodic ? std::vector<double>{-L, 0.0, L} : std::vector<double>{0.0})
-          minc = std::min(minc, seg_dist(d[i].x, d[i].y, (*f)[s] + sh, fy[s], (*f)[s + 1] + sh, fy[s + 1]) - d[i].r);
+          minc = std::min(
+              minc,
+              seg_dist(d[i].x, d[i].y, (*f)[s] + sh, fy[s], (*f)[s + 1] + sh, fy[s + 1]) - d[i].r);
     }
   }
   return minc;
@@ -193,8 +202,10 @@ TEST_CASE("check_disk_pattern rejects ring 25 and small fans with a sentence", "
 }
 
 TEST_CASE("polygon area ratio is (m/2pi) sin(2pi/m) and matches the mesh", "[disk]") {
-  CHECK(disk_polygon_area_ratio(DiskPattern::fan, 24) == Approx(24 / (2 * kPi) * std::sin(2 * kPi / 24)));
-  CHECK(disk_polygon_area_ratio(DiskPattern::ring, 96) == Approx(24 / (2 * kPi) * std::sin(2 * kPi / 24)));
+  CHECK(disk_polygon_area_ratio(DiskPattern::fan, 24) ==
+        Approx(24 / (2 * kPi) * std::sin(2 * kPi / 24)));
+  CHECK(disk_polygon_area_ratio(DiskPattern::ring, 96) ==
+        Approx(24 / (2 * kPi) * std::sin(2 * kPi / 24)));
   for (auto [pat, n] : {std::pair{DiskPattern::fan, 24}, {DiskPattern::ring, 150}}) {
     const DiskMesh m = mesh_disk(0, 0, 2.0, n, pat);
     CHECK(polygon_area(m) / (kPi * 4.0) == Approx(disk_polygon_area_ratio(pat, n)).epsilon(1e-12));
@@ -216,7 +227,8 @@ TEST_CASE("rotation turns the disk pattern about its centre", "[disk]") {
   }
 }
 
-TEST_CASE("packing on flat periodic faces: no overlaps, inside, fraction >= 0.80 for 24-gons", "[packing]") {
+TEST_CASE("packing on flat periodic faces: no overlaps, inside, fraction >= 0.80 for 24-gons",
+          "[packing]") {
   const PackingParams p = flat_layer(0.02, 0.01, true, 1);
   const PackingResult res = pack_disks(p);
   REQUIRE(res.disks.size() > 50);
@@ -225,23 +237,27 @@ TEST_CASE("packing on flat periodic faces: no overlaps, inside, fraction >= 0.80
   CHECK(res.min_clearance >= p.gap * (1 - 1e-9));
   CHECK(res.min_clearance == Approx(minc).epsilon(1e-9)); // the packer's O(N) measure agrees
   double area = 0;
-  for (const auto& d : res.disks) area += kPi * d.r * d.r;
+  for (const auto& d : res.disks)
+    area += kPi * d.r * d.r;
   CHECK(res.disk_fraction == Approx(area / p.nominal_area));
-  CHECK(res.polygon_fraction == Approx(res.disk_fraction * disk_polygon_area_ratio(DiskPattern::fan, 24)));
-  WARN("L = 0.02 m, H = 0.01 m periodic: " << res.disks.size() << " disks, disk fraction " << res.disk_fraction
-                                           << ", 24-gon fraction " << res.polygon_fraction);
+  CHECK(res.polygon_fraction ==
+        Approx(res.disk_fraction * disk_polygon_area_ratio(DiskPattern::fan, 24)));
+  WARN("L = 0.02 m, H = 0.01 m periodic: " << res.disks.size() << " disks, disk fraction "
+                                           << res.disk_fraction << ", 24-gon fraction "
+                                           << res.polygon_fraction);
   CHECK(res.polygon_fraction >= 0.80);
   // Sorted by x, then y.
-  CHECK(std::is_sorted(res.disks.begin(), res.disks.end(),
-                       [](const Disk& a, const Disk& b) { return a.x != b.x ? a.x < b.x : a.y < b.y; }));
+  CHECK(std::is_sorted(res.disks.begin(), res.disks.end(), [](const Disk& a, const Disk& b) {
+    return a.x != b.x ? a.x < b.x : a.y < b.y;
+  }));
 }
 
-TEST_CASE("packing between sinusoidal periodic faces respects faces and minimum image", "[packing]") {
+TEST_CASE("packing between sinusoidal periodic faces respects faces and minimum image",
+          "[packing]") {
   const double L = 0.02, H = 0.01;
   // Four 5 mm wavelengths, amplitude 0.4 mm, upper face out of phase.
-  const PackingParams p = rough_layer(L, H, true, 3, 200, [&](double x) {
-    return 0.4e-3 * std::sin(2 * kPi * x / (L / 4));
-  });
+  const PackingParams p = rough_layer(
+      L, H, true, 3, 200, [&](double x) { return 0.4e-3 * std::sin(2 * kPi * x / (L / 4)); });
   const PackingResult res = pack_disks(p);
   REQUIRE(res.disks.size() > 50);
   const double minc = brute_force_clearance(p, res);
@@ -249,7 +265,8 @@ TEST_CASE("packing between sinusoidal periodic faces respects faces and minimum 
   CHECK(res.min_clearance >= p.gap * (1 - 1e-9));
   // Some disks sit across the periodic seam: the minimum image was needed.
   bool seam = false;
-  for (const auto& d : res.disks) seam |= (d.x < d.r || d.x > L - d.r);
+  for (const auto& d : res.disks)
+    seam |= (d.x < d.r || d.x > L - d.r);
   CHECK(seam);
 }
 
@@ -257,7 +274,10 @@ TEST_CASE("packing between sawtooth faces with walls stays inside the walls", "[
   // Asymmetric teeth: rise over 80 % of each 2.5 mm period, fall over 20 %.
   const double L = 0.02, H = 0.01, lambda = 2.5e-3, amp = 0.5e-3;
   PackingParams p = flat_layer(L, H, false, 4);
-  p.lower_x.clear(); p.lower_y.clear(); p.upper_x.clear(); p.upper_y.clear();
+  p.lower_x.clear();
+  p.lower_y.clear();
+  p.upper_x.clear();
+  p.upper_y.clear();
   for (int k = 0; k < 8; ++k) {
     for (double u : {0.0, 0.8}) {
       const double x = (k + u) * lambda, h = u == 0.0 ? -amp : amp;
@@ -267,7 +287,8 @@ TEST_CASE("packing between sawtooth faces with walls stays inside the walls", "[
       p.upper_y.push_back(H / 2 + h); // same teeth: the gap thickness stays H
     }
   }
-  for (auto* v : {&p.lower_x, &p.upper_x}) v->push_back(L);
+  for (auto* v : {&p.lower_x, &p.upper_x})
+    v->push_back(L);
   p.lower_y.push_back(-H / 2 - amp);
   p.upper_y.push_back(H / 2 - amp);
   const PackingResult res = pack_disks(p);
@@ -302,7 +323,8 @@ TEST_CASE("packing respects the small:large number ratio", "[packing]") {
     p.number_ratio = ratio;
     const PackingResult res = pack_disks(p);
     int ns = 0, nl = 0;
-    for (const auto& d : res.disks) (std::abs(d.r - 0.6e-3) < 1e-12 ? ns : nl)++;
+    for (const auto& d : res.disks)
+      (std::abs(d.r - 0.6e-3) < 1e-12 ? ns : nl)++;
     REQUIRE(ns + nl == static_cast<int>(res.disks.size()));
     CHECK(std::abs(ns - ratio * nl) <= ratio + 1.0); // within one disk of each size
     CHECK(brute_force_clearance(p, res) >= p.gap * (1 - 1e-9));

@@ -65,7 +65,8 @@ TEST_CASE("each disk is exactly N triangles with its own particle id", "[mesh]")
   }
   REQUIRE(count.size() == b.disks.size());
   REQUIRE(!b.disks.empty());
-  for (auto& [p, n] : count) CHECK(n == tiny().grains.triangles);
+  for (auto& [p, n] : count)
+    CHECK(n == tiny().grains.triangles);
 }
 
 TEST_CASE("no disk overlaps another or a block", "[mesh][packing]") {
@@ -111,8 +112,10 @@ TEST_CASE("sensor nodes sit at the requested positions, in order, on both faces"
       CHECK(m.x[ids[n]] == Approx(x).margin(1e-12));
     }
     // On the face: each sensor node is a node of the face polyline.
-    const auto& face = m.node_sets.at(std::string(side) == "sensors_top" ? "face_upper" : "face_lower");
-    for (int v : ids) CHECK(std::find(face.begin(), face.end(), v) != face.end());
+    const auto& face =
+        m.node_sets.at(std::string(side) == "sensors_top" ? "face_upper" : "face_lower");
+    for (int v : ids)
+      CHECK(std::find(face.begin(), face.end(), v) != face.end());
   }
   // T above B
   CHECK(m.y[m.node_sets.at("sensors_top")[0]] > 0);
@@ -129,7 +132,8 @@ TEST_CASE("periodic nodes at x=0 and x=L match one to one", "[mesh]") {
   std::vector<char> is_gouge_node(m.num_nodes(), 0);
   for (std::size_t t = 0; t < m.num_triangles(); ++t)
     if (m.particle[t] >= 0)
-      for (int k = 0; k < 3; ++k) is_gouge_node[m.tri[3 * t + k]] = 1;
+      for (int k = 0; k < 3; ++k)
+        is_gouge_node[m.tri[3 * t + k]] = 1;
   for (std::size_t v = 0; v < m.num_nodes(); ++v) {
     if (is_gouge_node[v]) continue;
     if (m.x[v] == 0) ++left;
@@ -242,7 +246,8 @@ pattern = "ring"
   CHECK(mesh::quality(m).inverted == 0);
   CHECK(m.node_sets.at("plate.left").size() == 3);
   CHECK(m.node_sets.at("plate.top").size() == 9);
-  for (int v : m.node_sets.at("plate.top")) CHECK(m.y[v] == 0.0);
+  for (int v : m.node_sets.at("plate.top"))
+    CHECK(m.y[v] == 0.0);
   CHECK(m.node_sets.at("plate.all").size() == 9 * 3);
   REQUIRE(m.node_sets.at("disk.bottom").size() == 1);
   CHECK(m.y[m.node_sets.at("disk.bottom")[0]] == Approx(0.0).margin(1e-12));

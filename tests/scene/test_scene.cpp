@@ -176,15 +176,20 @@ value = [0.0, -100.0]
 TEST_CASE("bodies scenes reject inconsistent entries", "[scene][bad-input]") {
   const std::string head = "kind = \"bodies\"\n[materials.glass]\ndensity = 2500.0\n";
   CHECK(error_of(head).find("at least one [[body]]") != std::string::npos);
-  CHECK(error_of(head + "[[body]]\nname = \"a\"\nmaterial = \"glas\"\n").find("did you mean \"glass\"") !=
-        std::string::npos);
-  CHECK(error_of(head + "[[body]]\nname = \"a\"\nmaterial = \"glass\"\nshape = \"rectangle\"\nradius = 1.0\n")
+  CHECK(error_of(head + "[[body]]\nname = \"a\"\nmaterial = \"glas\"\n")
+            .find("did you mean \"glass\"") != std::string::npos);
+  CHECK(error_of(
+            head +
+            "[[body]]\nname = \"a\"\nmaterial = \"glass\"\nshape = \"rectangle\"\nradius = 1.0\n")
             .find("does not apply") != std::string::npos);
-  CHECK(error_of(head + "[[body]]\nname = \"a\"\nmaterial = \"glass\"\n[[load]]\nnodes = \"b.top\"\n")
-            .find("no body named") != std::string::npos);
-  CHECK(error_of(head + "[[body]]\nname = \"a\"\nmaterial = \"glass\"\n[[load]]\nnodes = \"a.tpo\"\n")
-            .find("did you mean \"top\"") != std::string::npos);
-  CHECK(error_of(head + "[geometry]\nlayer_length = 0.02\n[[body]]\nname = \"a\"\nmaterial = \"glass\"\n")
+  CHECK(
+      error_of(head + "[[body]]\nname = \"a\"\nmaterial = \"glass\"\n[[load]]\nnodes = \"b.top\"\n")
+          .find("no body named") != std::string::npos);
+  CHECK(
+      error_of(head + "[[body]]\nname = \"a\"\nmaterial = \"glass\"\n[[load]]\nnodes = \"a.tpo\"\n")
+          .find("did you mean \"top\"") != std::string::npos);
+  CHECK(error_of(head +
+                 "[geometry]\nlayer_length = 0.02\n[[body]]\nname = \"a\"\nmaterial = \"glass\"\n")
             .find("only to kind = \"gouge\"") != std::string::npos);
   CHECK(error_of("[[body]]\nname = \"a\"\n").find("kind = \"bodies\"") != std::string::npos);
 }

@@ -98,7 +98,8 @@ TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, e
   CHECK(ns == std::size_t(T.s.sensors.count));
   // sensors are material points reported in the periodic cell [0, L)
   bool inside = true;
-  for (double v : sx) inside &= v >= 0 && v < T.b.mesh.period;
+  for (double v : sx)
+    inside &= v >= 0 && v < T.b.mesh.period;
   CHECK(inside);
   // mean normal stress over the shear stage against the target
   const auto nf = read1(f, "/normal_force"), stage = read1(f, "/stage");

@@ -17,12 +17,12 @@
 namespace gouge::stab {
 
 struct Outcome {
-  bool error = false;  ///< the solver stopped with SolverError
-  std::string msg;     ///< its message
-  long steps = 0;      ///< steps done
-  double de_max = 0;   ///< max |E - E_ref| / E_ref at the samples, E = K + U + C, K centred
-  double de_end = 0;   ///< the same at the last sample (signed)
-  double e_ref = 0;    ///< the reference: initial energy + boundary work
+  bool error = false; ///< the solver stopped with SolverError
+  std::string msg;    ///< its message
+  long steps = 0;     ///< steps done
+  double de_max = 0;  ///< max |E - E_ref| / E_ref at the samples, E = K + U + C, K centred
+  double de_end = 0;  ///< the same at the last sample (signed)
+  double e_ref = 0;   ///< the reference: initial energy + boundary work
 };
 
 /// Steps sv `n` times; every `every` steps it takes one more step to centre the

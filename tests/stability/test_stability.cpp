@@ -135,8 +135,10 @@ TEST_CASE("stability 2: alpha = 1e4, flat edge on flat edge: stops with the ener
   Built B(s);
   Solver sv(B.built.mesh, B.scene);
   const std::string msg = run_to_end(sv);
-  std::printf("[stability 2 alpha 1e4 edge-edge] run(): %s\n", msg.empty() ? "completed" : msg.c_str());
-  CHECK_THAT(msg, Catch::Contains("energy grew without work input") && Catch::Contains("time step"));
+  std::printf("[stability 2 alpha 1e4 edge-edge] run(): %s\n",
+              msg.empty() ? "completed" : msg.c_str());
+  CHECK_THAT(msg,
+             Catch::Contains("energy grew without work input") && Catch::Contains("time step"));
 }
 
 // ---- 3 ------------------------------------------------------------------------
@@ -195,8 +197,7 @@ TEST_CASE("stability 3: a single undamped element at 0.95 x dt_stable stays boun
 // Vertex on vertex the contact estimate is conservative: bounded at 0.95 and
 // 1.05 x. Edge on edge it is not (finding 1): the impact gains energy even at
 // 0.95 x, and run() stops on the energy check of undriven scenes.
-TEST_CASE("stability 3: two-disk collisions at 0.95 and 1.05 x dt_stable",
-          "[stability][dt]") {
+TEST_CASE("stability 3: two-disk collisions at 0.95 and 1.05 x dt_stable", "[stability][dt]") {
   for (double f : {0.95, 1.05}) {
     TwoFans T(100, 0);
     Solver probe(T.M, T.S);
@@ -221,7 +222,8 @@ TEST_CASE("stability 3: two-disk collisions at 0.95 and 1.05 x dt_stable",
     char tag[64];
     std::snprintf(tag, sizeof tag, "3 collision edge-edge %.2f dt_stable", f);
     std::printf("[stability %s] run(): %s\n", tag, msg.empty() ? "completed" : msg.c_str());
-    CHECK_THAT(msg, Catch::Contains("energy grew without work input") && Catch::Contains("time step"));
+    CHECK_THAT(msg,
+               Catch::Contains("energy grew without work input") && Catch::Contains("time step"));
   }
 }
 
@@ -263,7 +265,8 @@ TEST_CASE("stability 4: an initial overlap of 20 % of a radius is refused; 0.1 %
     figure("4 overlap 0.001 r", "translational KE after / released energy",
            0.5 * ma * 2 * std::pow(0.5 * (vb - va) / ma, 2) / ec, "");
     figure("4 overlap 0.001 r", "max |E - E0| / E0 (K centred)", o.de_max, "bound 0.05");
-    figure("4 overlap 0.001 r", "E_end / E0 - 1 (K at the half step)", (E.kinetic + E.elastic + E.contact) / ec - 1, "");
+    figure("4 overlap 0.001 r", "E_end / E0 - 1 (K at the half step)",
+           (E.kinetic + E.elastic + E.contact) / ec - 1, "");
     CHECK(ec > 0);
     CHECK((vb - va) / ma > 0);
     CHECK(o.de_max < 0.05);
@@ -274,7 +277,8 @@ TEST_CASE("stability 4: an initial overlap of 20 % of a radius is refused; 0.1 %
 // A 24-fan disk at 5 m/s onto a block meshed into slivers: the element
 // estimate follows the sliver's smallest altitude (dt_element c_p / h_min =
 // 0.82, the lumped CST's value), and the impact stays within 1 %.
-TEST_CASE("stability 5: slivers of aspect ratio 20: stable, energy within 1 %", "[stability][sliver]") {
+TEST_CASE("stability 5: slivers of aspect ratio 20: stable, energy within 1 %",
+          "[stability][sliver]") {
   mesh::Mesh M;
   auto S = test::bodies_scene();
   S.run.threads = 1;
@@ -366,7 +370,8 @@ TEST_CASE("stability 7: tiny.toml consolidated under 10 x its normal stress: sta
   figure("7 tiny x10", "t settled [s]", sv.t, "");
   figure("7 tiny x10", "min J", jmin, "");
   figure("7 tiny x10", "max KE / work", ke_max / (E.boundary_work + E.initial), "");
-  figure("7 tiny x10", "energy residual / work", E.residual() / (E.boundary_work + E.initial), "bound 1e-3");
+  figure("7 tiny x10", "energy residual / work", E.residual() / (E.boundary_work + E.initial),
+         "bound 1e-3");
   CHECK(msg.empty());
   // settled by the criterion (kinetic energy and normal force), not by the cap
   CHECK(r.t_shear_start > 0);
@@ -387,8 +392,8 @@ TEST_CASE("stability finding 1: edge on edge at alpha = 100 through run() stops 
   Energies E;
   const std::string msg = run_to_end(sv, &E);
   std::printf("[stability finding 1] run(): %s\n", msg.empty() ? "completed" : msg.c_str());
-  CHECK_THAT(msg, Catch::Contains("energy grew without work input") &&
-                      Catch::Contains("1.5") && Catch::Contains("time step"));
+  CHECK_THAT(msg, Catch::Contains("energy grew without work input") && Catch::Contains("1.5") &&
+                      Catch::Contains("time step"));
   // the same run with the general factor completes with about 3 E0: the
   // figure that was silent garbage
   SolverParams p(T.S);
@@ -396,5 +401,6 @@ TEST_CASE("stability finding 1: edge on edge at alpha = 100 through run() stops 
   Solver sv2(T.M, T.S, p);
   const std::string msg2 = run_to_end(sv2, &E);
   if (msg2.empty())
-    figure("finding 1", "with the general factor 10: E_end / E0", (E.kinetic + E.elastic + E.contact) / E.initial, "");
+    figure("finding 1", "with the general factor 10: E_end / E0",
+           (E.kinetic + E.elastic + E.contact) / E.initial, "");
 }

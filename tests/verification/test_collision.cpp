@@ -12,11 +12,11 @@ using namespace gouge;
 namespace {
 
 struct Collision {
-  double e_trans = 0;     ///< relative CM speed after / before
-  double dp = 0;          ///< max |p - p0| / (M v) over the run
-  double de_end = 0;      ///< |E_end - E0| / E0 after separation
-  double de_max = 0;      ///< max |E - E0| / E0 over the run
-  double de_max_c = 0;    ///< the same with the kinetic energy centred on the potentials' time
+  double e_trans = 0;        ///< relative CM speed after / before
+  double dp = 0;             ///< max |p - p0| / (M v) over the run
+  double de_end = 0;         ///< |E_end - E0| / E0 after separation
+  double de_max = 0;         ///< max |E - E0| / E0 over the run
+  double de_max_c = 0;       ///< the same with the kinetic energy centred on the potentials' time
   double ke_trans_share = 0; ///< translational KE after / E0
   double internal_share = 0; ///< (total after - translational KE after) / E0: internal vibration
   long steps = 0, touching = 0;
@@ -60,7 +60,8 @@ Collision collide(const std::string& name, double alpha, double xi, double rotat
   while (sv.t < s.run.duration) {
     sv.step();
     bool touch = false;
-    for (std::size_t k = 0; k < sv.ptouch.size(); ++k) touch |= bool(sv.ptouch[k]);
+    for (std::size_t k = 0; k < sv.ptouch.size(); ++k)
+      touch |= bool(sv.ptouch[k]);
     out.touching += touch;
     double px, py;
     momentum(px, py);
@@ -71,14 +72,16 @@ Collision collide(const std::string& name, double alpha, double xi, double rotat
     // After a step the kinetic energy belongs to t - dt/2 and the potentials to
     // t; the mean of two successive kinetic energies is centred on the earlier t.
     if (k_prev >= 0)
-      out.de_max_c = std::max(out.de_max_c, std::fabs(0.5 * (k_prev + E.kinetic) + u_prev - E0) / E0);
+      out.de_max_c =
+          std::max(out.de_max_c, std::fabs(0.5 * (k_prev + E.kinetic) + u_prev - E0) / E0);
     k_prev = E.kinetic;
     u_prev = E.elastic + E.contact;
   }
   out.steps = sv.nstep;
   bool touch = false;
-  for (std::size_t k = 0; k < sv.ptouch.size(); ++k) touch |= bool(sv.ptouch[k]);
-  CHECK_FALSE(touch); // separated at the end
+  for (std::size_t k = 0; k < sv.ptouch.size(); ++k)
+    touch |= bool(sv.ptouch[k]);
+  CHECK_FALSE(touch);        // separated at the end
   REQUIRE(out.touching > 2); // the disks met
   const auto E = sv.energies();
   out.de_end = std::fabs(E.kinetic + E.elastic + E.contact - E0) / E0;
@@ -86,8 +89,7 @@ Collision collide(const std::string& name, double alpha, double xi, double rotat
   double vax, vay, vbx, vby;
   verif::mean_velocity(sv, A, vax, vay);
   verif::mean_velocity(sv, B, vbx, vby);
-  out.ke_trans_share =
-      0.5 * (ma * (vax * vax + vay * vay) + mb * (vbx * vbx + vby * vby)) / E0;
+  out.ke_trans_share = 0.5 * (ma * (vax * vax + vay * vay) + mb * (vbx * vbx + vby * vby)) / E0;
   out.internal_share = (E.kinetic + E.elastic + E.contact) / E0 - out.ke_trans_share;
   return out;
 }
@@ -102,9 +104,12 @@ void undamped(double rotation, const char* label) {
               << std::endl;
     verif::report(tag, "max |p - p0| / (M v)", c.dp, 0, c.dp, tol_p);
     verif::report(tag, "total energy after separation / E0 - 1", c.de_end, 0, c.de_end, tol_e);
-    verif::figure(tag, "max |E - E0| / E0 during the run (kinetic and potential energies are half a step apart)", c.de_max);
-    verif::report(tag, "max |E - E0| / E0 during the run, kinetic energy time-centred", c.de_max_c, 0,
-                  c.de_max_c, tol_e);
+    verif::figure(
+        tag,
+        "max |E - E0| / E0 during the run (kinetic and potential energies are half a step apart)",
+        c.de_max);
+    verif::report(tag, "max |E - E0| / E0 during the run, kinetic energy time-centred", c.de_max_c,
+                  0, c.de_max_c, tol_e);
     verif::figure(tag, "translational restitution e", c.e_trans, 1);
     verif::figure(tag, "translational KE after / E0", c.ke_trans_share, 1);
     verif::figure(tag, "share of E0 left as internal vibration", c.internal_share);
@@ -125,8 +130,9 @@ TEST_CASE("undamped collision, vertex on vertex: momentum to round-off, total en
 // contact stiffness exceeds what the dt estimate assumes (the element's
 // altitude over its boundary edge): at dt_safety 0.5 the contact is unstable
 // for alpha = 100 and 1000 and the energy grows several-fold.
-TEST_CASE("undamped collision, flat edge on flat edge: momentum to round-off, total energy within 0.5 %",
-          "[verification][collision][!mayfail]") {
+TEST_CASE(
+    "undamped collision, flat edge on flat edge: momentum to round-off, total energy within 0.5 %",
+    "[verification][collision][!mayfail]") {
   undamped(M_PI / 24, "edge-edge");
 }
 
@@ -152,7 +158,8 @@ TEST_CASE("damped soft collision: restitution follows exp(-pi xi / sqrt(1 - xi^2
     const double e_ref = std::exp(-M_PI * xi / std::sqrt(1 - xi * xi));
     char tag[64];
     std::snprintf(tag, sizeof tag, "collision_damped xi %g", xi);
-    verif::report(tag, "restitution e", c.e_trans, e_ref, std::fabs(c.e_trans - e_ref) / e_ref, tol);
+    verif::report(tag, "restitution e", c.e_trans, e_ref, std::fabs(c.e_trans - e_ref) / e_ref,
+                  tol);
     verif::figure(tag, "effective damping ratio from e", xi_eff, xi);
     CHECK(std::fabs(c.e_trans - e_ref) < tol * e_ref);
   }

@@ -40,8 +40,8 @@ TEST_CASE("block on an incline slides with a = g (sin - mu cos) and sticks when 
   const double mu = s.contact.friction_grain;
   const double g = std::hypot(s.gravity[0], s.gravity[1]);
   const double theta_c = std::atan(mu), deg = M_PI / 180;
-  for (double theta : {std::atan2(s.gravity[0], -s.gravity[1]), theta_c + 3 * deg,
-                       theta_c - 3 * deg}) {
+  for (double theta :
+       {std::atan2(s.gravity[0], -s.gravity[1]), theta_c + 3 * deg, theta_c - 3 * deg}) {
     const double a = incline_accel(theta, mu);
     const double a_ref = g * (std::sin(theta) - mu * std::cos(theta));
     char tag[64];
@@ -65,8 +65,8 @@ TEST_CASE("block on an incline slides with a = g (sin - mu cos) and sticks when 
 TEST_CASE("friction_grain is the friction coefficient between two rectangles of a bodies scene",
           "[verification][friction]") {
   const double mu = 0.5, theta = 30 * M_PI / 180;
-  const double g = std::hypot(verif::load_scene("incline").gravity[0],
-                              verif::load_scene("incline").gravity[1]);
+  const double g =
+      std::hypot(verif::load_scene("incline").gravity[0], verif::load_scene("incline").gravity[1]);
   const double a = incline_accel(theta, mu);
   const double a_ref = g * (std::sin(theta) - mu * std::cos(theta));
   verif::report("incline mu 0.5", "sliding acceleration [m/s^2]", a, a_ref,

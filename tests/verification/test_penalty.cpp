@@ -23,7 +23,8 @@ double penetration(double alpha) {
     sv.step();
     if (sv.t < t_avg) continue;
     double y = 0;
-    for (int32_t i : bottom) y += sv.y[i];
+    for (int32_t i : bottom)
+      y += sv.y[i];
     d += -y / double(bottom.size());
     n += 1;
   }

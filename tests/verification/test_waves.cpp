@@ -65,7 +65,8 @@ void wave_case(const std::string& name, int comp, const char* label) {
                   r.elements_per_wavelength, r.steps);
     verif::report(name, what, r.speed, c_ref, e, tol);
     std::cout << "[" << name << "] Courant number c dt / h = " << r.courant
-              << " (dt from the elements alone would give " << r.courant_element << ")" << std::endl;
+              << " (dt from the elements alone would give " << r.courant_element << ")"
+              << std::endl;
     err.push_back(e);
     lh.push_back(std::log(1.0 / r.elements_per_wavelength));
   }
@@ -74,7 +75,8 @@ void wave_case(const std::string& name, int comp, const char* label) {
               << " between refinements " << i - 1 << " and " << i << std::endl;
   const double order = verif::slope(lh, [&] {
     std::vector<double> le;
-    for (double e : err) le.push_back(std::log(e));
+    for (double e : err)
+      le.push_back(std::log(e));
     return le;
   }());
   std::cout << "[" << name << "] fitted order " << order << " (expected about 2)" << std::endl;

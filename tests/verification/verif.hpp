@@ -51,7 +51,8 @@ inline void mean_velocity(const solver::Solver& s, const std::vector<int32_t>& n
 
 inline double set_mass(const solver::Solver& s, const std::vector<int32_t>& nodes) {
   double m = 0;
-  for (int32_t i : nodes) m += s.mass[i];
+  for (int32_t i : nodes)
+    m += s.mass[i];
   return m;
 }
 
@@ -59,7 +60,8 @@ inline double set_mass(const solver::Solver& s, const std::vector<int32_t>& node
 inline void report(const std::string& tag, const std::string& what, double measured,
                    double reference, double err, double tol) {
   char buf[512];
-  std::snprintf(buf, sizeof buf, "[%s] %s: measured %.6g, reference %.6g, error %.3g %% (tolerance %.3g %%)",
+  std::snprintf(buf, sizeof buf,
+                "[%s] %s: measured %.6g, reference %.6g, error %.3g %% (tolerance %.3g %%)",
                 tag.c_str(), what.c_str(), measured, reference, 100 * err, 100 * tol);
   std::cout << buf << std::endl;
 }
@@ -73,10 +75,11 @@ inline void figure(const std::string& tag, const std::string& what, double measu
     std::snprintf(buf, sizeof buf, "[%s] %s: measured %.6g (a figure, no tolerance)", tag.c_str(),
                   what.c_str(), measured);
   else
-    std::snprintf(buf, sizeof buf,
-                  "[%s] %s: measured %.6g (reference %.6g, deviation %.3g %%; a figure, no tolerance)",
-                  tag.c_str(), what.c_str(), measured, reference,
-                  100 * std::fabs(measured - reference) / std::fabs(reference));
+    std::snprintf(
+        buf, sizeof buf,
+        "[%s] %s: measured %.6g (reference %.6g, deviation %.3g %%; a figure, no tolerance)",
+        tag.c_str(), what.c_str(), measured, reference,
+        100 * std::fabs(measured - reference) / std::fabs(reference));
   std::cout << buf << std::endl;
 }
 

@@ -20,10 +20,10 @@ enum class DiskPattern { fan, ring };
 
 /// A disk cut into exactly n triangles.
 struct DiskMesh {
-  std::vector<double> x, y;     ///< node coordinates [m]
-  std::vector<int32_t> tri;     ///< 3 local node ids per triangle, CCW
-  std::vector<int32_t> boundary;///< boundary nodes in CCW order
-  int32_t center = -1;          ///< local id of the centre node (-1 if none)
+  std::vector<double> x, y;      ///< node coordinates [m]
+  std::vector<int32_t> tri;      ///< 3 local node ids per triangle, CCW
+  std::vector<int32_t> boundary; ///< boundary nodes in CCW order
+  int32_t center = -1;           ///< local id of the centre node (-1 if none)
 };
 
 /// Returns an empty string when (pattern, n) is meshable, otherwise a sentence

@@ -9,17 +9,17 @@
 namespace gouge::geometry {
 
 struct PackingParams {
-  double length = 0.02;  ///< L [m]
-  bool periodic = true;  ///< wrap along x; otherwise walls at x = 0 and x = L
+  double length = 0.02; ///< L [m]
+  bool periodic = true; ///< wrap along x; otherwise walls at x = 0 and x = L
   /// The two faces as polylines, x ascending and covering [0, L] [m]. The disks
   /// are packed above `lower` and below `upper`.
   std::vector<double> lower_x, lower_y, upper_x, upper_y;
   double d_small = 1.2e-3, d_large = 1.6e-3; ///< diameters [m]
-  double number_ratio = 1.0;  ///< count of small disks per large disk
+  double number_ratio = 1.0;                 ///< count of small disks per large disk
   uint64_t seed = 1;
-  double gap = 1e-6;          ///< minimum clearance between disks and faces [m]
-  int polygon_sides = 24;     ///< sides of each meshed disk, for the polygon fraction
-  double nominal_area = 0;    ///< L x H [m^2], the denominator of the reported fraction
+  double gap = 1e-6;       ///< minimum clearance between disks and faces [m]
+  int polygon_sides = 24;  ///< sides of each meshed disk, for the polygon fraction
+  double nominal_area = 0; ///< L x H [m^2], the denominator of the reported fraction
   bool verbose = false;
 };
 

@@ -19,9 +19,9 @@ struct MeshReport {
   double min_clearance = 0;    ///< [m]
   double min_angle_deg = 0;    ///< smallest triangle angle in the mesh
   double min_angle_blocks_deg = 0;
-  std::vector<double> farfield_h;        ///< element size at each far-field point [m]
-  std::vector<double> farfield_cutoff;   ///< c_s / (10 h) there [Hz]
-  double seconds = 0;                    ///< wall time of the build
+  std::vector<double> farfield_h;      ///< element size at each far-field point [m]
+  std::vector<double> farfield_cutoff; ///< c_s / (10 h) there [Hz]
+  double seconds = 0;                  ///< wall time of the build
 };
 
 struct Built {

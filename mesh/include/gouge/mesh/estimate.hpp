@@ -8,11 +8,11 @@
 namespace gouge::mesh {
 
 struct Estimate {
-  double disks = 0;            ///< expected disk count at a 0.82 disk area fraction
+  double disks = 0; ///< expected disk count at a 0.82 disk area fraction
   double grain_triangles = 0, grain_nodes = 0;
   double block_triangles = 0, block_nodes = 0; ///< from the graded size field, both blocks
   double triangles = 0, nodes = 0;
-  double interface_size = 0;   ///< [m]
+  double interface_size = 0; ///< [m]
 };
 
 /// Back-of-envelope counts: disks = 0.82 L H / mean disk area; block

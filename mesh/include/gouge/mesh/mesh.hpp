@@ -25,9 +25,9 @@ enum class BodyKind : int32_t {
 };
 
 struct Body {
-  std::string name;      ///< "formation_upper", "formation_lower", "gouge", or a scene body name
+  std::string name; ///< "formation_upper", "formation_lower", "gouge", or a scene body name
   BodyKind kind;
-  std::string material;  ///< material name from the scene
+  std::string material; ///< material name from the scene
 };
 
 struct Mesh {

@@ -21,121 +21,122 @@ namespace gouge::scene {
 struct Material {
   std::string name;
   double density{};        ///< rho [kg/m^3]
-  double youngs_modulus{};  ///< E [Pa]
+  double youngs_modulus{}; ///< E [Pa]
   double poisson_ratio{};  ///< nu [-], plane strain, 0 <= nu < 0.5
-  double damping{};         ///< xi, fraction of critical [-]
+  double damping{};        ///< xi, fraction of critical [-]
 };
 
 struct Roughness {
   std::string profile{}; ///< flat | sawtooth | sinusoid | self_affine
-  double amplitude{};         ///< [m] half peak-to-peak (sawtooth, sinusoid) or rms (self_affine)
-  double wavelength{};     ///< [m]
-  double hurst{};           ///< [-]
+  double amplitude{};    ///< [m] half peak-to-peak (sawtooth, sinusoid) or rms (self_affine)
+  double wavelength{};   ///< [m]
+  double hurst{};        ///< [-]
   int64_t seed{};
 };
 
 struct Geometry {
-  double layer_length{};     ///< L [m]
-  double layer_thickness{};  ///< H [m]
-  double block_thickness{};  ///< T [m], each block
+  double layer_length{};    ///< L [m]
+  double layer_thickness{}; ///< H [m]
+  double block_thickness{}; ///< T [m], each block
   bool periodic{};
   Roughness roughness;
-  double interface_size{};      ///< [m]; 0 = sensor spacing
-  double farfield_size{};    ///< [m]
-  double grading{};           ///< [-] size growth per distance
+  double interface_size{}; ///< [m]; 0 = sensor spacing
+  double farfield_size{};  ///< [m]
+  double grading{};        ///< [-] size growth per distance
 };
 
 struct Grains {
   double d_small{}, d_large{}; ///< diameters [m]
-  double number_ratio{};  ///< small per large [-]
-  int triangles{};         ///< per disk
-  std::string pattern{};///< fan | ring
+  double number_ratio{};       ///< small per large [-]
+  int triangles{};             ///< per disk
+  std::string pattern{};       ///< fan | ring
   int64_t seed{};
 };
 
 struct Contact {
-  double penalty_factor{};     ///< alpha, p = alpha E [-]
-  double friction_grain{};     ///< grain-grain Coulomb mu [-]
-  double friction_block{};     ///< grain-formation mu [-]
-  double normal_damping{};     ///< fraction of critical [-]
-  double tangential_ratio{};   ///< tangential / normal penalty [-]
-  double buffer{};             ///< Verlet skin as a fraction of the smallest grain radius [-]
+  double penalty_factor{};   ///< alpha, p = alpha E [-]
+  double friction_grain{};   ///< grain-grain Coulomb mu [-]
+  double friction_block{};   ///< grain-formation mu [-]
+  double normal_damping{};   ///< fraction of critical [-]
+  double tangential_ratio{}; ///< tangential / normal penalty [-]
+  double buffer{};           ///< Verlet skin as a fraction of the smallest grain radius [-]
 };
 
 struct Drive {
-  double velocity{};          ///< V0 [m/s]
-  double ramp_time{};         ///< smooth start of the drive [s]; 0 = step
-  double normal_stress{};       ///< N [Pa]
-  double consolidation_time{};  ///< longest consolidation [s]
-  double consolidation_ke{};    ///< settle when KE / (M V0^2 / 2) below this [-]
-  double load_mass{};              ///< load-edge rigid mass [kg/m]; 0 = block mass
+  double velocity{};           ///< V0 [m/s]
+  double ramp_time{};          ///< smooth start of the drive [s]; 0 = step
+  double normal_stress{};      ///< N [Pa]
+  double consolidation_time{}; ///< longest consolidation [s]
+  double consolidation_ke{};   ///< settle when KE / (M V0^2 / 2) below this [-]
+  double load_mass{};          ///< load-edge rigid mass [kg/m]; 0 = block mass
 };
 
 struct Sensors {
   int count{};
-  double spacing{};    ///< [m]
-  double center{};          ///< window centre x [m]; <0 = L/2
+  double spacing{};                            ///< [m]
+  double center{};                             ///< window centre x [m]; <0 = L/2
   std::vector<std::array<double, 2>> farfield; ///< (x, y) points [m]
 };
 
 struct Output {
   double sensor_interval{}; ///< [s]
   double frame_interval{};  ///< [s]
-  double flush_interval{};   ///< wall seconds between HDF5 flushes
+  double flush_interval{};  ///< wall seconds between HDF5 flushes
 };
 
 struct Run {
   double duration{};     ///< shear-stage simulated time [s]
   double dt_safety{};    ///< fraction of the stable time step [-]
   double mass_scaling{}; ///< density multiplier [-]
-  int threads{};           ///< 0 = all cores
+  int threads{};         ///< 0 = all cores
 };
 
 /// Numerical controls of the solver ([solver] table; solver/README.md).
 struct SolverSettings {
-  double consolidation_min_fraction{}; ///< [-] of consolidation_time before the KE test may end it
-  double consolidation_damping{};      ///< [1/s] mass damping in consolidation; < 0 = 50 / consolidation_time
-  double consolidation_local_damping{};///< [-] Cundall local damping in consolidation
-  double shear_damping{};              ///< [1/s] mass damping in shear
-  double energy_growth_factor{};       ///< [-] blow-up threshold on stored energy
-  int check_interval{};                ///< [steps] NaN / Inf scan period
-  int64_t parallel_min{};              ///< [elements] smaller scenes run on one thread
-  bool contact_dt_min_altitude{};      ///< contact frequency from the smallest altitude
-  int64_t flush_samples{};             ///< [samples] deterministic HDF5 flush period; 0 = off
+  double consolidation_min_fraction{};  ///< [-] of consolidation_time before the KE test may end it
+  double consolidation_damping{};       ///< [1/s] mass damping in consolidation; < 0 = 50 /
+                                        ///< consolidation_time
+  double consolidation_local_damping{}; ///< [-] Cundall local damping in consolidation
+  double shear_damping{};               ///< [1/s] mass damping in shear
+  double energy_growth_factor{};        ///< [-] blow-up threshold on stored energy
+  int check_interval{};                 ///< [steps] NaN / Inf scan period
+  int64_t parallel_min{};               ///< [elements] smaller scenes run on one thread
+  bool contact_dt_min_altitude{};       ///< contact frequency from the smallest altitude
+  int64_t flush_samples{};              ///< [samples] deterministic HDF5 flush period; 0 = off
 };
 
 // ---- kind = "bodies" ------------------------------------------------------
 
 struct BodySpec {
   std::string name;
-  std::string shape;      ///< disk | rectangle
+  std::string shape; ///< disk | rectangle
   std::string material;
-  std::array<double, 2> center{};  ///< disk centre [m]
-  double radius{};                ///< disk [m]
+  std::array<double, 2> center{};   ///< disk centre [m]
+  double radius{};                  ///< disk [m]
   int triangles{};                  ///< disk
-  std::string pattern{};         ///< disk: fan | ring
-  double rotation{};                 ///< disk pattern rotation [rad]
-  std::array<double, 2> origin{};  ///< rectangle lower-left [m]
-  std::array<double, 2> size{}; ///< rectangle width, height [m]
-  std::array<int, 2> cells{};    ///< rectangle structured cells (nx, ny)
-  std::array<double, 2> velocity{};///< initial [m/s]
-  double angular_velocity{};         ///< initial, about the centroid [rad/s]
-  bool fixed{};                  ///< all nodes held (rigid, kinematic)
+  std::string pattern{};            ///< disk: fan | ring
+  double rotation{};                ///< disk pattern rotation [rad]
+  std::array<double, 2> origin{};   ///< rectangle lower-left [m]
+  std::array<double, 2> size{};     ///< rectangle width, height [m]
+  std::array<int, 2> cells{};       ///< rectangle structured cells (nx, ny)
+  std::array<double, 2> velocity{}; ///< initial [m/s]
+  double angular_velocity{};        ///< initial, about the centroid [rad/s]
+  bool fixed{};                     ///< all nodes held (rigid, kinematic)
 };
 
 /// A prescribed velocity or force on a named node set.
 struct Load {
-  std::string nodes;                   ///< node set name, e.g. "plate.left"
-  std::string type;                    ///< velocity | force
-  std::array<double, 2> value{};   ///< [m/s] or [N/m] (total over the set)
-  std::string time_function{}; ///< constant | ramp | ricker | halfsine
-  double t0{};                       ///< [s] start / centre
-  double duration{};                 ///< [s] ramp time, pulse width
+  std::string nodes;                ///< node set name, e.g. "plate.left"
+  std::string type;                 ///< velocity | force
+  std::array<double, 2> value{};    ///< [m/s] or [N/m] (total over the set)
+  std::string time_function{};      ///< constant | ramp | ricker | halfsine
+  double t0{};                      ///< [s] start / centre
+  double duration{};                ///< [s] ramp time, pulse width
   std::array<bool, 2> components{}; ///< which of x, y are prescribed
 };
 
 struct Scene {
-  std::string source;  ///< file it was read from
+  std::string source; ///< file it was read from
   std::string kind = "gouge";
   std::string name;
   std::string description;

@@ -8,7 +8,8 @@
 namespace gouge::scene {
 
 struct ParamInfo {
-  std::string key;   ///< dotted TOML key, e.g. "geometry.layer_length"; "body[].radius" for table arrays
+  std::string
+      key; ///< dotted TOML key, e.g. "geometry.layer_length"; "body[].radius" for table arrays
   std::string type;  ///< real | integer | boolean | string | [real, real] | ...
   std::string unit;  ///< SI unit, "-" for dimensionless
   std::string def;   ///< default, as TOML text ("required" if none)

@@ -16,7 +16,7 @@ namespace gouge::solver {
 /// Reference data of one element, computed once.
 struct CstRef {
   double dinv[4] = {0, 0, 0, 0}; ///< Dm^-1, row major (a b; c d)
-  double area = 0;                ///< reference area A0 [m^2]
+  double area = 0;               ///< reference area A0 [m^2]
 };
 
 /// Builds CstRef from reference coordinates (CCW). Returns false for a

@@ -40,7 +40,7 @@ struct SolverParams {
   /// Length in the contact frequency (2/h) sqrt(alpha E / rho): false = the
   /// element's altitude over its boundary edge(s), true = its smallest altitude.
   bool contact_dt_min_altitude;
-  long flush_samples; ///< HDF5 flush every this many sensor samples (0 = off)
+  long flush_samples;     ///< HDF5 flush every this many sensor samples (0 = off)
   double dt_override = 0; ///< [s] > 0 replaces the estimate (tests only)
   /// Undriven scenes (kind "bodies" without loads and gravity: nothing does
   /// work, so the stored energy can only fall) use min(energy_growth_factor,

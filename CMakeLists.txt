@@ -13,6 +13,16 @@ endif()
 # could differ between code paths.
 add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
 
+# Sanitizers (`./run sanitize` builds build-asan/ with address,undefined):
+# every error aborts the process, so a test that trips one fails.
+set(GOUGE_SANITIZE "" CACHE STRING
+  "comma-separated -fsanitize= list for every target, e.g. address,undefined (empty = off)")
+if(GOUGE_SANITIZE)
+  add_compile_options(-fsanitize=${GOUGE_SANITIZE} -fno-sanitize-recover=all
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${GOUGE_SANITIZE})
+endif()
+
 # Before any find_package: CGAL's CGAL_add_test.cmake declares BUILD_TESTING
 # with a default of OFF, which would silently drop the whole test tree.
 include(CTest)
@@ -53,7 +63,16 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 
-add_custom_target(format
-  COMMAND sh -c "git ls-files '*.cpp' '*.hpp' | xargs clang-format -i"
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-  COMMENT "clang-format over the tracked sources")
+# Formatting: `format` rewrites the tracked sources in place; `format-check`
+# (run first by `./run test`) fails listing the files that differ.
+find_program(GOUGE_CLANG_FORMAT NAMES clang-format-14 clang-format)
+if(GOUGE_CLANG_FORMAT)
+  add_custom_target(format
+    COMMAND sh -c "git ls-files '*.cpp' '*.hpp' | xargs ${GOUGE_CLANG_FORMAT} -i"
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+    COMMENT "clang-format over the tracked sources")
+  add_custom_target(format-check
+    COMMAND sh ${CMAKE_SOURCE_DIR}/tests/format_check.sh ${GOUGE_CLANG_FORMAT}
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+    COMMENT "format-check: tracked sources against .clang-format")
+endif()

@@ -1,4 +1,4 @@
-# Tests are named and labelled by kind: unit, verification, stability, regression.
+# Tests are named and labelled by kind: unit, verification, stability, golden, e2e.
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 add_library(gouge_test_main STATIC test_main.cpp)
@@ -8,7 +8,7 @@ target_compile_definitions(gouge_test_main PUBLIC
   GOUGE_BINARY_DIR="${CMAKE_BINARY_DIR}"
   GOUGE_PYTHON="${GOUGE_PYTHON}")
 
-foreach(sub scene geometry mesh solver postproc cli verification stability)
+foreach(sub scene geometry mesh solver postproc cli verification stability golden e2e)
   file(GLOB sub_sources ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/*.sh)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt AND sub_sources)
     add_subdirectory(${sub})

@@ -10,7 +10,8 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-int main(int argc, char** argv) {
+namespace {
+int run_cli(int argc, char** argv) {
   using namespace gouge::app;
   CLI::App app{"gouge: FDEM laboratory for sheared granular fault gouge "
                "(Gao et al., PRL 2019)\nsee README.md for a tour",
@@ -49,4 +50,18 @@ int main(int argc, char** argv) {
     std::cerr << "gouge: error: " << e.what() << "\n";
     return failure;
   }
+}
+} // namespace
+
+// Nothing escapes main: an exception from setting up the command line (or one
+// thrown while reporting another) is still a message and exit code 1.
+int main(int argc, char** argv) {
+  try {
+    return run_cli(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "gouge: internal error: " << e.what() << "\n";
+  } catch (...) {
+    std::cerr << "gouge: internal error: unknown exception\n";
+  }
+  return int(gouge::app::failure);
 }

@@ -362,6 +362,7 @@ BlockMesh build_blocks(const BlockParams& p) {
       std::vector<double> c, pc;
       mesh::getNodes(t, c, pc, dim, tag, with_boundary, false);
       std::vector<int32_t> r;
+      r.reserve(t.size());
       for (std::size_t v : t)
         r.push_back(node(v));
       return r;

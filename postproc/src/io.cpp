@@ -412,6 +412,7 @@ void write_frames_h5(const std::string& path, const FrameMesh& m, const std::vec
     w.f64("/mesh/x0", m.x0);
     w.f64("/mesh/y0", m.y0);
     std::vector<double> ft;
+    ft.reserve(frames.size());
     for (const auto& fr : frames)
       ft.push_back(fr.time);
     w.f64("/frame_time", ft);

@@ -131,13 +131,6 @@ XServer::XServer() {
   throw std::runtime_error("cannot render: no DISPLAY and " + why);
 }
 
-// The server is left running until the process exits (PR_SET_PDEATHSIG ends
-// it then), and DISPLAY stays set so that later renders reuse it. Killing it
-// here raced with VTK, whose render windows may still talk to the display
-// while they are torn down: under load, tests aborted with a broken X
-// connection.
-XServer::~XServer() = default;
-
 namespace {
 // A round scale-bar length (1, 2 or 5 x 10^k) near `target`.
 double nice_length(double target) {

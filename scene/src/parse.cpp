@@ -126,6 +126,7 @@ struct Reader {
         auto it = defs.find(name);
         if (it == defs.end()) {
           std::vector<std::string> names;
+          names.reserve(defs.size());
           for (auto& d : defs)
             names.push_back(d.first);
           fail(w, unknown(name, names,
@@ -346,7 +347,7 @@ void validate_bodies(Reader& r, const std::vector<Where>& bw, const std::vector<
       fail(w, msg + "; add a [materials." + b.material + "] table");
     }
     auto& seen = r.seen_fields[i];
-    for (auto k : b.shape == "disk" ? rect_only : disk_only)
+    for (const auto& k : b.shape == "disk" ? rect_only : disk_only)
       if (seen.count(k)) fail(w, "\"" + k + "\" does not apply to a " + b.shape + " body");
     if (b.shape == "disk") {
       auto msg = geometry::check_disk_pattern(b.pattern == "ring" ? geometry::DiskPattern::ring
@@ -413,9 +414,9 @@ std::string resolved_text(Scene& s) {
       BodySpec c = b;
       for (auto& f : body_table().fields) {
         bool disk_key = false, rect_key = false;
-        for (auto k : disk_only)
+        for (const auto& k : disk_only)
           disk_key |= f.info.key == k;
-        for (auto k : rect_only)
+        for (const auto& k : rect_only)
           rect_key |= f.info.key == k;
         if ((b.shape == "disk" && rect_key) || (b.shape == "rectangle" && disk_key)) continue;
         os << f.info.key << " = " << f.show(c) << "\n";

@@ -151,8 +151,9 @@ void Table<Obj>::boolean(std::string key, bool def, std::string help,
 }
 
 template <class Obj>
-void Table<Obj>::choice(std::string key, std::string def, std::vector<std::string> choices,
-                        std::string help, std::function<std::string&(Obj&)> ref) {
+void Table<Obj>::choice(std::string key, const std::string& def,
+                        const std::vector<std::string>& choices, std::string help,
+                        std::function<std::string&(Obj&)> ref) {
   Field<Obj> f;
   std::string all;
   for (auto& c : choices)
@@ -178,7 +179,7 @@ void Table<Obj>::choice(std::string key, std::string def, std::vector<std::strin
 }
 
 template <class Obj>
-void Table<Obj>::text(std::string key, std::string def, std::string help,
+void Table<Obj>::text(std::string key, const std::string& def, std::string help,
                       std::function<std::string&(Obj&)> ref) {
   Field<Obj> f;
   f.info = {key, "string", "-", def.empty() ? "\"\"" : "\"" + def + "\"", "any", help, ""};

@@ -42,9 +42,9 @@ template <class Obj> struct Table {
                std::string help, std::function<void(Obj&, int64_t)> set,
                std::function<int64_t(Obj&)> get);
   void boolean(std::string key, bool def, std::string help, std::function<bool&(Obj&)> ref);
-  void choice(std::string key, std::string def, std::vector<std::string> choices, std::string help,
-              std::function<std::string&(Obj&)> ref);
-  void text(std::string key, std::string def, std::string help,
+  void choice(std::string key, const std::string& def, const std::vector<std::string>& choices,
+              std::string help, std::function<std::string&(Obj&)> ref);
+  void text(std::string key, const std::string& def, std::string help,
             std::function<std::string&(Obj&)> ref);
   void vec2(std::string key, std::string unit, std::array<double, 2> def, std::string help,
             std::function<std::array<double, 2>&(Obj&)> ref);

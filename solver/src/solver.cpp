@@ -204,12 +204,12 @@ void Solver::build(const SolverParams& p) {
     std::vector<int32_t> out;
     auto it = mesh.node_sets.find(n);
     if (it == mesh.node_sets.end()) return out;
-    for (int32_t i : it->second)
-      out.push_back(i);
+    out.assign(it->second.begin(), it->second.end());
     return out;
   };
-  auto masters = [&](std::vector<int32_t> v) {
+  auto masters = [&](const std::vector<int32_t>& v) {
     std::vector<int32_t> out;
+    out.reserve(v.size());
     for (int32_t i : v)
       out.push_back(slave_of[i] >= 0 ? slave_of[i] : i);
     std::sort(out.begin(), out.end());

@@ -305,9 +305,12 @@ TEST_CASE("packing is bitwise deterministic for a seed and differs for another s
   const PackingParams p = flat_layer(0.015, 0.008, true, 7);
   const PackingResult a = pack_disks(p), b = pack_disks(p);
   REQUIRE(a.disks.size() == b.disks.size());
+  // The object representation is the point here: bitwise identity, not equal values.
+  // NOLINTBEGIN(bugprone-suspicious-memory-comparison)
   CHECK(std::memcmp(a.disks.data(), b.disks.data(), a.disks.size() * sizeof(Disk)) == 0);
   CHECK(std::memcmp(&a.disk_fraction, &b.disk_fraction, sizeof(double)) == 0);
   CHECK(std::memcmp(&a.min_clearance, &b.min_clearance, sizeof(double)) == 0);
+  // NOLINTEND(bugprone-suspicious-memory-comparison)
   PackingParams q = p;
   q.seed = 8;
   const PackingResult c = pack_disks(q);

@@ -94,7 +94,7 @@ SensorGrid plant(const std::vector<Planted>& ev, int shift, double L, double s, 
   for (const Planted& e : ev)
     for (int r = 0; r < e.rows; ++r) {
       const double a = A * std::sin(M_PI * (r + 0.5) / e.rows);
-      const std::size_t t = std::size_t(e.row0 + r);
+      const auto t = std::size_t(e.row0) + std::size_t(r);
       for (std::size_t n = 0; n < g.ns; ++n) {
         const double xt = min_image(g.top_x[t * g.ns + n] - e.xT, L) / s;
         const double xb = min_image(g.bot_x[t * g.ns + n] - (e.xT + e.dn * s), L) / s;

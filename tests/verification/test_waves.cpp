@@ -75,6 +75,7 @@ void wave_case(const std::string& name, int comp, const char* label) {
               << " between refinements " << i - 1 << " and " << i << std::endl;
   const double order = verif::slope(lh, [&] {
     std::vector<double> le;
+    le.reserve(err.size());
     for (double e : err)
       le.push_back(std::log(e));
     return le;

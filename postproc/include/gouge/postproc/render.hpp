@@ -20,7 +20,12 @@ namespace gouge::postproc {
 class XServer {
 public:
   XServer();
-  ~XServer();
+  // The server is left running until the process exits (PR_SET_PDEATHSIG ends
+  // it then), and DISPLAY stays set so that later renders reuse it. Killing it
+  // in the destructor raced with VTK, whose render windows may still talk to the display
+  // while they are torn down: under load, tests aborted with a broken X
+  // connection.
+  ~XServer() = default;
   XServer(const XServer&) = delete;
   XServer& operator=(const XServer&) = delete;
   bool started() const { return pid_ > 0; }

@@ -142,7 +142,7 @@ public:
   std::vector<double> emu, elam, eks, erho, eE, exi, eh,
       hbnd;                         ///< hbnd: altitude over the boundary edge
   std::vector<int32_t> group;       ///< contact group (same group never touches)
-  std::vector<int8_t> side;         ///< 0 grain, 1 upper block, 2 lower block, 3 other
+  std::vector<uint8_t> side;        ///< 0 grain, 1 upper block, 2 lower block, 3 other
   std::vector<int32_t> celems;      ///< contact-capable elements, ascending
   std::vector<int32_t> slave_of;    ///< periodic: master node of a slave, else -1
   std::vector<uint8_t> fix;         ///< bit 1: vx prescribed, bit 2: vy prescribed

@@ -146,25 +146,27 @@ TEST_CASE("normal contact damping dissipates and the energy book closes", "[cont
 TEST_CASE("pair friction: the spring sticks below mu fn and slides at mu fn",
           "[contact][friction][unit]") {
   const double cx[3] = {0, 1e-3, 0.5e-3}, cy[3] = {-0.05e-3, -0.05e-3, 0.8e-3};
-  const double tx[3] = {0, 1e-3, 0.5e-3}, ty[3] = {0, 0, -0.8e-3};
+  // counter-clockwise, like every mesh triangle (a clockwise one gives meaningless forces)
+  const double tx[3] = {0, 0.5e-3, 1e-3}, ty[3] = {0, -0.8e-3, 0};
   const double z[3] = {0, 0, 0};
   PairLaw law{1e11, 5e10, 0, 0.4};
+  const double dt = 1e-8;
   PairOut o;
-  pair_eval(cx, cy, z, z, tx, ty, z, z, law, 0, 1e-8, o);
+  pair_eval(cx, cy, z, z, tx, ty, z, z, law, 0, dt, o);
   REQUIRE(o.touching);
   const double fn = o.fn;
-  const double v_small[3] = {0.3 * law.mu * fn / (law.kt * 1e-8),
-                             0.3 * law.mu * fn / (law.kt * 1e-8),
-                             0.3 * law.mu * fn / (law.kt * 1e-8)};
+  // a slip rate that loads the spring to `share` of the Coulomb cap in one step
+  const double share = 0.3, u = share * law.mu * fn / (law.kt * dt);
+  const double v_small[3] = {u, u, u};
   // velocity along x; tangent is (-ny, nx) with n ~ (0, 1), so ft ~ -kt v dt
-  pair_eval(cx, cy, v_small, z, tx, ty, z, z, law, 0, 1e-8, o);
+  pair_eval(cx, cy, v_small, z, tx, ty, z, z, law, 0, dt, o);
   CHECK_FALSE(o.sliding);
-  CHECK(std::fabs(o.ft) == Approx(0.3 * law.mu * fn).epsilon(0.05));
-  const double v_big[3] = {5 * v_small[0], 5 * v_small[0], 5 * v_small[0]};
-  pair_eval(cx, cy, v_big, z, tx, ty, z, z, law, 0, 1e-8, o);
+  CHECK(std::fabs(o.ft) == Approx(share * law.mu * fn).epsilon(0.05));
+  const double v_big[3] = {5 * u, 5 * u, 5 * u};
+  pair_eval(cx, cy, v_big, z, tx, ty, z, z, law, 0, dt, o);
   CHECK(o.sliding);
   CHECK(std::fabs(o.ft) == Approx(law.mu * o.fn).epsilon(1e-12));
-  CHECK(std::fabs(o.ft) < std::fabs(0.3 * law.mu * fn) * 5 * 1.01);
+  CHECK(std::fabs(o.ft) < share * law.mu * fn * 5 * 1.01);
 }
 
 namespace {

@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <random>
 
 using namespace gouge;
@@ -29,12 +30,15 @@ TEST_CASE("CST patch test: affine field gives exact uniform stress and balanced 
   mesh::Mesh M;
   auto S = test::bodies_scene();
   test::add_rect(M, S, "patch", 0, 0, 1e-2, 1e-2, 3, 3);
+  // nodes on the patch's outer edge (the others are moved off the grid and balanced)
+  auto on_edge = [&](std::size_t i) {
+    return M.x[i] == 0 || M.y[i] == 0 || std::fabs(M.x[i] - 1e-2) < 1e-12 ||
+           std::fabs(M.y[i] - 1e-2) < 1e-12;
+  };
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> U(-0.25e-2 / 3, 0.25e-2 / 3);
   for (std::size_t i = 0; i < M.x.size(); ++i) {
-    const bool edge = M.x[i] == 0 || M.y[i] == 0 || std::fabs(M.x[i] - 1e-2) < 1e-12 ||
-                      std::fabs(M.y[i] - 1e-2) < 1e-12;
-    if (!edge) {
+    if (!on_edge(i)) {
       M.x[i] += U(rng);
       M.y[i] += U(rng);
     }
@@ -59,13 +63,11 @@ TEST_CASE("CST patch test: affine field gives exact uniform stress and balanced 
       REQUIRE(o.s[k] == Approx(s_exact[k]).margin(tol));
   }
   sv.forces();
-  const double fscale = std::fabs(s_exact[0]) * 1e-2;
+  const double tol_f = 1e-10 * std::fabs(s_exact[0]) * 1e-2; // of sigma times the patch size
   for (std::size_t i = 0; i < sv.nn; ++i) {
-    const bool edge = M.x[i] == 0 || M.y[i] == 0 || std::fabs(M.x[i] - 1e-2) < 1e-12 ||
-                      std::fabs(M.y[i] - 1e-2) < 1e-12;
-    if (edge) continue;
-    CHECK(std::fabs(sv.fx[i]) < 1e-10 * fscale);
-    CHECK(std::fabs(sv.fy[i]) < 1e-10 * fscale);
+    if (on_edge(i)) continue;
+    CHECK(std::fabs(sv.fx[i]) < tol_f);
+    CHECK(std::fabs(sv.fy[i]) < tol_f);
   }
 }
 
@@ -93,10 +95,21 @@ TEST_CASE("CST carries no stress under large rigid rotations, also while spinnin
   }
 }
 
-TEST_CASE("CST nodal forces sum to zero and carry no moment", "[cst][unit]") {
+// The forces are checked against computations they are not built from: the
+// elastic part against minus the gradient of cst_energy (central differences),
+// f2 against 1/2 sigma n of its own opposite edge (the kernel writes
+// f2 = -(f0 + f1), so a zero-sum check would hold by construction), the
+// viscous part against the dissipated power, and the moment about the origin.
+TEST_CASE("CST nodal forces: minus the energy gradient, f2 from its own edge, viscous power, no "
+          "moment",
+          "[cst][unit]") {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> U(-1, 1);
   const double X[3] = {0, 1e-3, 0.2e-3}, Y[3] = {0, 0, 0.9e-3};
+  const double mu = 4e8, lam = 6e8, ks = 30;
+  const double h = 1e-9;          // [m] finite-difference step, 1e-6 of the element size
+  const double tol_grad = 1e-6;   // of the largest force: O(h^2) truncation and round-off
+  const double tol_exact = 1e-12; // of the largest force: round-off only
   CstRef r;
   REQUIRE(cst_reference(X, Y, r));
   for (int trial = 0; trial < 100; ++trial) {
@@ -107,19 +120,48 @@ TEST_CASE("CST nodal forces sum to zero and carry no moment", "[cst][unit]") {
       vx[k] = U(rng);
       vy[k] = U(rng);
     }
-    CstOut o;
-    cst_eval(x, y, vx, vy, r, 4e8, 6e8, 30, o);
+    CstOut o, oe;
+    cst_eval(x, y, vx, vy, r, mu, lam, ks, o);
+    cst_eval(x, y, vx, vy, r, mu, lam, 0, oe);
     REQUIRE(o.J > 0);
-    double sx = 0, sy = 0, mz = 0, fmax = 0;
+    double fmax = 0, fvmax = 0;
     for (int k = 0; k < 3; ++k) {
-      sx += o.f[2 * k];
-      sy += o.f[2 * k + 1];
-      mz += x[k] * o.f[2 * k + 1] - y[k] * o.f[2 * k];
-      fmax = std::max(fmax, std::hypot(o.f[2 * k], o.f[2 * k + 1]));
+      fmax = std::max(fmax, std::hypot(oe.f[2 * k], oe.f[2 * k + 1]));
+      fvmax =
+          std::max(fvmax, std::hypot(o.f[2 * k] - oe.f[2 * k], o.f[2 * k + 1] - oe.f[2 * k + 1]));
     }
-    CHECK(std::fabs(sx) <= 1e-15 * fmax);
-    CHECK(std::fabs(sy) <= 1e-15 * fmax);
-    CHECK(std::fabs(mz) <= 1e-12 * fmax * 1e-3);
+    INFO("trial " << trial);
+    // elastic forces = -dW/dx
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 2; ++c) {
+        double xp[3], yp[3], xm[3], ym[3];
+        std::copy(x, x + 3, xp);
+        std::copy(y, y + 3, yp);
+        std::copy(x, x + 3, xm);
+        std::copy(y, y + 3, ym);
+        (c ? yp : xp)[k] += h;
+        (c ? ym : xm)[k] -= h;
+        const double g =
+            (cst_energy(xp, yp, r, mu, lam) - cst_energy(xm, ym, r, mu, lam)) / (2 * h);
+        CHECK(std::fabs(oe.f[2 * k + c] + g) <= tol_grad * fmax);
+      }
+    // f2 = 1/2 sigma n2, n2 the outward normal of edge 0 -> 1
+    const double n2x = y[1] - y[0], n2y = -(x[1] - x[0]);
+    CHECK(std::fabs(o.f[4] - 0.5 * (o.s[0] * n2x + o.s[2] * n2y)) <= tol_exact * (fmax + fvmax));
+    CHECK(std::fabs(o.f[5] - 0.5 * (o.s[2] * n2x + o.s[1] * n2y)) <= tol_exact * (fmax + fvmax));
+    // viscous forces dissipate exactly the reported power: -sum f_v . v = visc_power
+    double pw = 0, vmax = 0;
+    for (int k = 0; k < 3; ++k) {
+      pw -= (o.f[2 * k] - oe.f[2 * k]) * vx[k] + (o.f[2 * k + 1] - oe.f[2 * k + 1]) * vy[k];
+      vmax = std::max(vmax, std::hypot(vx[k], vy[k]));
+    }
+    CHECK(o.visc_power > 0);
+    CHECK(std::fabs(pw - o.visc_power) <= tol_exact * (fmax + fvmax) * vmax);
+    // no moment about the origin
+    double mz = 0;
+    for (int k = 0; k < 3; ++k)
+      mz += x[k] * o.f[2 * k + 1] - y[k] * o.f[2 * k];
+    CHECK(std::fabs(mz) <= tol_exact * (fmax + fvmax) * 1e-3);
   }
 }
 

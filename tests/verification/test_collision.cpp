@@ -102,20 +102,18 @@ void undamped(double rotation, const char* label) {
     std::snprintf(tag, sizeof tag, "collision %s alpha %g", label, alpha);
     std::cout << "[" << tag << "] " << c.steps << " steps, " << c.touching << " in contact"
               << std::endl;
-    verif::report(tag, "max |p - p0| / (M v)", c.dp, 0, c.dp, tol_p);
-    verif::report(tag, "total energy after separation / E0 - 1", c.de_end, 0, c.de_end, tol_e);
+    CHECK(verif::report(tag, "max |p - p0| / (M v)", c.dp, 0, c.dp, tol_p));
+    CHECK(
+        verif::report(tag, "total energy after separation / E0 - 1", c.de_end, 0, c.de_end, tol_e));
     verif::figure(
         tag,
         "max |E - E0| / E0 during the run (kinetic and potential energies are half a step apart)",
         c.de_max);
-    verif::report(tag, "max |E - E0| / E0 during the run, kinetic energy time-centred", c.de_max_c,
-                  0, c.de_max_c, tol_e);
+    CHECK(verif::report(tag, "max |E - E0| / E0 during the run, kinetic energy time-centred",
+                        c.de_max_c, 0, c.de_max_c, tol_e));
     verif::figure(tag, "translational restitution e", c.e_trans, 1);
     verif::figure(tag, "translational KE after / E0", c.ke_trans_share, 1);
     verif::figure(tag, "share of E0 left as internal vibration", c.internal_share);
-    CHECK(c.dp < tol_p);
-    CHECK(c.de_end < tol_e);
-    CHECK(c.de_max_c < tol_e);
   }
 }
 
@@ -158,9 +156,9 @@ TEST_CASE("damped soft collision: restitution follows exp(-pi xi / sqrt(1 - xi^2
     const double e_ref = std::exp(-M_PI * xi / std::sqrt(1 - xi * xi));
     char tag[64];
     std::snprintf(tag, sizeof tag, "collision_damped xi %g", xi);
-    verif::report(tag, "restitution e", c.e_trans, e_ref, std::fabs(c.e_trans - e_ref) / e_ref,
-                  tol);
+    const bool ok = verif::report(tag, "restitution e", c.e_trans, e_ref,
+                                  std::fabs(c.e_trans - e_ref) / e_ref, tol);
     verif::figure(tag, "effective damping ratio from e", xi_eff, xi);
-    CHECK(std::fabs(c.e_trans - e_ref) < tol * e_ref);
+    CHECK(ok);
   }
 }

@@ -38,8 +38,8 @@ TEST_CASE("sheared gouge: boundary work = stored + dissipated within 1 %",
   std::printf("[gouge_energy] work %.6g J/m = kinetic %.4g + elastic %.4g + contact %.4g + "
               "damping %.4g + friction %.4g J/m\n",
               W, E.kinetic, E.elastic, E.contact, E.damping, E.friction);
-  verif::report("gouge_energy", "stored + dissipated energy [J/m]", stored + diss, W,
-                std::fabs(W - stored - diss) / W, 0.01);
-  CHECK(E.friction > 0.01 * W); // the shear stage really slid
-  CHECK(std::fabs(W - stored - diss) < 0.01 * W);
+  const double tol_book = 0.01; // of the boundary work
+  CHECK(verif::report("gouge_energy", "stored + dissipated energy [J/m]", stored + diss, W,
+                      std::fabs(W - stored - diss) / W, tol_book));
+  CHECK(E.friction > 0.01 * W); // the shear stage really slid (a threshold, not a tolerance)
 }

@@ -326,14 +326,25 @@ HertzOut run_hertz(const Level& lv) {
   return out;
 }
 
-void print(const HertzOut& r, const std::string& tag, double tol, double tol_rms, double R) {
-  verif::report(tag, "half-width a (ellipse fit) [m]", r.a_fit, r.a_ref,
-                std::fabs(r.a_fit / r.a_ref - 1), tol);
-  verif::report(tag, "peak pressure p0 (ellipse fit) [Pa]", r.p0_fit, r.p0_ref,
-                std::fabs(r.p0_fit / r.p0_ref - 1), tol);
-  verif::report(tag, "RMS of p/p0 - sqrt(1 - x^2/a^2) over |x| < a", r.rms, 0, r.rms, tol_rms);
-  verif::report(tag, "total contact force on the block [N/m]", r.Pc, r.P, std::fabs(r.Pc / r.P - 1),
-                0.01);
+// Tolerances (docs/verification.md): a and p0 of the ellipse fit, the RMS of
+// the profile, and the total contact force against the applied load.
+constexpr double kTolFit = 0.05, kTolRms = 0.10, kTolForce = 0.01;
+
+/// Which figures met their tolerance (print() reports all of them).
+struct HertzPass {
+  bool a, p0, rms, force;
+};
+
+HertzPass print(const HertzOut& r, const std::string& tag, double R) {
+  HertzPass ok;
+  ok.a = verif::report(tag, "half-width a (ellipse fit) [m]", r.a_fit, r.a_ref,
+                       std::fabs(r.a_fit / r.a_ref - 1), kTolFit);
+  ok.p0 = verif::report(tag, "peak pressure p0 (ellipse fit) [Pa]", r.p0_fit, r.p0_ref,
+                        std::fabs(r.p0_fit / r.p0_ref - 1), kTolFit);
+  ok.rms =
+      verif::report(tag, "RMS of p/p0 - sqrt(1 - x^2/a^2) over |x| < a", r.rms, 0, r.rms, kTolRms);
+  ok.force = verif::report(tag, "total contact force on the block [N/m]", r.Pc, r.P,
+                           std::fabs(r.Pc / r.P - 1), kTolForce);
   verif::figure(tag, "largest nodal pressure F_i / L_i [Pa]", r.p0_peak, r.p0_ref);
   verif::figure(tag, "a from the second moment of F_i [m]", r.a_mom, r.a_ref);
   verif::figure(tag, "a as the outermost loaded node [m]", r.a_edge, r.a_ref);
@@ -349,26 +360,26 @@ void print(const HertzOut& r, const std::string& tag, double tol, double tol_rms
                 tag.c_str(), r.triangles, r.hc, r.disk_h_top, r.s, r.min_angle_disk,
                 r.min_angle_block, r.dt, r.steps, r.wall);
   std::cout << b << std::endl;
+  return ok;
 }
 
 } // namespace
 
 TEST_CASE("Hertz line contact: half-width, peak pressure and profile of a disk on a block",
           "[verification][hertz]") {
-  const double tol = 0.05, tol_rms = 0.10;
   const double R = verif::load_scene("hertz").bodies.at(0).radius;
   std::vector<double> lh, lea, lep;
   for (const Level& lv : {Level{12, 24, 12, 0.25}, Level{24, 48, 24, 0.125}}) {
     const HertzOut r = run_hertz(lv);
-    print(r, tag_of(lv), tol, tol_rms, R);
+    const HertzPass ok = print(r, tag_of(lv), R);
     lh.push_back(std::log(lv.hc_over_a));
     lea.push_back(std::log(std::fabs(r.a_fit / r.a_ref - 1)));
     lep.push_back(std::log(std::fabs(r.p0_fit / r.p0_ref - 1)));
-    CHECK(std::fabs(r.Pc / r.P - 1) < 0.01);
+    CHECK(ok.force);
     if (lv.hc_over_a <= 0.125) { // the tolerance applies from 16 elements across 2a
-      CHECK(std::fabs(r.a_fit / r.a_ref - 1) < tol);
-      CHECK(std::fabs(r.p0_fit / r.p0_ref - 1) < tol);
-      CHECK(r.rms < tol_rms);
+      CHECK(ok.a);
+      CHECK(ok.p0);
+      CHECK(ok.rms);
     }
   }
   std::cout << "[hertz] observed order of the fit errors (h_c a/4 -> a/8): a "
@@ -381,8 +392,7 @@ TEST_CASE("Hertz line contact: one finer level (h_c = a/12, about 110 s), for th
   const double R = verif::load_scene("hertz").bodies.at(0).radius;
   const Level lv{36, 72, 36, 1.0 / 12};
   const HertzOut r = run_hertz(lv);
-  print(r, tag_of(lv), 0.05, 0.10, R);
-  CHECK(std::fabs(r.Pc / r.P - 1) < 0.01);
+  CHECK(print(r, tag_of(lv), R).force);
 }
 
 TEST_CASE("Hertz line contact: a quarter of the load at h_c = a/8 (about 65 s), for the trend",
@@ -395,6 +405,6 @@ TEST_CASE("Hertz line contact: a quarter of the load at h_c = a/8 (about 65 s), 
   // compare like for like. Figures only, no assertion.
   const Level lv{24, 48, 24, 0.125, 0.25};
   const HertzOut r = run_hertz(lv);
-  print(r, tag_of(lv), 0.05, 0.10, R);
+  print(r, tag_of(lv), R);
   CHECK(std::isfinite(r.a_fit));
 }

@@ -11,6 +11,10 @@ using namespace gouge;
 
 namespace {
 
+// 1 % of the reference acceleration when sliding, of g sin theta when sticking
+// (incline.toml, docs/verification.md).
+constexpr double kTolAccel = 0.01;
+
 double incline_accel(double theta, double mu_scene) {
   scene::Scene s = verif::load_scene("incline");
   const double g = std::hypot(s.gravity[0], s.gravity[1]);
@@ -47,14 +51,12 @@ TEST_CASE("block on an incline slides with a = g (sin - mu cos) and sticks when 
     char tag[64];
     std::snprintf(tag, sizeof tag, "incline theta %.2f deg", theta / deg);
     if (a_ref > 0) {
-      verif::report(tag, "sliding acceleration [m/s^2]", a, a_ref, std::fabs(a - a_ref) / a_ref,
-                    0.01);
-      CHECK(std::fabs(a - a_ref) < 0.01 * a_ref);
+      CHECK(verif::report(tag, "sliding acceleration [m/s^2]", a, a_ref,
+                          std::fabs(a - a_ref) / a_ref, kTolAccel));
     } else {
       const double scale = g * std::sin(theta);
-      verif::report(tag, "sticking: |a| / (g sin theta)", std::fabs(a) / scale, 0,
-                    std::fabs(a) / scale, 0.01);
-      CHECK(std::fabs(a) < 0.01 * scale);
+      CHECK(verif::report(tag, "sticking: |a| / (g sin theta)", std::fabs(a) / scale, 0,
+                          std::fabs(a) / scale, kTolAccel));
     }
   }
 }
@@ -69,7 +71,6 @@ TEST_CASE("friction_grain is the friction coefficient between two rectangles of 
       std::hypot(verif::load_scene("incline").gravity[0], verif::load_scene("incline").gravity[1]);
   const double a = incline_accel(theta, mu);
   const double a_ref = g * (std::sin(theta) - mu * std::cos(theta));
-  verif::report("incline mu 0.5", "sliding acceleration [m/s^2]", a, a_ref,
-                std::fabs(a - a_ref) / a_ref, 0.01);
-  CHECK(std::fabs(a - a_ref) < 0.01 * a_ref);
+  CHECK(verif::report("incline mu 0.5", "sliding acceleration [m/s^2]", a, a_ref,
+                      std::fabs(a - a_ref) / a_ref, kTolAccel));
 }

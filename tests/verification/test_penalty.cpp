@@ -51,6 +51,7 @@ TEST_CASE("penetration falls as 1/alpha", "[verification][penalty]") {
     ld.push_back(std::log(d));
   }
   const double k = verif::slope(la, ld);
-  verif::report("penalty", "log-log slope of d against alpha", k, -1, std::fabs(k + 1), 0.02);
-  CHECK(std::fabs(k + 1) < 0.02);
+  const double tol_slope = 0.02;
+  CHECK(verif::report("penalty", "log-log slope of d against alpha", k, -1, std::fabs(k + 1),
+                      tol_slope));
 }

@@ -56,14 +56,17 @@ inline double set_mass(const solver::Solver& s, const std::vector<int32_t>& node
   return m;
 }
 
-/// Prints "[case] what: measured M, reference R, error E (tolerance T)".
-inline void report(const std::string& tag, const std::string& what, double measured,
+/// Prints "[case] what: measured M, reference R, error E (tolerance T)" and
+/// returns err < tol, so that a test asserts `CHECK(report(...))` and each
+/// tolerance is written once, where it is printed.
+inline bool report(const std::string& tag, const std::string& what, double measured,
                    double reference, double err, double tol) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "[%s] %s: measured %.6g, reference %.6g, error %.3g %% (tolerance %.3g %%)",
                 tag.c_str(), what.c_str(), measured, reference, 100 * err, 100 * tol);
   std::cout << buf << std::endl;
+  return err < tol;
 }
 
 /// Prints "[case] what: measured M (reference R, deviation E %)": a figure with

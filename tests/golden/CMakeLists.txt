@@ -15,7 +15,7 @@ set_tests_properties(golden.laws PROPERTIES LABELS golden)
 
 # Each run at 1 thread and at 2: the solver claims bitwise identical results at
 # any thread count, and both are held to the same checksum.
-foreach(run tiny collision incline)
+foreach(run tiny tiny_contact collision incline)
   foreach(nt 1 2)
     set(name golden.run.${run})
     if(nt GREATER 1)
@@ -23,7 +23,9 @@ foreach(run tiny collision incline)
     endif()
     add_test(NAME ${name} COMMAND ${GOLDEN_TOOL} --compare ${GOLDEN_DIR} --only run_${run}
              --threads ${nt})
-    set_tests_properties(${name} PROPERTIES LABELS golden)
+    # passive waiting: on a loaded 2-core machine (ctest -j2) spinning threads
+    # slow the 2-thread runs ten-fold; the results do not depend on it
+    set_tests_properties(${name} PROPERTIES LABELS golden ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
   endforeach()
 endforeach()
 

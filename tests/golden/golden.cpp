@@ -303,18 +303,20 @@ Set damping_set() {
 }
 
 // A sequence of pair_eval calls on a fixed overlap with ft carried between them;
-// the tangential velocity is given in units of u = mu fn / (kt dt), the slip
-// rate that fills the Coulomb cap in one step: stick, stick, stick, slip, slip,
-// reversal (sticks again), stick, slip the other way, hold.
-Case friction_case(const std::string& name, const std::string& what, const Tri2& g, double th) {
-  const double fn0 = pair_rigid(g, th, 0, 0, kFricLaw, 0).fn;
-  const double u = kFricLaw.mu * fn0 / (kFricLaw.kt * kDt);
+// c moves at (m u, vn) in the unturned frame, m from the sequence below and
+// u = mu fn / (kt dt) the slip rate that fills the Coulomb cap in one step:
+// stick, stick, stick, slip, slip, reversal (sticks again), stick, slip the
+// other way, hold.
+Case friction_case(const std::string& name, const std::string& what, const Tri2& g, double th,
+                   const PairLaw& law, double vn) {
+  const double fn0 = pair_rigid(g, th, 0, vn, law, 0).fn;
+  const double u = law.mu * fn0 / (law.kt * kDt);
   const double seq[] = {0.3, 0.3, 0.3, 0.3, 0.5, -0.5, -1.0, -1.0, 0.0};
   Case c{name, what, pair_tol(), {}, {}};
   double ft = 0;
   int i = 0;
   for (double m : seq) {
-    const PairOut o = pair_rigid(g, th, m * u, 0, kFricLaw, ft);
+    const PairOut o = pair_rigid(g, th, m * u, vn, law, ft);
     char pre[16];
     std::snprintf(pre, sizeof pre, "s%d.", i++);
     add_pair(c, pre, o, true);
@@ -328,13 +330,19 @@ Set friction_set() {
         "pair_eval Coulomb friction with history: kt = 5e10 Pa, mu = 0.4, dt = 1e-8 s, "
         "ft carried from step to step",
         {}};
-  s.cases.push_back(
-      friction_case("edge_medium", "edge_medium, tangential slip sequence", edge_edge(1e-4), 0));
-  s.cases.push_back(
-      friction_case("vertex_shallow", "vertex_shallow, same sequence", vertex_edge(1e-5), 0));
+  s.cases.push_back(friction_case("edge_medium", "edge_medium, tangential slip sequence",
+                                  edge_edge(1e-4), 0, kFricLaw, 0));
+  s.cases.push_back(friction_case("vertex_shallow", "vertex_shallow, same sequence",
+                                  vertex_edge(1e-5), 0, kFricLaw, 0));
   const double th = 0.4;
   s.cases.push_back(friction_case("edge_medium_rotated_0.4000", "edge_medium turned by 0.4 rad",
-                                  rotated(edge_edge(1e-4), th), th));
+                                  rotated(edge_edge(1e-4), th), th, kFricLaw, 0));
+  // the solver's full law: the Coulomb cap follows the damped normal force
+  const PairLaw both{kFricLaw.p, kFricLaw.kt, kDampLaw.cn, kFricLaw.mu};
+  s.cases.push_back(friction_case("vertex_shallow_damped",
+                                  "vertex_shallow approaching at 1 m/s with cn = 2e5 Pa s: the cap "
+                                  "is mu (potential + damping force)",
+                                  vertex_edge(1e-5), 0, both, -1));
   return s;
 }
 

@@ -115,7 +115,10 @@ int main(int argc, char** argv) {
     }
   }
   if (mode == "--write") return 0;
-  std::printf("golden: %d cases, %d values compared%s: %s\n", cases, values,
+  std::string names;
+  for (const auto& n : sets)
+    names += (names.empty() ? "" : ", ") + n;
+  std::printf("golden (%s): %d cases, %d values compared%s: %s\n", names.c_str(), cases, values,
               threads > 1 ? (" at " + std::to_string(threads) + " threads").c_str() : "",
               failed ? (std::to_string(failed) + " case(s) FAILED").c_str() : "all match");
   return failed ? 1 : 0;

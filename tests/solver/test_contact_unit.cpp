@@ -39,7 +39,7 @@ void momentum(const Solver& s, double& px, double& py, double& L) {
 }
 } // namespace
 
-TEST_CASE("potential contact forces are equal and opposite and carry no net moment",
+TEST_CASE("potential contact forces: equal and opposite, no net moment, minus the energy gradient",
           "[contact][unit]") {
   const double cx[3] = {0, 1e-3, 0.2e-3}, cy[3] = {0, 0, 0.8e-3};
   for (double d : {0.15e-3, 0.2e-3, 0.3e-3}) {
@@ -64,17 +64,28 @@ TEST_CASE("potential contact forces are equal and opposite and carry no net mome
     const double dx = (cx[0] + cx[1] + cx[2] - tx[0] - tx[1] - tx[2]) / 3,
                  dy = (cy[0] + cy[1] + cy[2] - ty[0] - ty[1] - ty[2]) / 3;
     CHECK(fcx * dx + fcy * dy > 0);
-    // energy: the force is minus the gradient of the potential under a translation of c
-    const double h = 1e-9;
-    double cxp[3], cxm[3];
-    for (int k = 0; k < 3; ++k) {
-      cxp[k] = cx[k] + h;
-      cxm[k] = cx[k] - h;
-    }
-    const double dU =
-        (potential_energy(cxp, cy, tx, ty, 1e11) - potential_energy(cxm, cy, tx, ty, 1e11)) /
-        (2 * h);
-    CHECK(-dU == Approx(fcx).epsilon(1e-4));
+    // The sums above vanish by construction (each segment's force goes to both
+    // triangles with weights that sum to one); the potential energy is an
+    // independent computation (clipped polygons), and the force on c must be
+    // minus its gradient under translations and a rotation of c.
+    const double tol_fd = 1e-6;        // relative; the measured agreement is 1e-8 to 1e-10
+    const double h = 1e-9, hth = 1e-6; // [m], [rad] (1e-9 m at the vertices)
+    const double gx = (cx[0] + cx[1] + cx[2]) / 3, gy = (cy[0] + cy[1] + cy[2]) / 3;
+    auto moved = [&](double ux, double uy, double th) {
+      double mx[3], my[3];
+      for (int k = 0; k < 3; ++k) {
+        const double rx = cx[k] - gx, ry = cy[k] - gy;
+        mx[k] = gx + std::cos(th) * rx - std::sin(th) * ry + ux;
+        my[k] = gy + std::sin(th) * rx + std::cos(th) * ry + uy;
+      }
+      return potential_energy(mx, my, tx, ty, 1e11);
+    };
+    double mc = 0; // moment of the forces on c about its centroid
+    for (int k = 0; k < 3; ++k)
+      mc += (cx[k] - gx) * f[2 * k + 1] - (cy[k] - gy) * f[2 * k];
+    CHECK(-(moved(h, 0, 0) - moved(-h, 0, 0)) / (2 * h) == Approx(fcx).epsilon(tol_fd));
+    CHECK(-(moved(0, h, 0) - moved(0, -h, 0)) / (2 * h) == Approx(fcy).epsilon(tol_fd));
+    CHECK(-(moved(0, 0, hth) - moved(0, 0, -hth)) / (2 * hth) == Approx(mc).epsilon(tol_fd));
   }
   // separated triangles: no force
   const double tx[3] = {2e-3, 3e-3, 2.5e-3}, ty[3] = {0, 0, 1e-3};

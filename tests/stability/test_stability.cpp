@@ -21,6 +21,15 @@ void figure(const char* tag, const char* what, double v, const char* bound) {
   std::fflush(stdout);
 }
 
+// A figure with a bound: prints it like figure() and returns v < bound, so
+// that a case asserts CHECK(bounded(...)) and writes each bound once.
+bool bounded(const char* tag, const char* what, double v, double bound) {
+  char b[32];
+  std::snprintf(b, sizeof b, "bound %g", bound);
+  figure(tag, what, v, b);
+  return v < bound;
+}
+
 scene::Scene load(const std::string& name) {
   auto s = scene::load(std::string(GOUGE_SOURCE_DIR) + "/data/stability/" + name + ".toml");
   s.run.threads = 1;
@@ -95,17 +104,15 @@ TEST_CASE("stability 1: a grain hits a block at 50 m/s: stable, energy within 6 
   REQUIRE_FALSE(o.error);
   const double dp = momentum_error(sv, px0, py0, m * 50);
   figure("1 impact 50 m/s", "steps", double(o.steps), "");
-  figure("1 impact 50 m/s", "max |E - E0| / E0 (K centred)", o.de_max, "bound 0.06");
+  CHECK(bounded("1 impact 50 m/s", "max |E - E0| / E0 (K centred)", o.de_max, 0.06));
   figure("1 impact 50 m/s", "E_end / E0 - 1", o.de_end, "");
-  figure("1 impact 50 m/s", "|p - p0| / (M v)", dp, "bound 1e-12");
+  CHECK(bounded("1 impact 50 m/s", "|p - p0| / (M v)", dp, 1e-12));
   double vy = 0, mg = 0;
   for (int32_t i : B.built.mesh.node_sets.at("grain.all")) {
     vy += sv.mass[i] * sv.vy[i];
     mg += sv.mass[i];
   }
   figure("1 impact 50 m/s", "grain vy after the impact [m/s]", vy / mg, "rebound: > 0");
-  CHECK(o.de_max < 0.06);
-  CHECK(dp < 1e-12);
   CHECK(vy / mg > 0);
 }
 
@@ -119,9 +126,8 @@ TEST_CASE("stability 2: alpha = 1e4, vertex on vertex: stable, energy within 1 %
   REQUIRE_FALSE(o.error);
   figure("2 alpha 1e4 vertex-vertex", "dt [s]", sv.dt, "");
   figure("2 alpha 1e4 vertex-vertex", "steps", double(o.steps), "");
-  figure("2 alpha 1e4 vertex-vertex", "max |E - E0| / E0 (K centred)", o.de_max, "bound 0.01");
+  CHECK(bounded("2 alpha 1e4 vertex-vertex", "max |E - E0| / E0 (K centred)", o.de_max, 0.01));
   figure("2 alpha 1e4 vertex-vertex", "E_end / E0 - 1", o.de_end, "");
-  CHECK(o.de_max < 0.01);
 }
 
 // Edge on edge the contact is stiffer than the dt estimate assumes (finding 1):
@@ -182,14 +188,14 @@ TEST_CASE("stability 3: a single undamped element at 0.95 x dt_stable stays boun
   // is growth: the error over steps 1000-2000 stays that of steps 0-1000.
   figure("3 single element 0.95 dt_stable", "max |E - E0| / E0, steps 0-1000 (K centred)",
          early[0].de_max, "");
-  figure("3 single element 0.95 dt_stable", "max |E - E0| / E0, steps 1000-2000 (K centred)",
-         late[0].de_max, "bound 1e-2 and 1.1 x the first figure");
+  CHECK(bounded("3 single element 0.95 dt_stable", "max |E - E0| / E0, steps 1000-2000 (K centred)",
+                late[0].de_max, 1e-2));
+  // and no growth: below 1.1 x the figure of steps 0-1000
   std::printf("[stability 3 single element 1.05 dt_stable] %s\n", early[1].msg.c_str());
   figure("3 single element 1.05 dt_stable", "steps before the error", double(early[1].steps), "");
   CHECK_FALSE(early[0].error);
   CHECK_FALSE(late[0].error);
   CHECK(late[0].de_max < 1.1 * early[0].de_max);
-  CHECK(late[0].de_max < 1e-2);
   REQUIRE(early[1].error);
   CHECK_THAT(early[1].msg, Catch::Contains("inverted") && Catch::Contains("time step"));
 }
@@ -207,9 +213,8 @@ TEST_CASE("stability 3: two-disk collisions at 0.95 and 1.05 x dt_stable", "[sta
     const auto o = stab::drive(sv, long(4e-5 / p.dt_override), 1);
     char tag[64];
     std::snprintf(tag, sizeof tag, "3 collision vertex-vertex %.2f dt_stable", f);
-    figure(tag, "max |E - E0| / E0 (K centred)", o.de_max, "bound 0.01");
+    CHECK(bounded(tag, "max |E - E0| / E0 (K centred)", o.de_max, 0.01));
     CHECK_FALSE(o.error);
-    CHECK(o.de_max < 0.01);
   }
   for (double f : {0.95, 1.05}) {
     TwoFans T(100, M_PI / 24);
@@ -264,12 +269,11 @@ TEST_CASE("stability 4: an initial overlap of 20 % of a radius is refused; 0.1 %
     figure("4 overlap 0.001 r", "separation speed [m/s]", (vb - va) / ma, "> 0");
     figure("4 overlap 0.001 r", "translational KE after / released energy",
            0.5 * ma * 2 * std::pow(0.5 * (vb - va) / ma, 2) / ec, "");
-    figure("4 overlap 0.001 r", "max |E - E0| / E0 (K centred)", o.de_max, "bound 0.05");
+    CHECK(bounded("4 overlap 0.001 r", "max |E - E0| / E0 (K centred)", o.de_max, 0.05));
     figure("4 overlap 0.001 r", "E_end / E0 - 1 (K at the half step)",
            (E.kinetic + E.elastic + E.contact) / ec - 1, "");
     CHECK(ec > 0);
     CHECK((vb - va) / ma > 0);
-    CHECK(o.de_max < 0.05);
   }
 }
 
@@ -303,9 +307,8 @@ TEST_CASE("stability 5: slivers of aspect ratio 20: stable, energy within 1 %",
   const auto o = stab::drive(sv, long(6e-5 / sv.dt), 1);
   INFO(o.msg);
   figure("5 sliver", "steps", double(o.steps), "");
-  figure("5 sliver", "max |E - E0| / E0 (K centred)", o.de_max, "bound 0.01");
+  CHECK(bounded("5 sliver", "max |E - E0| / E0 (K centred)", o.de_max, 0.01));
   CHECK_FALSE(o.error);
-  CHECK(o.de_max < 0.01);
   CHECK(amax > 19.9);
 }
 
@@ -327,10 +330,9 @@ TEST_CASE("stability 6: a free spinning undamped disk, 1e6 steps: energy drift b
   figure("6 spin", "steps", double(o.steps), "");
   figure("6 spin", "wall [s]", wall, "");
   figure("6 spin", "turns", 1000 * sv.t / (2 * M_PI), "");
-  figure("6 spin", "max |E - E0| / E0 (K centred, every 1e4 steps)", o.de_max, "bound 1e-6");
+  CHECK(bounded("6 spin", "max |E - E0| / E0 (K centred, every 1e4 steps)", o.de_max, 1e-6));
   figure("6 spin", "E_end / E0 - 1", o.de_end, "");
   CHECK_FALSE(o.error);
-  CHECK(o.de_max < 1e-6);
 }
 
 // ---- 7 ------------------------------------------------------------------------
@@ -370,15 +372,14 @@ TEST_CASE("stability 7: tiny.toml consolidated under 10 x its normal stress: sta
   figure("7 tiny x10", "t settled [s]", sv.t, "");
   figure("7 tiny x10", "min J", jmin, "");
   figure("7 tiny x10", "max KE / work", ke_max / (E.boundary_work + E.initial), "");
-  figure("7 tiny x10", "energy residual / work", E.residual() / (E.boundary_work + E.initial),
-         "bound 1e-3");
+  CHECK(bounded("7 tiny x10", "|energy residual| / work",
+                std::fabs(E.residual()) / (E.boundary_work + E.initial), 1e-3));
   CHECK(msg.empty());
   // settled by the criterion (kinetic energy and normal force), not by the cap
   CHECK(r.t_shear_start > 0);
   CHECK(r.t_shear_start < s.drive.consolidation_time);
   CHECK(jmin > 0.9);
   CHECK(ke_max < 0.2 * (E.boundary_work + E.initial));
-  CHECK(std::fabs(E.residual()) < 1e-3 * (E.boundary_work + E.initial));
 }
 
 // ---- finding 1 -------------------------------------------------------------------

@@ -284,6 +284,7 @@ void add_check(CLI::App& app, Action& action) {
       }
       if (scene_path.empty()) throw std::invalid_argument("check needs a SCENE file (or --list)");
       scene::Scene s = scene::load(scene_path);
+      mesh::check_size(s);
       std::printf("scene %s is valid (kind = %s)\n\n", scene_path.c_str(), s.kind.c_str());
       print_resolved(s);
       print_derived(s);

@@ -3,6 +3,7 @@
 #include "commands.hpp"
 
 #include "gouge/mesh/build.hpp"
+#include "gouge/mesh/estimate.hpp"
 #include "gouge/mesh/io.hpp"
 #include "gouge/mesh/outputs.hpp"
 #include "gouge/scene/scene.hpp"
@@ -35,6 +36,7 @@ void add_run(CLI::App& app, Action& action) {
     action = [] {
       scene::Scene s = scene::load(scene_path);
       namespace fs = std::filesystem;
+      if (!fs::exists(dir + "/mesh.msh")) mesh::check_size(s); // before the directory exists
       fs::create_directories(dir);
       const std::string msh = dir + "/mesh.msh";
       mesh::Mesh m;
@@ -74,6 +76,8 @@ void add_run(CLI::App& app, Action& action) {
         r = sv.run(o);
       } catch (const solver::SolverError& e) {
         std::cerr << "gouge run: error: " << e.what() << "\n";
+        std::cerr << "gouge run: " << dir << "/sensors.h5 and " << dir
+                  << "/frames.h5 hold the samples so far, marked complete = 0\n";
         return int(failure);
       }
       const auto& E = r.energy;

@@ -1,10 +1,17 @@
 // gouge: the command-line front end. It only parses arguments and maps errors
 // to exit codes; every stage lives in its own library (README.md, "Layout").
 //   0  success
-//   1  a run or I/O failure (message on stderr)
-//   2  bad input: scene file, arguments, missing file (nothing is written)
+//   1  a failure while running: the solver stopped, a signal, a write failed
+//      (a full disk, a path that cannot be written). The message names the
+//      file. Files left behind are valid: sensors.h5 and frames.h5 carry the
+//      root attribute complete = 0, and every other output is either absent
+//      or the previous complete one (written to a temporary name, renamed).
+//   2  bad input: scene file, arguments, a missing, truncated or malformed
+//      input file (mesh.msh, sensors.h5, frames.h5). Caught before anything
+//      is written.
 #include "commands.hpp"
 
+#include "gouge/mesh/io.hpp"
 #include "gouge/scene/scene.hpp"
 
 #include <CLI/CLI.hpp>
@@ -40,6 +47,9 @@ int main(int argc, char** argv) {
   try {
     return action ? action() : int(ok);
   } catch (const gouge::scene::SceneError& e) {
+    std::cerr << "gouge: error: " << e.what() << "\n";
+    return bad_input;
+  } catch (const gouge::mesh::MeshFileError& e) {
     std::cerr << "gouge: error: " << e.what() << "\n";
     return bad_input;
   } catch (const std::invalid_argument& e) {

@@ -43,10 +43,19 @@ def table(name):
 
 
 def save(fig, name):
+    # Drawn beside the target and renamed: a failed write (full disk) never
+    # leaves a truncated PNG under the final name.
     fig.tight_layout()
-    fig.savefig(os.path.join(FIG, name), dpi=130)
-    plt.close(fig)
-    print(os.path.join(FIG, name))
+    path = os.path.join(FIG, name)
+    tmp = path + ".tmp.png"
+    try:
+        fig.savefig(tmp, dpi=130)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    print(path)
 
 
 summary = json.load(open(os.path.join(A, "summary.json")))

@@ -2,6 +2,7 @@
 // assembled into one flat Mesh. Bodies scenes: structured rectangles and
 // fan/ring disks.
 #include "gouge/mesh/build.hpp"
+#include "gouge/mesh/estimate.hpp"
 #include "gouge/mesh/quality.hpp"
 
 #include "gouge/geometry/blocks.hpp"
@@ -232,6 +233,7 @@ Built build_bodies(const scene::Scene& s) {
 } // namespace
 
 Built build_mesh(const scene::Scene& s, bool verbose, const Progress& progress) {
+  check_size(s); // before the packer: a scene too large to index never starts
   auto t0 = std::chrono::steady_clock::now();
   Built b = s.kind == "gouge" ? build_gouge(s, verbose, progress) : build_bodies(s);
   auto& r = b.report;

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
 
 namespace gouge::mesh {
 
@@ -46,6 +49,20 @@ Estimate estimate(const scene::Scene& s) {
   e.triangles = e.grain_triangles + e.block_triangles;
   e.nodes = e.grain_nodes + e.block_nodes;
   return e;
+}
+
+void check_size(const scene::Scene& s) {
+  const Estimate e = estimate(s);
+  const double limit = double(std::numeric_limits<int32_t>::max());
+  if (e.nodes <= limit && e.triangles <= limit) return;
+  char msg[512];
+  std::snprintf(msg, sizeof msg,
+                "the scene's mesh would have about %.3g triangles and %.3g nodes (%.3g disks of "
+                "grains.triangles = %ld); gouge indexes both with 32-bit integers, at most %.0f: "
+                "shorten geometry.layer_length or geometry.layer_thickness, or enlarge "
+                "grains.diameter_small and grains.diameter_large",
+                e.triangles, e.nodes, e.disks, long(s.grains.triangles), limit);
+  throw scene::SceneError(msg);
 }
 
 } // namespace gouge::mesh

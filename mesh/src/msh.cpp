@@ -12,8 +12,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -255,10 +257,15 @@ void write_msh(const Mesh& m, const std::string& path) {
   std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write \"" + tmp + "\"");
+    if (!out) throw std::runtime_error("cannot write \"" + tmp + "\": " + std::strerror(errno));
     out << os.str();
     out.flush();
-    if (!out) throw std::runtime_error("write failed for \"" + tmp + "\" (disk full?)");
+    if (!out) {
+      const std::string why = std::strerror(errno);
+      out.close();
+      std::remove(tmp.c_str()); // never leave a truncated file behind
+      throw std::runtime_error("cannot write \"" + path + "\": " + why);
+    }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());
@@ -288,22 +295,36 @@ struct Lexer {
     cur.str(next_line());
     return cur;
   }
+  std::size_t max_count = 0; // the file's size in bytes: no record is shorter than a byte
   [[noreturn]] void fail(const std::string& what) const {
-    throw std::runtime_error(file + ":" + std::to_string(line) + ": " + what);
+    throw MeshFileError(file + ":" + std::to_string(line) + ": " + what);
   }
   template <class T> T get(std::istringstream& s, const char* what) {
     T v;
     if (!(s >> v)) fail(std::string("expected ") + what);
     return v;
   }
+  // A count that sizes a loop or an array: non-negative and no larger than the
+  // file could hold, so a corrupted header cannot ask for terabytes.
+  std::size_t count(std::istringstream& s, const char* what) {
+    const long long v = get<long long>(s, what);
+    if (v < 0) fail(std::string(what) + " " + std::to_string(v) + " is negative");
+    if (std::size_t(v) > max_count)
+      fail(std::string(what) + " " + std::to_string(v) + " is more than a file of " +
+           std::to_string(max_count) + " bytes can hold (corrupted or truncated file?)");
+    return std::size_t(v);
+  }
 };
 
 } // namespace
 
 Mesh read_msh(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open mesh file \"" + path + "\"");
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw MeshFileError("cannot open mesh file \"" + path + "\"");
+  const std::streamoff size = in.tellg();
+  in.seekg(0);
   Lexer L{in, path, 0, {}};
+  L.max_count = size > 0 ? std::size_t(size) : 0;
   Mesh m;
   std::map<std::pair<int, int>, std::string> phys_name; // (dim, tag) -> name
   std::map<std::pair<int, int>, int> ent_phys;          // (dim, entity) -> physical tag
@@ -313,7 +334,8 @@ Mesh read_msh(const std::string& path) {
   std::map<std::string, std::size_t> set_pos;
   std::vector<std::pair<int64_t, int64_t>> periodic_raw;
   double period = 0;
-  bool saw_format = false, saw_nodes = false, saw_elements = false;
+  bool saw_format = false, saw_nodes = false, saw_elements = false, saw_periodic = false;
+  std::size_t unnamed_curves = 0;
 
   std::string s;
   while (std::getline(in, s)) {
@@ -330,8 +352,8 @@ Mesh read_msh(const std::string& path) {
       saw_format = true;
     } else if (s == "$PhysicalNames") {
       auto& r = L.rec();
-      int n = L.get<int>(r, "count");
-      for (int i = 0; i < n; ++i) {
+      const std::size_t n = L.count(r, "physical name count");
+      for (std::size_t i = 0; i < n; ++i) {
         std::string ln = L.next_line();
         std::istringstream rr(ln);
         int dim, tag;
@@ -343,19 +365,21 @@ Mesh read_msh(const std::string& path) {
       if (L.next_line() != "$EndPhysicalNames") L.fail("expected $EndPhysicalNames");
     } else if (s == "$Entities") {
       auto& r = L.rec();
-      std::size_t np = L.get<std::size_t>(r, "points"), nc = L.get<std::size_t>(r, "curves"),
-                  ns = L.get<std::size_t>(r, "surfaces"), nv = L.get<std::size_t>(r, "volumes");
+      std::size_t np = L.count(r, "point entity count"), nc = L.count(r, "curve entity count"),
+                  ns = L.count(r, "surface entity count"), nv = L.count(r, "volume entity count");
       auto read_ent = [&](int dim) {
         auto& e = L.rec();
         int tag = L.get<int>(e, "entity tag");
         int ncoord = dim == 0 ? 3 : 6;
         for (int k = 0; k < ncoord; ++k)
           L.get<double>(e, "coordinate");
-        int nphys = L.get<int>(e, "physical count");
-        for (int k = 0; k < nphys; ++k) {
+        const std::size_t nphys = L.count(e, "physical count");
+        for (std::size_t k = 0; k < nphys; ++k) {
           int p = L.get<int>(e, "physical tag");
           if (k == 0) ent_phys[{dim, tag}] = p;
         }
+        // write_msh gives a curve no physical group only for a periodic side.
+        if (dim == 1 && nphys == 0) ++unnamed_curves;
       };
       for (std::size_t i = 0; i < np; ++i)
         read_ent(0);
@@ -367,16 +391,17 @@ Mesh read_msh(const std::string& path) {
       if (L.next_line() != "$EndEntities") L.fail("expected $EndEntities");
     } else if (s == "$Nodes") {
       auto& r = L.rec();
-      std::size_t nb = L.get<std::size_t>(r, "blocks"), nn = L.get<std::size_t>(r, "nodes");
+      std::size_t nb = L.count(r, "node block count"), nn = L.count(r, "node count");
       m.x.assign(nn, 0);
       m.y.assign(nn, 0);
+      std::vector<uint8_t> seen(nn, 0);
       std::size_t filled = 0;
       for (std::size_t b = 0; b < nb; ++b) {
         auto& h = L.rec();
         L.get<int>(h, "entity dim");
         L.get<int>(h, "entity tag");
         if (L.get<int>(h, "parametric flag") != 0) L.fail("parametric nodes are not supported");
-        std::size_t k = L.get<std::size_t>(h, "node count");
+        std::size_t k = L.count(h, "node count of a block");
         std::vector<int64_t> tags(k);
         for (auto& t : tags) {
           auto& tr = L.rec();
@@ -389,6 +414,7 @@ Mesh read_msh(const std::string& path) {
           if (t < 1 || std::size_t(t) > nn)
             L.fail("node tag " + std::to_string(t) + " outside 1.." + std::to_string(nn) +
                    " (gouge meshes use dense tags)");
+          if (seen[t - 1]++) L.fail("node tag " + std::to_string(t) + " appears twice");
           m.x[t - 1] = x, m.y[t - 1] = y;
           tag_to_index[t] = int32_t(t - 1);
           ++filled;
@@ -399,13 +425,13 @@ Mesh read_msh(const std::string& path) {
       saw_nodes = true;
     } else if (s == "$Elements") {
       auto& r = L.rec();
-      std::size_t nb = L.get<std::size_t>(r, "blocks");
+      std::size_t nb = L.count(r, "element block count");
       for (std::size_t b = 0; b < nb; ++b) {
         auto& h = L.rec();
         int dim = L.get<int>(h, "entity dim");
         int tag = L.get<int>(h, "entity tag");
         int type = L.get<int>(h, "element type");
-        std::size_t k = L.get<std::size_t>(h, "element count");
+        std::size_t k = L.count(h, "element count");
         int nv = type == 15 ? 1 : type == 1 ? 2 : type == 2 ? 3 : -1;
         if (nv < 0)
           L.fail("element type " + std::to_string(type) +
@@ -425,6 +451,8 @@ Mesh read_msh(const std::string& path) {
             if (!tag_to_index.count(v[i]))
               L.fail("element refers to unknown node " + std::to_string(v[i]));
           }
+          if (type == 2 && (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]))
+            L.fail("triangle with a repeated node");
           if (type == 2) {
             tri_raw.push_back({v[0], v[1], v[2], tag, pit != ent_phys.end() ? pit->second : -1});
           } else if (!group.empty()) {
@@ -447,24 +475,29 @@ Mesh read_msh(const std::string& path) {
       saw_elements = true;
     } else if (s == "$Periodic") {
       auto& r = L.rec();
-      std::size_t nl = L.get<std::size_t>(r, "links");
+      std::size_t nl = L.count(r, "periodic link count");
       for (std::size_t i = 0; i < nl; ++i) {
         L.rec();
         auto& a = L.rec();
-        int na = L.get<int>(a, "affine count");
+        const std::size_t na = L.count(a, "affine count");
+        if (na != 0 && na != 16) L.fail("affine count must be 0 or 16, got " + std::to_string(na));
         std::vector<double> aff(na);
         for (auto& v : aff)
           v = L.get<double>(a, "affine value");
         if (na == 16) period = aff[3];
         auto& c = L.rec();
-        std::size_t np = L.get<std::size_t>(c, "pair count");
+        std::size_t np = L.count(c, "pair count");
         for (std::size_t j = 0; j < np; ++j) {
           auto& pr = L.rec();
           int64_t a1 = L.get<int64_t>(pr, "node"), a2 = L.get<int64_t>(pr, "master node");
+          if (!tag_to_index.count(a1) || !tag_to_index.count(a2))
+            L.fail("periodic pair refers to unknown node " +
+                   std::to_string(tag_to_index.count(a1) ? a2 : a1));
           periodic_raw.push_back({a1, a2});
         }
       }
       if (L.next_line() != "$EndPeriodic") L.fail("expected $EndPeriodic");
+      saw_periodic = true;
     } else if (s[0] == '$') {
       // Unknown sections are skipped, as gmsh does.
       std::string end = "$End" + s.substr(1);
@@ -476,9 +509,14 @@ Mesh read_msh(const std::string& path) {
       }
     }
   }
-  if (!saw_format) throw std::runtime_error(path + ": not an MSH file ($MeshFormat missing)");
+  if (!saw_format) throw MeshFileError(path + ": not an MSH file ($MeshFormat missing)");
   if (!saw_nodes || !saw_elements)
-    throw std::runtime_error(path + ": $Nodes or $Elements missing; the file is incomplete");
+    throw MeshFileError(path + ": $Nodes or $Elements missing; the file is incomplete");
+  // The periodic sides are declared in $Entities but linked in $Periodic, the
+  // last section: without it a file cut there would read as a non-periodic mesh.
+  if (unnamed_curves > 0 && !saw_periodic)
+    throw MeshFileError(path + ": periodic side curves are declared but the $Periodic section is "
+                               "missing; the file is incomplete");
 
   // Bodies: one per 2-D physical group, in physical-tag order.
   std::map<int, int32_t> phys_body;
@@ -497,8 +535,8 @@ Mesh read_msh(const std::string& path) {
       m.tri.push_back(tag_to_index.at(t[k]));
     auto it = phys_body.find(int(t[4]));
     if (it == phys_body.end())
-      throw std::runtime_error(path + ": triangles of surface " + std::to_string(t[3]) +
-                               " belong to no physical group");
+      throw MeshFileError(path + ": triangles of surface " + std::to_string(t[3]) +
+                          " belong to no physical group");
     m.body.push_back(it->second);
     int32_t p = t[3] >= 1000 ? int32_t(t[3] - 1000) : -1;
     m.particle.push_back(p);

@@ -1,7 +1,9 @@
 #include "gouge/mesh/outputs.hpp"
 #include "gouge/mesh/io.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -14,10 +16,15 @@ void write_text(const std::string& path, const std::string& text) {
   std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write \"" + tmp + "\"");
+    if (!out) throw std::runtime_error("cannot write \"" + tmp + "\": " + std::strerror(errno));
     out << text;
     out.flush();
-    if (!out) throw std::runtime_error("write failed for \"" + tmp + "\" (disk full?)");
+    if (!out) {
+      const std::string why = std::strerror(errno);
+      out.close();
+      std::remove(tmp.c_str()); // never leave a truncated file behind
+      throw std::runtime_error("cannot write \"" + path + "\": " + why);
+    }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());

@@ -1,14 +1,18 @@
 // mesh.vtu: the mesh for ParaView, with cell data body, material, particle.
-// Written through VTK's XML writer (inline base64 binary, uncompressed) to
-// PATH.tmp and renamed into place.
+// Drawn by VTK's XML writer into memory (inline base64 binary, uncompressed),
+// then written to PATH.tmp and renamed into place.
 #include "gouge/mesh/io.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <map>
 #include <stdexcept>
 
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
+#include <vtkErrorCode.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPoints.h>
@@ -55,16 +59,28 @@ void write_vtu(const Mesh& m, const std::string& path) {
   grid->GetCellData()->AddArray(material);
   grid->GetCellData()->AddArray(particle);
 
-  std::string tmp = path + ".tmp";
+  // VTK writes into memory and this code writes the file: VTK 9.1's writer
+  // crashes (an invalid free in DeletePositionArrays) when its file stream
+  // fails midway, as on a full disk, and reports success when it does not.
   vtkNew<vtkXMLUnstructuredGridWriter> w;
-  w->SetFileName(tmp.c_str());
+  w->WriteToOutputStringOn();
   w->SetInputData(grid);
-  // Inline base64: meshio cannot read raw appended data next to field data.
-  w->SetDataModeToBinary();
+  w->SetDataModeToBinary(); // inline base64: meshio cannot read raw appended data
   w->SetCompressorTypeToNone();
-  if (w->Write() != 1) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write \"" + path + "\" (VTK writer failed)");
+  if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError)
+    throw std::runtime_error("cannot write \"" + path + "\": VTK writer failed");
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write \"" + tmp + "\": " + std::strerror(errno));
+    out << w->GetOutputString();
+    out.flush();
+    if (!out) {
+      const std::string why = std::strerror(errno);
+      out.close();
+      std::remove(tmp.c_str()); // never leave a truncated file behind
+      throw std::runtime_error("cannot write \"" + path + "\": " + why);
+    }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());

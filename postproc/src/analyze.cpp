@@ -9,8 +9,10 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -21,11 +23,15 @@ namespace {
 namespace fs = std::filesystem;
 const double nan = std::numeric_limits<double>::quiet_NaN();
 
+// Tables whose write failed (path: reason). A destructor cannot throw, so a
+// Csv records its failure here and analyze_run refuses to publish the tables.
+std::vector<std::string> g_write_failures;
+
 // A CSV table: header once, then rows of numbers (%.10g; NaN as "nan") or text.
 class Csv {
 public:
   Csv(const std::string& path, const std::string& header) : path_(path), o_(path) {
-    if (!o_) throw std::runtime_error("cannot write '" + path + "'");
+    if (!o_) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
     o_ << header << "\n";
   }
   Csv& operator<<(double v) {
@@ -48,7 +54,10 @@ public:
     o_ << "\n";
     first_ = true;
   }
-  ~Csv() { o_.flush(); }
+  ~Csv() {
+    o_.flush();
+    if (!o_) g_write_failures.push_back("'" + path_ + "': " + std::strerror(errno));
+  }
 
 private:
   void sep() {
@@ -116,11 +125,31 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
     warn(w);
   const double V0 = info.V0 > 0 ? info.V0 : 1.0, H = info.H, L = info.period();
   const double Lx = info.L > 0 ? info.L : 1.0, ts = info.transit_time();
-  const fs::path A = fs::path(dir) / "analysis";
+  // The tables are written into analysis.partial/ and renamed to analysis/
+  // only when every one of them was written: a failure (a full disk, an
+  // error in a step) never leaves a half-written analysis/ that looks whole,
+  // and keeps the previous one.
+  const fs::path A_final = fs::path(dir) / "analysis";
+  const fs::path A = fs::path(dir) / "analysis.partial";
+  fs::remove_all(A);
   fs::create_directories(A);
-  fs::create_directories(fs::path(dir) / "figures");
+  struct Staging {
+    fs::path p;
+    bool published = false;
+    ~Staging() {
+      std::error_code ec;
+      if (!published) fs::remove_all(p, ec);
+    }
+  } staging{A};
+  g_write_failures.clear();
   nlohmann::ordered_json J;
   J["run_dir"] = dir;
+  // sensors.h5's `complete` attribute: false for a run that was stopped (the
+  // numbers below describe the part it holds), null for files without it.
+  if (S.complete >= 0)
+    J["run_complete"] = S.complete == 1;
+  else
+    J["run_complete"] = nullptr;
   J["samples"] = S.nt;
   J["sensor_pairs"] = S.ns;
 
@@ -410,6 +439,7 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
       // Fig. 1 (grains by id) and the rendered fabric and stress of the same frame.
       if (p.renders) {
         try {
+          fs::create_directories(fs::path(dir) / "figures");
           XServer xs;
           RenderParams rp;
           rp.period = L;
@@ -561,19 +591,29 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   {
     std::ofstream o(A / "summary.json");
     o << res.summary_json << "\n";
-    if (!o) throw std::runtime_error("cannot write '" + (A / "summary.json").string() + "'");
+    o.flush();
+    if (!o)
+      g_write_failures.push_back("'" + (A / "summary.json").string() +
+                                 "': " + std::strerror(errno));
   }
+  if (!g_write_failures.empty())
+    throw std::runtime_error("cannot write " + g_write_failures.front() +
+                             "; the analysis was not kept (" + A_final.string() +
+                             " is left as it was)");
+  fs::remove_all(A_final);
+  fs::rename(A, A_final);
+  staging.published = true;
 
   // ---- figures ---------------------------------------------------------------
   if (p.plots) {
     const std::string py = p.python.empty() ? GOUGE_PYTHON : p.python;
     const std::string script = p.plot_script.empty() ? GOUGE_PLOT_SCRIPT : p.plot_script;
-    const std::string cmd =
-        "'" + py + "' '" + script + "' '" + dir + "' > '" + (A / "plot.log").string() + "' 2>&1";
+    const std::string log = (A_final / "plot.log").string();
+    const std::string cmd = "'" + py + "' '" + script + "' '" + dir + "' > '" + log + "' 2>&1";
     res.plots_ok = std::system(cmd.c_str()) == 0;
-    if (!res.plots_ok)
-      warn("plot.py failed (see " + (A / "plot.log").string() + "); the tables are complete");
-    for (const auto& e : fs::directory_iterator(fs::path(dir) / "figures"))
+    if (!res.plots_ok) warn("plot.py failed (see " + log + "); the tables are complete");
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(fs::path(dir) / "figures", ec))
       if (e.path().extension() == ".png") res.figures.push_back(e.path().string());
     std::sort(res.figures.begin(), res.figures.end());
   }

@@ -5,6 +5,7 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
+#include <vtkErrorCode.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
@@ -13,7 +14,9 @@
 #include <vtkXMLUnstructuredGridReader.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sys/stat.h>
 
@@ -72,16 +75,28 @@ void write_frame_vtu(const FrameMesh& m, const Frame& f, const std::vector<int32
   for (vtkDataArray* a : std::initializer_list<vtkDataArray*>{st, s1, s2, part, body, chain})
     g->GetCellData()->AddArray(a);
 
-  const std::string tmp = path + ".tmp";
+  // VTK writes into memory and this code writes the file: VTK 9.1's writer
+  // crashes (an invalid free in DeletePositionArrays) when its file stream
+  // fails midway, as on a full disk, and reports success when it does not.
   vtkNew<vtkXMLUnstructuredGridWriter> w;
-  w->SetFileName(tmp.c_str());
+  w->WriteToOutputStringOn();
   w->SetInputData(g);
   w->SetDataModeToBinary(); // inline base64: meshio cannot read raw appended data
   w->SetCompressorTypeToNone();
-  if (w->Write() != 1) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write '" + path +
-                             "' (VTK writer failed; is the directory writable?)");
+  if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError)
+    throw std::runtime_error("cannot write '" + path + "': VTK writer failed");
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write '" + tmp + "': " + std::strerror(errno));
+    out << w->GetOutputString();
+    out.flush();
+    if (!out) {
+      const std::string why = std::strerror(errno);
+      out.close();
+      std::remove(tmp.c_str()); // never leave a truncated file behind
+      throw std::runtime_error("cannot write '" + path + "': " + why);
+    }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());
@@ -104,10 +119,20 @@ void write_pvd(const std::string& path,
       o << "    <DataSet timestep=\"" << buf << "\" group=\"\" part=\"0\" file=\"" << f << "\"/>\n";
     }
     o << "  </Collection>\n</VTKFile>\n";
-    if (!o) throw std::runtime_error("cannot write '" + path + "'");
+    // Flushed before the check: a small file is only written at close, so
+    // without it a full disk would go unnoticed.
+    o.flush();
+    if (!o) {
+      const std::string why = std::strerror(errno);
+      o.close();
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write '" + path + "': " + why);
+    }
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot rename '" + tmp + "'");
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "'");
+  }
 }
 
 ExportSummary export_run(const std::string& dir, const ExportParams& p) {
@@ -124,7 +149,8 @@ ExportSummary export_run(const std::string& dir, const ExportParams& p) {
   if (!(cp.period > 0)) cp.period = info.period();
   if (cp.normal_stress == 0) cp.normal_stress = info.normal_stress;
   const std::vector<int8_t> side = block_side(ff.mesh());
-  ::mkdir((dir + "/vtu").c_str(), 0777);
+  if (::mkdir((dir + "/vtu").c_str(), 0777) != 0 && errno != EEXIST)
+    throw std::runtime_error("cannot create directory '" + dir + "/vtu': " + std::strerror(errno));
   std::vector<std::pair<double, std::string>> entries;
   const std::size_t every = p.every ? p.every : 1;
   for (std::size_t i = 0; i < ff.size(); i += every) {

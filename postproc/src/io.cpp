@@ -48,6 +48,22 @@ bool read_ds(hid_t f, const std::string& name, std::vector<T>& out, std::size_t&
   if (ok) {
     rows = dims[0];
     cols = dims[1];
+    // A corrupted or hand-made header may declare more values than any file
+    // of this size holds (unallocated chunks cost nothing on disk): refused
+    // before the allocation. 64 x leaves room for compressed datasets.
+    hsize_t fsize = 0;
+    H5Fget_filesize(f, &fsize);
+    const double declared = double(rows) * double(cols) * sizeof(T);
+    if (declared > 64.0 * double(fsize) + 65536.0) {
+      H5Sclose(sp);
+      H5Dclose(d);
+      char fname[1024] = "";
+      H5Fget_name(f, fname, sizeof fname);
+      throw InputError("'" + std::string(fname) + "': " + name + " declares " +
+                       std::to_string(rows) + " x " + std::to_string(cols) +
+                       " values, more than a file of " + std::to_string(fsize) +
+                       " bytes can hold (corrupted file?)");
+    }
     out.resize(rows * cols);
     hid_t mt = std::is_same<T, double>::value    ? H5T_NATIVE_DOUBLE
                : std::is_same<T, int32_t>::value ? H5T_NATIVE_INT32
@@ -99,7 +115,19 @@ double read_num_attr(hid_t f, const char* name, double dflt) {
   return v;
 }
 
+int read_complete_attr(hid_t f) {
+  const double v = read_num_attr(f, "complete", -1);
+  return v < 0 ? -1 : v > 0 ? 1 : 0;
+}
+
+std::string incomplete_warning(const std::string& path) {
+  return "'" + path +
+         "' is marked incomplete (complete = 0): the run was stopped before it ended (an error, "
+         "a signal, a full disk) or is still running; using what it holds";
+}
+
 hid_t open_read(const std::string& path, const char* what) {
+  H5dont_atexit(); // as in solver/src/output.cpp: a file whose close failed crashes HDF5's exit
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   if (!file_exists(path))
     throw InputError("no " + std::string(what) + ": '" + path +
@@ -138,6 +166,9 @@ SensorData read_sensors(const std::string& path, std::size_t expected) {
                     {"/shear_force", &s.shear_force, false},
                     {"/normal_force", &s.normal_force, false},
                     {"/layer_thickness", &s.layer_thickness, false}};
+  if (c != 1)
+    throw InputError("'" + path + "': /time has shape (" + std::to_string(r) + ", " +
+                     std::to_string(c) + "); a series must be one-dimensional");
   for (const auto& q : one) {
     if (!read_ds(f, q.name, *q.v, r, c)) {
       s.warnings.push_back(std::string(q.name) + " missing");
@@ -145,6 +176,9 @@ SensorData read_sensors(const std::string& path, std::size_t expected) {
         throw InputError("'" + path + "' has no " + q.name + " (not a gouge-scene run?)");
       continue;
     }
+    if (c != 1)
+      throw InputError("'" + path + "': " + q.name + " has shape (" + std::to_string(r) + ", " +
+                       std::to_string(c) + "); a series must be one-dimensional");
     nt = std::min(nt, r);
   }
   struct S2 {
@@ -199,6 +233,8 @@ SensorData read_sensors(const std::string& path, std::size_t expected) {
     s.nff = 0;
   }
   s.scene_toml = read_str_attr(f, "scene");
+  s.complete = read_complete_attr(f);
+  if (s.complete == 0) s.warnings.push_back(incomplete_warning(path));
   s.shear_start_time = read_num_attr(f, "shear_start_time", -1);
   if (s.shear_start_time < 0)
     for (std::size_t i = 0; i < s.stage.size(); ++i)
@@ -224,11 +260,23 @@ FramesFile::FramesFile(const std::string& path) : path_(path) {
   read_ds(f, "/mesh/x0", mesh_.x0, r, c);
   read_ds(f, "/mesh/y0", mesh_.y0, r2, c2);
   mesh_.nn = std::min(mesh_.x0.size(), mesh_.y0.size());
+  // Every reader indexes nodes through /mesh/tri: an index outside the node
+  // arrays (a corrupted file) would read out of bounds, so it is refused here.
+  for (std::size_t k = 0; k < mesh_.tri.size(); ++k)
+    if (mesh_.tri[k] < 0 || std::size_t(mesh_.tri[k]) >= mesh_.nn) {
+      H5Fclose(f);
+      file_ = -1;
+      throw InputError("'" + path + "': /mesh/tri refers to node " + std::to_string(mesh_.tri[k]) +
+                       " but /mesh/x0 and /mesh/y0 hold " + std::to_string(mesh_.nn) +
+                       " nodes (corrupted file?)");
+    }
   if (!read_ds(f, "/mesh/body", mesh_.body, r, c) || mesh_.body.size() != mesh_.ne)
     mesh_.body.assign(mesh_.ne, 0);
   if (!read_ds(f, "/mesh/particle", mesh_.particle, r, c) || mesh_.particle.size() != mesh_.ne)
     mesh_.particle.assign(mesh_.ne, -1);
   scene_ = read_str_attr(f, "scene");
+  complete_ = read_complete_attr(f);
+  if (complete_ == 0) warnings_.push_back(incomplete_warning(path));
   std::vector<double> ft;
   read_ds(f, "/frame_time", ft, r, c);
   // Frame groups are /frames/000000, 000001, ... in write order.
@@ -303,12 +351,19 @@ Frame FramesFile::read(std::size_t i) const {
                      Q{"/contacts/nx", &fr.contact_nx}, Q{"/contacts/ny", &fr.contact_ny}})
     if (!read_ds(f, G + q.n, *q.v, r, c) && q.v != &fr.contact_ft && q.v != &fr.contact_nx &&
         q.v != &fr.contact_ny)
-      throw std::runtime_error("cannot read " + G + q.n + " from '" + path_ + "'");
+      throw InputError("cannot read " + G + q.n + " from '" + path_ + "' (corrupted file?)");
   read_ds(f, G + "/contacts/pair", fr.contact_pair, r, c);
   read_ds(f, G + "/contacts/sliding", fr.contact_sliding, r, c);
   if (fr.contact_pair.size() != 2 * fr.contact_fn.size())
-    throw std::runtime_error(G + "/contacts: pair and normal_force sizes differ in '" + path_ +
-                             "'");
+    throw InputError(G + "/contacts: pair and normal_force sizes differ in '" + path_ + "'");
+  for (int32_t e : fr.contact_pair)
+    if (e < 0 || std::size_t(e) >= mesh_.ne)
+      throw InputError(G + "/contacts/pair in '" + path_ + "' refers to element " +
+                       std::to_string(e) + " of " + std::to_string(mesh_.ne) +
+                       " (corrupted file?)");
+  for (const std::vector<double>* v : {&fr.contact_ft, &fr.contact_nx, &fr.contact_ny})
+    if (!v->empty() && v->size() != fr.contact_fn.size())
+      throw InputError(G + "/contacts: datasets of different lengths in '" + path_ + "'");
   return fr;
 }
 
@@ -348,6 +403,14 @@ struct W {
   void i32(const std::string& n, const std::vector<int32_t>& v, std::size_t cols = 0) {
     ds(n, H5T_STD_I32LE, H5T_NATIVE_INT32, v.data(), cols ? v.size() / cols : v.size(), cols);
   }
+  void attr_i32(const char* name, int32_t value) {
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(f, name, H5T_STD_I32LE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    const bool ok = a >= 0 && H5Awrite(a, H5T_NATIVE_INT32, &value) >= 0;
+    if (a >= 0) H5Aclose(a);
+    H5Sclose(sp);
+    if (!ok) throw std::runtime_error(std::string("HDF5: cannot write attribute ") + name);
+  }
   void attr(const char* name, const std::string& value) {
     hid_t t = H5Tcopy(H5T_C_S1);
     H5Tset_size(t, value.size() + 1);
@@ -362,13 +425,22 @@ struct W {
   }
 };
 hid_t create(const std::string& path) {
+  H5dont_atexit();
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
   H5Pset_obj_track_times(fcpl, 0);
   hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
   H5Pclose(fcpl);
-  if (f < 0) throw std::runtime_error("cannot create '" + path + "'");
+  if (f < 0)
+    throw std::runtime_error("cannot create '" + path +
+                             "' (disk full, or the directory is not writable?)");
   return f;
+}
+// The data reach the disk at close: its result is the write's result.
+void close_checked(hid_t f, const std::string& path) {
+  if (H5Fclose(f) < 0)
+    throw std::runtime_error("cannot finish writing '" + path +
+                             "' (HDF5 close failed: disk full or file system error?)");
 }
 } // namespace
 
@@ -395,15 +467,16 @@ void write_sensors_h5(const std::string& path, const SensorData& s) {
                            {"/farfield/vy", &s.ff_vy, nf}})
       if (!v->empty() && c > 0) w.f64(n, *v, c);
     if (!s.scene_toml.empty()) w.attr("scene", s.scene_toml);
+    if (s.complete >= 0) w.attr_i32("complete", s.complete);
   } catch (...) {
     H5Fclose(w.f);
     throw;
   }
-  H5Fclose(w.f);
+  close_checked(w.f, path);
 }
 
 void write_frames_h5(const std::string& path, const FrameMesh& m, const std::vector<Frame>& frames,
-                     const std::string& scene_toml) {
+                     const std::string& scene_toml, int complete) {
   W w{create(path)};
   try {
     w.i32("/mesh/tri", m.tri, 3);
@@ -439,11 +512,12 @@ void write_frames_h5(const std::string& path, const FrameMesh& m, const std::vec
            fr.contact_sliding.size(), 0);
     }
     if (!scene_toml.empty()) w.attr("scene", scene_toml);
+    if (complete >= 0) w.attr_i32("complete", complete);
   } catch (...) {
     H5Fclose(w.f);
     throw;
   }
-  H5Fclose(w.f);
+  close_checked(w.f, path);
 }
 
 void write_arrays_h5(const std::string& path, const std::vector<H5Array>& arrays) {
@@ -459,7 +533,7 @@ void write_arrays_h5(const std::string& path, const std::vector<H5Array>& arrays
     H5Fclose(w.f);
     throw;
   }
-  H5Fclose(w.f);
+  close_checked(w.f, path);
 }
 
 } // namespace gouge::postproc

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -476,9 +477,26 @@ Scene parse(const std::string& text, const std::string& origin) {
 Scene load(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError("cannot open scene file \"" + path + "\": " + std::strerror(errno));
+  // A directory opens on Linux but reads nothing; it must not pass for an
+  // empty scene.
+  if (std::filesystem::is_directory(path))
+    throw SceneError("scene file \"" + path + "\" is a directory, not a TOML file");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse(ss.str(), path);
+  const std::string text = ss.str();
+  // A file with no key at all is a mistake (an editor that saved nothing, a
+  // copy that failed), not a request for the paper-sized defaults.
+  std::istringstream lines(text);
+  bool any = false;
+  for (std::string l; !any && std::getline(lines, l);) {
+    const auto b = l.find_first_not_of(" \t\r");
+    any = b != std::string::npos && l[b] != '#';
+  }
+  if (!any)
+    throw SceneError("scene file \"" + path +
+                     "\" is empty (no table or key): a scene needs at least `kind = \"gouge\"`; "
+                     "start from data/scenes/tiny.toml");
+  return parse(text, path);
 }
 
 Scene defaults() {

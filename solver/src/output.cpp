@@ -35,6 +35,11 @@ void H5File::check(bool ok, const std::string& what) const {
 }
 
 H5File::H5File(const std::string& path) : path_(path) {
+  // HDF5 1.10 closes every file again at exit, and one whose H5Fclose failed
+  // (a full disk) crashes it there (SIGSEGV in H5F__close_cb). Every file is
+  // closed explicitly here, so its exit handler is not needed. Effective only
+  // before HDF5's first call in the process; a no-op after.
+  H5dont_atexit();
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
   H5Pset_obj_track_times(fcpl, 0);
@@ -54,12 +59,16 @@ H5File::~H5File() {
 
 void H5File::close() {
   if (file_ < 0) return;
+  bool ok = true;
   for (auto& [n, s] : series_)
-    H5Dclose(s.id);
+    ok = H5Dclose(s.id) >= 0 && ok;
   series_.clear();
-  H5Fflush(file_, H5F_SCOPE_GLOBAL);
-  H5Fclose(file_);
+  // The last metadata reaches the disk here: a full disk shows up at close as
+  // often as at a write, so the result is checked, not assumed.
+  ok = H5Fflush(file_, H5F_SCOPE_GLOBAL) >= 0 && ok;
+  ok = H5Fclose(file_) >= 0 && ok;
   file_ = -1;
+  check(ok, "close the file");
 }
 
 void H5File::flush() {
@@ -144,6 +153,29 @@ void H5File::attr(const std::string& name, const std::string& value) {
   H5Sclose(sp);
   H5Tclose(t);
   check(ok, "write attribute " + name);
+}
+
+void H5File::attr_i32(const std::string& name, int32_t value) {
+  // Overwritten in place when present: `complete` goes 0 -> 1 at the end.
+  hid_t a = -1;
+  if (H5Aexists(file_, name.c_str()) > 0) {
+    a = H5Aopen(file_, name.c_str(), H5P_DEFAULT);
+  } else {
+    hid_t sp = H5Screate(H5S_SCALAR);
+    a = H5Acreate2(file_, name.c_str(), H5T_STD_I32LE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    H5Sclose(sp);
+  }
+  bool ok = a >= 0 && H5Awrite(a, H5T_NATIVE_INT32, &value) >= 0;
+  if (a >= 0) H5Aclose(a);
+  check(ok, "write attribute " + name);
+}
+
+bool h5_readable(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return false;
+  H5Fclose(f);
+  return true;
 }
 
 void H5File::attr(const std::string& name, double value) {

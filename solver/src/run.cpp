@@ -40,22 +40,55 @@ RunSummary Solver::run(const RunOptions& o) {
   } restore{old_int, old_term};
 
   std::unique_ptr<H5File> sens, frames;
+  // A file HDF5 could not finish (a full disk while writing its metadata) may
+  // not open at all: it is removed rather than left unreadable under the final
+  // name. One that opens says complete = 0.
+  const std::string sens_path = o.out_dir + "/sensors.h5", frames_path = o.out_dir + "/frames.h5";
+  auto drop_unreadable = [&]() {
+    for (const std::string& p : {sens_path, frames_path})
+      if (access(p.c_str(), F_OK) == 0 && !h5_readable(p)) {
+        std::remove(p.c_str());
+        std::fprintf(stderr,
+                     "gouge run: removed '%s': it could not be reopened after the failure\n",
+                     p.c_str());
+      }
+  };
   if (!o.out_dir.empty()) {
-    sens = std::make_unique<H5File>(o.out_dir + "/sensors.h5");
-    frames = std::make_unique<H5File>(o.out_dir + "/frames.h5");
-    for (H5File* f : {sens.get(), frames.get()}) {
-      f->attr("scene", scene.resolved_toml);
-      f->attr("dt", dt);
-      f->attr("dt_stable", dt_stable);
-      f->attr("solver",
-              std::string("gouge FDEM: neo-Hookean CST, Munjiza potential contact, leapfrog"));
+    // The previous run's files go first: if creating one of the new ones
+    // fails, no file of the old run is left beside a file of the new one.
+    std::remove(sens_path.c_str());
+    std::remove(frames_path.c_str());
+    try {
+      sens = std::make_unique<H5File>(sens_path);
+      // Marked incomplete before anything else: a run killed or stopped by
+      // an error leaves files that say so (set to 1 in close_all).
+      sens->attr_i32("complete", 0);
+      frames = std::make_unique<H5File>(frames_path);
+      frames->attr_i32("complete", 0);
+      for (H5File* f : {sens.get(), frames.get()}) {
+        f->attr("scene", scene.resolved_toml);
+        f->attr("dt", dt);
+        f->attr("dt_stable", dt_stable);
+        f->attr("solver",
+                std::string("gouge FDEM: neo-Hookean CST, Munjiza potential contact, leapfrog"));
+      }
+      std::vector<int32_t> body(mesh.body), part(mesh.particle);
+      frames->write_i32("/mesh/tri", tri.data(), ne, 3);
+      frames->write_i32("/mesh/body", body.data(), ne);
+      frames->write_i32("/mesh/particle", part.data(), ne);
+      frames->write_f64("/mesh/x0", mesh.x.data(), nn);
+      frames->write_f64("/mesh/y0", mesh.y.data(), nn);
+      sens->flush();
+      frames->flush();
+    } catch (...) {
+      for (H5File* f : {sens.get(), frames.get()})
+        if (f) try {
+            f->close();
+          } catch (...) {
+          }
+      drop_unreadable();
+      throw;
     }
-    std::vector<int32_t> body(mesh.body), part(mesh.particle);
-    frames->write_i32("/mesh/tri", tri.data(), ne, 3);
-    frames->write_i32("/mesh/body", body.data(), ne);
-    frames->write_i32("/mesh/particle", part.data(), ne);
-    frames->write_f64("/mesh/x0", mesh.x.data(), nn);
-    frames->write_f64("/mesh/y0", mesh.y.data(), nn);
   }
   const auto& out = scene.output;
   const double L = period > 0 ? period : scene.geometry.layer_length;
@@ -247,12 +280,25 @@ RunSummary Solver::run(const RunOptions& o) {
     timing.io += wall() - ti;
   };
 
-  auto close_all = [&]() {
+  // `complete` = 1 is written only after every sample is on disk (flush
+  // first), so a failure at the end never leaves a file marked complete that
+  // lacks data.
+  auto close_all = [&](bool complete) {
     if (sens) {
       sens->attr("shear_start_time", t_shear);
+      if (complete) {
+        sens->flush();
+        sens->attr_i32("complete", 1);
+      }
       sens->close();
     }
-    if (frames) frames->close();
+    if (frames) {
+      if (complete) {
+        frames->flush();
+        frames->attr_i32("complete", 1);
+      }
+      frames->close();
+    }
   };
   auto progress = [&](bool final) {
     if (!o.progress) return;
@@ -313,7 +359,7 @@ RunSummary Solver::run(const RunOptions& o) {
       if (o.max_steps >= 0 && nstep - steps0 >= o.max_steps) break;
       if (g_signal) {
         const int s = g_signal;
-        close_all();
+        close_all(false);
         throw SolverError("interrupted by signal " + std::to_string(s) + " at t = " +
                           std::to_string(t) + " s; the HDF5 files hold every sample so far");
       }
@@ -334,16 +380,24 @@ RunSummary Solver::run(const RunOptions& o) {
     for (std::size_t k = 0; k < ptouch.size(); ++k)
       touch_acc += ptouch[k];
     if (sens) sample();
+    progress(true);
+    close_all(true);
   } catch (...) {
     if (o.progress) std::fprintf(stderr, "\n");
-    try {
-      close_all();
-    } catch (...) {
-    }
+    // Each file closed on its own, so that a failure on one still closes the
+    // other; `complete` stays 0.
+    if (sens) try {
+        sens->attr("shear_start_time", t_shear);
+      } catch (...) {
+      }
+    for (H5File* f : {sens.get(), frames.get()})
+      if (f) try {
+          f->close();
+        } catch (...) {
+        }
+    drop_unreadable();
     throw;
   }
-  progress(true);
-  close_all();
   sum.steps = nstep - steps0;
   sum.t_end = t;
   sum.wall_s = wall() - w0;

@@ -25,3 +25,22 @@ add_test(NAME cli.scene_doc_in_sync
   COMMAND bash -c "${GOUGE_BIN} check --list --markdown > scene-table.md && grep -F -x -f scene-table.md ${CMAKE_SOURCE_DIR}/docs/scene-format.md | diff -q - scene-table.md > /dev/null || { echo 'docs/scene-format.md is out of date: regenerate its table with gouge check --list --markdown'; exit 1; }"
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(cli.scene_doc_in_sync PROPERTIES LABELS unit)
+
+# A disk that fills up, for the catalogue: LD_PRELOAD library (fault_write.c).
+add_library(gouge_fault_write MODULE fault_write.c)
+target_link_libraries(gouge_fault_write PRIVATE ${CMAKE_DL_LIBS})
+set_target_properties(gouge_fault_write PROPERTIES PREFIX "" OUTPUT_NAME fault_write
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
+# The bad-input catalogue: every command on truncated, corrupted, empty,
+# non-UTF-8 and huge inputs, unwritable paths and a full disk (catalogue.sh).
+# One short tiny run is shared by every case (fixture catalogue_run).
+add_test(NAME cli.catalogue_run
+  COMMAND bash -c "rm -rf '${CLI_OUT}/catalogue-base' && ${GOUGE_BIN} run ${CMAKE_SOURCE_DIR}/data/scenes/tiny.toml -o '${CLI_OUT}/catalogue-base' --until 2e-4 -q > /dev/null")
+set_tests_properties(cli.catalogue_run PROPERTIES LABELS unit FIXTURES_SETUP catalogue_run)
+add_test(NAME cli.catalogue
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/catalogue.sh ${GOUGE_BIN}
+          $<TARGET_FILE:gouge_fault_write> ${CLI_OUT}/catalogue-base ${CLI_OUT}/catalogue
+          ${CMAKE_SOURCE_DIR}/data/scenes/tiny.toml ${GOUGE_PYTHON})
+set_tests_properties(cli.catalogue PROPERTIES LABELS unit FIXTURES_REQUIRED catalogue_run
+  RESOURCE_LOCK xvfb TIMEOUT 300)

@@ -20,4 +20,9 @@ struct Estimate {
 /// h(d) = min(h_face + grading d, h_far) the size field gmsh is given.
 Estimate estimate(const scene::Scene& s);
 
+/// Refuses (scene::SceneError, bad input) a scene whose estimated mesh has more
+/// nodes or triangles than the 32-bit indices of the mesh and the solver can
+/// address (2^31 - 1): such a scene would need terabytes and could never run.
+void check_size(const scene::Scene& s);
+
 } // namespace gouge::mesh

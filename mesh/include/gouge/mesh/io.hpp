@@ -3,6 +3,7 @@
 
 #include "gouge/mesh/mesh.hpp"
 
+#include <stdexcept>
 #include <string>
 
 namespace gouge::mesh {
@@ -12,8 +13,16 @@ namespace gouge::mesh {
 /// leaves a truncated file under the final name. Throws std::runtime_error.
 void write_msh(const Mesh& m, const std::string& path);
 
+/// A mesh file that is missing, truncated or malformed: bad input (the `gouge`
+/// front end exits with 2), unlike a failure to write one.
+struct MeshFileError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 /// Reads a file written by write_msh (or any MSH 4.1 ASCII file with the same
-/// physical-group names). Throws std::runtime_error naming file and line.
+/// physical-group names). Throws MeshFileError naming file and line. Counts
+/// are checked against the file's size before anything is allocated, so a
+/// corrupted count is an error, not an allocation of terabytes.
 Mesh read_msh(const std::string& path);
 
 /// Writes a VTK XML unstructured grid with cell data body, material, particle.

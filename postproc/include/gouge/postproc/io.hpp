@@ -20,8 +20,12 @@ struct SensorData {
   std::vector<double> shear_force, normal_force, layer_thickness;
   std::vector<double> top_vx, top_vy, top_x, bot_vx, bot_vy, bot_x;
   std::vector<double> ff_vx, ff_vy;
-  std::string scene_toml;            ///< root attribute "scene" ("" if absent)
-  double shear_start_time = -1;      ///< root attribute, or first time with stage == 1, or -1
+  std::string scene_toml;       ///< root attribute "scene" ("" if absent)
+  double shear_start_time = -1; ///< root attribute, or first time with stage == 1, or -1
+  /// Root attribute "complete": 1 when the run ended well, 0 when it was
+  /// stopped (error, signal, full disk) or is still running, -1 if absent
+  /// (files from before the attribute existed).
+  int complete = -1;
   std::vector<std::string> warnings; ///< what was truncated or missing
 };
 
@@ -69,9 +73,12 @@ public:
   Frame read(std::size_t i) const;
   const std::vector<std::string>& warnings() const { return warnings_; }
   const std::string& scene_toml() const { return scene_; }
+  /// Root attribute "complete" (1, 0, or -1 if absent; as SensorData::complete).
+  int complete() const { return complete_; }
 
 private:
   long file_ = -1;
+  int complete_ = -1;
   std::string path_, scene_;
   FrameMesh mesh_;
   std::vector<std::string> names_, warnings_;
@@ -81,8 +88,10 @@ private:
 
 /// Writers of the same layout (tests and tools). Timestamps off.
 void write_sensors_h5(const std::string& path, const SensorData& s);
+/// write_sensors_h5 writes "complete" when s.complete >= 0; write_frames_h5
+/// when complete >= 0.
 void write_frames_h5(const std::string& path, const FrameMesh& m, const std::vector<Frame>& frames,
-                     const std::string& scene_toml = "");
+                     const std::string& scene_toml = "", int complete = -1);
 
 /// A plain array for write_arrays_h5: exactly one of f64 / i32 set; cols 0 = 1-D.
 struct H5Array {

@@ -1,7 +1,9 @@
 // HDF5 writers for DIR/sensors.h5 (time series) and DIR/frames.h5 (snapshots).
 // Default file format (no SWMR, no latest-format), object timestamps off, so
 // identical runs give identical bytes and a killed run leaves a file that
-// opens with every flushed sample (layouts: solver/README.md).
+// opens with every flushed sample (layouts: solver/README.md). The root
+// attribute `complete` is 0 from the first flush and becomes 1 only when a run
+// ends well, so a reader can tell a partial run from a finished one.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +12,9 @@
 #include <vector>
 
 namespace gouge::solver {
+
+/// True when `path` opens as an HDF5 file (read-only probe, errors silenced).
+bool h5_readable(const std::string& path);
 
 /// One HDF5 file holding extendible time series: 1-D (rows) for scalars and
 /// 2-D (rows x columns) for per-sensor rows. Not copyable. Throws
@@ -32,6 +37,8 @@ public:
   /// String attribute on the root group.
   void attr(const std::string& name, const std::string& value);
   void attr(const std::string& name, double value);
+  /// Integer attribute on the root group, overwritten when it exists.
+  void attr_i32(const std::string& name, int32_t value);
   void flush();
   void close();
   const std::string& path() const { return path_; }

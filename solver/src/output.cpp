@@ -75,10 +75,10 @@ void H5File::flush() {
   if (file_ >= 0) check(H5Fflush(file_, H5F_SCOPE_GLOBAL) >= 0, "flush");
 }
 
-void H5File::append(const std::string& name, const double* v, std::size_t n) {
+void H5File::append(const std::string& name, const double* v, std::size_t n, bool row) {
+  const int rank = n == 1 && !row ? 1 : 2;
   auto it = series_.find(name);
   if (it == series_.end()) {
-    const int rank = n == 1 ? 1 : 2;
     hsize_t dims[2] = {0, n}, maxd[2] = {H5S_UNLIMITED, n};
     hsize_t chunk[2] = {std::max<hsize_t>(1, 8192 / (n * 8)), n};
     if (rank == 1) chunk[0] = 1024;
@@ -94,7 +94,6 @@ void H5File::append(const std::string& name, const double* v, std::size_t n) {
   }
   Series& s = it->second;
   check(s.cols == n, "append a row of different width to " + name);
-  const int rank = n == 1 ? 1 : 2;
   hsize_t newd[2] = {s.rows + 1, n};
   check(H5Dset_extent(s.id, newd) >= 0, "extend " + name);
   hid_t fs = H5Dget_space(s.id);

@@ -170,15 +170,16 @@ RunSummary Solver::run(const RunOptions& o) {
       sens->append("/normal_force", 0.5 * (Fy[1] - Fy[2]));
       auto rows = [&](const std::vector<int32_t>& s, const std::string& g, bool with_x) {
         if (s.empty()) return;
+        // Rows stay 2-D (samples x sensors) even for a single sensor.
         std::vector<double> a(s.size()), b(s.size()), c(s.size());
         for (std::size_t i = 0; i < s.size(); ++i) {
           a[i] = vx[s[i]];
           b[i] = vy[s[i]];
           c[i] = wrap(x[s[i]], period);
         }
-        sens->append(g + "/vx", a.data(), a.size());
-        sens->append(g + "/vy", b.data(), b.size());
-        if (with_x) sens->append(g + "/x", c.data(), c.size());
+        sens->append(g + "/vx", a.data(), a.size(), true);
+        sens->append(g + "/vy", b.data(), b.size(), true);
+        if (with_x) sens->append(g + "/x", c.data(), c.size(), true);
       };
       rows(sens_top, "/sensors/top", true);
       rows(sens_bot, "/sensors/bottom", true);
@@ -220,10 +221,10 @@ RunSummary Solver::run(const RunOptions& o) {
           cvx[b] /= m[b];
           cvy[b] /= m[b];
         }
-      sens->append("/bodies/x", cx.data(), nbod);
-      sens->append("/bodies/y", cy.data(), nbod);
-      sens->append("/bodies/vx", cvx.data(), nbod);
-      sens->append("/bodies/vy", cvy.data(), nbod);
+      sens->append("/bodies/x", cx.data(), nbod, true);
+      sens->append("/bodies/y", cy.data(), nbod, true);
+      sens->append("/bodies/vx", cvx.data(), nbod, true);
+      sens->append("/bodies/vy", cvy.data(), nbod, true);
     }
     timing.io += wall() - ti;
     return E;

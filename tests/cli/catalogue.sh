@@ -16,7 +16,12 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$W"
 mkdir -p "$W"
 passed=0 failed=0
-ok() { passed=$((passed + 1)); echo "ok   $1: ${2:0:160}"; }
+ok() {
+  passed=$((passed + 1))
+  local last
+  last=$(tail -n1 <<<"$2")
+  echo "ok   $1: ${last:0:200}"
+}
 bad() { failed=$((failed + 1)); echo "FAIL $1: $2"; }
 
 # Files under a directory with size and checksum: "nothing written" means this

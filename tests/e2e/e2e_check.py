@@ -76,9 +76,13 @@ check("sensors.h5: sensor rows of shape (%d, 16) and far field (%d, 1)" % (n, n)
 t = S["time"][:]
 dt_s = float(re.search(r"sensor_interval = ([0-9.eE+-]+)", S.attrs["scene"].decode()
                        if isinstance(S.attrs["scene"], bytes) else S.attrs["scene"]).group(1))
-check("sensors.h5: time starts at 0 on the sensor_interval grid",
-      t[0] == 0 and np.allclose(np.diff(t), dt_s, rtol=1e-3, atol=0),
-      "interval %.3g s, %d samples to t = %.6g s" % (dt_s, n, t[-1]))
+# Samples fall on the first step at or after each grid time, plus one at the
+# step the run ends (solver/README.md).
+step = float(S.attrs["dt"])
+gaps = np.diff(t)[:-1]
+check("sensors.h5: time starts at 0 on the sensor_interval grid (to within one dt)",
+      t[0] == 0 and np.all(np.abs(gaps - dt_s) <= step * 1.001) and 0 < t[-1] - t[-2] <= dt_s + step,
+      "interval %.3g s, dt %.3g s, %d samples to t = %.6g s" % (dt_s, step, n, t[-1]))
 
 # ---- frames.h5 -------------------------------------------------------------------
 F = h5py.File(path("frames.h5"), "r")

@@ -27,8 +27,9 @@ public:
   H5File& operator=(const H5File&) = delete;
 
   /// Appends one row of `n` values to the extendible dataset `name` (created
-  /// on first use with width n; n == 1 gives a 1-D dataset).
-  void append(const std::string& name, const double* v, std::size_t n);
+  /// on first use with width n; n == 1 gives a 1-D dataset unless `row`, so
+  /// that a per-sensor series stays (rows x 1) when there is one sensor).
+  void append(const std::string& name, const double* v, std::size_t n, bool row = false);
   void append(const std::string& name, double v) { append(name, &v, 1); }
   /// Writes a fixed array once (rows x cols; cols == 0 gives 1-D).
   void write_f64(const std::string& name, const double* v, std::size_t rows, std::size_t cols = 0);

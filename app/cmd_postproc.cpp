@@ -78,21 +78,22 @@ void add_analyze(CLI::App& app, Action& action) {
   cmd->add_option("dir", dir, "run directory (holds sensors.h5, frames.h5)")->required();
   cmd->add_option("--min-drop", p.stick_slip.min_drop, "stick-slip threshold on Delta mu / mu [-]")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(CLI::Range(0.0, 1.0))
+      ->check(finite_number());
   cmd->add_option("--event-threshold", p.event_threshold_v0,
                   "dipole event threshold, |D| in units of V0 [-]")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--chain-threshold", p.chains.threshold, "stress-chain threshold [Pa]")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--chain-threshold-n", p.chains.threshold_over_N,
                   "stress-chain threshold as a multiple of the normal stress N (overrides "
                   "--chain-threshold)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--every", p.frame_every, "analyse chains on every K-th frame")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_flag("--no-plots", no_plots, "tables only, no matplotlib figures");
   cmd->add_flag("--no-render", no_render, "no VTK images");
   cmd->add_flag("--brief", brief,
@@ -125,11 +126,11 @@ void add_export(CLI::App& app, Action& action) {
   cmd->add_option("dir", dir, "run directory (holds frames.h5)")->required();
   cmd->add_option("--every", p.every, "export every K-th frame")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--chain-threshold", p.chains.threshold,
                   "stress-chain threshold for chain_id [Pa]")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->callback([&action] {
     action = [] {
       need_dir(dir);
@@ -165,10 +166,10 @@ void add_render(CLI::App& app, Action& action) {
       ->check(CLI::Range(16, 8000));
   cmd->add_option("--chain-threshold", p.chains.threshold, "stress-chain threshold [Pa]")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--movie", movie_every,
                   "movie frames: render every K-th frame into DIR/figures/movie/ (or -o DIR)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->callback([&action] {
     action = [] {
       need_dir(dir);

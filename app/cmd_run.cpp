@@ -28,9 +28,11 @@ void add_run(CLI::App& app, Action& action) {
   cmd->add_option("scene", scene_path, "scene file (TOML)")->required();
   cmd->add_option("-o,--out", dir, "output directory (mesh.msh is reused when present)")
       ->required();
-  cmd->add_option("--steps", steps, "stop after N steps (tests)");
-  cmd->add_option("--until", until, "stop at simulated time T [s] (tests)");
-  cmd->add_option("--threads", threads, "OpenMP threads (0 = scene run.threads, else all cores)");
+  cmd->add_option("--steps", steps, "stop after N steps (tests)")->check(finite_number(0));
+  cmd->add_option("--until", until, "stop at simulated time T [s] (tests)")
+      ->check(positive_number());
+  cmd->add_option("--threads", threads, "OpenMP threads (0 = scene run.threads, else all cores)")
+      ->check(CLI::Range(0, 4096));
   cmd->add_flag("-q,--quiet", quiet, "no progress bar");
   cmd->callback([&action] {
     action = [] {

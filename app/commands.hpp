@@ -3,7 +3,9 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <functional>
+#include <string>
 
 namespace gouge::app {
 
@@ -12,6 +14,27 @@ enum Exit : int { ok = 0, failure = 1, bad_input = 2 };
 
 /// A command's body; main.cpp runs the chosen one and maps exceptions to codes.
 using Action = std::function<int()>;
+
+/// Refuses nan and inf for a numeric option: CLI11 reads them as numbers, and
+/// its PositiveNumber or Range lets nan through (every comparison is false).
+/// `min_exclusive`: the value must also be > lo (else >= lo).
+inline CLI::Validator finite_number(double lo = -HUGE_VAL, bool min_exclusive = false) {
+  return CLI::Validator(
+      [lo, min_exclusive](std::string& in) -> std::string {
+        double v = 0;
+        if (!CLI::detail::lexical_cast(in, v) || !std::isfinite(v))
+          return "must be a finite number, got '" + in + "'";
+        if (min_exclusive ? !(v > lo) : !(v >= lo))
+          return std::string("must be ") + (min_exclusive ? "> " : ">= ") +
+                 CLI::detail::to_string(lo) + ", got '" + in + "'";
+        return "";
+      },
+      min_exclusive ? "> " + CLI::detail::to_string(lo) : "FINITE");
+}
+/// A finite number > 0.
+inline CLI::Validator positive_number() {
+  return finite_number(0, true);
+}
 
 void add_check(CLI::App& app, Action& action);
 void add_mesh(CLI::App& app, Action& action);

@@ -111,6 +111,15 @@ mkdir -p "$W/a-directory.toml"
 expect2 "scene is a directory (check)" "is a directory" "" -- "$G" check "$W/a-directory.toml"
 expect2 "scene is a directory (mesh)" "is a directory" "$W/out-dir" -- "$G" mesh "$W/a-directory.toml" -o "$W/out-dir"
 
+# Numeric options: nan, inf and negative values are bad input too.
+d=$(fresh options)
+expect2 "run --until nan" "--until: must be a finite number" "$d" -- "$G" run "$TINY" -o "$d" --until nan -q
+expect2 "run --until -1" "--until: must be > 0" "$d" -- "$G" run "$TINY" -o "$d" --until -1 -q
+expect2 "run --steps -5" "--steps: must be >= 0" "$d" -- "$G" run "$TINY" -o "$d" --steps -5 -q
+expect2 "analyze --event-threshold nan" "--event-threshold: must be a finite number" "$d" -- "$G" analyze "$d" --event-threshold nan
+expect2 "export --chain-threshold inf" "--chain-threshold: must be a finite number" "$d" -- "$G" export "$d" --chain-threshold inf
+expect2 "render --frame 1000000000000" "is not in" "$d" -- "$G" render "$d" --frame 1000000000000
+
 section "mesh.msh"
 # ---- 2. mesh.msh: gouge run on a broken mesh ------------------------------------
 # The run directory already holds a finished run: a refused mesh must leave

@@ -1,5 +1,7 @@
 # Command-line tests: bad input (exit 2, clear message, nothing written),
-# determinism of the written files, and meshio reading them with Debian's Python.
+# determinism of the written files, and meshio reading them with Debian's Python;
+# the bad-input catalogue (catalogue.sh: every command, exit 1 leaves valid
+# files marked incomplete, a full disk through fault_write.c).
 set(GOUGE_BIN $<TARGET_FILE:gouge>)
 set(CLI_OUT ${CMAKE_BINARY_DIR}/test-out)
 

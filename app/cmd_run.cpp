@@ -3,6 +3,7 @@
 #include "commands.hpp"
 
 #include "gouge/mesh/build.hpp"
+#include "gouge/mesh/estimate.hpp"
 #include "gouge/mesh/io.hpp"
 #include "gouge/mesh/outputs.hpp"
 #include "gouge/scene/scene.hpp"
@@ -27,14 +28,17 @@ void add_run(CLI::App& app, Action& action) {
   cmd->add_option("scene", scene_path, "scene file (TOML)")->required();
   cmd->add_option("-o,--out", dir, "output directory (mesh.msh is reused when present)")
       ->required();
-  cmd->add_option("--steps", steps, "stop after N steps (tests)");
-  cmd->add_option("--until", until, "stop at simulated time T [s] (tests)");
-  cmd->add_option("--threads", threads, "OpenMP threads (0 = scene run.threads, else all cores)");
+  cmd->add_option("--steps", steps, "stop after N steps (tests)")->check(finite_number(0));
+  cmd->add_option("--until", until, "stop at simulated time T [s] (tests)")
+      ->check(positive_number());
+  cmd->add_option("--threads", threads, "OpenMP threads (0 = scene run.threads, else all cores)")
+      ->check(CLI::Range(0, 4096));
   cmd->add_flag("-q,--quiet", quiet, "no progress bar");
   cmd->callback([&action] {
     action = [] {
       scene::Scene s = scene::load(scene_path);
       namespace fs = std::filesystem;
+      if (!fs::exists(dir + "/mesh.msh")) mesh::check_size(s); // before the directory exists
       fs::create_directories(dir);
       const std::string msh = dir + "/mesh.msh";
       mesh::Mesh m;
@@ -74,6 +78,8 @@ void add_run(CLI::App& app, Action& action) {
         r = sv.run(o);
       } catch (const solver::SolverError& e) {
         std::cerr << "gouge run: error: " << e.what() << "\n";
+        std::cerr << "gouge run: " << dir << "/sensors.h5 and " << dir
+                  << "/frames.h5 hold the samples so far, marked complete = 0\n";
         return int(failure);
       }
       const auto& E = r.energy;

@@ -2,12 +2,14 @@
 // assembled into one flat Mesh. Bodies scenes: structured rectangles and
 // fan/ring disks.
 #include "gouge/mesh/build.hpp"
+#include "gouge/mesh/check.hpp"
 #include "gouge/mesh/quality.hpp"
 
 #include "gouge/geometry/blocks.hpp"
 #include "gouge/geometry/packing.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -238,6 +240,8 @@ Built build_mesh(const scene::Scene& s, bool verbose, const Progress& progress) 
   r.nodes = b.mesh.num_nodes();
   r.triangles = b.mesh.num_triangles();
   if (s.kind != "gouge") r.grain_triangles = r.triangles;
+  // quality() and every later stage index the arrays unchecked.
+  assert(indices_valid(b.mesh));
   Quality q = quality(b.mesh);
   if (q.inverted > 0)
     throw std::runtime_error("the mesh has " + std::to_string(q.inverted) +

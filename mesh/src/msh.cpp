@@ -10,8 +10,11 @@
 // reader rebuilds them from the body's triangles.
 #include "gouge/mesh/io.hpp"
 
+#include "gouge/mesh/check.hpp"
+
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -52,6 +55,7 @@ std::string fmt(double v) {
 } // namespace
 
 void write_msh(const Mesh& m, const std::string& path) {
+  assert(indices_valid(m) && "write_msh indexes x, y, body by tri and set members unchecked");
   const std::size_t nn = m.num_nodes(), nt = m.num_triangles();
   // --- physical groups ---------------------------------------------------
   struct Phys {
@@ -527,6 +531,8 @@ Mesh read_msh(const std::string& path) {
     for (auto& [a, b] : periodic_raw)
       m.periodic_pairs.push_back({tag_to_index.at(a), tag_to_index.at(b)});
   }
+  // Every index above came through tag_to_index or phys_body, so it is in range.
+  assert(indices_valid(m));
   return m;
 }
 

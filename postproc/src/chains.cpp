@@ -4,6 +4,7 @@
 #include "gouge/postproc/common.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -47,6 +48,12 @@ ChainAnalysis find_chains(const ChainInput& in, const ChainParams& p) {
   const std::size_t ne = in.particle.size();
   if (in.tri.size() < 3 * ne || in.s_comp.size() < ne || in.block.size() < ne)
     throw std::invalid_argument("find_chains: per-element arrays of different sizes");
+#ifndef NDEBUG
+  // Callers pass a frame of FramesFile, whose reader checks the connectivity.
+  assert(in.y.size() == in.x.size() && in.contact_b.size() == in.contact_a.size());
+  for (std::size_t q = 0; q < 3 * ne; ++q)
+    assert(in.tri[q] >= 0 && std::size_t(in.tri[q]) < in.x.size());
+#endif
   const double L = p.period;
   ChainAnalysis r;
   r.threshold = p.threshold_over_N > 0 ? p.threshold_over_N * p.normal_stress : p.threshold;

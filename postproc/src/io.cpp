@@ -224,6 +224,15 @@ FramesFile::FramesFile(const std::string& path) : path_(path) {
   read_ds(f, "/mesh/x0", mesh_.x0, r, c);
   read_ds(f, "/mesh/y0", mesh_.y0, r2, c2);
   mesh_.nn = std::min(mesh_.x0.size(), mesh_.y0.size());
+  // Every consumer (export, render, chains) indexes nodes through tri unchecked.
+  for (std::size_t q = 0; q < mesh_.tri.size(); ++q)
+    if (mesh_.tri[q] < 0 || std::size_t(mesh_.tri[q]) >= mesh_.nn) {
+      H5Fclose(f);
+      file_ = -1;
+      throw InputError("'" + path + "': /mesh/tri row " + std::to_string(q / 3) + " names node " +
+                       std::to_string(mesh_.tri[q]) + ", but /mesh/x0 and /mesh/y0 hold " +
+                       std::to_string(mesh_.nn) + " nodes; the file is corrupt");
+    }
   if (!read_ds(f, "/mesh/body", mesh_.body, r, c) || mesh_.body.size() != mesh_.ne)
     mesh_.body.assign(mesh_.ne, 0);
   if (!read_ds(f, "/mesh/particle", mesh_.particle, r, c) || mesh_.particle.size() != mesh_.ne)

@@ -3,6 +3,7 @@
 #include "gouge/solver/contact.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 namespace gouge::solver {
@@ -184,6 +185,26 @@ bool potential_force(const double cx[3], const double cy[3], const double tx[3],
   edges_against(cx, cy, lc, p, f, f + 6, w, sx, sy);
   edges_against(tx, ty, lt, p, f + 6, f, w, sx, sy);
   if (!(w > 0)) return false;
+#ifndef NDEBUG
+  {
+    // Each segment's force goes to both triangles with weights summing to the
+    // same integral, so the 6 forces cancel to round-off (momentum conserved).
+    // A segment's force is at most p times its length: the scale of round-off.
+    double mx = 0, my = 0, scale = 0;
+    for (int i = 0; i < 6; ++i) {
+      mx += f[2 * i];
+      my += f[2 * i + 1];
+    }
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3;
+      scale += std::hypot(cx[j] - cx[i], cy[j] - cy[i]) + std::hypot(tx[j] - tx[i], ty[j] - ty[i]);
+    }
+    scale *= std::fabs(p);
+    // (non-finite coordinates: a blow-up the solver reports after its element pass)
+    assert(!std::isfinite(scale) ||
+           (std::fabs(mx) <= 1e-12 * scale && std::fabs(my) <= 1e-12 * scale));
+  }
+#endif
   if (px) {
     *px = sx / w;
     *py = sy / w;
@@ -238,6 +259,20 @@ void pair_eval(const double cx[3], const double cy[3], const double cvx[3], cons
     ft = trial > 0 ? cap : -cap;
     o.sliding = true;
   }
+#ifndef NDEBUG
+  // A non-finite state is a blow-up that the solver reports after its element
+  // pass; the invariants are stated for finite states. The contact point's
+  // weights interpolate velocities and spread the damping and friction forces,
+  // so each set is a partition of unity; damping never pulls; the cap holds.
+  if (std::isfinite(fnp) && std::isfinite(vrx) && std::isfinite(vry) && std::isfinite(ft_old)) {
+    assert(std::fabs(lc[0] + lc[1] + lc[2] - 1) <=
+           1e-12 * (1 + std::fabs(lc[0]) + std::fabs(lc[1]) + std::fabs(lc[2])));
+    assert(std::fabs(lt[0] + lt[1] + lt[2] - 1) <=
+           1e-12 * (1 + std::fabs(lt[0]) + std::fabs(lt[1]) + std::fabs(lt[2])));
+    assert(std::fabs(nx * nx + ny * ny - 1) <= 1e-12);
+    assert(fn >= 0 && std::fabs(ft) <= cap);
+  }
+#endif
   o.fn = fn;
   o.nx = nx;
   o.ny = ny;
@@ -287,6 +322,9 @@ void BroadPhase::find(const std::vector<int32_t>& elems, const std::vector<int32
   double wmax = 0, ymin = 1e300, ymax = -1e300, xmin = 1e300, xmax = -1e300;
   const double h = 0.5 * skin;
   for (std::size_t i = 0; i < n; ++i) {
+    // elems ascending and each an element index (group is per element)
+    assert(elems[i] >= 0 && std::size_t(elems[i]) < group.size());
+    assert(i == 0 || elems[i - 1] < elems[i]);
     const int32_t* t = tri + 3 * elems[i];
     double a0 = x[t[0]], a1 = x[t[0]], b0 = y[t[0]], b1 = y[t[0]];
     for (int k = 1; k < 3; ++k) {
@@ -374,6 +412,15 @@ void BroadPhase::find(const std::vector<int32_t>& elems, const std::vector<int32
       shift.push_back(found[k].second);
     }
   }
+#ifndef NDEBUG
+  // The solver carries friction history by merging two of these lists, which
+  // needs them strictly sorted by (a, b) with a < b, and never one group.
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    assert(pa[k] < pb[k] && group[pa[k]] != group[pb[k]]);
+    assert(k == 0 || pa[k - 1] < pa[k] || (pa[k - 1] == pa[k] && pb[k - 1] < pb[k]));
+    assert(std::isfinite(shift[k]) && (per || shift[k] == 0));
+  }
+#endif
 }
 
 } // namespace gouge::solver

@@ -4,7 +4,10 @@
 
 #include <omp.h>
 
+#include "gouge/mesh/check.hpp"
+
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -85,6 +88,8 @@ void Solver::build(const SolverParams& p) {
   nn = mesh.num_nodes();
   ne = mesh.num_triangles();
   if (ne == 0) throw std::runtime_error("the mesh has no triangles");
+  // Every loop below and in step() indexes by tri, body and the node sets unchecked.
+  assert(mesh::indices_valid(mesh));
   gouge_kind = scene.kind == "gouge";
   x = mesh.x;
   y = mesh.y;
@@ -281,6 +286,22 @@ void Solver::build(const SolverParams& p) {
   }
   for (std::size_t i = 0; i < nn; ++i)
     if (fix[i]) constrained.push_back(int32_t(i));
+  // advance() divides by the lumped mass of every node that is not a periodic
+  // slave and keeps the result for each free component. A node that is no
+  // triangle's vertex has none, and would turn the first step into NaN; a mesh
+  // file can hold such a node, so this is a check, not an assert.
+  for (std::size_t i = 0; i < nn; ++i)
+    if (slave_of[i] < 0 && (fix[i] & 3) != 3 && !(mass[i] > 0))
+      throw std::runtime_error("node " + std::to_string(i) +
+                               " has no mass: it is the vertex of no triangle (or its "
+                               "material's density is 0); every mesh node must belong to a "
+                               "triangle");
+#ifndef NDEBUG
+  for (std::size_t i = 0; i < nn; ++i)
+    assert(slave_of[i] < 0 || mass[i] == 0); // slaves hand their mass to the master
+  for (std::size_t e = 0; e < ne; ++e)
+    assert(ref[e].area > 0 && eh[e] > 0 && erho[e] > 0);
+#endif
   skin = scene.contact.buffer * rmin;
   // ---- time step: each element's own highest frequency --------------------
   std::vector<uint8_t> is_c(ne, 0);
@@ -437,6 +458,7 @@ void Solver::rebuild_contacts() {
     cadj[fill[pa[k]]++] = int32_t(2 * k);
     cadj[fill[pb[k]]++] = int32_t(2 * k + 1);
   }
+  assert(cadj_start[ne] == int32_t(2 * n)); // each pair gathered once per side
   disp_acc = 0;
   ++rebuilds;
 }
@@ -776,7 +798,11 @@ void Solver::advance() {
         }
         sw += w;
         swa += std::fabs(w);
-        vm = std::max(vm, std::max(std::fabs(nxv), std::fabs(nyv)));
+        // std::max drops a NaN (it compares false), so a non-finite velocity
+        // is flagged on its own; the scan after the step then names the node.
+        vm = std::isfinite(nxv) && std::isfinite(nyv)
+                 ? std::max(vm, std::max(std::fabs(nxv), std::fabs(nyv)))
+                 : HUGE_VAL;
       }
       part_w[blk] = sw;
       part_wa[blk] = swa;
@@ -826,6 +852,11 @@ void Solver::advance() {
       if (!std::isfinite(vx[i]) || !std::isfinite(vy[i]))
         fail_node(int32_t(i), "has a non-finite velocity");
   }
+#ifndef NDEBUG
+  // A step that returns leaves finite velocities: the scan above caught any other.
+  for (std::size_t i = 0; i < nn; ++i)
+    assert(std::isfinite(vx[i]) && std::isfinite(vy[i]));
+#endif
   if (prm.check_interval > 0 && nstep % prm.check_interval == 0) {
     for (std::size_t i = 0; i < nn; ++i)
       if (!std::isfinite(x[i]) || !std::isfinite(y[i]))

@@ -6,7 +6,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 using namespace gouge;
 using namespace gouge::solver;
@@ -174,4 +177,39 @@ TEST_CASE("dt estimate matches the observed single-element stability limit", "[c
   INFO("dt_element = " << dt_el << " s; energy ratio at 0.98: " << below << ", at 1.03: " << above);
   CHECK(below < 2.0);
   CHECK(above > 1e3);
+}
+
+TEST_CASE("a non-finite velocity stops the step that produces it", "[robustness][unit]") {
+  // std::max drops a NaN, so the step's velocity bound alone would miss one.
+  mesh::Mesh M;
+  auto S = test::bodies_scene();
+  test::add_single_element(M, S);
+  Solver sv(M, S);
+  sv.vx[1] = std::nan("");
+  std::string msg;
+  try {
+    sv.step();
+  } catch (const SolverError& e) {
+    msg = e.what();
+  }
+  INFO(msg);
+  CHECK_THAT(msg, Catch::Contains("node 1") && Catch::Contains("non-finite velocity"));
+  CHECK(sv.nstep == 1);
+}
+
+TEST_CASE("a free mesh node that is no triangle's vertex is refused", "[robustness][unit]") {
+  mesh::Mesh M;
+  auto S = test::bodies_scene();
+  test::add_single_element(M, S);
+  M.x.push_back(2e-3); // node 3: in the body's node set, in no triangle, so massless
+  M.y.push_back(0);
+  M.node_sets["t.all"].push_back(3);
+  std::string msg;
+  try {
+    Solver sv(M, S);
+  } catch (const std::runtime_error& e) {
+    msg = e.what();
+  }
+  INFO(msg);
+  CHECK_THAT(msg, Catch::Contains("node 3") && Catch::Contains("vertex of no triangle"));
 }

@@ -9,6 +9,7 @@
 // Units: SI, per unit thickness (N/m, Pa, J/m).
 #pragma once
 
+#include <cassert>
 #include <cmath>
 
 namespace gouge::solver {
@@ -45,6 +46,7 @@ struct CstOut {
 /// velocities; mu, lam: Lame constants [Pa]; ks: viscosity [Pa s].
 inline void cst_eval(const double x[3], const double y[3], const double vx[3], const double vy[3],
                      const CstRef& r, double mu, double lam, double ks, CstOut& o) {
+  assert(r.area > 0 && "the reference comes from cst_reference, which refuses det <= 0");
   const double a = x[1] - x[0], b = x[2] - x[0], c = y[1] - y[0], d = y[2] - y[0];
   // F = Ds Dm^-1
   const double F00 = a * r.dinv[0] + b * r.dinv[2], F01 = a * r.dinv[1] + b * r.dinv[3];
@@ -97,6 +99,7 @@ inline void cst_eval(const double x[3], const double y[3], const double vx[3], c
 /// Strain energy of the element [J/m]: A0 (mu/2 (tr B - 2 - 2 ln J) + lam/2 ln^2 J).
 inline double cst_energy(const double x[3], const double y[3], const CstRef& r, double mu,
                          double lam) {
+  assert(r.area > 0);
   const double a = x[1] - x[0], b = x[2] - x[0], c = y[1] - y[0], d = y[2] - y[0];
   const double F00 = a * r.dinv[0] + b * r.dinv[2], F01 = a * r.dinv[1] + b * r.dinv[3];
   const double F10 = c * r.dinv[0] + d * r.dinv[2], F11 = c * r.dinv[1] + d * r.dinv[3];

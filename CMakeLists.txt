@@ -13,8 +13,16 @@ endif()
 # could differ between code paths.
 add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
 
+# Debug builds check: assert() is on (no NDEBUG) and libstdc++ checks every
+# std::vector/array index (_GLIBCXX_ASSERTIONS; no ABI change, unlike
+# _GLIBCXX_DEBUG, so the Debian libraries still link). Release is unchanged.
+add_compile_definitions($<$<CONFIG:Debug>:_GLIBCXX_ASSERTIONS>)
+
 # Sanitizers (`./run sanitize` builds build-asan/ with address,undefined):
-# every error aborts the process, so a test that trips one fails.
+# every error aborts the process, so a test that trips one fails. gcc's
+# "undefined" leaves out float-divide-by-zero, and so do we: IEEE 754 defines
+# it (inf or NaN), and a non-finite state is the solver's to detect and report
+# as a blow-up, not an error in itself. libgomp runs unchanged under ASan.
 set(GOUGE_SANITIZE "" CACHE STRING
   "comma-separated -fsanitize= list for every target, e.g. address,undefined (empty = off)")
 if(GOUGE_SANITIZE)

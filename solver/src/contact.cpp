@@ -344,8 +344,18 @@ void BroadPhase::find(const std::vector<int32_t>& elems, const std::vector<int32
     xmin = std::min(xmin, cxm);
     xmax = std::max(xmax, cxm);
   }
-  const double cell = wmax * 1.0000001;
   const bool per = period > 0;
+  // Any cell at least as wide as the widest box finds the same pairs. One
+  // element far from the rest (a grain flung off) would make a grid of that
+  // width arbitrarily large, and its cell counts overflow int: widen the cells
+  // until the grid holds at most about 4 cells per element.
+  double cell = wmax * 1.0000001;
+  {
+    const double span_x = per ? period : xmax - xmin, span_y = ymax - ymin,
+                 max_cells = 4.0 * double(n) + 64;
+    while (cell > 0 && (span_x / cell + 1) * (span_y / cell + 1) > max_cells)
+      cell *= 2;
+  }
   int nx, ny;
   double x0 = xmin;
   if (per) {

@@ -314,3 +314,20 @@ TEST_CASE("runs are bitwise identical on rerun and across thread counts", "[dete
   CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
   CHECK(std::memcmp(a.data(), c.data(), a.size() * sizeof(double)) == 0);
 }
+
+TEST_CASE("broad phase stays small when one pair lies far from the other", "[contact][unit]") {
+  // Two touching pairs 1 km apart in x and y, boxes of about 1 mm: a grid of
+  // box-wide cells would need some 1e12 of them.
+  const double x[] = {0,   1e-3,       0,   0.5e-3,       1.5e-3,       0.5e-3,
+                      1e3, 1e3 + 1e-3, 1e3, 1e3 + 0.5e-3, 1e3 + 1.5e-3, 1e3 + 0.5e-3};
+  const double y[] = {0, 0, 1e-3, 0, 0, 1e-3, 1e3, 1e3, 1e3 + 1e-3, 1e3, 1e3, 1e3 + 1e-3};
+  const int32_t tri[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
+  const std::vector<int32_t> elems = {0, 1, 2, 3}, group = {0, 1, 2, 3};
+  BroadPhase bp;
+  std::vector<int32_t> pa, pb;
+  std::vector<double> shift;
+  bp.find(elems, group, tri, x, y, 1e-4, 0, pa, pb, shift);
+  CHECK(pa == std::vector<int32_t>{0, 2});
+  CHECK(pb == std::vector<int32_t>{1, 3});
+  CHECK(bp.cell_start.size() <= 4 * elems.size() + 64 + 1);
+}

@@ -196,3 +196,16 @@ TEST_CASE("render: a headless PNG of the chain fabric and of sigma1", "[postproc
   p.field = "nonsense";
   CHECK_THROWS_AS(render_frame(m, f, p, d + "/x.png"), InputError);
 }
+
+TEST_CASE("io: frames.h5 whose connectivity names a missing node is refused", "[postproc][io]") {
+  const std::string d = out_dir("frames-bad-tri");
+  synth::Lattice L = synth::lattice(6, 3, 1e-3, 0.1e6);
+  FrameMesh m;
+  Frame f;
+  synth::lattice_frames(L, m, f);
+  m.tri[4] = int32_t(m.nn); // one past the last node: export and render would read past x0
+  write_frames_h5(d + "/frames.h5", m, {f});
+  CHECK_THROWS_AS(FramesFile(d + "/frames.h5"), InputError);
+  CHECK_THROWS_WITH(FramesFile(d + "/frames.h5"),
+                    Catch::Contains("/mesh/tri row 1") && Catch::Contains("the file is corrupt"));
+}

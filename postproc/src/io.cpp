@@ -260,15 +260,15 @@ FramesFile::FramesFile(const std::string& path) : path_(path) {
   read_ds(f, "/mesh/x0", mesh_.x0, r, c);
   read_ds(f, "/mesh/y0", mesh_.y0, r2, c2);
   mesh_.nn = std::min(mesh_.x0.size(), mesh_.y0.size());
-  // Every reader indexes nodes through /mesh/tri: an index outside the node
-  // arrays (a corrupted file) would read out of bounds, so it is refused here.
-  for (std::size_t k = 0; k < mesh_.tri.size(); ++k)
-    if (mesh_.tri[k] < 0 || std::size_t(mesh_.tri[k]) >= mesh_.nn) {
+  // Every consumer (export, render, chains) indexes nodes through tri unchecked.
+  for (std::size_t q = 0; q < mesh_.tri.size(); ++q)
+    if (mesh_.tri[q] < 0 || std::size_t(mesh_.tri[q]) >= mesh_.nn) {
       H5Fclose(f);
       file_ = -1;
-      throw InputError("'" + path + "': /mesh/tri refers to node " + std::to_string(mesh_.tri[k]) +
-                       " but /mesh/x0 and /mesh/y0 hold " + std::to_string(mesh_.nn) +
-                       " nodes (corrupted file?)");
+      throw InputError("'" + path + "': /mesh/tri row " + std::to_string(q / 3) +
+                       " refers to node " + std::to_string(mesh_.tri[q]) +
+                       ", but /mesh/x0 and /mesh/y0 hold " + std::to_string(mesh_.nn) +
+                       " nodes; the file is corrupt");
     }
   if (!read_ds(f, "/mesh/body", mesh_.body, r, c) || mesh_.body.size() != mesh_.ne)
     mesh_.body.assign(mesh_.ne, 0);

@@ -80,7 +80,7 @@ if(GOUGE_CLANG_FORMAT)
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
     COMMENT "clang-format over the tracked sources")
   add_custom_target(format-check
-    COMMAND sh ${CMAKE_SOURCE_DIR}/tests/format_check.sh ${GOUGE_CLANG_FORMAT}
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/format_check.sh ${GOUGE_CLANG_FORMAT}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
     COMMENT "format-check: tracked sources against .clang-format")
 endif()

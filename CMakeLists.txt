@@ -17,6 +17,20 @@ add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
 # every error aborts the process, so a test that trips one fails.
 set(GOUGE_SANITIZE "" CACHE STRING
   "comma-separated -fsanitize= list for every target, e.g. address,undefined (empty = off)")
+
+# libFuzzer targets of tests/fuzz (`./run fuzz SECONDS` builds build-fuzz/
+# with this on): clang only, and every library instrumented for the fuzzer
+# and for address,undefined unless GOUGE_SANITIZE says otherwise.
+option(GOUGE_FUZZ "build the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(GOUGE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GOUGE_FUZZ=ON needs clang (CC=clang CXX=clang++): libFuzzer is part of "
+      "clang; this is ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  if(NOT GOUGE_SANITIZE)
+    set(GOUGE_SANITIZE "fuzzer-no-link,address,undefined")
+  endif()
+endif()
 if(GOUGE_SANITIZE)
   add_compile_options(-fsanitize=${GOUGE_SANITIZE} -fno-sanitize-recover=all
     -fno-omit-frame-pointer)
@@ -61,6 +75,8 @@ add_subdirectory(bench)
 
 if(BUILD_TESTING)
   add_subdirectory(tests)
+elseif(GOUGE_FUZZ)
+  add_subdirectory(tests/fuzz ${CMAKE_BINARY_DIR}/fuzz)
 endif()
 
 # Formatting: `format` rewrites the tracked sources in place; `format-check`

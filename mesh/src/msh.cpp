@@ -296,6 +296,14 @@ struct Lexer {
     if (!(s >> v)) fail(std::string("expected ") + what);
     return v;
   }
+  // A count of records that follow. Read signed: an unsigned read turns "-3"
+  // into 2^64 - 3. Nothing is allocated from a count; records are stored as
+  // they are read, so a wrong count ends in "unexpected end of file".
+  std::size_t count(std::istringstream& s, const char* what) {
+    const int64_t v = get<int64_t>(s, what);
+    if (v < 0) fail(std::string(what) + " " + std::to_string(v) + " is negative");
+    return std::size_t(v);
+  }
 };
 
 } // namespace
@@ -303,6 +311,10 @@ struct Lexer {
 Mesh read_msh(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open mesh file \"" + path + "\"");
+  return read_msh(in, path);
+}
+
+Mesh read_msh(std::istream& in, const std::string& path) {
   Lexer L{in, path, 0, {}};
   Mesh m;
   std::map<std::pair<int, int>, std::string> phys_name; // (dim, tag) -> name
@@ -343,8 +355,8 @@ Mesh read_msh(const std::string& path) {
       if (L.next_line() != "$EndPhysicalNames") L.fail("expected $EndPhysicalNames");
     } else if (s == "$Entities") {
       auto& r = L.rec();
-      std::size_t np = L.get<std::size_t>(r, "points"), nc = L.get<std::size_t>(r, "curves"),
-                  ns = L.get<std::size_t>(r, "surfaces"), nv = L.get<std::size_t>(r, "volumes");
+      std::size_t np = L.count(r, "points"), nc = L.count(r, "curves"), ns = L.count(r, "surfaces"),
+                  nv = L.count(r, "volumes");
       auto read_ent = [&](int dim) {
         auto& e = L.rec();
         int tag = L.get<int>(e, "entity tag");
@@ -366,46 +378,60 @@ Mesh read_msh(const std::string& path) {
       if (nv) L.fail("volume entities are not supported in a 2-D gouge mesh");
       if (L.next_line() != "$EndEntities") L.fail("expected $EndEntities");
     } else if (s == "$Nodes") {
+      if (saw_nodes) L.fail("a second $Nodes section");
       auto& r = L.rec();
-      std::size_t nb = L.get<std::size_t>(r, "blocks"), nn = L.get<std::size_t>(r, "nodes");
-      m.x.assign(nn, 0);
-      m.y.assign(nn, 0);
-      std::size_t filled = 0;
+      std::size_t nb = L.count(r, "blocks"), nn = L.count(r, "nodes");
+      // Node indices are int32 everywhere downstream.
+      if (nn > std::size_t(std::numeric_limits<int32_t>::max()))
+        L.fail("node count " + std::to_string(nn) + " exceeds the int32 range of node indices");
+      // Coordinates are kept as read and placed once the header's count is
+      // confirmed, so that a count the file does not hold allocates nothing.
+      std::vector<std::array<double, 2>> xy;
+      std::vector<int64_t> order;
       for (std::size_t b = 0; b < nb; ++b) {
         auto& h = L.rec();
         L.get<int>(h, "entity dim");
         L.get<int>(h, "entity tag");
         if (L.get<int>(h, "parametric flag") != 0) L.fail("parametric nodes are not supported");
-        std::size_t k = L.get<std::size_t>(h, "node count");
-        std::vector<int64_t> tags(k);
-        for (auto& t : tags) {
+        std::size_t k = L.count(h, "node count");
+        std::vector<int64_t> tags;
+        for (std::size_t i = 0; i < k; ++i) {
           auto& tr = L.rec();
-          t = L.get<int64_t>(tr, "node tag");
+          const int64_t t = L.get<int64_t>(tr, "node tag");
+          if (t < 1 || std::size_t(t) > nn)
+            L.fail("node tag " + std::to_string(t) + " outside 1.." + std::to_string(nn) +
+                   " (gouge meshes use dense tags)");
+          if (!tag_to_index.emplace(t, int32_t(t - 1)).second)
+            L.fail("node tag " + std::to_string(t) + " appears twice");
+          tags.push_back(t);
         }
         for (auto t : tags) {
           auto& cr = L.rec();
           double x = L.get<double>(cr, "x"), y = L.get<double>(cr, "y");
           if (!std::isfinite(x) || !std::isfinite(y)) L.fail("non-finite node coordinate");
-          if (t < 1 || std::size_t(t) > nn)
-            L.fail("node tag " + std::to_string(t) + " outside 1.." + std::to_string(nn) +
-                   " (gouge meshes use dense tags)");
-          m.x[t - 1] = x, m.y[t - 1] = y;
-          tag_to_index[t] = int32_t(t - 1);
-          ++filled;
+          xy.push_back({x, y});
+          order.push_back(t);
         }
       }
-      if (filled != nn) L.fail("node count does not match the header");
+      if (order.size() != nn)
+        L.fail("the header declares " + std::to_string(nn) + " nodes but the blocks hold " +
+               std::to_string(order.size()));
+      m.x.assign(nn, 0);
+      m.y.assign(nn, 0);
+      for (std::size_t i = 0; i < nn; ++i)
+        m.x[order[i] - 1] = xy[i][0], m.y[order[i] - 1] = xy[i][1];
       if (L.next_line() != "$EndNodes") L.fail("expected $EndNodes");
       saw_nodes = true;
     } else if (s == "$Elements") {
+      if (saw_elements) L.fail("a second $Elements section");
       auto& r = L.rec();
-      std::size_t nb = L.get<std::size_t>(r, "blocks");
+      std::size_t nb = L.count(r, "blocks");
       for (std::size_t b = 0; b < nb; ++b) {
         auto& h = L.rec();
         int dim = L.get<int>(h, "entity dim");
         int tag = L.get<int>(h, "entity tag");
         int type = L.get<int>(h, "element type");
-        std::size_t k = L.get<std::size_t>(h, "element count");
+        std::size_t k = L.count(h, "element count");
         int nv = type == 15 ? 1 : type == 1 ? 2 : type == 2 ? 3 : -1;
         if (nv < 0)
           L.fail("element type " + std::to_string(type) +
@@ -447,20 +473,29 @@ Mesh read_msh(const std::string& path) {
       saw_elements = true;
     } else if (s == "$Periodic") {
       auto& r = L.rec();
-      std::size_t nl = L.get<std::size_t>(r, "links");
+      std::size_t nl = L.count(r, "links");
       for (std::size_t i = 0; i < nl; ++i) {
         L.rec();
         auto& a = L.rec();
         int na = L.get<int>(a, "affine count");
+        // MSH 4.1: no affine transform, or a 4 x 4 matrix.
+        if (na != 0 && na != 16)
+          L.fail("affine count " + std::to_string(na) + " (allowed: 0 or 16)");
         std::vector<double> aff(na);
         for (auto& v : aff)
           v = L.get<double>(a, "affine value");
         if (na == 16) period = aff[3];
         auto& c = L.rec();
-        std::size_t np = L.get<std::size_t>(c, "pair count");
+        std::size_t np = L.count(c, "pair count");
         for (std::size_t j = 0; j < np; ++j) {
           auto& pr = L.rec();
           int64_t a1 = L.get<int64_t>(pr, "node"), a2 = L.get<int64_t>(pr, "master node");
+          // Checked here, where the line is known: after the loop the tags
+          // are looked up without a check.
+          for (int64_t t : {a1, a2})
+            if (!tag_to_index.count(t))
+              L.fail("periodic link refers to unknown node " + std::to_string(t) +
+                     " ($Periodic must follow $Nodes)");
           periodic_raw.push_back({a1, a2});
         }
       }

@@ -30,11 +30,14 @@ bool exists(hid_t f, const std::string& name) {
   }
 }
 
-// Reads a 1-D or 2-D dataset as doubles or int32 (converted by HDF5). Returns
-// false if absent or unreadable; rows/cols get its shape (cols 1 for 1-D).
+// Reads a dataset of rank 1 .. max_rank as doubles or int32 (converted by
+// HDF5). Returns false if absent, of another rank, or unreadable (a string,
+// say); rows/cols get its shape (cols 1 for 1-D). A series (max_rank 1) of
+// another rank would otherwise be flattened into a longer series, and a 2-D
+// table with 0 columns would pass for rows of nothing.
 template <class T>
 bool read_ds(hid_t f, const std::string& name, std::vector<T>& out, std::size_t& rows,
-             std::size_t& cols) {
+             std::size_t& cols, int max_rank = 1) {
   rows = cols = 0;
   out.clear();
   if (!exists(f, name)) return false;
@@ -43,7 +46,8 @@ bool read_ds(hid_t f, const std::string& name, std::vector<T>& out, std::size_t&
   hid_t sp = H5Dget_space(d);
   const int rank = H5Sget_simple_extent_ndims(sp);
   hsize_t dims[2] = {0, 1};
-  bool ok = rank >= 1 && rank <= 2 && H5Sget_simple_extent_dims(sp, dims, nullptr) >= 0;
+  bool ok = rank >= 1 && rank <= max_rank && H5Sget_simple_extent_dims(sp, dims, nullptr) >= 0 &&
+            (rank == 1 || dims[1] > 0 || dims[0] == 0);
   if (rank == 1) dims[1] = 1;
   if (ok) {
     rows = dims[0];
@@ -63,12 +67,54 @@ bool read_ds(hid_t f, const std::string& name, std::vector<T>& out, std::size_t&
   return ok;
 }
 
+// True if attribute `a` holds exactly one value: H5Aread writes every element
+// of its dataspace, and the buffers below have room for one.
+bool single_value(hid_t a) {
+  hid_t sp = H5Aget_space(a);
+  const hssize_t n = sp >= 0 ? H5Sget_simple_extent_npoints(sp) : -1;
+  if (sp >= 0) H5Sclose(sp);
+  return n == 1;
+}
+
+// A string attribute, "" if absent or not a single string.
+// For messages: what a dataset that read_ds refused actually is ("" when it
+// is absent), e.g. " (it is 3-D, 2 x 2 x 2, HDF5 type class 3)".
+std::string what_is(hid_t f, const std::string& name) {
+  if (!exists(f, name)) return "";
+  hid_t d = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
+  if (d < 0) return " (present but cannot be opened)";
+  hid_t sp = H5Dget_space(d), t = H5Dget_type(d);
+  const int rank = H5Sget_simple_extent_ndims(sp);
+  std::string s = " (it is ";
+  if (rank >= 0 && rank <= H5S_MAX_RANK) {
+    std::vector<hsize_t> dims(std::size_t(rank) + 1, 0);
+    H5Sget_simple_extent_dims(sp, dims.data(), nullptr);
+    s += rank == 0 ? "a scalar" : std::to_string(rank) + "-D,";
+    for (int k = 0; k < rank; ++k)
+      s += (k ? " x " : " ") + std::to_string(dims[std::size_t(k)]);
+  }
+  const H5T_class_t c = H5Tget_class(t);
+  s += c == H5T_STRING    ? ", of strings"
+       : c == H5T_INTEGER ? ", of integers"
+       : c == H5T_FLOAT   ? ", of floats"
+                          : ", of a non-numeric type";
+  s += ")";
+  H5Tclose(t);
+  H5Sclose(sp);
+  H5Dclose(d);
+  return s;
+}
+
 std::string read_str_attr(hid_t f, const char* name) {
   if (H5Aexists(f, name) <= 0) return "";
   hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+  if (a < 0) return "";
   hid_t t = H5Aget_type(a);
   std::string s;
-  if (H5Tget_class(t) == H5T_STRING && H5Tis_variable_str(t) > 0) {
+  if (!single_value(a)) {
+    // Not the solver's layout; an empty scene falls back to the defaults
+    // with a warning.
+  } else if (H5Tget_class(t) == H5T_STRING && H5Tis_variable_str(t) > 0) {
     // Variable-length (h5py's default for str attributes).
     hid_t mt = H5Tcopy(H5T_C_S1);
     H5Tset_size(mt, H5T_VARIABLE);
@@ -90,11 +136,13 @@ std::string read_str_attr(hid_t f, const char* name) {
   return s;
 }
 
+// A numeric attribute, `dflt` if absent or not a single number.
 double read_num_attr(hid_t f, const char* name, double dflt) {
   if (H5Aexists(f, name) <= 0) return dflt;
   hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+  if (a < 0) return dflt;
   double v = dflt;
-  if (H5Aread(a, H5T_NATIVE_DOUBLE, &v) < 0) v = dflt;
+  if (!single_value(a) || H5Aread(a, H5T_NATIVE_DOUBLE, &v) < 0) v = dflt;
   H5Aclose(a);
   return v;
 }
@@ -121,9 +169,10 @@ SensorData read_sensors(const std::string& path, std::size_t expected) {
   } closer{f};
   std::size_t r, c;
   if (!read_ds(f, "/time", s.time, r, c) || r == 0)
-    throw InputError(
-        "'" + path +
-        "' holds no samples (/time missing or empty): the run stopped before its first sample");
+    throw InputError("'" + path +
+                     "' holds no samples (/time missing or empty, expected a 1-D array of "
+                     "sample times" +
+                     what_is(f, "/time") + "): the run stopped before its first sample?");
   std::size_t nt = r;
   // 1-D series; a missing one stays empty (and is reported).
   struct S1 {
@@ -140,13 +189,18 @@ SensorData read_sensors(const std::string& path, std::size_t expected) {
                     {"/layer_thickness", &s.layer_thickness, false}};
   for (const auto& q : one) {
     if (!read_ds(f, q.name, *q.v, r, c)) {
-      s.warnings.push_back(std::string(q.name) + " missing");
+      const std::string is = what_is(f, q.name);
       if (q.needed)
-        throw InputError("'" + path + "' has no " + q.name + " (not a gouge-scene run?)");
+        throw InputError(
+            "'" + path + "' has no " + q.name +
+            (is.empty() ? " (not a gouge-scene run?)" : " usable as a 1-D numeric series" + is));
+      s.warnings.push_back(std::string(q.name) +
+                           (is.empty() ? " missing" : " ignored: not a 1-D numeric series" + is));
       continue;
     }
     nt = std::min(nt, r);
   }
+
   struct S2 {
     const char* name;
     std::vector<double>* v;
@@ -159,16 +213,25 @@ SensorData read_sensors(const std::string& path, std::size_t expected) {
                     {"/farfield/vx", &s.ff_vx, &s.nff},    {"/farfield/vy", &s.ff_vy, &w}};
   std::map<std::string, std::size_t> width;
   for (const auto& q : two) {
-    if (!read_ds(f, q.name, *q.v, r, c)) {
+    if (!read_ds(f, q.name, *q.v, r, c, 2)) {
+      const std::string is = what_is(f, q.name);
       if (std::string(q.name).rfind("/farfield", 0) != 0)
-        throw InputError("'" + path + "' has no " + q.name);
-      s.warnings.push_back(std::string(q.name) + " missing (no far-field sensors)");
+        throw InputError("'" + path + "' has no " + q.name +
+                         (is.empty() ? "" : " usable as a numeric table (samples x sensors)" + is));
+      s.warnings.push_back(std::string(q.name) +
+                           (is.empty() ? " missing (no far-field sensors)"
+                                       : " ignored: not a numeric table (samples x sensors)" + is));
       continue;
     }
     *q.width = c;
     width[q.name] = c;
     nt = std::min(nt, r);
   }
+  if (nt == 0)
+    throw InputError("'" + path +
+                     "' holds no complete sample: a series or sensor table has no rows");
+  if (ntop == 0)
+    throw InputError("'" + path + "': /sensors/top/vx has no columns (no sensor pairs)");
   if (ntop != nbot)
     throw InputError("sensor count mismatch in '" + path + "': " + std::to_string(ntop) +
                      " top sensors but " + std::to_string(nbot) + " bottom sensors");
@@ -213,7 +276,7 @@ FramesFile::FramesFile(const std::string& path) : path_(path) {
   hid_t f = open_read(path, "frame file");
   file_ = f;
   std::size_t r, c, r2, c2;
-  if (!read_ds(f, "/mesh/tri", mesh_.tri, r, c) || c != 3) {
+  if (!read_ds(f, "/mesh/tri", mesh_.tri, r, c, 2) || c != 3) {
     H5Fclose(f);
     file_ = -1;
     throw InputError("'" + path +
@@ -228,6 +291,22 @@ FramesFile::FramesFile(const std::string& path) : path_(path) {
     mesh_.body.assign(mesh_.ne, 0);
   if (!read_ds(f, "/mesh/particle", mesh_.particle, r, c) || mesh_.particle.size() != mesh_.ne)
     mesh_.particle.assign(mesh_.ne, -1);
+  // Every consumer indexes nodes and bodies through these arrays unchecked.
+  std::string bad;
+  for (std::size_t k = 0; k < mesh_.tri.size() && bad.empty(); ++k)
+    if (mesh_.tri[k] < 0 || std::size_t(mesh_.tri[k]) >= mesh_.nn)
+      bad = "/mesh/tri[" + std::to_string(k / 3) + "] refers to node " +
+            std::to_string(mesh_.tri[k]) + ", outside 0.." + std::to_string(mesh_.nn) +
+            " - 1 (the nodes of /mesh/x0 and /mesh/y0)";
+  for (std::size_t e = 0; e < mesh_.ne && bad.empty(); ++e)
+    if (mesh_.body[e] < 0 || std::size_t(mesh_.body[e]) >= mesh_.ne)
+      bad = "/mesh/body[" + std::to_string(e) + "] = " + std::to_string(mesh_.body[e]) +
+            " is not a body index (0 .. number of elements - 1)";
+  if (!bad.empty()) {
+    H5Fclose(f);
+    file_ = -1;
+    throw InputError("'" + path + "': " + bad);
+  }
   scene_ = read_str_attr(f, "scene");
   std::vector<double> ft;
   read_ds(f, "/frame_time", ft, r, c);
@@ -304,11 +383,26 @@ Frame FramesFile::read(std::size_t i) const {
     if (!read_ds(f, G + q.n, *q.v, r, c) && q.v != &fr.contact_ft && q.v != &fr.contact_nx &&
         q.v != &fr.contact_ny)
       throw std::runtime_error("cannot read " + G + q.n + " from '" + path_ + "'");
-  read_ds(f, G + "/contacts/pair", fr.contact_pair, r, c);
+  read_ds(f, G + "/contacts/pair", fr.contact_pair, r, c, 2);
   read_ds(f, G + "/contacts/sliding", fr.contact_sliding, r, c);
-  if (fr.contact_pair.size() != 2 * fr.contact_fn.size())
-    throw std::runtime_error(G + "/contacts: pair and normal_force sizes differ in '" + path_ +
-                             "'");
+  const std::size_t nc = fr.contact_fn.size();
+  if (fr.contact_pair.size() != 2 * nc)
+    throw InputError(G + "/contacts: pair (" + std::to_string(fr.contact_pair.size()) +
+                     " values) is not 2 x normal_force (" + std::to_string(nc) + ") in '" + path_ +
+                     "'");
+  // The analyses index elements and contacts through these unchecked.
+  for (std::size_t k = 0; k < fr.contact_pair.size(); ++k)
+    if (fr.contact_pair[k] < 0 || std::size_t(fr.contact_pair[k]) >= mesh_.ne)
+      throw InputError(G + "/contacts/pair row " + std::to_string(k / 2) + " refers to element " +
+                       std::to_string(fr.contact_pair[k]) + ", outside 0.." +
+                       std::to_string(mesh_.ne) + " - 1, in '" + path_ + "'");
+  for (const auto& [n, size] : {std::pair{"tangential_force", fr.contact_ft.size()},
+                                {"nx", fr.contact_nx.size()},
+                                {"ny", fr.contact_ny.size()},
+                                {"sliding", fr.contact_sliding.size()}})
+    if (size != 0 && size != nc)
+      throw InputError(G + "/contacts/" + n + " has " + std::to_string(size) + " values for " +
+                       std::to_string(nc) + " contacts in '" + path_ + "'");
   return fr;
 }
 

@@ -3,6 +3,7 @@
 
 #include "gouge/mesh/mesh.hpp"
 
+#include <iosfwd>
 #include <string>
 
 namespace gouge::mesh {
@@ -15,6 +16,8 @@ void write_msh(const Mesh& m, const std::string& path);
 /// Reads a file written by write_msh (or any MSH 4.1 ASCII file with the same
 /// physical-group names). Throws std::runtime_error naming file and line.
 Mesh read_msh(const std::string& path);
+/// Same, from a stream; `name` stands for the file in messages.
+Mesh read_msh(std::istream& in, const std::string& name);
 
 /// Writes a VTK XML unstructured grid with cell data body, material, particle.
 void write_vtu(const Mesh& m, const std::string& path);

@@ -286,12 +286,14 @@ void validate_gouge(Reader& r) {
   if (se.count > 0) {
     double half = 0.5 * (se.count - 1) * se.spacing;
     double x0 = se.center - half, x1 = se.center + half;
-    long fit = long(std::floor(g.layer_length / se.spacing + 1e-9)) + (g.periodic ? 0 : 1);
-    if (se.count > fit)
+    // In double: L / spacing reaches 1e44 for the smallest spacings the
+    // range allows, far beyond any integer type.
+    const double fit = std::floor(g.layer_length / se.spacing + 1e-9) + (g.periodic ? 0 : 1);
+    if (double(se.count) > fit) // then fit < count, so it prints as an integer
       fail(where("sensors.count"), std::to_string(se.count) + " sensors at " + num(se.spacing) +
                                        " m spacing do not fit in the layer of length " +
-                                       num(g.layer_length) + " m; at most " + std::to_string(fit) +
-                                       " fit");
+                                       num(g.layer_length) + " m; at most " +
+                                       std::to_string(long(fit)) + " fit");
     if (x0 < -1e-12 || x1 > g.layer_length + 1e-12 || (g.periodic && x1 >= g.layer_length - 1e-12))
       fail(where("sensors.center"), "the sensor window [" + num(x0) + ", " + num(x1) +
                                         "] m leaves the layer [0, " + num(g.layer_length) +

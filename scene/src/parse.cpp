@@ -399,7 +399,7 @@ std::string resolved_text(Scene& s) {
     os << leaf(f.info.key) << " = " << f.show(s) << "\n";
   }
   auto mat = [&](const std::string& name, Material m) {
-    os << "\n[materials." << name << "]\n";
+    os << "\n[materials." << toml_key(name) << "]\n";
     for (auto& f : material_table().fields)
       os << f.info.key << " = " << f.show(m) << "\n";
   };

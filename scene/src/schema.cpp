@@ -9,7 +9,9 @@
 
 #include "gouge/geometry/disk.hpp"
 
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <set>
 #include <sstream>
@@ -188,12 +190,7 @@ void Table<Obj>::text(std::string key, std::string def, std::string help,
     if (!v) bad(w, "expected a string, got " + type_name(n));
     ref(o) = v->get();
   };
-  f.show = [ref](Obj& o) {
-    std::string s = ref(o), out = "\"";
-    for (char c : s)
-      out += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-    return out + "\"";
-  };
+  f.show = [ref](Obj& o) { return toml_quote(ref(o)); };
   fields.push_back(std::move(f));
 }
 
@@ -323,6 +320,37 @@ static std::size_t edit_distance(const std::string& a, const std::string& b) {
     std::swap(prev, cur);
   }
   return prev[b.size()];
+}
+
+std::string toml_quote(const std::string& s) {
+  // TOML forbids raw control characters (but tab) in basic strings; an
+  // unescaped newline in a name made the echoed scene unreadable.
+  std::string out = "\"";
+  for (char c : s) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04X", unsigned(u));
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string toml_key(const std::string& s) {
+  bool bare = !s.empty();
+  for (char c : s)
+    bare = bare && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-');
+  return bare ? s : toml_quote(s);
 }
 
 std::string closest(const std::string& word, const std::vector<std::string>& candidates) {

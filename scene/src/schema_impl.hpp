@@ -25,6 +25,11 @@ struct Where {
 std::string type_name(const toml::node& n);
 /// The candidate nearest to `word`, or "" when none is near enough.
 std::string closest(const std::string& word, const std::vector<std::string>& candidates);
+/// `s` as a TOML basic string, quotes included, with \, " and every control
+/// character escaped, so that the resolved scene parses back to `s`.
+std::string toml_quote(const std::string& s);
+/// `s` as a TOML key: bare when it may be, else quoted.
+std::string toml_key(const std::string& s);
 
 template <class Obj> struct Field {
   ParamInfo info;

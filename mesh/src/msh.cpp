@@ -323,12 +323,24 @@ struct Lexer {
 } // namespace
 
 Mesh read_msh(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw MeshFileError("cannot open mesh file \"" + path + "\"");
-  const std::streamoff size = in.tellg();
-  in.seekg(0);
+  return read_msh(in, path);
+}
+
+Mesh read_msh(std::istream& in, const std::string& path) {
+  // The bytes that remain bound every count (Lexer::count); a stream that
+  // cannot seek is not bounded this way.
+  std::size_t remaining = std::numeric_limits<std::size_t>::max();
+  const std::streampos here = in.tellg();
+  if (here != std::streampos(-1) && in.seekg(0, std::ios::end)) {
+    const std::streamoff end = in.tellg() - here;
+    remaining = end > 0 ? std::size_t(end) : 0;
+    in.seekg(here);
+  }
+  in.clear();
   Lexer L{in, path, 0, {}};
-  L.max_count = size > 0 ? std::size_t(size) : 0;
+  L.max_count = remaining;
   Mesh m;
   std::map<std::pair<int, int>, std::string> phys_name; // (dim, tag) -> name
   std::map<std::pair<int, int>, int> ent_phys;          // (dim, entity) -> physical tag
@@ -394,8 +406,12 @@ Mesh read_msh(const std::string& path) {
       if (nv) L.fail("volume entities are not supported in a 2-D gouge mesh");
       if (L.next_line() != "$EndEntities") L.fail("expected $EndEntities");
     } else if (s == "$Nodes") {
+      if (saw_nodes) L.fail("a second $Nodes section");
       auto& r = L.rec();
       std::size_t nb = L.count(r, "node block count"), nn = L.count(r, "node count");
+      // Node indices are int32 everywhere downstream.
+      if (nn > std::size_t(std::numeric_limits<int32_t>::max()))
+        L.fail("node count " + std::to_string(nn) + " exceeds the int32 range of node indices");
       m.x.assign(nn, 0);
       m.y.assign(nn, 0);
       std::vector<uint8_t> seen(nn, 0);
@@ -428,6 +444,7 @@ Mesh read_msh(const std::string& path) {
       if (L.next_line() != "$EndNodes") L.fail("expected $EndNodes");
       saw_nodes = true;
     } else if (s == "$Elements") {
+      if (saw_elements) L.fail("a second $Elements section");
       auto& r = L.rec();
       std::size_t nb = L.count(r, "element block count");
       for (std::size_t b = 0; b < nb; ++b) {

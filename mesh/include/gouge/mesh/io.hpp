@@ -3,6 +3,7 @@
 
 #include "gouge/mesh/mesh.hpp"
 
+#include <iosfwd>
 #include <stdexcept>
 #include <string>
 
@@ -24,6 +25,8 @@ struct MeshFileError : std::runtime_error {
 /// are checked against the file's size before anything is allocated, so a
 /// corrupted count is an error, not an allocation of terabytes.
 Mesh read_msh(const std::string& path);
+/// Same, from a stream; `name` stands for the file in messages.
+Mesh read_msh(std::istream& in, const std::string& name);
 
 /// Writes a VTK XML unstructured grid with cell data body, material, particle.
 void write_vtu(const Mesh& m, const std::string& path);

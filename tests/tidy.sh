@@ -16,12 +16,15 @@ tidy=$(command -v clang-tidy-14 || command -v clang-tidy) || {
 }
 mapfile -t files < <(git ls-files '*.cpp')
 log=$(mktemp)
+# clang-tidy exits non-zero on a finding (WarningsAsErrors) and on a file it
+# cannot process; xargs then exits 123. Both fail the check.
+rc=0
 printf '%s\n' "${files[@]}" |
-  xargs -P "$jobs" -n 4 "$tidy" -p "$build" --quiet >"$log" 2>/dev/null
+  xargs -P "$jobs" -n 4 "$tidy" -p "$build" --quiet >"$log" 2>&1 || rc=$?
 n=$(grep -c -E ': (warning|error): ' "$log")
-if [ "$n" -gt 0 ]; then
-  grep -E -A3 ': (warning|error): ' "$log"
-  echo "tidy: $n finding(s) in ${#files[@]} files" >&2
+if [ "$rc" -ne 0 ] || [ "$n" -gt 0 ]; then
+  grep -v -E '^[0-9]+ warnings? (and [0-9]+ errors? )?generated\.$|^Suppressed [0-9]+ warnings|^Use -header-filter|^Error while processing' "$log" | head -200
+  echo "tidy: $n finding(s) in ${#files[@]} files (clang-tidy exit status $rc)" >&2
   rm -f "$log"
   exit 1
 fi

@@ -256,25 +256,7 @@ void write_msh(const Mesh& m, const std::string& path) {
     os << "$EndPeriodic\n";
   }
 
-  // Write beside the target and rename: a crash never leaves a truncated
-  // file under the final name.
-  std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write \"" + tmp + "\": " + std::strerror(errno));
-    out << os.str();
-    out.flush();
-    if (!out) {
-      const std::string why = std::strerror(errno);
-      out.close();
-      std::remove(tmp.c_str()); // never leave a truncated file behind
-      throw std::runtime_error("cannot write \"" + path + "\": " + why);
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename \"" + tmp + "\" to \"" + path + "\"");
-  }
+  write_file_atomic(path, os.str());
 }
 
 // ---- reader -------------------------------------------------------------------

@@ -12,26 +12,6 @@ namespace gouge::mesh {
 
 namespace {
 
-void write_text(const std::string& path, const std::string& text) {
-  std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write \"" + tmp + "\": " + std::strerror(errno));
-    out << text;
-    out.flush();
-    if (!out) {
-      const std::string why = std::strerror(errno);
-      out.close();
-      std::remove(tmp.c_str()); // never leave a truncated file behind
-      throw std::runtime_error("cannot write \"" + path + "\": " + why);
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename \"" + tmp + "\" to \"" + path + "\"");
-  }
-}
-
 std::string fmt(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -69,8 +49,8 @@ void write_outputs(const Built& b, const std::string& dir) {
   for (std::size_t i = 0; i < b.disks.size(); ++i)
     packing += std::to_string(i) + "," + fmt(b.disks[i].x) + "," + fmt(b.disks[i].y) + "," +
                fmt(b.disks[i].r) + "\n";
-  write_text(dir + "/sensors.csv", sensors);
-  write_text(dir + "/packing.csv", packing);
+  write_file_atomic(dir + "/sensors.csv", sensors);
+  write_file_atomic(dir + "/packing.csv", packing);
   write_vtu(m, dir + "/mesh.vtu");
   write_msh(m, dir + "/mesh.msh");
 }

@@ -59,33 +59,18 @@ void write_vtu(const Mesh& m, const std::string& path) {
   grid->GetCellData()->AddArray(material);
   grid->GetCellData()->AddArray(particle);
 
-  // VTK writes into memory and this code writes the file: VTK 9.1's writer
-  // crashes (an invalid free in DeletePositionArrays) when its file stream
-  // fails midway, as on a full disk, and reports success when it does not.
+  write_vtu_grid(grid, path);
+}
+
+void write_vtu_grid(vtkUnstructuredGrid* g, const std::string& path) {
   vtkNew<vtkXMLUnstructuredGridWriter> w;
   w->WriteToOutputStringOn();
-  w->SetInputData(grid);
+  w->SetInputData(g);
   w->SetDataModeToBinary(); // inline base64: meshio cannot read raw appended data
   w->SetCompressorTypeToNone();
   if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError)
     throw std::runtime_error("cannot write \"" + path + "\": VTK writer failed");
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write \"" + tmp + "\": " + std::strerror(errno));
-    out << w->GetOutputString();
-    out.flush();
-    if (!out) {
-      const std::string why = std::strerror(errno);
-      out.close();
-      std::remove(tmp.c_str()); // never leave a truncated file behind
-      throw std::runtime_error("cannot write \"" + path + "\": " + why);
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename \"" + tmp + "\" to \"" + path + "\"");
-  }
+  write_file_atomic(path, w->GetOutputString());
 }
 
 } // namespace gouge::mesh

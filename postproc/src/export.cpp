@@ -2,6 +2,8 @@
 #include "gouge/postproc/export.hpp"
 #include "gouge/postproc/run.hpp"
 
+#include "gouge/mesh/io.hpp"
+
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
@@ -18,6 +20,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <sys/stat.h>
 
 namespace gouge::postproc {
@@ -75,64 +78,22 @@ void write_frame_vtu(const FrameMesh& m, const Frame& f, const std::vector<int32
   for (vtkDataArray* a : std::initializer_list<vtkDataArray*>{st, s1, s2, part, body, chain})
     g->GetCellData()->AddArray(a);
 
-  // VTK writes into memory and this code writes the file: VTK 9.1's writer
-  // crashes (an invalid free in DeletePositionArrays) when its file stream
-  // fails midway, as on a full disk, and reports success when it does not.
-  vtkNew<vtkXMLUnstructuredGridWriter> w;
-  w->WriteToOutputStringOn();
-  w->SetInputData(g);
-  w->SetDataModeToBinary(); // inline base64: meshio cannot read raw appended data
-  w->SetCompressorTypeToNone();
-  if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError)
-    throw std::runtime_error("cannot write '" + path + "': VTK writer failed");
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + tmp + "': " + std::strerror(errno));
-    out << w->GetOutputString();
-    out.flush();
-    if (!out) {
-      const std::string why = std::strerror(errno);
-      out.close();
-      std::remove(tmp.c_str()); // never leave a truncated file behind
-      throw std::runtime_error("cannot write '" + path + "': " + why);
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "'");
-  }
+  mesh::write_vtu_grid(g, path); // atomic, and safe on a full disk
 }
 
 void write_pvd(const std::string& path,
                const std::vector<std::pair<double, std::string>>& entries) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp);
-    if (!o) throw std::runtime_error("cannot write '" + path + "'");
-    o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
-         "byte_order=\"LittleEndian\">\n"
-         "  <Collection>\n";
-    char buf[64];
-    for (const auto& [t, f] : entries) {
-      std::snprintf(buf, sizeof buf, "%.17g", t);
-      o << "    <DataSet timestep=\"" << buf << "\" group=\"\" part=\"0\" file=\"" << f << "\"/>\n";
-    }
-    o << "  </Collection>\n</VTKFile>\n";
-    // Flushed before the check: a small file is only written at close, so
-    // without it a full disk would go unnoticed.
-    o.flush();
-    if (!o) {
-      const std::string why = std::strerror(errno);
-      o.close();
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write '" + path + "': " + why);
-    }
+  std::ostringstream o;
+  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
+       "byte_order=\"LittleEndian\">\n"
+       "  <Collection>\n";
+  char buf[64];
+  for (const auto& [t, f] : entries) {
+    std::snprintf(buf, sizeof buf, "%.17g", t);
+    o << "    <DataSet timestep=\"" << buf << "\" group=\"\" part=\"0\" file=\"" << f << "\"/>\n";
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "'");
-  }
+  o << "  </Collection>\n</VTKFile>\n";
+  mesh::write_file_atomic(path, o.str());
 }
 
 ExportSummary export_run(const std::string& dir, const ExportParams& p) {

@@ -19,11 +19,14 @@ if(GOUGE_FUZZ)
     PRIVATE ${src}/geometry/include)
   target_link_libraries(gouge_fuzz_scene PUBLIC tomlplusplus::tomlplusplus)
 
-  add_library(gouge_fuzz_mesh STATIC ${src}/mesh/src/msh.cpp ${src}/mesh/src/quality.cpp)
+  add_library(gouge_fuzz_mesh STATIC ${src}/mesh/src/msh.cpp ${src}/mesh/src/quality.cpp
+    ${src}/mesh/src/atomic.cpp)
   target_include_directories(gouge_fuzz_mesh PUBLIC ${src}/mesh/include)
 
   file(GLOB fuzz_postproc_src CONFIGURE_DEPENDS ${src}/postproc/src/*.cpp)
-  add_library(gouge_fuzz_postproc STATIC ${fuzz_postproc_src})
+  # postproc writes its files through the mesh stage's atomic and VTU writers.
+  add_library(gouge_fuzz_postproc STATIC ${fuzz_postproc_src} ${src}/mesh/src/atomic.cpp
+    ${src}/mesh/src/vtu.cpp)
   target_include_directories(gouge_fuzz_postproc PUBLIC ${src}/postproc/include
     ${src}/mesh/include PRIVATE ${HDF5_INCLUDE_DIRS})
   target_link_libraries(gouge_fuzz_postproc PUBLIC gouge_fuzz_scene

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+class vtkUnstructuredGrid;
+
 namespace gouge::mesh {
 
 /// Writes MSH 4.1 (ASCII) with physical groups, one entity per particle and
@@ -30,5 +32,17 @@ Mesh read_msh(std::istream& in, const std::string& name);
 
 /// Writes a VTK XML unstructured grid with cell data body, material, particle.
 void write_vtu(const Mesh& m, const std::string& path);
+
+/// Writes `bytes` to PATH.tmp, flushes and renames it to PATH, so that a crash
+/// or a full disk never leaves a truncated file under the final name (a failed
+/// write removes PATH.tmp). Throws std::runtime_error naming the file and why.
+void write_file_atomic(const std::string& path, const std::string& bytes);
+
+/// Writes grid `g` as VTK XML (inline base64, uncompressed: what meshio reads)
+/// through write_file_atomic. VTK renders into memory and this code writes
+/// the file, because VTK 9.1's writer crashes (an invalid free in
+/// DeletePositionArrays) when its file stream fails midway, as on a full disk,
+/// and reports success when it does not.
+void write_vtu_grid(vtkUnstructuredGrid* g, const std::string& path);
 
 } // namespace gouge::mesh

@@ -44,7 +44,14 @@ RunSummary Solver::run(const RunOptions& o) {
   // not open at all: it is removed rather than left unreadable under the final
   // name. One that opens says complete = 0.
   const std::string sens_path = o.out_dir + "/sensors.h5", frames_path = o.out_dir + "/frames.h5";
-  auto drop_unreadable = [&]() {
+  // After a failure: close each file on its own (a failure on one still
+  // closes the other; `complete` stays 0), then remove any that no longer opens.
+  auto abandon_files = [&]() {
+    for (H5File* f : {sens.get(), frames.get()})
+      if (f) try {
+          f->close();
+        } catch (...) {
+        }
     for (const std::string& p : {sens_path, frames_path})
       if (access(p.c_str(), F_OK) == 0 && !h5_readable(p)) {
         std::remove(p.c_str());
@@ -81,12 +88,7 @@ RunSummary Solver::run(const RunOptions& o) {
       sens->flush();
       frames->flush();
     } catch (...) {
-      for (H5File* f : {sens.get(), frames.get()})
-        if (f) try {
-            f->close();
-          } catch (...) {
-          }
-      drop_unreadable();
+      abandon_files();
       throw;
     }
   }
@@ -385,18 +387,11 @@ RunSummary Solver::run(const RunOptions& o) {
     close_all(true);
   } catch (...) {
     if (o.progress) std::fprintf(stderr, "\n");
-    // Each file closed on its own, so that a failure on one still closes the
-    // other; `complete` stays 0.
     if (sens) try {
         sens->attr("shear_start_time", t_shear);
       } catch (...) {
       }
-    for (H5File* f : {sens.get(), frames.get()})
-      if (f) try {
-          f->close();
-        } catch (...) {
-        }
-    drop_unreadable();
+    abandon_files();
     throw;
   }
   sum.steps = nstep - steps0;

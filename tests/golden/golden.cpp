@@ -146,10 +146,9 @@ struct Tri2 {
   double cx[3], cy[3], tx[3], ty[3];
 };
 
-// Contactor c standing on its edge, that edge at y = -d (edge to edge).
-Tri2 edge_edge(double d) {
+// Contactor (cx, cy) against the fixed target (kTx, kTy).
+Tri2 against_target(const double cx[3], const double cy[3]) {
   Tri2 g;
-  const double cx[3] = {0.1e-3, 1.1e-3, 0.6e-3}, cy[3] = {-d, -d, 0.8e-3 - d};
   for (int k = 0; k < 3; ++k) {
     g.cx[k] = cx[k];
     g.cy[k] = cy[k];
@@ -159,17 +158,16 @@ Tri2 edge_edge(double d) {
   return g;
 }
 
+// Contactor c standing on its edge, that edge at y = -d (edge to edge).
+Tri2 edge_edge(double d) {
+  const double cx[3] = {0.1e-3, 1.1e-3, 0.6e-3}, cy[3] = {-d, -d, 0.8e-3 - d};
+  return against_target(cx, cy);
+}
+
 // Contactor c standing on a vertex at (0.45 mm, -d) (vertex to edge).
 Tri2 vertex_edge(double d) {
-  Tri2 g;
   const double cx[3] = {0.45e-3, 0.95e-3, -0.05e-3}, cy[3] = {-d, 0.8e-3 - d, 0.8e-3 - d};
-  for (int k = 0; k < 3; ++k) {
-    g.cx[k] = cx[k];
-    g.cy[k] = cy[k];
-    g.tx[k] = kTx[k];
-    g.ty[k] = kTy[k];
-  }
-  return g;
+  return against_target(cx, cy);
 }
 
 // Rotation by th about (0.3 mm, 0.2 mm), then a shift of (2 mm, -1 mm).

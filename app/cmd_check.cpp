@@ -248,16 +248,16 @@ void print_cost(const scene::Scene& s) {
   const bool gouge = s.kind == "gouge";
   // Gouge runs: consolidation may end early, so its cap is an upper bound.
   double t_total = gouge ? s.drive.consolidation_time + s.run.duration : s.run.duration;
-  double steps = t_total / sv.dt;
+  double steps = t_total / sv.dt();
   std::printf("\ntime step and cost (mesh built in memory in %.2f s; nothing written)\n", mesh_s);
-  std::printf("  elements / nodes          %zu / %zu\n", sv.ne, sv.nn);
-  std::printf("  dt                        %.4g s = %.2f x stable estimate %.4g s\n", sv.dt,
-              s.run.dt_safety, sv.dt_stable);
-  std::printf("  dt of the elements alone  %.4g s (critical element %d)\n", sv.dt_element,
-              int(sv.dt_critical_element));
+  std::printf("  elements / nodes          %zu / %zu\n", sv.model().ne, sv.model().nn);
+  std::printf("  dt                        %.4g s = %.2f x stable estimate %.4g s\n", sv.dt(),
+              s.run.dt_safety, sv.model().dt_stable);
+  std::printf("  dt of the elements alone  %.4g s (critical element %d)\n", sv.model().dt_element,
+              int(sv.model().dt_critical_element));
   if (gouge)
     std::printf("  steps                     %.3g (consolidation up to %.3g + shear %.3g)\n", steps,
-                s.drive.consolidation_time / sv.dt, s.run.duration / sv.dt);
+                s.drive.consolidation_time / sv.dt(), s.run.duration / sv.dt());
   else
     std::printf("  steps                     %.3g\n", steps);
   std::printf("  cost                      %.3g s of wall time at %.3g s/step (timed over %ld "

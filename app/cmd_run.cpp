@@ -11,11 +11,34 @@
 
 #include <omp.h>
 
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 namespace gouge::app {
+namespace {
+// SIGINT / SIGTERM stop a run cleanly: the solver polls this flag before each
+// step, flushes and closes its files and reports. The handler lives here, in
+// the application: a library that installs handlers would take them from
+// whatever program links it.
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int s) {
+  g_signal = s;
+}
+struct SignalGuard {
+  void (*old_int)(int), (*old_term)(int);
+  SignalGuard() {
+    g_signal = 0;
+    old_int = std::signal(SIGINT, on_signal);
+    old_term = std::signal(SIGTERM, on_signal);
+  }
+  ~SignalGuard() {
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+  }
+};
+} // namespace
 
 void add_run(CLI::App& app, Action& action) {
   auto* cmd =
@@ -56,7 +79,7 @@ void add_run(CLI::App& app, Action& action) {
       solver::Solver sv(m, s);
       // The step loop goes parallel only above solver.parallel_min elements
       // (below it the barriers cost more than they save; docs/performance.md).
-      const bool serial = sv.ne <= std::size_t(s.solver.parallel_min);
+      const bool serial = sv.model().ne <= std::size_t(s.solver.parallel_min);
       char thr[96];
       if (serial && nt > 1)
         std::snprintf(thr, sizeof thr,
@@ -67,12 +90,14 @@ void add_run(CLI::App& app, Action& action) {
       std::fprintf(stderr,
                    "gouge run: %zu elements, %zu nodes, dt = %.4g s (stable %.4g s, safety %.2f), "
                    "%s, consolidation damping %.3g 1/s\n",
-                   sv.ne, sv.nn, sv.dt, sv.dt_stable, s.run.dt_safety, thr, sv.mass_damping);
+                   sv.model().ne, sv.model().nn, sv.dt(), sv.model().dt_stable, s.run.dt_safety, thr, sv.state().mass_damping);
       solver::RunOptions o;
       o.out_dir = dir;
       o.max_steps = steps;
       o.until = until;
       o.progress = !quiet;
+      const SignalGuard signals;
+      o.interrupt = &g_signal;
       solver::RunSummary r;
       try {
         r = sv.run(o);
@@ -85,7 +110,7 @@ void add_run(CLI::App& app, Action& action) {
       const auto& E = r.energy;
       std::printf("steps %ld, t = %.6g s (shear from %.6g s), wall %.2f s, %.3g element-steps/s\n",
                   r.steps, r.t_end, r.t_shear_start, r.wall_s,
-                  r.wall_s > 0 ? double(r.steps) * double(sv.ne) / r.wall_s : 0);
+                  r.wall_s > 0 ? double(r.steps) * double(sv.model().ne) / r.wall_s : 0);
       std::printf(
           "energy [J/m]: work %.6g = kinetic %.6g + elastic %.6g + contact %.6g + damping %.6g + "
           "friction %.6g; residual %.3g (%.3g %% of work)\n",

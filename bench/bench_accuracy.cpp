@@ -82,9 +82,9 @@ void waves(bool quick) {
           if (std::fabs(S.built.mesh.x[i] - xr[r]) < 1e-9) rec[r].push_back(i);
       std::vector<double> t, v[2];
       const double w0 = now();
-      while (sv.t < s.run.duration) {
+      while (sv.t() < s.run.duration) {
         sv.step();
-        t.push_back(sv.t - 0.5 * sv.dt);
+        t.push_back(sv.t() - 0.5 * sv.dt());
         for (int r = 0; r < 2; ++r) {
           double vx, vy;
           verif::mean_velocity(sv, rec[r], vx, vy);
@@ -97,7 +97,7 @@ void waves(bool quick) {
       const double epl = c_ref * s.loads.at(0).duration / h;
       char set[96];
       std::snprintf(set, sizeof set, "%.0f el/wavelength, dt_safety %.1f", epl, safety);
-      record({"waves_p", set, "P-wave speed [m/s]", safety, 0, 0, double(refine), 0, 0, sv.nstep,
+      record({"waves_p", set, "P-wave speed [m/s]", safety, 0, 0, double(refine), 0, 0, sv.nstep(),
               wall, c, c_ref, std::fabs(c - c_ref) / c_ref});
     }
 }
@@ -117,7 +117,7 @@ void collision(bool quick) {
       const double w0 = now();
       std::string fail;
       try {
-        while (sv.t < s.run.duration)
+        while (sv.t() < s.run.duration)
           sv.step();
       } catch (const std::exception& e) {
         fail = e.what();
@@ -128,7 +128,7 @@ void collision(bool quick) {
       char set[96];
       std::snprintf(set, sizeof set, "alpha %.0f, dt_safety %.2f%s", alpha, safety,
                     fail.empty() ? "" : " (stopped)");
-      record({"collision", set, "total energy [J/m]", safety, alpha, 24, 0, 0, 0, sv.nstep, wall,
+      record({"collision", set, "total energy [J/m]", safety, alpha, 24, 0, 0, 0, sv.nstep(), wall,
               mech, E0, fail.empty() ? std::fabs(mech - E0) / E0 : 1.0});
     }
 }
@@ -157,15 +157,15 @@ void brazilian(bool quick) {
     const double ref = -6 * P / (M_PI * D);
     double acc = 0, cnt = 0;
     const double w0 = now();
-    while (sv.t < s.run.duration) {
+    while (sv.t() < s.run.duration) {
       sv.step();
-      if (sv.t < s.run.duration - 1e-3) continue;
+      if (sv.t() < s.run.duration - 1e-3) continue;
       double a = 0, syy = 0;
       for (int32_t e : els) {
         double st[3];
         verif::element_stress(sv, e, st);
-        syy += sv.ref[e].area * st[1];
-        a += sv.ref[e].area;
+        syy += sv.model().ref[e].area * st[1];
+        a += sv.model().ref[e].area;
       }
       acc += syy / a;
       cnt += 1;
@@ -174,7 +174,7 @@ void brazilian(bool quick) {
     char set[96];
     std::snprintf(set, sizeof set, "%s, %d triangles", pattern, n);
     record({"brazilian", set, "centre sigma_yy [Pa]", s.run.dt_safety, s.contact.penalty_factor,
-            double(n), 0, 0, 0, sv.nstep, wall, v, ref, std::fabs(v - ref) / std::fabs(ref)});
+            double(n), 0, 0, 0, sv.nstep(), wall, v, ref, std::fabs(v - ref) / std::fabs(ref)});
   }
 }
 

@@ -36,19 +36,19 @@ int main() {
   S.bodies[0].velocity = {1.0, 0};
   S.bodies[1].velocity = {-1.0, 0};
   solver::Solver probe(M, S);
-  std::printf("dt_stable = %.4g s, element-only 2/omega_e = %.4g s\n", probe.dt_stable,
-              probe.dt_element);
+  std::printf("dt_stable = %.4g s, element-only 2/omega_e = %.4g s\n", probe.model().dt_stable,
+              probe.model().dt_element);
   std::printf("%-8s %-10s %-12s %s\n", "f", "dt [s]", "E_end/E_0", "result");
   for (double f : {0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0}) {
     solver::SolverParams p;
-    p.dt_override = f * probe.dt_stable;
+    p.dt_override = f * probe.model().dt_stable;
     solver::Solver s(M, S, p);
     const double e0 = s.energies().kinetic;
     const double t_end = 40e-6;
     std::string res = "bounded";
     double ratio = 0;
     try {
-      while (s.t < t_end)
+      while (s.t() < t_end)
         s.step();
       const auto E = s.energies();
       ratio = (E.kinetic + E.elastic + E.contact) / e0;

@@ -536,6 +536,11 @@ const Table<Scene>& scene_table() {
            "tangential spring stiffness over the normal penalty",
            [](Scene& s) -> double& { return s.contact.tangential_ratio; });
     mark(GB);
+    t.text("contact.law", "munjiza",
+           "contact law by name: munjiza = Munjiza potential + critical-fraction normal damping "
+           "+ Coulomb spring (the solver's registry lists the others)",
+           [](Scene& s) -> std::string& { return s.contact.law; });
+    mark(GB);
     t.real("contact.buffer", "-", 0.1, 0, true, 1, false,
            "Verlet skin of the broad phase, as a fraction of the smallest grain radius",
            [](Scene& s) -> double& { return s.contact.buffer; });

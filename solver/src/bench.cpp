@@ -12,22 +12,8 @@
 
 namespace gouge::solver {
 
-template <class T> static std::size_t vb(const std::vector<T>& v) {
-  return v.capacity() * sizeof(T);
-}
-
 std::size_t solver_bytes(const Solver& s) {
-  std::size_t b = 0;
-  b += vb(s.x) + vb(s.y) + vb(s.vx) + vb(s.vy) + vb(s.fx) + vb(s.fy) + vb(s.mass) + vb(s.fext_x) +
-       vb(s.fext_y);
-  b += vb(s.fix) + vb(s.pvx) + vb(s.pvy) + vb(s.slave_of);
-  b += vb(s.tri) + vb(s.ref) + vb(s.emu) + vb(s.elam) + vb(s.eks) + vb(s.erho) + vb(s.eE) +
-       vb(s.exi) + vb(s.eh);
-  b += vb(s.group) + vb(s.side) + vb(s.celems);
-  b += vb(s.pa) + vb(s.pb) + vb(s.pshift) + vb(s.pft) + vb(s.pfn) + vb(s.pnx) + vb(s.pny) +
-       vb(s.ptouch) + vb(s.pslide) + vb(s.plaw) + vb(s.pforce);
-  b += s.private_bytes();
-  return b;
+  return s.bytes();
 }
 
 std::size_t peak_rss_bytes() {
@@ -50,41 +36,37 @@ void consolidate(Solver& sv, double max_time) {
 BenchResult bench_shear(const Solver& base, long steps, int threads) {
   omp_set_num_threads(threads);
   Solver sv(base);
-  sv.prm.parallel_min = 0; // time what the threads really give, at any size
-  sv.timing = Timings{};
-  double pairs = 0, touch = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (long i = 0; i < steps; ++i) {
-    sv.step();
-    pairs += double(sv.pa.size());
-    if ((i & 15) == 0) {
-      std::size_t c = 0;
-      for (auto t : sv.ptouch)
-        c += t;
-      touch += 16.0 * double(c);
-    }
-  }
-  const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  sv.set_parallel_min(0); // time what the threads really give, at any size
+  sv.reset_timings();
+  // The code path of `gouge run`: run() with its sampling, energy checks and
+  // stage logic, only without files and progress output.
+  RunOptions o;
+  o.progress = false;
+  o.max_steps = steps;
+  o.until = 1e300;
+  const RunSummary sum = sv.run(o);
+  const Model& M = sv.model();
   BenchResult r;
   r.threads = threads;
-  r.consolidated_at = base.t;
-  r.steps = steps;
-  r.elements = sv.ne;
-  r.nodes = sv.nn;
-  for (std::size_t e = 0; e < sv.ne; ++e)
-    r.grain_elements += sv.side[e] == 0;
-  r.wall_s = w;
-  r.elem_steps_per_s = double(steps) * double(sv.ne) / w;
-  r.grain_elem_steps_per_s = double(steps) * double(r.grain_elements) / w;
-  r.pairs_per_step = pairs / double(steps);
-  r.touching_per_step = touch / double(steps);
-  r.time = sv.timing;
-  r.bytes_per_element = double(solver_bytes(sv)) / double(sv.ne);
+  r.consolidated_at = base.t();
+  r.steps = sum.steps;
+  r.elements = M.ne;
+  r.nodes = M.nn;
+  for (std::size_t e = 0; e < M.ne; ++e)
+    r.grain_elements += M.role[e] == Role::grain;
+  r.wall_s = sum.wall_s;
+  r.elem_steps_per_s = double(sum.steps) * double(M.ne) / sum.wall_s;
+  r.grain_elem_steps_per_s = double(sum.steps) * double(r.grain_elements) / sum.wall_s;
+  r.pairs_per_step = sum.mean_pairs;
+  r.touching_per_step = sum.mean_touching;
+  r.time = sum.time;
+  r.bytes_per_element = double(solver_bytes(sv)) / double(M.ne);
   return r;
 }
 
 mesh::Mesh tile(const Solver& sv, int k, std::vector<double> state[4]) {
-  const mesh::Mesh& m = sv.mesh;
+  const mesh::Mesh& m = sv.mesh();
+  const State& S = sv.state();
   if (!m.periodic_x || k < 1) throw std::runtime_error("tile() needs a periodic mesh and k >= 1");
   const double L = m.period;
   const std::size_t nn = m.num_nodes(), ne = m.num_triangles();
@@ -101,10 +83,10 @@ mesh::Mesh tile(const Solver& sv, int k, std::vector<double> state[4]) {
     for (std::size_t i = 0; i < nn; ++i) {
       t.x.push_back(m.x[i] + r * L);
       t.y.push_back(m.y[i]);
-      state[0].push_back(sv.x[i] + r * L);
-      state[1].push_back(sv.y[i]);
-      state[2].push_back(sv.vx[i]);
-      state[3].push_back(sv.vy[i]);
+      state[0].push_back(S.x[i] + r * L);
+      state[1].push_back(S.y[i]);
+      state[2].push_back(S.vx[i]);
+      state[3].push_back(S.vy[i]);
     }
     for (std::size_t q = 0; q < 3 * ne; ++q)
       t.tri.push_back(m.tri[q] + int32_t(r * nn));
@@ -128,8 +110,8 @@ void bench_table(const scene::Scene& s, long steps, const std::vector<int>& scal
   const mesh::Built b = mesh::build_mesh(s);
   Solver base(b.mesh, s);
   consolidate(base, max_cons);
-  std::printf("consolidated 1x cell to t = %.4g s (stage %d), dt = %.4g s\n", base.t, base.stage,
-              base.dt);
+  std::printf("consolidated 1x cell to t = %.4g s (stage %d), dt = %.4g s\n", base.t(),
+              base.state().stage, base.dt());
   std::printf("%-6s %-8s %-7s %-7s %-12s %-12s %-9s %-9s %-34s %s\n", "scale", "elements", "disks",
               "threads", "elem-st/s", "grain-el/s", "pairs/st", "touch/st",
               "elements/detect/contact/update %", "B/elem");
@@ -138,11 +120,12 @@ void bench_table(const scene::Scene& s, long steps, const std::vector<int>& scal
     const mesh::Mesh tm = tile(base, k, st);
     scene::Scene sk = s;
     sk.geometry.layer_length *= k;
+    // The tiled pack starts from the consolidated state: its contact list is
+    // built at those positions (not at the reference ones), its energy book
+    // restarts there, and it enters the shear stage as a run does.
     Solver sv(tm, sk);
-    sv.x = st[0];
-    sv.y = st[1];
-    sv.vx = st[2];
-    sv.vy = st[3];
+    sv.set_positions(st[0], st[1]);
+    sv.set_velocities(st[2], st[3]);
     sv.set_stage(1);
     for (int t : threads) {
       const auto r = bench_shear(sv, steps, t);

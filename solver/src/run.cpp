@@ -7,16 +7,11 @@
 
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <memory>
 
 namespace gouge::solver {
 namespace {
-volatile std::sig_atomic_t g_signal = 0;
-extern "C" void on_signal(int s) {
-  g_signal = s;
-}
 double wall() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -28,17 +23,19 @@ double wrap(double v, double L) {
 RunSummary Solver::run(const RunOptions& o) {
   RunSummary sum;
   const double w0 = wall();
-  g_signal = 0;
-  auto old_int = std::signal(SIGINT, on_signal);
-  auto old_term = std::signal(SIGTERM, on_signal);
-  struct Restore {
-    decltype(old_int) a, b;
-    ~Restore() {
-      std::signal(SIGINT, a);
-      std::signal(SIGTERM, b);
-    }
-  } restore{old_int, old_term};
-
+  // The parts under the names the driver uses (read-only but for the schedule).
+  const Model& M = model_;
+  State& S = st_;
+  const std::size_t nn = M.nn, ne = M.ne;
+  const double& t = S.t;
+  const int& stage = S.stage;
+  const long& nstep = S.nstep;
+  const double period = M.period;
+  const bool gouge_kind = M.gouge_kind;
+  const std::vector<double>&x = S.x, &y = S.y, &vx = S.vx, &vy = S.vy, &mass = M.mass;
+  const std::vector<int32_t>& tri = M.tri;
+  const ContactList& C = S.contacts;
+  const mesh::Mesh& mesh = *mesh_;
   std::unique_ptr<H5File> sens, frames;
   // A file HDF5 could not finish (a full disk while writing its metadata) may
   // not open at all: it is removed rather than left unreadable under the final
@@ -73,9 +70,9 @@ RunSummary Solver::run(const RunOptions& o) {
       frames = std::make_unique<H5File>(frames_path);
       frames->attr_i32("complete", 0);
       for (H5File* f : {sens.get(), frames.get()}) {
-        f->attr("scene", scene.resolved_toml);
-        f->attr("dt", dt);
-        f->attr("dt_stable", dt_stable);
+        f->attr("scene", M.scene_toml);
+        f->attr("dt", M.dt);
+        f->attr("dt_stable", M.dt_stable);
         f->attr("solver",
                 std::string("gouge FDEM: neo-Hookean CST, Munjiza potential contact, leapfrog"));
       }
@@ -92,13 +89,22 @@ RunSummary Solver::run(const RunOptions& o) {
       throw;
     }
   }
-  const auto& out = scene.output;
-  const double L = period > 0 ? period : scene.geometry.layer_length;
-  const double H = scene.geometry.layer_thickness;
-  double next_sample = t, next_frame = t, last_flush = wall();
-  long frame_no = 0, nsamples = 0;
+  const double L = period > 0 ? period : M.layer_length;
+  const double H = M.layer_thickness;
+  Schedule& sch = S.schedule;
+  if (!sch.started) { // a fresh run samples and frames from its first step
+    sch.next_sample = t;
+    sch.next_frame = t;
+    sch.started = true;
+  }
+  double& next_sample = sch.next_sample;
+  double& next_frame = sch.next_frame;
+  long& frame_no = sch.frame_no;
+  long& nsamples = sch.nsamples;
+  double last_flush = wall();
   const bool tty = isatty(2);
-  double last_prog = wall(), t_shear = -1;
+  double last_prog = wall();
+  double& t_shear = sch.t_shear;
   int last_pct = -1;
   // Consolidation has settled when the residual motion is small against the
   // motion the drive is about to impose, KE < consolidation_ke * (M V0^2 / 2),
@@ -106,32 +112,32 @@ RunSummary Solver::run(const RunOptions& o) {
   double moving_mass = 0;
   for (double m : mass)
     moving_mass += m;
-  const double v_ref = scene.drive.velocity > 0 ? scene.drive.velocity : 1e-3;
+  const double v_ref = M.drive_velocity > 0 ? M.drive_velocity : 1e-3;
   const double ke_scale = gouge_kind ? 0.5 * moving_mass * v_ref * v_ref : 1;
-  const double fn_target = gouge_kind ? scene.drive.normal_stress * L : 0;
+  const double fn_target = gouge_kind ? M.normal_stress * L : 0;
   // Forces the gouge exerts on each block (index 1 upper, 2 lower), summed
   // over the touching pairs between a grain (side 0) and a block.
   auto interface_forces = [&](double Fx[3], double Fy[3]) {
     for (int i = 0; i < 3; ++i)
       Fx[i] = Fy[i] = 0;
-    for (std::size_t k = 0; k < pa.size(); ++k) {
-      if (!ptouch[k]) continue;
-      const int sa = side[pa[k]], sb = side[pb[k]];
-      const double* f = &pforce[12 * k];
-      if (sa == 0 && (sb == 1 || sb == 2)) {
+    for (std::size_t k = 0; k < C.size(); ++k) {
+      if (!C.touch[k]) continue;
+      const int sa = int(M.role[C.a[k]]), sb = int(M.role[C.b[k]]);
+      const double* f = &C.force[12 * k];
+      if (sa == int(Role::grain) && (sb == 1 || sb == 2)) {
         Fx[sb] += f[6] + f[8] + f[10];
         Fy[sb] += f[7] + f[9] + f[11];
-      } else if (sb == 0 && (sa == 1 || sa == 2)) {
+      } else if (sb == int(Role::grain) && (sa == 1 || sa == 2)) {
         Fx[sa] += f[0] + f[2] + f[4];
         Fy[sa] += f[1] + f[3] + f[5];
       }
     }
   };
-  double last_fn = 0;
+  double& last_fn = sch.last_fn;
   auto end_time = [&]() {
     double e = gouge_kind
-                   ? (t_shear >= 0 ? t_shear : scene.drive.consolidation_time) + scene.run.duration
-                   : scene.run.duration;
+                   ? (t_shear >= 0 ? t_shear : M.consolidation_time) + M.duration
+                   : M.duration;
     if (o.until > 0) e = std::min(e, o.until);
     return e;
   };
@@ -142,9 +148,10 @@ RunSummary Solver::run(const RunOptions& o) {
     const double ti = wall();
     const Energies E = energies();
     const double mech = E.kinetic + E.elastic + E.contact;
-    if (mech > prm.energy_growth_factor * (e0 + acc_boundary_abs) + 1e-12 * e_scale)
+    if (mech > M.prm.energy_growth_factor * (S.book.initial + S.book.boundary_abs) +
+                   1e-12 * M.e_scale)
       throw SolverError("energy grew without work input: stored energy " + std::to_string(mech) +
-                        " J/m exceeds " + std::to_string(prm.energy_growth_factor) +
+                        " J/m exceeds " + std::to_string(M.prm.energy_growth_factor) +
                         " x (initial energy + work done) at t = " + std::to_string(t) + " s; " +
                         cause());
     // Forces on the blocks: the consolidation test needs the normal force even
@@ -183,23 +190,23 @@ RunSummary Solver::run(const RunOptions& o) {
         sens->append(g + "/vy", b.data(), b.size(), true);
         if (with_x) sens->append(g + "/x", c.data(), c.size(), true);
       };
-      rows(sens_top, "/sensors/top", true);
-      rows(sens_bot, "/sensors/bottom", true);
-      rows(farfield, "/farfield", false);
+      rows(M.sens_top, "/sensors/top", true);
+      rows(M.sens_bot, "/sensors/bottom", true);
+      rows(M.farfield, "/farfield", false);
       double yt = 0, yb = 0;
-      for (int32_t i : sens_top)
+      for (int32_t i : M.sens_top)
         yt += y[i];
-      for (int32_t i : sens_bot)
+      for (int32_t i : M.sens_bot)
         yb += y[i];
       double thick = H;
-      if (!sens_top.empty() && !sens_bot.empty())
-        thick = yt / sens_top.size() - yb / sens_bot.size();
+      if (!M.sens_top.empty() && !M.sens_bot.empty())
+        thick = yt / M.sens_top.size() - yb / M.sens_bot.size();
       sens->append("/layer_thickness", thick);
       double ly = 0;
-      for (int32_t i : load_nodes)
-        ly += y[i] - mesh.y[i];
-      sens->append("/load_edge/displacement", ly / double(load_nodes.size()));
-      sens->append("/load_edge/velocity", load_v);
+      for (int32_t i : M.load_nodes)
+        ly += y[i] - M.y0[i];
+      sens->append("/load_edge/displacement", ly / double(M.load_nodes.size()));
+      sens->append("/load_edge/velocity", S.load_v);
     } else {
       const std::size_t nbod = mesh.bodies.size();
       std::vector<double> m(nbod, 0), cx(nbod, 0), cy(nbod, 0), cvx(nbod, 0), cvy(nbod, 0);
@@ -209,7 +216,7 @@ RunSummary Solver::run(const RunOptions& o) {
           const int32_t i = tri[3 * e + q];
           if (seen[i] || mass[i] == 0) continue;
           seen[i] = 1;
-          const int32_t b = mesh.body[e];
+          const int32_t b = M.body[e];
           m[b] += mass[i];
           cx[b] += mass[i] * x[i];
           cy[b] += mass[i] * y[i];
@@ -228,7 +235,7 @@ RunSummary Solver::run(const RunOptions& o) {
       sens->append("/bodies/vx", cvx.data(), nbod, true);
       sens->append("/bodies/vy", cvy.data(), nbod, true);
     }
-    timing.io += wall() - ti;
+    timing_.io += wall() - ti;
     return E;
   };
 
@@ -250,7 +257,7 @@ RunSummary Solver::run(const RunOptions& o) {
       const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]},
                    VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
       CstOut c;
-      cst_eval(X, Y, VX, VY, ref[e], emu[e], elam[e], eks[e], c);
+      cst_eval(X, Y, VX, VY, M.ref[e], M.emu[e], M.elam[e], M.eks[e], c);
       sxx[e] = c.s[0];
       syy[e] = c.s[1];
       sxy[e] = c.s[2];
@@ -264,15 +271,15 @@ RunSummary Solver::run(const RunOptions& o) {
     std::vector<int32_t> pr;
     std::vector<double> fn, ft, nxv, nyv;
     std::vector<uint8_t> sl;
-    for (std::size_t k = 0; k < pa.size(); ++k) {
-      if (!ptouch[k]) continue;
-      pr.push_back(pa[k]);
-      pr.push_back(pb[k]);
-      fn.push_back(pfn[k]);
-      ft.push_back(pft[k]);
-      nxv.push_back(pnx[k]);
-      nyv.push_back(pny[k]);
-      sl.push_back(pslide[k]);
+    for (std::size_t k = 0; k < C.size(); ++k) {
+      if (!C.touch[k]) continue;
+      pr.push_back(C.a[k]);
+      pr.push_back(C.b[k]);
+      fn.push_back(C.fn[k]);
+      ft.push_back(C.ft[k]);
+      nxv.push_back(C.nx[k]);
+      nyv.push_back(C.ny[k]);
+      sl.push_back(C.slide[k]);
     }
     frames->write_i32(G + "/contacts/pair", pr.data(), fn.size(), 2);
     frames->write_f64(G + "/contacts/normal_force", fn.data(), fn.size());
@@ -280,7 +287,7 @@ RunSummary Solver::run(const RunOptions& o) {
     frames->write_f64(G + "/contacts/nx", nxv.data(), fn.size());
     frames->write_f64(G + "/contacts/ny", nyv.data(), fn.size());
     frames->write_u8(G + "/contacts/sliding", sl.data(), sl.size());
-    timing.io += wall() - ti;
+    timing_.io += wall() - ti;
   };
 
   // `complete` = 1 is written only after every sample is on disk (flush
@@ -328,22 +335,22 @@ RunSummary Solver::run(const RunOptions& o) {
 
   try {
     for (;;) {
-      if (t >= next_sample - 1e-9 * out.sensor_interval) {
+      if (t >= next_sample - 1e-9 * M.sensor_interval) {
         const Energies E = sample();
         ++nsamples;
-        if (prm.flush_samples > 0 && nsamples % prm.flush_samples == 0) {
+        if (M.prm.flush_samples > 0 && nsamples % M.prm.flush_samples == 0) {
           if (sens) sens->flush();
           if (frames) frames->flush();
         }
         if (o.on_sample) o.on_sample(*this);
-        next_sample += out.sensor_interval;
-        if (next_sample <= t) next_sample = t + out.sensor_interval;
+        next_sample += M.sensor_interval;
+        if (next_sample <= t) next_sample = t + M.sensor_interval;
         if (gouge_kind && stage == 0) {
           const bool settled =
-              t >= prm.consolidation_min_fraction * scene.drive.consolidation_time &&
-              E.kinetic / ke_scale < scene.drive.consolidation_ke &&
+              t >= M.prm.consolidation_min_fraction * M.consolidation_time &&
+              E.kinetic / ke_scale < M.consolidation_ke &&
               std::abs(last_fn / fn_target - 1) < 0.02;
-          if (settled || t >= scene.drive.consolidation_time) {
+          if (settled || t >= M.consolidation_time) {
             set_stage(1);
             t_shear = t;
             sum.t_shear_start = t;
@@ -351,37 +358,37 @@ RunSummary Solver::run(const RunOptions& o) {
           }
         }
       }
-      if (t >= next_frame - 1e-9 * out.frame_interval) {
+      if (t >= next_frame - 1e-9 * M.frame_interval) {
         frame();
-        next_frame += out.frame_interval;
-        if (next_frame <= t) next_frame = t + out.frame_interval;
+        next_frame += M.frame_interval;
+        if (next_frame <= t) next_frame = t + M.frame_interval;
       }
-      if (gouge_kind ? (stage == 1 && t >= t_shear + scene.run.duration) : t >= scene.run.duration)
+      if (gouge_kind ? (stage == 1 && t >= t_shear + M.duration) : t >= M.duration)
         break;
       if (o.until > 0 && t >= o.until) break;
       if (o.max_steps >= 0 && nstep - steps0 >= o.max_steps) break;
-      if (g_signal) {
-        const int s = g_signal;
+      if (o.interrupt && *o.interrupt) {
+        const int s = int(*o.interrupt);
         close_all(false);
         throw SolverError("interrupted by signal " + std::to_string(s) + " at t = " +
                           std::to_string(t) + " s; the HDF5 files hold every sample so far");
       }
       step();
-      pairs_acc += double(pa.size());
-      if (wall() - last_flush > out.flush_interval) {
+      pairs_acc += double(C.size());
+      if (wall() - last_flush > M.flush_interval) {
         const double ti = wall();
         if (sens) sens->flush();
         if (frames) frames->flush();
         last_flush = wall();
-        timing.io += last_flush - ti;
+        timing_.io += last_flush - ti;
       }
       if ((nstep & 63) == 0 && (wall() - last_prog > 0.5 || !tty)) {
         progress(false);
         last_prog = wall();
       }
     }
-    for (std::size_t k = 0; k < ptouch.size(); ++k)
-      touch_acc += ptouch[k];
+    for (std::size_t k = 0; k < C.size(); ++k)
+      touch_acc += C.touch[k];
     if (sens) sample();
     progress(true);
     close_all(true);
@@ -398,10 +405,10 @@ RunSummary Solver::run(const RunOptions& o) {
   sum.t_end = t;
   sum.wall_s = wall() - w0;
   sum.energy = energies();
-  sum.time = timing;
+  sum.time = timing_;
   sum.mean_pairs = sum.steps ? pairs_acc / double(sum.steps) : 0;
   sum.mean_touching = touch_acc;
-  sum.rebuilds = rebuilds;
+  sum.rebuilds = S.rebuilds;
   return sum;
 }
 

@@ -399,19 +399,19 @@ Set run_set(const RunSpec& rs, int threads) {
   omp_set_num_threads(before);
 
   Fnv h;
-  h.vec(sv.x);
-  h.vec(sv.y);
-  h.vec(sv.vx);
-  h.vec(sv.vy);
-  h.vec(sv.pa);
-  h.vec(sv.pb);
-  h.vec(sv.pft);
-  h.one(sv.t);
-  h.one(sv.nstep);
-  h.one(sv.load_v);
-  h.one(sv.acc_boundary);
-  h.one(sv.acc_damp);
-  h.one(sv.acc_fric);
+  h.vec(sv.state().x);
+  h.vec(sv.state().y);
+  h.vec(sv.state().vx);
+  h.vec(sv.state().vy);
+  h.vec(sv.state().contacts.a);
+  h.vec(sv.state().contacts.b);
+  h.vec(sv.state().contacts.hist);
+  h.one(sv.t());
+  h.one(sv.nstep());
+  h.one(sv.state().load_v);
+  h.one(sv.state().book.boundary);
+  h.one(sv.state().book.damping);
+  h.one(sv.state().book.friction);
   char hex[32];
   std::snprintf(hex, sizeof hex, "%016" PRIx64, h.h);
 
@@ -425,19 +425,19 @@ Set run_set(const RunSpec& rs, int threads) {
   const solver::Energies E = sv.energies();
   long touching = 0, sliding = 0;
   double sfn = 0, sft = 0;
-  for (std::size_t k = 0; k < sv.pa.size(); ++k) {
-    if (!sv.ptouch[k]) continue;
+  for (std::size_t k = 0; k < sv.state().contacts.a.size(); ++k) {
+    if (!sv.state().contacts.touch[k]) continue;
     ++touching;
-    sliding += sv.pslide[k];
-    sfn += sv.pfn[k];
-    sft += std::fabs(sv.pft[k]);
+    sliding += sv.state().contacts.slide[k];
+    sfn += sv.state().contacts.fn[k];
+    sft += std::fabs(sv.state().contacts.ft[k]);
   }
   double vmax = 0;
-  for (std::size_t i = 0; i < sv.nn; ++i)
-    vmax = std::max(vmax, std::hypot(sv.vx[i], sv.vy[i]));
+  for (std::size_t i = 0; i < sv.model().nn; ++i)
+    vmax = std::max(vmax, std::hypot(sv.state().vx[i], sv.state().vy[i]));
   add(c, "steps", "count", double(sum.steps));
-  add(c, "t", "s", sv.t);
-  add(c, "dt", "s", sv.dt);
+  add(c, "t", "s", sv.t());
+  add(c, "dt", "s", sv.dt());
   add(c, "kinetic", "J/m", E.kinetic);
   add(c, "elastic", "J/m", E.elastic);
   add(c, "contact", "J/m", E.contact);
@@ -445,13 +445,13 @@ Set run_set(const RunSpec& rs, int threads) {
   add(c, "friction", "J/m", E.friction);
   add(c, "boundary_work", "J/m", E.boundary_work);
   add(c, "residual", "J/m", E.residual());
-  add(c, "pairs", "count", double(sv.pa.size()));
+  add(c, "pairs", "count", double(sv.state().contacts.a.size()));
   add(c, "touching", "count", double(touching));
   add(c, "sliding", "count", double(sliding));
   // mobilised friction of the touching pairs, sum |ft| / sum fn
   add(c, "friction_ratio", "-", sfn > 0 ? sft / sfn : 0);
   add(c, "vmax", "m/s", vmax);
-  add(c, "rebuilds", "count", double(sv.rebuilds));
+  add(c, "rebuilds", "count", double(sv.state().rebuilds));
   Set s{rs.set, std::string(rs.scene) + ": final state of a short run", {c}};
   return s;
 }

@@ -31,10 +31,10 @@ struct TwoDisks {
 
 void momentum(const Solver& s, double& px, double& py, double& L) {
   px = py = L = 0;
-  for (std::size_t i = 0; i < s.nn; ++i) {
-    px += s.mass[i] * s.vx[i];
-    py += s.mass[i] * s.vy[i];
-    L += s.mass[i] * (s.x[i] * s.vy[i] - s.y[i] * s.vx[i]);
+  for (std::size_t i = 0; i < s.model().nn; ++i) {
+    px += s.model().mass[i] * s.state().vx[i];
+    py += s.model().mass[i] * s.state().vy[i];
+    L += s.model().mass[i] * (s.state().x[i] * s.state().vy[i] - s.state().y[i] * s.state().vx[i]);
   }
 }
 } // namespace
@@ -106,18 +106,18 @@ TEST_CASE("two-disk collision conserves momentum to round-off and energy without
   for (int i = 0; i < 6000; ++i) {
     s.step();
     bool any = false;
-    for (std::size_t k = 0; k < s.pa.size(); ++k) {
-      any |= bool(s.ptouch[k]);
-      fn_max = std::max(fn_max, s.pfn[k]);
+    for (std::size_t k = 0; k < s.state().contacts.a.size(); ++k) {
+      any |= bool(s.state().contacts.touch[k]);
+      fn_max = std::max(fn_max, s.state().contacts.fn[k]);
     }
     touching_steps += any;
   }
   double px, py, L;
   momentum(s, px, py, L);
-  const double pscale = 0.5 * 2 * (s.mass.size() ? 1 : 0);
+  const double pscale = 0.5 * 2 * (s.model().mass.size() ? 1 : 0);
   (void)pscale;
   double msum = 0;
-  for (double m : s.mass)
+  for (double m : s.model().mass)
     msum += m;
   const double P = msum * 0.5;
   INFO("touching steps " << touching_steps << ", fn_max " << fn_max);
@@ -132,12 +132,12 @@ TEST_CASE("two-disk collision conserves momentum to round-off and energy without
   // bodies separate afterwards: b moves in +x relative to a
   double va = 0, vb = 0, ma = 0, mb = 0;
   for (int32_t i : T.M.node_sets.at("a.all")) {
-    va += s.mass[i] * s.vx[i];
-    ma += s.mass[i];
+    va += s.model().mass[i] * s.state().vx[i];
+    ma += s.model().mass[i];
   }
   for (int32_t i : T.M.node_sets.at("b.all")) {
-    vb += s.mass[i] * s.vx[i];
-    mb += s.mass[i];
+    vb += s.model().mass[i] * s.state().vx[i];
+    mb += s.model().mass[i];
   }
   CHECK(vb / mb - va / ma > 0.5);
 }
@@ -205,23 +205,23 @@ double slider_velocity(double T_over_muN, double& a_expected, double& mass) {
   // slider's nodes rest exactly on the base top: lift it by its expected penetration
   mass = 0;
   for (int32_t i : M.node_sets.at("slider.all"))
-    mass += s.mass[i];
+    mass += s.model().mass[i];
   a_expected = std::max(0.0, (T_over_muN - 1) * mu * N / mass);
   double t_end = 6e-4, v0 = 0, t0 = 0;
-  while (s.t < t_end) {
+  while (s.t() < t_end) {
     s.step();
-    if (v0 == 0 && s.t >= 4e-4) {
+    if (v0 == 0 && s.t() >= 4e-4) {
       for (int32_t i : M.node_sets.at("slider.all"))
-        v0 += s.mass[i] * s.vx[i];
+        v0 += s.model().mass[i] * s.state().vx[i];
       v0 /= mass;
-      t0 = s.t;
+      t0 = s.t();
     }
   }
   double v1 = 0;
   for (int32_t i : M.node_sets.at("slider.all"))
-    v1 += s.mass[i] * s.vx[i];
+    v1 += s.model().mass[i] * s.state().vx[i];
   v1 /= mass;
-  return (v1 - v0) / (s.t - t0); // mean acceleration after the ramp
+  return (v1 - v0) / (s.t() - t0); // mean acceleration after the ramp
 }
 } // namespace
 
@@ -258,21 +258,21 @@ TEST_CASE("contacts wrap across the periodic boundary like an interior contact",
   sp.forces();
   sq.forces();
   std::size_t touching = 0;
-  for (auto t : sp.ptouch)
+  for (auto t : sp.state().contacts.touch)
     touching += t;
   REQUIRE(touching > 0);
   double fm = 0;
-  for (std::size_t i = 0; i < sq.nn; ++i)
-    fm = std::max(fm, std::hypot(sq.fx[i], sq.fy[i]));
+  for (std::size_t i = 0; i < sq.model().nn; ++i)
+    fm = std::max(fm, std::hypot(sq.state().fx[i], sq.state().fy[i]));
   REQUIRE(fm > 0);
-  for (std::size_t i = 0; i < sp.nn; ++i) {
-    CHECK(sp.fx[i] == Approx(sq.fx[i]).margin(1e-9 * fm));
-    CHECK(sp.fy[i] == Approx(sq.fy[i]).margin(1e-9 * fm));
+  for (std::size_t i = 0; i < sp.model().nn; ++i) {
+    CHECK(sp.state().fx[i] == Approx(sq.state().fx[i]).margin(1e-9 * fm));
+    CHECK(sp.state().fy[i] == Approx(sq.state().fy[i]).margin(1e-9 * fm));
   }
   // a is pushed towards -x (away from the seam), b towards +x
   double fa = 0;
   for (int32_t i : P->M.node_sets.at("a.all"))
-    fa += sp.fx[i];
+    fa += sp.state().fx[i];
   CHECK(fa < 0);
 }
 
@@ -280,7 +280,7 @@ TEST_CASE("blow-up detector names the element, the time and the time step", "[ro
   TwoDisks T(1e-6, 0.5);
   Solver probe(T.M, T.S);
   SolverParams p;
-  p.dt_override = 1.5 * probe.dt_element;
+  p.dt_override = 1.5 * probe.model().dt_element;
   Solver s(T.M, T.S, p);
   std::string msg;
   try {
@@ -313,10 +313,10 @@ TEST_CASE("runs are bitwise identical on rerun and across thread counts", "[dete
     for (int i = 0; i < 1500; ++i)
       s.step();
     omp_set_num_threads(omp_get_num_procs());
-    std::vector<double> st = s.x;
-    st.insert(st.end(), s.y.begin(), s.y.end());
-    st.insert(st.end(), s.vx.begin(), s.vx.end());
-    st.insert(st.end(), s.vy.begin(), s.vy.end());
+    std::vector<double> st = s.state().x;
+    st.insert(st.end(), s.state().y.begin(), s.state().y.end());
+    st.insert(st.end(), s.state().vx.begin(), s.state().vx.end());
+    st.insert(st.end(), s.state().vy.begin(), s.state().vy.end());
     const auto E = s.energies();
     st.push_back(E.damping);
     st.push_back(E.friction);

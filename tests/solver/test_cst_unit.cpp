@@ -48,29 +48,31 @@ TEST_CASE("CST patch test: affine field gives exact uniform stress and balanced 
   }
   Solver sv(M, S);
   const double F[4] = {1.003, 0.002, -0.001, 0.996}; // small finite strain with rotation
-  for (std::size_t i = 0; i < sv.nn; ++i) {
-    sv.x[i] = F[0] * M.x[i] + F[1] * M.y[i];
-    sv.y[i] = F[2] * M.x[i] + F[3] * M.y[i];
+  std::vector<double> xs(sv.model().nn), ys(sv.model().nn);
+  for (std::size_t i = 0; i < sv.model().nn; ++i) {
+    xs[i] = F[0] * M.x[i] + F[1] * M.y[i];
+    ys[i] = F[2] * M.x[i] + F[3] * M.y[i];
   }
+  sv.set_positions(xs, ys);
   double s_exact[3];
-  nh_stress(F, sv.emu[0], sv.elam[0], s_exact);
+  nh_stress(F, sv.model().emu[0], sv.model().elam[0], s_exact);
   const double tol = 1e-9 * std::fabs(s_exact[0]) + 1e-6;
-  for (std::size_t e = 0; e < sv.ne; ++e) {
-    const int32_t* t = &sv.tri[3 * e];
-    const double X[3] = {sv.x[t[0]], sv.x[t[1]], sv.x[t[2]]},
-                 Y[3] = {sv.y[t[0]], sv.y[t[1]], sv.y[t[2]]};
+  for (std::size_t e = 0; e < sv.model().ne; ++e) {
+    const int32_t* t = &sv.model().tri[3 * e];
+    const double X[3] = {sv.state().x[t[0]], sv.state().x[t[1]], sv.state().x[t[2]]},
+                 Y[3] = {sv.state().y[t[0]], sv.state().y[t[1]], sv.state().y[t[2]]};
     const double Z[3] = {0, 0, 0};
     CstOut o;
-    cst_eval(X, Y, Z, Z, sv.ref[e], sv.emu[e], sv.elam[e], sv.eks[e], o);
+    cst_eval(X, Y, Z, Z, sv.model().ref[e], sv.model().emu[e], sv.model().elam[e], sv.model().eks[e], o);
     for (int k = 0; k < 3; ++k)
       REQUIRE(o.s[k] == Approx(s_exact[k]).margin(tol));
   }
   sv.forces();
   const double tol_f = 1e-10 * std::fabs(s_exact[0]) * 1e-2; // of sigma times the patch size
-  for (std::size_t i = 0; i < sv.nn; ++i) {
+  for (std::size_t i = 0; i < sv.model().nn; ++i) {
     if (on_edge(i)) continue;
-    CHECK(std::fabs(sv.fx[i]) < tol_f);
-    CHECK(std::fabs(sv.fy[i]) < tol_f);
+    CHECK(std::fabs(sv.state().fx[i]) < tol_f);
+    CHECK(std::fabs(sv.state().fy[i]) < tol_f);
   }
 }
 
@@ -191,15 +193,17 @@ double single_element_growth(double dt_factor, double& dt_el) {
   auto S = test::bodies_scene();
   test::add_single_element(M, S);
   Solver probe(M, S);
-  dt_el = probe.dt_element;
+  dt_el = probe.model().dt_element;
   SolverParams p;
-  p.dt_override = dt_factor * probe.dt_element;
+  p.dt_override = dt_factor * probe.model().dt_element;
   Solver sv(M, S, p);
   const double v[6] = {1e-3, -0.5e-3, -0.7e-3, 0.9e-3, 0.2e-3, -0.3e-3};
+  std::vector<double> vxs(3), vys(3);
   for (int k = 0; k < 3; ++k) {
-    sv.vx[k] = v[2 * k];
-    sv.vy[k] = v[2 * k + 1];
+    vxs[k] = v[2 * k];
+    vys[k] = v[2 * k + 1];
   }
+  sv.set_velocities(vxs, vys);
   const double e0 = sv.energies().kinetic;
   try {
     for (int i = 0; i < 400; ++i)
@@ -227,7 +231,9 @@ TEST_CASE("a non-finite velocity stops the step that produces it", "[robustness]
   auto S = test::bodies_scene();
   test::add_single_element(M, S);
   Solver sv(M, S);
-  sv.vx[1] = std::nan("");
+  std::vector<double> vxs = sv.state().vx;
+  vxs[1] = std::nan("");
+  sv.set_velocities(vxs, sv.state().vy);
   std::string msg;
   try {
     sv.step();
@@ -236,7 +242,7 @@ TEST_CASE("a non-finite velocity stops the step that produces it", "[robustness]
   }
   INFO(msg);
   CHECK_THAT(msg, Catch::Contains("node 1") && Catch::Contains("non-finite velocity"));
-  CHECK(sv.nstep == 1);
+  CHECK(sv.nstep() == 1);
 }
 
 TEST_CASE("a free mesh node that is no triangle's vertex is refused", "[robustness][unit]") {

@@ -165,8 +165,14 @@ TEST_CASE("SIGINT during a run flushes, closes and reports; the files stay reada
   o.out_dir = dir.string();
   o.progress = false;
   int samples = 0;
+  // The library installs no handler: like the app, the test owns one that
+  // sets the flag the run polls.
+  static volatile std::sig_atomic_t flag = 0;
+  flag = 0;
+  auto old = std::signal(SIGINT, [](int s) { flag = s; });
+  o.interrupt = &flag;
   o.on_sample = [&](const solver::Solver&) {
-    if (++samples == 5) std::raise(SIGINT); // the run's handler is installed now
+    if (++samples == 5) std::raise(SIGINT);
   };
   std::string msg;
   try {
@@ -175,6 +181,7 @@ TEST_CASE("SIGINT during a run flushes, closes and reports; the files stay reada
     msg = e.what();
   }
   INFO(msg);
+  std::signal(SIGINT, old);
   CHECK_THAT(msg, Catch::Contains("interrupted by signal"));
   hid_t f = H5Fopen((dir / "sensors.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   REQUIRE(f >= 0);
@@ -193,7 +200,8 @@ TEST_CASE("drive.ramp_time starts the drive smoothly: V = V0 (1 - cos(pi s / ram
   o.progress = false;
   std::vector<std::pair<double, double>> seen; // (time since shear start, drive velocity)
   o.on_sample = [&](const solver::Solver& s) {
-    if (s.stage == 1 && s.shear_t0 >= 0) seen.emplace_back(s.t - s.shear_t0, s.drive_v);
+    if (s.state().stage == 1 && s.state().shear_t0 >= 0)
+      seen.emplace_back(s.t() - s.state().shear_t0, s.state().drive_v);
   };
   sv.run(o);
   REQUIRE(seen.size() > 10);
@@ -201,10 +209,10 @@ TEST_CASE("drive.ramp_time starts the drive smoothly: V = V0 (1 - cos(pi s / ram
   int inside = 0;
   for (auto [s, v] : seen) {
     // drive_v belongs to the half step after the sample: allow one step of slope
-    const double sh = std::min(1.0, (s - 0.5 * sv.dt) / R);
-    const double want = s >= R + sv.dt ? V0 : V0 * 0.5 * (1 - std::cos(M_PI * std::max(0.0, sh)));
+    const double sh = std::min(1.0, (s - 0.5 * sv.dt()) / R);
+    const double want = s >= R + sv.dt() ? V0 : V0 * 0.5 * (1 - std::cos(M_PI * std::max(0.0, sh)));
     INFO("s = " << s << " s: drive " << v << " m/s, expected " << want);
-    CHECK(std::fabs(v - want) <= V0 * M_PI * sv.dt / R + 1e-12 * V0);
+    CHECK(std::fabs(v - want) <= V0 * M_PI * sv.dt() / R + 1e-12 * V0);
     inside += s > 0.2 * R && s < 0.8 * R;
   }
   CHECK(inside > 3); // the ramp was sampled, not only its ends

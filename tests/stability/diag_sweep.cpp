@@ -23,7 +23,7 @@ TEST_CASE("diag: collision dt sweep", "[.diag]") {
         S.bodies[1].velocity = {-1, 0};
         Solver probe(M, S);
         SolverParams p;
-        p.dt_override = f * probe.dt_stable;
+        p.dt_override = f * probe.model().dt_stable;
         Solver sv(M, S, p);
         const auto o = stab::drive(sv, long(4e-5 / p.dt_override), 1);
         std::printf("rot %.3f alpha %g f %.2f: dt %.3g, %s, max|dE|/E0 %.3g, end %.3g %s\n", rot,
@@ -42,7 +42,7 @@ TEST_CASE("diag: block on block face-on dt sweep", "[.diag]") {
     S.bodies[1].velocity = {0, -1};
     Solver probe(M, S);
     SolverParams p;
-    p.dt_override = f * probe.dt_stable;
+    p.dt_override = f * probe.model().dt_stable;
     Solver sv(M, S, p);
     const auto o = stab::drive(sv, long(4e-5 / p.dt_override), 1);
     std::printf("blocks f %.2f: dt %.3g, %s, max|dE|/E0 %.3g, end %.3g %s\n", f, p.dt_override,
@@ -56,7 +56,7 @@ TEST_CASE("diag: the initial-overlap check accepts the shipped gouge scenes", "[
     auto s = scene::load(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/" + n + ".toml");
     const auto b = mesh::build_mesh(s);
     Solver sv(b.mesh, s);
-    std::printf("%s: %zu elements, initial contact energy %.3g J/m, dt %.3g s\n", n, sv.ne,
-                sv.e_contact0, sv.dt);
+    std::printf("%s: %zu elements, initial contact energy %.3g J/m, dt %.3g s\n", n, sv.model().ne,
+                sv.state().book.contact0, sv.dt());
   }
 }

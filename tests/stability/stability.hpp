@@ -47,8 +47,8 @@ inline Outcome drive(solver::Solver& sv, long n, long every) {
       const auto E = sv.energies();
       if (prev_i == i - 1) {
         double kc = 0;
-        for (std::size_t q = 0; q < sv.nn; ++q)
-          kc += 0.5 * sv.mass[q] * (vx_prev[q] * sv.vx[q] + vy_prev[q] * sv.vy[q]);
+        for (std::size_t q = 0; q < sv.model().nn; ++q)
+          kc += 0.5 * sv.model().mass[q] * (vx_prev[q] * sv.state().vx[q] + vy_prev[q] * sv.state().vy[q]);
         const double tot = kc + u_prev;
         const double d = (tot - ref_prev) / std::max(std::fabs(ref_prev), 1e-300);
         if (!std::isfinite(d)) {
@@ -59,8 +59,8 @@ inline Outcome drive(solver::Solver& sv, long n, long every) {
         }
       }
       prev_i = i;
-      vx_prev = sv.vx;
-      vy_prev = sv.vy;
+      vx_prev = sv.state().vx;
+      vy_prev = sv.state().vy;
       u_prev = E.elastic + E.contact;
       ref_prev = E.initial + E.boundary_work - E.damping - E.friction;
     }

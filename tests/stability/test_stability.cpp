@@ -61,9 +61,9 @@ std::string run_to_end(Solver& sv, Energies* E = nullptr) {
 
 double momentum_error(const Solver& sv, double px0, double py0, double scale) {
   double px = 0, py = 0;
-  for (std::size_t i = 0; i < sv.nn; ++i) {
-    px += sv.mass[i] * sv.vx[i];
-    py += sv.mass[i] * sv.vy[i];
+  for (std::size_t i = 0; i < sv.model().nn; ++i) {
+    px += sv.model().mass[i] * sv.state().vx[i];
+    py += sv.model().mass[i] * sv.state().vy[i];
   }
   return std::hypot(px - px0, py - py0) / scale;
 }
@@ -93,12 +93,12 @@ TEST_CASE("stability 1: a grain hits a block at 50 m/s: stable, energy within 6 
   Built B(load("impact"));
   Solver sv(B.built.mesh, B.scene);
   double px0 = 0, py0 = 0, m = 0;
-  for (std::size_t i = 0; i < sv.nn; ++i) {
-    px0 += sv.mass[i] * sv.vx[i];
-    py0 += sv.mass[i] * sv.vy[i];
-    m += sv.mass[i];
+  for (std::size_t i = 0; i < sv.model().nn; ++i) {
+    px0 += sv.model().mass[i] * sv.state().vx[i];
+    py0 += sv.model().mass[i] * sv.state().vy[i];
+    m += sv.model().mass[i];
   }
-  const long n = long(B.scene.run.duration / sv.dt);
+  const long n = long(B.scene.run.duration / sv.dt());
   const auto o = stab::drive(sv, n, 1);
   INFO(o.msg);
   REQUIRE_FALSE(o.error);
@@ -109,8 +109,8 @@ TEST_CASE("stability 1: a grain hits a block at 50 m/s: stable, energy within 6 
   CHECK(bounded("1 impact 50 m/s", "|p - p0| / (M v)", dp, 1e-12));
   double vy = 0, mg = 0;
   for (int32_t i : B.built.mesh.node_sets.at("grain.all")) {
-    vy += sv.mass[i] * sv.vy[i];
-    mg += sv.mass[i];
+    vy += sv.model().mass[i] * sv.state().vy[i];
+    mg += sv.model().mass[i];
   }
   figure("1 impact 50 m/s", "grain vy after the impact [m/s]", vy / mg, "rebound: > 0");
   CHECK(vy / mg > 0);
@@ -121,10 +121,10 @@ TEST_CASE("stability 2: alpha = 1e4, vertex on vertex: stable, energy within 1 %
           "[stability][penalty]") {
   Built B(load("stiff_penalty"));
   Solver sv(B.built.mesh, B.scene);
-  const auto o = stab::drive(sv, long(B.scene.run.duration / sv.dt), 1);
+  const auto o = stab::drive(sv, long(B.scene.run.duration / sv.dt()), 1);
   INFO(o.msg);
   REQUIRE_FALSE(o.error);
-  figure("2 alpha 1e4 vertex-vertex", "dt [s]", sv.dt, "");
+  figure("2 alpha 1e4 vertex-vertex", "dt [s]", sv.dt(), "");
   figure("2 alpha 1e4 vertex-vertex", "steps", double(o.steps), "");
   CHECK(bounded("2 alpha 1e4 vertex-vertex", "max |E - E0| / E0 (K centred)", o.de_max, 0.01));
   figure("2 alpha 1e4 vertex-vertex", "E_end / E0 - 1", o.de_end, "");
@@ -167,19 +167,20 @@ TEST_CASE("stability 3: a single undamped element at 0.95 x dt_stable stays boun
           "[stability][dt]") {
   OneElement T;
   Solver probe(T.M, T.S);
-  figure("3 single element", "dt_stable / dt_element", probe.dt_stable / probe.dt_element, "");
+  figure("3 single element", "dt_stable / dt_element", probe.model().dt_stable / probe.model().dt_element, "");
   const double v[6] = {1e-3, -0.5e-3, -0.7e-3, 0.9e-3, 0.2e-3, -0.3e-3};
   const double f[2] = {0.95, 1.05};
   stab::Outcome early[2], late[2];
   for (int c = 0; c < 2; ++c) {
     SolverParams p;
-    p.dt_override = f[c] * probe.dt_stable;
+    p.dt_override = f[c] * probe.model().dt_stable;
     Solver sv(T.M, T.S, p);
+    std::vector<double> vxs(3), vys(3);
     for (int k = 0; k < 3; ++k) {
-      sv.vx[k] = v[2 * k];
-      sv.vy[k] = v[2 * k + 1];
+      vxs[k] = v[2 * k];
+      vys[k] = v[2 * k + 1];
     }
-    sv.e0 = sv.energies().kinetic; // the initial energy of this velocity field
+    sv.set_velocities(vxs, vys); // the book restarts from this velocity field
     early[c] = stab::drive(sv, 1000, 1);
     if (!early[c].error) late[c] = stab::drive(sv, 1000, 1);
   }
@@ -208,7 +209,7 @@ TEST_CASE("stability 3: two-disk collisions at 0.95 and 1.05 x dt_stable", "[sta
     TwoFans T(100, 0);
     Solver probe(T.M, T.S);
     SolverParams p;
-    p.dt_override = f * probe.dt_stable;
+    p.dt_override = f * probe.model().dt_stable;
     Solver sv(T.M, T.S, p);
     const auto o = stab::drive(sv, long(4e-5 / p.dt_override), 1);
     char tag[64];
@@ -220,7 +221,7 @@ TEST_CASE("stability 3: two-disk collisions at 0.95 and 1.05 x dt_stable", "[sta
     TwoFans T(100, M_PI / 24);
     Solver probe(T.M, T.S);
     SolverParams p;
-    p.dt_override = f * probe.dt_stable;
+    p.dt_override = f * probe.model().dt_stable;
     Solver sv(T.M, T.S, p);
     Energies E;
     const std::string msg = run_to_end(sv, &E);
@@ -253,17 +254,17 @@ TEST_CASE("stability 4: an initial overlap of 20 % of a radius is refused; 0.1 %
   {
     TwoFans T(100, 0, -0.001e-3, 0);
     Solver sv(T.M, T.S);
-    const double ec = sv.e_contact0;
-    const auto o = stab::drive(sv, long(4e-5 / sv.dt), 1);
+    const double ec = sv.state().book.contact0;
+    const auto o = stab::drive(sv, long(4e-5 / sv.dt()), 1);
     INFO(o.msg);
     REQUIRE_FALSE(o.error);
     double va = 0, vb = 0, ma = 0;
     for (int32_t i : T.M.node_sets.at("a.all")) {
-      va += sv.mass[i] * sv.vx[i];
-      ma += sv.mass[i];
+      va += sv.model().mass[i] * sv.state().vx[i];
+      ma += sv.model().mass[i];
     }
     for (int32_t i : T.M.node_sets.at("b.all"))
-      vb += sv.mass[i] * sv.vx[i];
+      vb += sv.model().mass[i] * sv.state().vx[i];
     const auto E = sv.energies();
     figure("4 overlap 0.001 r", "released contact energy [J/m]", ec, "");
     figure("4 overlap 0.001 r", "separation speed [m/s]", (vb - va) / ma, "> 0");
@@ -292,19 +293,19 @@ TEST_CASE("stability 5: slivers of aspect ratio 20: stable, energy within 1 %",
   S.bodies[1].velocity = {0, -5};
   Solver sv(M, S);
   double hmin = 1e300, amax = 0;
-  for (std::size_t e = 0; e < sv.ne; ++e) {
-    hmin = std::min(hmin, sv.eh[e]);
-    const int32_t* t = &sv.tri[3 * e];
+  for (std::size_t e = 0; e < sv.model().ne; ++e) {
+    hmin = std::min(hmin, sv.model().eh[e]);
+    const int32_t* t = &sv.model().tri[3 * e];
     double L = 0;
     for (int k = 0; k < 3; ++k)
       L = std::max(L, std::hypot(M.x[t[k]] - M.x[t[(k + 1) % 3]], M.y[t[k]] - M.y[t[(k + 1) % 3]]));
-    amax = std::max(amax, L / sv.eh[e]);
+    amax = std::max(amax, L / sv.model().eh[e]);
   }
   const double E = 1e9, nu = 0.25, rho = 2500;
   const double cp = std::sqrt(E * (1 - nu) / ((1 + nu) * (1 - 2 * nu) * rho));
   figure("5 sliver", "largest aspect ratio (longest edge / smallest altitude)", amax, "");
-  figure("5 sliver", "dt_element c_p / h_min", sv.dt_element * cp / hmin, "");
-  const auto o = stab::drive(sv, long(6e-5 / sv.dt), 1);
+  figure("5 sliver", "dt_element c_p / h_min", sv.model().dt_element * cp / hmin, "");
+  const auto o = stab::drive(sv, long(6e-5 / sv.dt()), 1);
   INFO(o.msg);
   figure("5 sliver", "steps", double(o.steps), "");
   CHECK(bounded("5 sliver", "max |E - E0| / E0 (K centred)", o.de_max, 0.01));
@@ -329,7 +330,7 @@ TEST_CASE("stability 6: a free spinning undamped disk, 1e6 steps: energy drift b
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   figure("6 spin", "steps", double(o.steps), "");
   figure("6 spin", "wall [s]", wall, "");
-  figure("6 spin", "turns", 1000 * sv.t / (2 * M_PI), "");
+  figure("6 spin", "turns", 1000 * sv.t() / (2 * M_PI), "");
   CHECK(bounded("6 spin", "max |E - E0| / E0 (K centred, every 1e4 steps)", o.de_max, 1e-6));
   figure("6 spin", "E_end / E0 - 1", o.de_end, "");
   CHECK_FALSE(o.error);
@@ -359,17 +360,17 @@ TEST_CASE("stability 7: tiny.toml consolidated under 10 x its normal stress: sta
     msg = e.what();
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  for (std::size_t e = 0; e < sv.ne; ++e) {
-    const int32_t* t = &sv.tri[3 * e];
-    const double a = sv.x[t[1]] - sv.x[t[0]], b = sv.x[t[2]] - sv.x[t[0]],
-                 c = sv.y[t[1]] - sv.y[t[0]], d = sv.y[t[2]] - sv.y[t[0]];
-    jmin = std::min(jmin, (a * d - b * c) / (2 * sv.ref[e].area));
+  for (std::size_t e = 0; e < sv.model().ne; ++e) {
+    const int32_t* t = &sv.model().tri[3 * e];
+    const double a = sv.state().x[t[1]] - sv.state().x[t[0]], b = sv.state().x[t[2]] - sv.state().x[t[0]],
+                 c = sv.state().y[t[1]] - sv.state().y[t[0]], d = sv.state().y[t[2]] - sv.state().y[t[0]];
+    jmin = std::min(jmin, (a * d - b * c) / (2 * sv.model().ref[e].area));
   }
   const auto E = sv.energies();
   std::printf("[stability 7 tiny x10] %s\n", msg.empty() ? "consolidated" : msg.c_str());
   figure("7 tiny x10", "steps", double(r.steps), "");
   figure("7 tiny x10", "wall [s]", wall, "");
-  figure("7 tiny x10", "t settled [s]", sv.t, "");
+  figure("7 tiny x10", "t settled [s]", sv.t(), "");
   figure("7 tiny x10", "min J", jmin, "");
   figure("7 tiny x10", "max KE / work", ke_max / (E.boundary_work + E.initial), "");
   CHECK(bounded("7 tiny x10", "|energy residual| / work",

@@ -37,17 +37,17 @@ CentreStress run_disk(int triangles, const std::string& pattern) {
   out.syy_ref = -6 * P / (M_PI * D);
   const double t_avg = s.run.duration - 1e-3;
   double wsum = 0;
-  while (sv.t < s.run.duration) {
+  while (sv.t() < s.run.duration) {
     sv.step();
-    if (sv.t < t_avg) continue;
+    if (sv.t() < t_avg) continue;
     double a = 0, sxx = 0, syy = 0;
-    const bool last = sv.t >= s.run.duration;
+    const bool last = sv.t() >= s.run.duration;
     for (int32_t e : els) {
       double st[3];
       verif::element_stress(sv, e, st);
-      sxx += sv.ref[e].area * st[0];
-      syy += sv.ref[e].area * st[1];
-      a += sv.ref[e].area;
+      sxx += sv.model().ref[e].area * st[0];
+      syy += sv.model().ref[e].area * st[1];
+      a += sv.model().ref[e].area;
       if (last) {
         out.sxx_max = std::max(out.sxx_max, st[0]);
         out.syy_min = std::min(out.syy_min, st[1]);

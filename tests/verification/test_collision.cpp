@@ -45,9 +45,9 @@ Collision collide(const std::string& name, double alpha, double xi, double rotat
   };
   auto momentum = [&](double& px, double& py) {
     px = py = 0;
-    for (std::size_t i = 0; i < sv.nn; ++i) {
-      px += sv.mass[i] * sv.vx[i];
-      py += sv.mass[i] * sv.vy[i];
+    for (std::size_t i = 0; i < sv.model().nn; ++i) {
+      px += sv.model().mass[i] * sv.state().vx[i];
+      py += sv.model().mass[i] * sv.state().vy[i];
     }
   };
   const double u0 = rel();
@@ -57,11 +57,11 @@ Collision collide(const std::string& name, double alpha, double xi, double rotat
   const double E0 = sv.energies().initial;
   Collision out;
   double k_prev = -1, u_prev = 0; // kinetic at t - dt/2 and potentials at t, one step back
-  while (sv.t < s.run.duration) {
+  while (sv.t() < s.run.duration) {
     sv.step();
     bool touch = false;
-    for (std::size_t k = 0; k < sv.ptouch.size(); ++k)
-      touch |= bool(sv.ptouch[k]);
+    for (std::size_t k = 0; k < sv.state().contacts.touch.size(); ++k)
+      touch |= bool(sv.state().contacts.touch[k]);
     out.touching += touch;
     double px, py;
     momentum(px, py);
@@ -77,10 +77,10 @@ Collision collide(const std::string& name, double alpha, double xi, double rotat
     k_prev = E.kinetic;
     u_prev = E.elastic + E.contact;
   }
-  out.steps = sv.nstep;
+  out.steps = sv.nstep();
   bool touch = false;
-  for (std::size_t k = 0; k < sv.ptouch.size(); ++k)
-    touch |= bool(sv.ptouch[k]);
+  for (std::size_t k = 0; k < sv.state().contacts.touch.size(); ++k)
+    touch |= bool(sv.state().contacts.touch[k]);
   CHECK_FALSE(touch);        // separated at the end
   REQUIRE(out.touching > 2); // the disks met
   const auto E = sv.energies();

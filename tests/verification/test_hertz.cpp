@@ -196,22 +196,22 @@ HertzOut run_hertz(const Level& lv) {
   solver::SolverParams prm;
   prm.consolidation_damping = 3.6e4; // mass-proportional damping [1/s] (scene header)
   solver::Solver sv(M, s, prm);
-  out.dt = sv.dt;
+  out.dt = sv.dt();
 
   // ---- run; average the per-column contact force over the last 0.03 ms ---------
   const double t_avg = s.run.duration - 0.03e-3;
   std::vector<double> F(lv.nx + 1, 0.0), xs(lv.nx + 1, 0.0);
   double nsamp = 0, Pd = 0;
-  while (sv.t < s.run.duration) {
+  while (sv.t() < s.run.duration) {
     sv.step();
-    if (sv.t < t_avg || sv.nstep % 10 != 0) continue;
-    for (std::size_t k = 0; k < sv.pa.size(); ++k) {
-      if (!sv.ptouch[k]) continue;
+    if (sv.t() < t_avg || sv.nstep() % 10 != 0) continue;
+    for (std::size_t k = 0; k < sv.state().contacts.a.size(); ++k) {
+      if (!sv.state().contacts.touch[k]) continue;
       for (int side = 0; side < 2; ++side) {
-        const int32_t e = side ? sv.pb[k] : sv.pa[k];
-        const double* f = &sv.pforce[12 * k + 6 * side];
+        const int32_t e = side ? sv.state().contacts.b[k] : sv.state().contacts.a[k];
+        const double* f = &sv.state().contacts.force[12 * k + 6 * side];
         for (int q = 0; q < 3; ++q) {
-          const int32_t n = sv.tri[3 * e + q];
+          const int32_t n = sv.model().tri[3 * e + q];
           if (M.body[e] == iblock)
             F[column[n]] -= f[2 * q + 1]; // downward force on the block: positive pressure
           else
@@ -220,10 +220,10 @@ HertzOut run_hertz(const Level& lv) {
       }
     }
     for (int i = 0; i <= lv.nx; ++i)
-      xs[i] += sv.x[top[i]];
+      xs[i] += sv.state().x[top[i]];
     nsamp += 1;
   }
-  out.steps = sv.nstep;
+  out.steps = sv.nstep();
   for (int i = 0; i <= lv.nx; ++i) {
     F[i] /= nsamp;
     xs[i] /= nsamp;
@@ -313,14 +313,14 @@ HertzOut run_hertz(const Level& lv) {
   }
   // penetration: deepest disk node below the (current) block top surface
   for (int32_t v : M.node_sets.at("disk.all")) {
-    const double xv = sv.x[v];
-    if (xv <= sv.x[top.front()] || xv >= sv.x[top.back()]) continue;
+    const double xv = sv.state().x[v];
+    if (xv <= sv.state().x[top.front()] || xv >= sv.state().x[top.back()]) continue;
     std::size_t i = 0;
-    while (sv.x[top[i + 1]] < xv)
+    while (sv.state().x[top[i + 1]] < xv)
       ++i;
-    const double t = (xv - sv.x[top[i]]) / (sv.x[top[i + 1]] - sv.x[top[i]]);
-    const double ys = sv.y[top[i]] + t * (sv.y[top[i + 1]] - sv.y[top[i]]);
-    out.pen = std::max(out.pen, ys - sv.y[v]);
+    const double t = (xv - sv.state().x[top[i]]) / (sv.state().x[top[i + 1]] - sv.state().x[top[i]]);
+    const double ys = sv.state().y[top[i]] + t * (sv.state().y[top[i + 1]] - sv.state().y[top[i]]);
+    out.pen = std::max(out.pen, ys - sv.state().y[v]);
   }
   out.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return out;

@@ -25,12 +25,12 @@ double incline_accel(double theta, double mu_scene) {
   const auto& B = C.set("block.all");
   std::vector<double> t, v;
   const double t_fit = 0.25 * s.run.duration;
-  while (sv.t < s.run.duration) {
+  while (sv.t() < s.run.duration) {
     sv.step();
-    if (sv.t < t_fit) continue;
+    if (sv.t() < t_fit) continue;
     double vx, vy;
     verif::mean_velocity(sv, B, vx, vy);
-    t.push_back(sv.t - 0.5 * sv.dt);
+    t.push_back(sv.t() - 0.5 * sv.dt());
     v.push_back(vx);
   }
   return verif::slope(t, v);

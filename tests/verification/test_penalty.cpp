@@ -19,12 +19,12 @@ double penetration(double alpha) {
   const auto& bottom = C.set("block.bottom");
   const double t_avg = s.run.duration - 0.5e-3;
   double d = 0, n = 0;
-  while (sv.t < s.run.duration) {
+  while (sv.t() < s.run.duration) {
     sv.step();
-    if (sv.t < t_avg) continue;
+    if (sv.t() < t_avg) continue;
     double y = 0;
     for (int32_t i : bottom)
-      y += sv.y[i];
+      y += sv.state().y[i];
     d += -y / double(bottom.size());
     n += 1;
   }

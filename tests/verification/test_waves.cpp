@@ -33,9 +33,9 @@ WaveResult run_wave(const std::string& name, int refine, int comp, double c_ref)
   REQUIRE(rec[0].size() == std::size_t(plate.cells[1] + 1));
   REQUIRE(rec[1].size() == std::size_t(plate.cells[1] + 1));
   std::vector<double> t, v[2];
-  while (sv.t < s.run.duration) {
+  while (sv.t() < s.run.duration) {
     sv.step();
-    t.push_back(sv.t - 0.5 * sv.dt); // velocities live at t - dt/2
+    t.push_back(sv.t() - 0.5 * sv.dt()); // velocities live at t - dt/2
     for (int r = 0; r < 2; ++r) {
       double vx, vy;
       verif::mean_velocity(sv, rec[r], vx, vy);
@@ -45,8 +45,8 @@ WaveResult run_wave(const std::string& name, int refine, int comp, double c_ref)
   const double t1 = verif::peak_time(t, v[0]), t2 = verif::peak_time(t, v[1]);
   const double h = plate.size[0] / plate.cells[0];
   const auto& ld = s.loads.at(0);
-  return {(xr[1] - xr[0]) / (t2 - t1), c_ref * ld.duration / h, sv.nstep, c_ref * sv.dt / h,
-          c_ref * s.run.dt_safety * sv.dt_element / h};
+  return {(xr[1] - xr[0]) / (t2 - t1), c_ref * ld.duration / h, sv.nstep(), c_ref * sv.dt() / h,
+          c_ref * s.run.dt_safety * sv.model().dt_element / h};
 }
 
 void wave_case(const std::string& name, int comp, const char* label) {

@@ -41,9 +41,9 @@ inline void mean_velocity(const solver::Solver& s, const std::vector<int32_t>& n
   double m = 0;
   vx = vy = 0;
   for (int32_t i : nodes) {
-    m += s.mass[i];
-    vx += s.mass[i] * s.vx[i];
-    vy += s.mass[i] * s.vy[i];
+    m += s.model().mass[i];
+    vx += s.model().mass[i] * s.state().vx[i];
+    vy += s.model().mass[i] * s.state().vy[i];
   }
   vx /= m;
   vy /= m;
@@ -52,7 +52,7 @@ inline void mean_velocity(const solver::Solver& s, const std::vector<int32_t>& n
 inline double set_mass(const solver::Solver& s, const std::vector<int32_t>& nodes) {
   double m = 0;
   for (int32_t i : nodes)
-    m += s.mass[i];
+    m += s.model().mass[i];
   return m;
 }
 
@@ -113,11 +113,11 @@ inline std::vector<int32_t> elements_at(const mesh::Mesh& M, int32_t node) {
 inline void element_stress(const solver::Solver& sv, int32_t e, double s[3]) {
   double X[3], Y[3], V[3] = {0, 0, 0};
   for (int k = 0; k < 3; ++k) {
-    X[k] = sv.x[sv.tri[3 * e + k]];
-    Y[k] = sv.y[sv.tri[3 * e + k]];
+    X[k] = sv.state().x[sv.model().tri[3 * e + k]];
+    Y[k] = sv.state().y[sv.model().tri[3 * e + k]];
   }
   solver::CstOut o;
-  solver::cst_eval(X, Y, V, V, sv.ref[e], sv.emu[e], sv.elam[e], 0.0, o);
+  solver::cst_eval(X, Y, V, V, sv.model().ref[e], sv.model().emu[e], sv.model().elam[e], 0.0, o);
   for (int k = 0; k < 3; ++k)
     s[k] = o.s[k];
 }

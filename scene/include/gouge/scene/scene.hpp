@@ -54,6 +54,7 @@ struct Grains {
 };
 
 struct Contact {
+  std::string law = "munjiza"; ///< contact law name (solver registry)
   double penalty_factor{};   ///< alpha, p = alpha E [-]
   double friction_grain{};   ///< grain-grain Coulomb mu [-]
   double friction_block{};   ///< grain-formation mu [-]

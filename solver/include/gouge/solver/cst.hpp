@@ -38,6 +38,7 @@ inline bool cst_reference(const double X[3], const double Y[3], CstRef& r) {
 struct CstOut {
   double f[6];       ///< nodal forces (fx0, fy0, fx1, fy1, fx2, fy2) [N/m]
   double s[3];       ///< total Cauchy stress (xx, yy, xy) [Pa], elastic + viscous
+  double sv[3];      ///< its viscous part k_s D [Pa] (0 when k_s = 0)
   double J;          ///< det F
   double visc_power; ///< sigma_v : D * A [W/m], >= 0
 };
@@ -58,6 +59,7 @@ inline void cst_eval(const double x[3], const double y[3], const double vx[3], c
   if (!(J > 0)) { // inverted: caller stops the run; keep outputs finite
     o.f[0] = o.f[1] = o.f[2] = o.f[3] = o.f[4] = o.f[5] = 0;
     o.s[0] = o.s[1] = o.s[2] = 0;
+    o.sv[0] = o.sv[1] = o.sv[2] = 0;
     o.visc_power = 0;
     return;
   }
@@ -69,6 +71,7 @@ inline void cst_eval(const double x[3], const double y[3], const double vx[3], c
   syy = mJ * (Byy - 1.0) + vol;
   sxy = mJ * Bxy;
   o.visc_power = 0;
+  o.sv[0] = o.sv[1] = o.sv[2] = 0;
   if (ks != 0) {
     // L = Vs Ds^-1
     const double ua = vx[1] - vx[0], ub = vx[2] - vx[0], va = vy[1] - vy[0], vb = vy[2] - vy[0];
@@ -77,9 +80,14 @@ inline void cst_eval(const double x[3], const double y[3], const double vx[3], c
     const double L00 = ua * i00 + ub * i10, L01 = ua * i01 + ub * i11;
     const double L10 = va * i00 + vb * i10, L11 = va * i01 + vb * i11;
     const double Dxx = L00, Dyy = L11, Dxy = 0.5 * (L01 + L10);
-    sxx += ks * Dxx;
-    syy += ks * Dyy;
-    sxy += ks * Dxy;
+    // The viscous part is kept on its own (the solver needs its work over the
+    // step): taking it as total - elastic would cancel digits when k_s D << sigma.
+    o.sv[0] = ks * Dxx;
+    o.sv[1] = ks * Dyy;
+    o.sv[2] = ks * Dxy;
+    sxx += o.sv[0];
+    syy += o.sv[1];
+    sxy += o.sv[2];
     o.visc_power = ks * (Dxx * Dxx + Dyy * Dyy + 2 * Dxy * Dxy) * 0.5 * detDs;
   }
   o.s[0] = sxx;

@@ -1,0 +1,310 @@
+// Contact laws as composable, named pieces, and the pair loop that runs them.
+//
+// A contact law is three pieces (laws/): a normal law (geometry of the
+// overlap, conservative force, stored energy, stiffness), a normal damping
+// law and a tangential law with its history. ContactLaw<N, D, T> composes
+// them; ContactKernelT<Law> is the flat-array pair loop for one composition,
+// compiled once per law (no virtual call, no allocation inside the loop).
+// A kernel is chosen once, by name (scene key contact.law), from a registry:
+// a new law is a header with its pieces and one register_contact_law() call
+// (tests/solver/test_contact_law.cpp adds a linear spring law that way).
+//
+// The kernel owns the per-pair constants (derived from Model and the pair
+// list at each rebuild); the history it updates is State (ContactList::hist),
+// so the pair-list merge, the energy book and checkpoints are generic.
+#pragma once
+
+#include "gouge/solver/contact.hpp"
+#include "gouge/solver/laws/pair_props.hpp"
+#include "gouge/solver/model.hpp"
+#include "gouge/solver/state.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gouge::solver {
+
+/// Barycentric coordinates of (px, py) in triangle (x, y).
+inline void barycentric(const double x[3], const double y[3], double px, double py, double l[3]) {
+  const double a2 = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
+  l[0] = ((x[1] - px) * (y[2] - py) - (x[2] - px) * (y[1] - py)) / a2;
+  l[1] = ((x[2] - px) * (y[0] - py) - (x[0] - px) * (y[2] - py)) / a2;
+  l[2] = 1.0 - l[0] - l[1];
+}
+
+/// Normal law N + damping D + tangential T. The normal law's force fixes the
+/// normal n (its direction) and the contact point P; damping and friction act
+/// at P, spread on both triangles by P's barycentric weights, so that linear
+/// and angular momentum stay conserved.
+template <class N, class D, class T> struct ContactLaw {
+  using Normal = N;
+  using Damping = D;
+  using Tangential = T;
+  static constexpr int history = T::history;
+  struct Params {
+    typename N::Params n;
+    typename D::Params d;
+    typename T::Params t;
+  };
+  static Params params(const laws::PairProps& q) {
+    Params P;
+    P.n = N::params(q);
+    const double s = N::stiffness(P.n);
+    P.d = D::params(q, s);
+    P.t = T::params(q, s);
+    return P;
+  }
+  /// One pair: h_old is the history carried in, h_new receives the new one
+  /// (zeros when the pair does not touch).
+  static void eval(const double cx[3], const double cy[3], const double cvx[3], const double cvy[3],
+                   const double tx[3], const double ty[3], const double tvx[3], const double tvy[3],
+                   const Params& P, const double* h_old, double* h_new, double dt, PairOut& o) {
+    o.fd = o.vn = o.vt = 0;
+    o.sliding = false;
+    double Px = 0, Py = 0;
+    double fx = 0, fy = 0, fnp = 0;
+    o.touching = N::force(cx, cy, tx, ty, P.n, o.f, Px, Py);
+    if (o.touching) {
+      fx = o.f[0] + o.f[2] + o.f[4];
+      fy = o.f[1] + o.f[3] + o.f[5];
+      fnp = std::sqrt(fx * fx + fy * fy);
+      o.touching = fnp > 0;
+    }
+    if (!o.touching) {
+      for (int i = 0; i < 12; ++i)
+        o.f[i] = 0;
+      o.fn = 0;
+      o.nx = o.ny = 0;
+      o.ft = 0;
+      for (int k = 0; k < 3; ++k)
+        o.lc[k] = o.lt[k] = 0;
+      for (int k = 0; k < history; ++k)
+        h_new[k] = 0;
+      return;
+    }
+    const double nx = fx / fnp, ny = fy / fnp, tax = -ny, tay = nx;
+    double* lc = o.lc;
+    double* lt = o.lt;
+    barycentric(cx, cy, Px, Py, lc);
+    barycentric(tx, ty, Px, Py, lt);
+    const double vrx = (lc[0] * cvx[0] + lc[1] * cvx[1] + lc[2] * cvx[2]) -
+                       (lt[0] * tvx[0] + lt[1] * tvx[1] + lt[2] * tvx[2]);
+    const double vry = (lc[0] * cvy[0] + lc[1] * cvy[1] + lc[2] * cvy[2]) -
+                       (lt[0] * tvy[0] + lt[1] * tvy[1] + lt[2] * tvy[2]);
+    const double vn = vrx * nx + vry * ny, vt = vrx * tax + vry * tay;
+    const double fd = D::force(vn, fnp, P.d);
+    const double fn = fnp + fd;
+    o.fd = fd;
+    o.vn = vn;
+    o.vt = vt;
+    bool sliding = false;
+    const double ft = T::update(h_old, h_new, vt, fn, dt, P.t, sliding);
+    o.sliding = sliding;
+#ifndef NDEBUG
+    // A non-finite state is a blow-up that the solver reports after its element
+    // pass; the invariants are stated for finite states. The contact point's
+    // weights interpolate velocities and spread the damping and friction forces,
+    // so each set is a partition of unity; damping never pulls.
+    if (std::isfinite(fnp) && std::isfinite(vrx) && std::isfinite(vry)) {
+      assert(std::fabs(lc[0] + lc[1] + lc[2] - 1) <=
+             1e-12 * (1 + std::fabs(lc[0]) + std::fabs(lc[1]) + std::fabs(lc[2])));
+      assert(std::fabs(lt[0] + lt[1] + lt[2] - 1) <=
+             1e-12 * (1 + std::fabs(lt[0]) + std::fabs(lt[1]) + std::fabs(lt[2])));
+      assert(std::fabs(nx * nx + ny * ny - 1) <= 1e-12);
+      assert(fn >= 0);
+    }
+#endif
+    o.fn = fn;
+    o.nx = nx;
+    o.ny = ny;
+    o.ft = ft;
+    const double gx = fd * nx + ft * tax, gy = fd * ny + ft * tay;
+    for (int k = 0; k < 3; ++k) {
+      o.f[2 * k] += lc[k] * gx;
+      o.f[2 * k + 1] += lc[k] * gy;
+      o.f[6 + 2 * k] -= lt[k] * gx;
+      o.f[6 + 2 * k + 1] -= lt[k] * gy;
+    }
+  }
+};
+
+/// The contact law of a run, behind one virtual call per step.
+class ContactKernel {
+public:
+  virtual ~ContactKernel() = default;
+  virtual std::unique_ptr<ContactKernel> clone() const = 0;
+  /// Doubles of tangential history per pair.
+  virtual int history_size() const = 0;
+  /// Per-pair constants for the list `c` (after each rebuild).
+  virtual void set_params(const Model& m, const ContactList& c) = 0;
+  /// Energy held in the history `h` of pair k of the current list [J/m].
+  virtual double stored(std::size_t k, const double* h) const = 0;
+  /// Normal-law energy of pair k at the given coordinates [J/m].
+  virtual double potential(std::size_t k, const double cx[3], const double cy[3],
+                           const double tx[3], const double ty[3]) const = 0;
+  /// Pair forces of every pair into s.contacts (force, fn, ft, ...) with the
+  /// history updated; part_fric[blk] receives the friction energy released
+  /// by pairs that parted in block blk. Orphaned `omp for`: call it from
+  /// inside a parallel region (or serially).
+  virtual void pair_forces(const Model& m, State& s, double dt, double* part_fric) = 0;
+  /// Contact stored energy (normal law + history) of the touching pairs [J/m].
+  virtual double energy(const Model& m, const State& s) const = 0;
+};
+
+template <class Law> class ContactKernelT final : public ContactKernel {
+public:
+  std::unique_ptr<ContactKernel> clone() const override {
+    return std::make_unique<ContactKernelT>(*this);
+  }
+  int history_size() const override { return Law::history; }
+  void set_params(const Model& m, const ContactList& c) override {
+    const std::size_t n = c.size();
+    prm_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const int32_t a = c.a[k], b = c.b[k];
+      laws::PairProps q;
+      q.E_a = m.eE[a];
+      q.E_b = m.eE[b];
+      q.m_a = m.erho[a] * m.ref[a].area;
+      q.m_b = m.erho[b] * m.ref[b].area;
+      q.formation = m.role[a] == Role::upper_block || m.role[a] == Role::lower_block ||
+                    m.role[b] == Role::upper_block || m.role[b] == Role::lower_block;
+      q.settings = &m.contact;
+      prm_[k] = Law::params(q);
+    }
+  }
+  double stored(std::size_t k, const double* h) const override {
+    return Law::Tangential::stored(h, prm_[k].t);
+  }
+  double potential(std::size_t k, const double cx[3], const double cy[3], const double tx[3],
+                   const double ty[3]) const override {
+    return Law::Normal::energy(cx, cy, tx, ty, prm_[k].n);
+  }
+  void pair_forces(const Model& m, State& s, double dt, double* part_fric) override {
+    ContactList& C = s.contacts;
+    constexpr int H = Law::history;
+    const std::size_t np = C.size(), nbp = reduce_blocks(np);
+    const int32_t* tri = m.tri.data();
+    const double *x = s.x.data(), *y = s.y.data(), *vx = s.vx.data(), *vy = s.vy.data();
+#pragma omp for schedule(static)
+    for (std::size_t blk = 0; blk < nbp; ++blk) {
+      double sdf = 0;
+      const std::size_t k1 = std::min(np, (blk + 1) * kReduceBlock);
+      for (std::size_t k = blk * kReduceBlock; k < k1; ++k) {
+        const int32_t* ta = &tri[3 * C.a[k]];
+        const int32_t* tb = &tri[3 * C.b[k]];
+        const double sh = C.shift[k];
+        double cx[3], cy[3], cvx[3], cvy[3], tx[3], ty[3], tvx[3], tvy[3];
+        for (int q = 0; q < 3; ++q) {
+          cx[q] = x[ta[q]];
+          cy[q] = y[ta[q]];
+          cvx[q] = vx[ta[q]];
+          cvy[q] = vy[ta[q]];
+          tx[q] = x[tb[q]] + sh;
+          ty[q] = y[tb[q]];
+          tvx[q] = vx[tb[q]];
+          tvy[q] = vy[tb[q]];
+        }
+        // quick reject on boxes before the exact test
+        const double ax0 = std::min(cx[0], std::min(cx[1], cx[2])),
+                     ax1 = std::max(cx[0], std::max(cx[1], cx[2]));
+        const double bx0 = std::min(tx[0], std::min(tx[1], tx[2])),
+                     bx1 = std::max(tx[0], std::max(tx[1], tx[2]));
+        const double ay0 = std::min(cy[0], std::min(cy[1], cy[2])),
+                     ay1 = std::max(cy[0], std::max(cy[1], cy[2]));
+        const double by0 = std::min(ty[0], std::min(ty[1], ty[2])),
+                     by1 = std::max(ty[0], std::max(ty[1], ty[2]));
+        double* f = &C.force[12 * k];
+        double* h = &C.hist[std::size_t(H) * k];
+        const typename Law::Params& P = prm_[k];
+        if (ax0 > bx1 || bx0 > ax1 || ay0 > by1 || by0 > ay1) {
+          bool held = C.touch[k] != 0;
+          for (int q = 0; q < H; ++q)
+            held |= h[q] != 0;
+          if (held) {
+            for (int q = 0; q < 12; ++q)
+              f[q] = 0;
+            sdf += Law::Tangential::stored(h, P.t); // the spring's energy is released
+            for (int q = 0; q < H; ++q)
+              h[q] = 0;
+            C.fn[k] = 0;
+            C.ft[k] = 0;
+            C.touch[k] = 0;
+            C.slide[k] = 0;
+            C.fd[k] = 0;
+          }
+          continue;
+        }
+        double h_old[H > 0 ? H : 1];
+        for (int q = 0; q < H; ++q)
+          h_old[q] = h[q];
+        PairOut o;
+        Law::eval(cx, cy, cvx, cvy, tx, ty, tvx, tvy, P, h_old, h, dt, o);
+        for (int q = 0; q < 12; ++q)
+          f[q] = o.f[q];
+        C.ft[k] = o.ft;
+        C.fn[k] = o.fn;
+        C.nx[k] = o.nx;
+        C.ny[k] = o.ny;
+        C.touch[k] = o.touching;
+        C.slide[k] = o.sliding;
+        C.fd[k] = o.fd;
+        C.vn[k] = o.vn;
+        C.vt[k] = o.vt;
+        for (int q = 0; q < 3; ++q) {
+          C.w[6 * k + q] = o.lc[q];
+          C.w[6 * k + 3 + q] = o.lt[q];
+        }
+        if (!o.touching) {
+          sdf += Law::Tangential::stored(h_old, P.t);
+          C.ds[k] = 0;
+        } else {
+          C.ds[k] = Law::Tangential::stored_change(h, h_old, P.t);
+        }
+      }
+      part_fric[blk] = sdf;
+    }
+  }
+  double energy(const Model& m, const State& s) const override {
+    const ContactList& C = s.contacts;
+    double e = 0;
+    for (std::size_t k = 0; k < C.size(); ++k) {
+      if (!C.touch[k]) continue;
+      const int32_t* ta = &m.tri[3 * C.a[k]];
+      const int32_t* tb = &m.tri[3 * C.b[k]];
+      double cx[3], cy[3], tx[3], ty[3];
+      for (int q = 0; q < 3; ++q) {
+        cx[q] = s.x[ta[q]];
+        cy[q] = s.y[ta[q]];
+        tx[q] = s.x[tb[q]] + C.shift[k];
+        ty[q] = s.y[tb[q]];
+      }
+      e += Law::Normal::energy(cx, cy, tx, ty, prm_[k].n);
+      e += Law::Tangential::stored(&C.hist[std::size_t(Law::history) * k], prm_[k].t);
+    }
+    return e;
+  }
+
+private:
+  std::vector<typename Law::Params> prm_; // per pair, derived at each rebuild
+};
+
+template <class Law> std::unique_ptr<ContactKernel> make_contact_kernel() {
+  return std::make_unique<ContactKernelT<Law>>();
+}
+using ContactKernelFactory = std::unique_ptr<ContactKernel> (*)();
+
+/// Adds a law to the registry under `name` (replacing one of that name);
+/// `help` is the one line `contact.law` errors list it with.
+void register_contact_law(const std::string& name, ContactKernelFactory f, const std::string& help);
+/// The kernel registered as `name`; std::invalid_argument naming the known
+/// laws when there is none.
+std::unique_ptr<ContactKernel> make_contact_law(const std::string& name);
+/// Registered names, sorted.
+std::vector<std::string> contact_law_names();
+
+} // namespace gouge::solver

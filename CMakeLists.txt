@@ -94,7 +94,7 @@ if(GOUGE_CLANG_FORMAT)
   add_custom_target(format
     COMMAND sh -c "git ls-files '*.cpp' '*.hpp' | xargs ${GOUGE_CLANG_FORMAT} -i"
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-    COMMENT "clang-format over the tracked sources")
+    COMMENT "clang-format over the tracked sources" VERBATIM)
   add_custom_target(format-check
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/format_check.sh ${GOUGE_CLANG_FORMAT}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}

@@ -90,7 +90,8 @@ void add_run(CLI::App& app, Action& action) {
       std::fprintf(stderr,
                    "gouge run: %zu elements, %zu nodes, dt = %.4g s (stable %.4g s, safety %.2f), "
                    "%s, consolidation damping %.3g 1/s\n",
-                   sv.model().ne, sv.model().nn, sv.dt(), sv.model().dt_stable, s.run.dt_safety, thr, sv.state().mass_damping);
+                   sv.model().ne, sv.model().nn, sv.dt(), sv.model().dt_stable, s.run.dt_safety,
+                   thr, sv.state().mass_damping);
       solver::RunOptions o;
       o.out_dir = dir;
       o.max_steps = steps;

@@ -49,8 +49,8 @@ std::unique_ptr<ContactKernel> make_contact_law(const std::string& name) {
     std::string known;
     for (const auto& [n, e] : registry())
       known += "\n  " + n + ": " + e.help;
-    throw std::invalid_argument("contact.law = '" + name + "' is not a known contact law; known:" +
-                                known);
+    throw std::invalid_argument("contact.law = '" + name +
+                                "' is not a known contact law; known:" + known);
   }
   return it->second.make();
 }

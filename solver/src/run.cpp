@@ -135,9 +135,8 @@ RunSummary Solver::run(const RunOptions& o) {
   };
   double& last_fn = sch.last_fn;
   auto end_time = [&]() {
-    double e = gouge_kind
-                   ? (t_shear >= 0 ? t_shear : M.consolidation_time) + M.duration
-                   : M.duration;
+    double e =
+        gouge_kind ? (t_shear >= 0 ? t_shear : M.consolidation_time) + M.duration : M.duration;
     if (o.until > 0) e = std::min(e, o.until);
     return e;
   };
@@ -148,8 +147,8 @@ RunSummary Solver::run(const RunOptions& o) {
     const double ti = wall();
     const Energies E = energies();
     const double mech = E.kinetic + E.elastic + E.contact;
-    if (mech > M.prm.energy_growth_factor * (S.book.initial + S.book.boundary_abs) +
-                   1e-12 * M.e_scale)
+    if (mech >
+        M.prm.energy_growth_factor * (S.book.initial + S.book.boundary_abs) + 1e-12 * M.e_scale)
       throw SolverError("energy grew without work input: stored energy " + std::to_string(mech) +
                         " J/m exceeds " + std::to_string(M.prm.energy_growth_factor) +
                         " x (initial energy + work done) at t = " + std::to_string(t) + " s; " +
@@ -346,10 +345,9 @@ RunSummary Solver::run(const RunOptions& o) {
         next_sample += M.sensor_interval;
         if (next_sample <= t) next_sample = t + M.sensor_interval;
         if (gouge_kind && stage == 0) {
-          const bool settled =
-              t >= M.prm.consolidation_min_fraction * M.consolidation_time &&
-              E.kinetic / ke_scale < M.consolidation_ke &&
-              std::abs(last_fn / fn_target - 1) < 0.02;
+          const bool settled = t >= M.prm.consolidation_min_fraction * M.consolidation_time &&
+                               E.kinetic / ke_scale < M.consolidation_ke &&
+                               std::abs(last_fn / fn_target - 1) < 0.02;
           if (settled || t >= M.consolidation_time) {
             set_stage(1);
             t_shear = t;
@@ -363,8 +361,7 @@ RunSummary Solver::run(const RunOptions& o) {
         next_frame += M.frame_interval;
         if (next_frame <= t) next_frame = t + M.frame_interval;
       }
-      if (gouge_kind ? (stage == 1 && t >= t_shear + M.duration) : t >= M.duration)
-        break;
+      if (gouge_kind ? (stage == 1 && t >= t_shear + M.duration) : t >= M.duration) break;
       if (o.until > 0 && t >= o.until) break;
       if (o.max_steps >= 0 && nstep - steps0 >= o.max_steps) break;
       if (o.interrupt && *o.interrupt) {

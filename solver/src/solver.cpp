@@ -38,8 +38,8 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
 
 Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
-      cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_),
-      part_bad_(o.part_bad_), bp_(o.bp_) {
+      cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_), part_bad_(o.part_bad_),
+      bp_(o.bp_) {
   for (int i = 0; i < 10; ++i)
     scratch_[i] = o.scratch_[i];
 }
@@ -300,11 +300,9 @@ std::string Solver::cause() const {
 }
 
 void Solver::fail_element(int32_t e, const std::string& what) const {
-  throw SolverError("element " + std::to_string(e) + " (body " +
-                    model_.body_names[model_.body[e]] + ", particle " +
-                    std::to_string(model_.particle[e]) + ") " + what + " at t = " +
-                    fmt("%.6g", st_.t) + " s (step " + std::to_string(st_.nstep) + "); " +
-                    cause());
+  throw SolverError("element " + std::to_string(e) + " (body " + model_.body_names[model_.body[e]] +
+                    ", particle " + std::to_string(model_.particle[e]) + ") " + what + " at t = " +
+                    fmt("%.6g", st_.t) + " s (step " + std::to_string(st_.nstep) + "); " + cause());
 }
 
 void Solver::fail_node(int32_t n, const std::string& what) const {
@@ -440,8 +438,7 @@ void Solver::advance() {
     }
     const double vold = S.load_v;
     F -= S.mass_damping * Mt * vold;
-    const double Fl =
-        -S.local_damping * std::fabs(F) * (vold > 0 ? 1.0 : vold < 0 ? -1.0 : 0.0);
+    const double Fl = -S.local_damping * std::fabs(F) * (vold > 0 ? 1.0 : vold < 0 ? -1.0 : 0.0);
     F += Fl;
     S.load_v = vold + dt * F / Mt;
     for (int32_t i : M.load_nodes)
@@ -653,14 +650,14 @@ std::size_t Solver::bytes() const {
   b += vbytes(M.mass) + vbytes(M.fix) + vbytes(M.slave_of) + vbytes(M.tri) + vbytes(M.x0) +
        vbytes(M.y0) + vbytes(M.ref) + vbytes(M.emu) + vbytes(M.elam) + vbytes(M.eks) +
        vbytes(M.erho) + vbytes(M.eE) + vbytes(M.exi) + vbytes(M.eh) + vbytes(M.hbnd) +
-       vbytes(M.group) + vbytes(M.role) + vbytes(M.celems) + vbytes(M.nadj_start) +
-       vbytes(M.nadj) + vbytes(M.body) + vbytes(M.particle);
+       vbytes(M.group) + vbytes(M.role) + vbytes(M.celems) + vbytes(M.nadj_start) + vbytes(M.nadj) +
+       vbytes(M.body) + vbytes(M.particle);
   b += vbytes(C.a) + vbytes(C.b) + vbytes(C.shift) + vbytes(C.hist) + vbytes(C.fn) + vbytes(C.ft) +
        vbytes(C.nx) + vbytes(C.ny) + vbytes(C.fd) + vbytes(C.vn) + vbytes(C.vt) + vbytes(C.ds) +
        vbytes(C.w) + vbytes(C.touch) + vbytes(C.slide) + vbytes(C.force);
-  b += vbytes(cadj_start_) + vbytes(cadj_) + vbytes(ef_) + vbytes(esv_) +
-       vbytes(bp_.cell_start) + vbytes(bp_.cell_items) + vbytes(bp_.bx0) + vbytes(bp_.by0) +
-       vbytes(bp_.bx1) + vbytes(bp_.by1);
+  b += vbytes(cadj_start_) + vbytes(cadj_) + vbytes(ef_) + vbytes(esv_) + vbytes(bp_.cell_start) +
+       vbytes(bp_.cell_items) + vbytes(bp_.bx0) + vbytes(bp_.by0) + vbytes(bp_.bx1) +
+       vbytes(bp_.by1);
   return b;
 }
 

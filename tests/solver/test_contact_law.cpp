@@ -183,7 +183,8 @@ TEST_CASE("a contact law registered from a test runs through the solver's generi
   CHECK(ref.state().vx[0] != sv.state().vx[0]);
 }
 
-TEST_CASE("contact.law names an unknown law: refused, listing the known ones", "[contact][law][unit]") {
+TEST_CASE("contact.law names an unknown law: refused, listing the known ones",
+          "[contact][law][unit]") {
   TwoTriangles T(0.2e-3, 0.1);
   T.S.contact.law = "hertz_mindlin";
   try {

@@ -63,7 +63,8 @@ TEST_CASE("CST patch test: affine field gives exact uniform stress and balanced 
                  Y[3] = {sv.state().y[t[0]], sv.state().y[t[1]], sv.state().y[t[2]]};
     const double Z[3] = {0, 0, 0};
     CstOut o;
-    cst_eval(X, Y, Z, Z, sv.model().ref[e], sv.model().emu[e], sv.model().elam[e], sv.model().eks[e], o);
+    cst_eval(X, Y, Z, Z, sv.model().ref[e], sv.model().emu[e], sv.model().elam[e],
+             sv.model().eks[e], o);
     for (int k = 0; k < 3; ++k)
       REQUIRE(o.s[k] == Approx(s_exact[k]).margin(tol));
   }

@@ -48,7 +48,8 @@ inline Outcome drive(solver::Solver& sv, long n, long every) {
       if (prev_i == i - 1) {
         double kc = 0;
         for (std::size_t q = 0; q < sv.model().nn; ++q)
-          kc += 0.5 * sv.model().mass[q] * (vx_prev[q] * sv.state().vx[q] + vy_prev[q] * sv.state().vy[q]);
+          kc += 0.5 * sv.model().mass[q] *
+                (vx_prev[q] * sv.state().vx[q] + vy_prev[q] * sv.state().vy[q]);
         const double tot = kc + u_prev;
         const double d = (tot - ref_prev) / std::max(std::fabs(ref_prev), 1e-300);
         if (!std::isfinite(d)) {

@@ -167,7 +167,8 @@ TEST_CASE("stability 3: a single undamped element at 0.95 x dt_stable stays boun
           "[stability][dt]") {
   OneElement T;
   Solver probe(T.M, T.S);
-  figure("3 single element", "dt_stable / dt_element", probe.model().dt_stable / probe.model().dt_element, "");
+  figure("3 single element", "dt_stable / dt_element",
+         probe.model().dt_stable / probe.model().dt_element, "");
   const double v[6] = {1e-3, -0.5e-3, -0.7e-3, 0.9e-3, 0.2e-3, -0.3e-3};
   const double f[2] = {0.95, 1.05};
   stab::Outcome early[2], late[2];
@@ -362,8 +363,10 @@ TEST_CASE("stability 7: tiny.toml consolidated under 10 x its normal stress: sta
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (std::size_t e = 0; e < sv.model().ne; ++e) {
     const int32_t* t = &sv.model().tri[3 * e];
-    const double a = sv.state().x[t[1]] - sv.state().x[t[0]], b = sv.state().x[t[2]] - sv.state().x[t[0]],
-                 c = sv.state().y[t[1]] - sv.state().y[t[0]], d = sv.state().y[t[2]] - sv.state().y[t[0]];
+    const double a = sv.state().x[t[1]] - sv.state().x[t[0]],
+                 b = sv.state().x[t[2]] - sv.state().x[t[0]],
+                 c = sv.state().y[t[1]] - sv.state().y[t[0]],
+                 d = sv.state().y[t[2]] - sv.state().y[t[0]];
     jmin = std::min(jmin, (a * d - b * c) / (2 * sv.model().ref[e].area));
   }
   const auto E = sv.energies();

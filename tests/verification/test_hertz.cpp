@@ -318,7 +318,8 @@ HertzOut run_hertz(const Level& lv) {
     std::size_t i = 0;
     while (sv.state().x[top[i + 1]] < xv)
       ++i;
-    const double t = (xv - sv.state().x[top[i]]) / (sv.state().x[top[i + 1]] - sv.state().x[top[i]]);
+    const double t =
+        (xv - sv.state().x[top[i]]) / (sv.state().x[top[i + 1]] - sv.state().x[top[i]]);
     const double ys = sv.state().y[top[i]] + t * (sv.state().y[top[i + 1]] - sv.state().y[top[i]]);
     out.pen = std::max(out.pen, ys - sv.state().y[v]);
   }

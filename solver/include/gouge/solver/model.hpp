@@ -66,12 +66,12 @@ enum class TimeFn : uint8_t { constant, ramp, ricker, halfsine };
 
 /// A resolved load of a "bodies" scene.
 struct LoadSpec {
-  bool velocity = true;               ///< true: prescribed velocity; false: force
-  TimeFn fn = TimeFn::constant;       ///< scaling g(t) of `value`
-  double t0 = 0, duration = 0;        ///< [s]
-  std::array<double, 2> value{};      ///< [m/s] or [N/m] total over the set
-  std::array<bool, 2> components{};   ///< which of x, y it acts on
-  std::vector<int32_t> nodes;         ///< velocity: masters of the set; force: its non-slaves
+  bool velocity = true;             ///< true: prescribed velocity; false: force
+  TimeFn fn = TimeFn::constant;     ///< scaling g(t) of `value`
+  double t0 = 0, duration = 0;      ///< [s]
+  std::array<double, 2> value{};    ///< [m/s] or [N/m] total over the set
+  std::array<bool, 2> components{}; ///< which of x, y it acts on
+  std::vector<int32_t> nodes;       ///< velocity: masters of the set; force: its non-slaves
 };
 
 /// g(t) of a time function (constant | ramp | ricker | halfsine).
@@ -89,8 +89,8 @@ struct ContactSettings {
 
 struct Model {
   // ---- identity --------------------------------------------------------
-  bool gouge_kind = true;  ///< scene kind "gouge" (else "bodies")
-  std::string scene_toml;  ///< the resolved scene, echoed into the outputs
+  bool gouge_kind = true; ///< scene kind "gouge" (else "bodies")
+  std::string scene_toml; ///< the resolved scene, echoed into the outputs
   SolverParams prm;
   ContactSettings contact;
 

@@ -24,10 +24,10 @@ inline std::size_t reduce_blocks(std::size_t n) {
 
 /// The candidate triangle pairs, sorted by (a, b): the canonical contact order.
 struct ContactList {
-  std::vector<int32_t> a, b;  ///< contactor and target element, a < b
-  std::vector<double> shift;  ///< x offset added to b's nodes (periodic image) [m]
-  int history_size = 1;       ///< doubles of tangential history per pair (the law's)
-  std::vector<double> hist;   ///< tangential history, history_size per pair (state)
+  std::vector<int32_t> a, b; ///< contactor and target element, a < b
+  std::vector<double> shift; ///< x offset added to b's nodes (periodic image) [m]
+  int history_size = 1;      ///< doubles of tangential history per pair (the law's)
+  std::vector<double> hist;  ///< tangential history, history_size per pair (state)
   // ---- results of the last force evaluation (outputs, energy book) ----------
   std::vector<double> fn;     ///< normal force on a, potential + damping, >= 0 [N/m]
   std::vector<double> ft;     ///< tangential force along (-ny, nx) [N/m]

@@ -7,9 +7,9 @@
 namespace gouge::solver::laws {
 
 struct PairProps {
-  double E_a, E_b;       ///< Young's moduli of the two elements [Pa]
-  double m_a, m_b;       ///< element masses rho A (with mass scaling) [kg/m]
-  bool formation;        ///< one side is a formation block
+  double E_a, E_b; ///< Young's moduli of the two elements [Pa]
+  double m_a, m_b; ///< element masses rho A (with mass scaling) [kg/m]
+  bool formation;  ///< one side is a formation block
   const ContactSettings* settings;
 };
 

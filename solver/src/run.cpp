@@ -372,6 +372,12 @@ RunSummary Solver::run(const RunOptions& o) {
       }
       step();
       pairs_acc += double(C.size());
+      if ((nstep & 15) == 0) { // touching pairs, sampled every 16th step (cheap)
+        std::size_t c = 0;
+        for (std::size_t k = 0; k < C.size(); ++k)
+          c += C.touch[k];
+        touch_acc += 16.0 * double(c);
+      }
       if (wall() - last_flush > M.flush_interval) {
         const double ti = wall();
         if (sens) sens->flush();
@@ -384,8 +390,6 @@ RunSummary Solver::run(const RunOptions& o) {
         last_prog = wall();
       }
     }
-    for (std::size_t k = 0; k < C.size(); ++k)
-      touch_acc += C.touch[k];
     if (sens) sample();
     progress(true);
     close_all(true);
@@ -404,7 +408,7 @@ RunSummary Solver::run(const RunOptions& o) {
   sum.energy = energies();
   sum.time = timing_;
   sum.mean_pairs = sum.steps ? pairs_acc / double(sum.steps) : 0;
-  sum.mean_touching = touch_acc;
+  sum.mean_touching = sum.steps ? touch_acc / double(sum.steps) : 0;
   sum.rebuilds = S.rebuilds;
   return sum;
 }

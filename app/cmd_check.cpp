@@ -5,6 +5,8 @@
 
 #include "gouge/mesh/build.hpp"
 #include "gouge/mesh/estimate.hpp"
+#include "gouge/mesh/provenance.hpp"
+#include "gouge/mesh/shape.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/scene/schema.hpp"
 #include "gouge/solver/solver.hpp"
@@ -22,15 +24,6 @@
 namespace gouge::app {
 
 namespace {
-
-struct Waves {
-  double cp, cs;
-};
-Waves waves(const scene::Material& m, double mass_scaling) {
-  double E = m.youngs_modulus, nu = m.poisson_ratio, rho = m.density * mass_scaling;
-  double lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
-  return {std::sqrt((lambda + 2 * mu) / rho), std::sqrt(mu / rho)};
-}
 
 void list_parameters(bool markdown) {
   if (markdown) {
@@ -88,7 +81,7 @@ void print_derived(const scene::Scene& s) {
                 e.block_nodes);
     std::printf("  interface element size    %.4g m\n", e.interface_size);
     for (auto* m : {&s.grain, &s.upper, &s.lower}) {
-      auto w = waves(*m, s.run.mass_scaling);
+      auto w = scene::wave_speeds(*m, s.run.mass_scaling);
       std::printf("  %-16s c_p = %.5g m/s, c_s = %.5g m/s\n", m->name.c_str(), w.cp, w.cs);
     }
     // Regime numbers (GDR MiDi 2004; physics.md §4).
@@ -109,18 +102,21 @@ void print_derived(const scene::Scene& s) {
       auto [x, y] = s.sensors.farfield[i];
       double depth = std::fabs(y) - g.layer_thickness / 2;
       double h = std::min(e.interface_size + g.grading * depth, g.farfield_size);
-      auto w = waves(y > 0 ? s.upper : s.lower, s.run.mass_scaling);
+      auto w = scene::wave_speeds(y > 0 ? s.upper : s.lower, s.run.mass_scaling);
       std::printf("  farfield %zu at (%.4g, %.4g) m: h ~ %.3g m, cutoff ~ %.4g Hz\n", i, x, y, h,
                   w.cs / (10 * h));
     }
   } else {
     std::printf("  bodies                    %zu\n", s.bodies.size());
     for (auto& [n, m] : s.materials) {
-      auto w = waves(m, s.run.mass_scaling);
+      auto w = scene::wave_speeds(m, s.run.mass_scaling);
       std::printf("  %-16s c_p = %.5g m/s, c_s = %.5g m/s\n", n.c_str(), w.cp, w.cs);
     }
   }
   std::printf("  triangles / nodes         %.0f / %.0f (estimate)\n", e.triangles, e.nodes);
+  // What `gouge run` compares with the mesh.msh of a run directory.
+  std::printf("  mesh shape hash           %s (mesher version %d)\n",
+              mesh::hash_hex(mesh::shape_hash(s)).c_str(), mesh::mesher_version);
 }
 
 // Settings for a target error, read from the measured speed/error sweep

@@ -34,6 +34,14 @@ void print_mesh_report(const mesh::MeshReport& r, const scene::Scene& s) {
   std::printf("  time                %.2f s\n", r.seconds);
 }
 
+namespace {
+// What `gouge run` compares before it reuses this mesh (docs/mesh-format.md).
+void print_provenance(const mesh::Provenance& p) {
+  std::printf("  shape hash          %s (mesher version %d)\n", p.shape_hash.c_str(),
+              p.mesher_version);
+}
+} // namespace
+
 void add_mesh(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("mesh", "build the mesh of a scene: DIR/mesh.msh, mesh.vtu, "
                                          "sensors.csv, packing.csv");
@@ -63,6 +71,7 @@ void add_mesh(CLI::App& app, Action& action) {
                      b.report.packing_fraction);
       mesh::write_outputs(b, dir);
       print_mesh_report(b.report, s);
+      print_provenance(b.mesh.provenance);
       std::printf("wrote %s/mesh.msh, mesh.vtu, sensors.csv, packing.csv\n", dir.c_str());
       return int(ok);
     };

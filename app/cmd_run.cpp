@@ -1,4 +1,5 @@
-// `gouge run SCENE -o DIR`: meshes first when DIR/mesh.msh is missing, then
+// `gouge run SCENE -o DIR`: meshes first when DIR/mesh.msh is missing or was
+// built from other scene values (its provenance, docs/mesh-format.md), then
 // runs the FDEM solver into DIR/sensors.h5 and DIR/frames.h5 (solver/README.md).
 #include "commands.hpp"
 
@@ -6,6 +7,8 @@
 #include "gouge/mesh/estimate.hpp"
 #include "gouge/mesh/io.hpp"
 #include "gouge/mesh/outputs.hpp"
+#include "gouge/mesh/provenance.hpp"
+#include "gouge/mesh/shape.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/solver.hpp"
 
@@ -24,10 +27,15 @@ void add_run(CLI::App& app, Action& action) {
   static long steps = -1;
   static double until = -1;
   static int threads = 0;
-  static bool quiet = false;
+  static bool quiet = false, keep_mesh = false;
   cmd->add_option("scene", scene_path, "scene file (TOML)")->required();
-  cmd->add_option("-o,--out", dir, "output directory (mesh.msh is reused when present)")
+  cmd->add_option("-o,--out", dir,
+                  "output directory (its mesh.msh is reused when it was built from this "
+                  "scene's mesh values, else rebuilt)")
       ->required();
+  cmd->add_flag("--keep-mesh", keep_mesh,
+                "never rebuild DIR/mesh.msh: refuse (exit 2) when it was built from other "
+                "scene values");
   cmd->add_option("--steps", steps, "stop after N steps (tests)")->check(finite_number(0));
   cmd->add_option("--until", until, "stop at simulated time T [s] (tests)")
       ->check(positive_number());
@@ -38,14 +46,35 @@ void add_run(CLI::App& app, Action& action) {
     action = [] {
       scene::Scene s = scene::load(scene_path);
       namespace fs = std::filesystem;
-      if (!fs::exists(dir + "/mesh.msh")) mesh::check_size(s); // before the directory exists
-      fs::create_directories(dir);
       const std::string msh = dir + "/mesh.msh";
       mesh::Mesh m;
-      if (fs::exists(msh)) {
+      bool build = !fs::exists(msh);
+      if (!build) {
+        // Reused only when built by this mesher from the same mesh values:
+        // a stale mesh would run silently with the old packing or geometry.
         m = mesh::read_msh(msh);
+        const std::string why = mesh::mismatch(m.provenance, mesh::provenance(s));
+        if (!why.empty()) {
+          if (keep_mesh)
+            throw std::invalid_argument(
+                msh + " does not match this scene: " + why +
+                ". --keep-mesh forbids rebuilding it: drop --keep-mesh to rebuild it, run the "
+                "scene it was built from, or choose another -o directory");
+          if (m.provenance.known())
+            std::fprintf(stderr,
+                         "gouge run: %s was built from a different scene (%s); rebuilding\n",
+                         msh.c_str(), why.c_str());
+          else
+            std::fprintf(stderr, "gouge run: %s cannot be matched to the scene: %s; rebuilding\n",
+                         msh.c_str(), why.c_str());
+          build = true;
+        }
       } else {
         std::fprintf(stderr, "gouge run: %s missing, meshing the scene first\n", msh.c_str());
+      }
+      if (build) {
+        mesh::check_size(s); // before the directory exists
+        fs::create_directories(dir);
         mesh::Built b = mesh::build_mesh(s);
         mesh::write_outputs(b, dir); // the same four files as `gouge mesh`
         m = std::move(b.mesh);

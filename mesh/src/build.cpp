@@ -5,6 +5,7 @@
 #include "gouge/mesh/check.hpp"
 #include "gouge/mesh/estimate.hpp"
 #include "gouge/mesh/quality.hpp"
+#include "gouge/mesh/shape.hpp"
 
 #include "gouge/geometry/blocks.hpp"
 #include "gouge/geometry/packing.hpp"
@@ -45,11 +46,6 @@ void append_disk(Mesh& m, const geometry::DiskMesh& d, int32_t body, int32_t par
     m.body.push_back(body);
     m.particle.push_back(particle);
   }
-}
-
-double shear_speed(const scene::Material& mat) {
-  double mu = mat.youngs_modulus / (2 * (1 + mat.poisson_ratio));
-  return std::sqrt(mu / mat.density);
 }
 
 Built build_gouge(const scene::Scene& s, bool verbose, const Progress& progress) {
@@ -149,8 +145,10 @@ Built build_gouge(const scene::Scene& s, bool verbose, const Progress& progress)
   r.grain_triangles = m.num_triangles() - block_tris;
   r.farfield_h = bm.farfield_h;
   for (std::size_t i = 0; i < bm.farfield.size(); ++i) {
+    // The run's shear speed (mass scaling slows it), as `gouge check` reports.
     const auto& mat = m.y[bm.farfield[i]] > 0 ? s.upper : s.lower;
-    r.farfield_cutoff.push_back(shear_speed(mat) / (10 * bm.farfield_h[i]));
+    const double cs = scene::wave_speeds(mat, s.run.mass_scaling).cs;
+    r.farfield_cutoff.push_back(cs / (10 * bm.farfield_h[i]));
   }
   return out;
 }
@@ -238,6 +236,7 @@ Built build_mesh(const scene::Scene& s, bool verbose, const Progress& progress) 
   check_size(s); // before the packer: a scene too large to index never starts
   auto t0 = std::chrono::steady_clock::now();
   Built b = s.kind == "gouge" ? build_gouge(s, verbose, progress) : build_bodies(s);
+  b.mesh.provenance = provenance(s);
   auto& r = b.report;
   r.nodes = b.mesh.num_nodes();
   r.triangles = b.mesh.num_triangles();

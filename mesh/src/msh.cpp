@@ -7,10 +7,13 @@
 //   points:   point sets (sensors_top, sensors_bottom, farfield, ...), one
 //             point entity and one point element per member, in set order.
 // Node tags are 1-based node indices. Sets named "*.all" are not written; the
-// reader rebuilds them from the body's triangles.
+// reader rebuilds them from the body's triangles. A $GougeMesh section (which
+// gmsh and meshio skip, as MSH readers skip any unknown section) carries what
+// MSH has no place for: each body's kind and material, and the provenance.
 #include "gouge/mesh/io.hpp"
 
 #include "gouge/mesh/check.hpp"
+#include "gouge/mesh/provenance.hpp"
 
 #include <algorithm>
 #include <array>
@@ -52,6 +55,50 @@ std::string fmt(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
+}
+
+const char* kind_word(BodyKind k) {
+  switch (k) {
+  case BodyKind::formation:
+    return "formation";
+  case BodyKind::gouge:
+    return "gouge";
+  case BodyKind::solid:
+    return "solid";
+  case BodyKind::disk:
+    return "disk";
+  }
+  return "solid";
+}
+
+// $GougeMesh: the bodies in body order, then (when known) the provenance.
+std::string gouge_section(const Mesh& m) {
+  std::string out = "$GougeMesh\n";
+  out += "bodies " + std::to_string(m.bodies.size()) + "\n";
+  for (const auto& b : m.bodies)
+    out += std::string(kind_word(b.kind)) + " " + quote(b.name) + " " + quote(b.material) + "\n";
+  const Provenance& p = m.provenance;
+  if (p.known()) {
+    // The reader refuses a file whose hash does not match its key text, or
+    // whose key text is not whole lines: never write one.
+    if (p.shape_hash != hash_hex(fnv1a64(p.shape_key)))
+      throw std::runtime_error("write_msh: the mesh's shape_hash " + p.shape_hash +
+                               " is not the hash of its shape_key; this is a bug");
+    std::size_t lines = 0;
+    for (std::size_t i = 0; i < p.shape_key.size(); ++i)
+      if (p.shape_key[i] == '\n') {
+        ++lines;
+        if (i + 1 < p.shape_key.size() && p.shape_key[i + 1] == '$')
+          throw std::runtime_error("write_msh: a shape_key line starts with '$'; this is a bug");
+      }
+    if (!p.shape_key.empty() && (p.shape_key.back() != '\n' || p.shape_key[0] == '$' ||
+                                 p.shape_key.find('\r') != std::string::npos))
+      throw std::runtime_error("write_msh: shape_key is not whole lines; this is a bug");
+    out += "mesher_version " + std::to_string(p.mesher_version) + "\n";
+    out += "shape_hash " + p.shape_hash + "\n";
+    out += "shape_key " + std::to_string(lines) + "\n" + p.shape_key;
+  }
+  return out + "$EndGougeMesh\n";
 }
 
 } // namespace
@@ -179,7 +226,7 @@ void write_msh(const Mesh& m, const std::string& path) {
   };
 
   std::ostringstream os;
-  os << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
+  os << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n" << gouge_section(m);
   os << "$PhysicalNames\n" << phys.size() << "\n";
   for (auto& p : phys)
     os << p.dim << " " << p.tag << " \"" << p.name << "\"\n";
@@ -302,6 +349,62 @@ struct Lexer {
   }
 };
 
+// Reads a string written by quote() starting at line[pos] (spaces skipped);
+// advances pos past it. False when it is not one.
+bool unquote(const std::string& line, std::size_t& pos, std::string& out) {
+  while (pos < line.size() && line[pos] == ' ')
+    ++pos;
+  if (pos >= line.size() || line[pos] != '"') return false;
+  out.clear();
+  for (++pos; pos < line.size(); ++pos) {
+    char c = line[pos];
+    if (c == '"') {
+      ++pos;
+      return true;
+    }
+    if (c != '\\') {
+      out += c;
+      continue;
+    }
+    if (++pos >= line.size()) return false;
+    switch (line[pos]) {
+    case '\\':
+    case '"':
+      out += line[pos];
+      break;
+    case 'n':
+      out += '\n';
+      break;
+    case 'r':
+      out += '\r';
+      break;
+    case 't':
+      out += '\t';
+      break;
+    case 'x': {
+      if (pos + 2 >= line.size()) return false;
+      const std::string hex = line.substr(pos + 1, 2);
+      if (hex.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos) return false;
+      out += char(std::stoi(hex, nullptr, 16));
+      pos += 2;
+      break;
+    }
+    default:
+      return false;
+    }
+  }
+  return false; // no closing quote
+}
+
+bool body_kind(const std::string& w, BodyKind& k) {
+  for (BodyKind c : {BodyKind::formation, BodyKind::gouge, BodyKind::solid, BodyKind::disk})
+    if (w == kind_word(c)) {
+      k = c;
+      return true;
+    }
+  return false;
+}
+
 } // namespace
 
 Mesh read_msh(const std::string& path) {
@@ -333,6 +436,8 @@ Mesh read_msh(std::istream& in, const std::string& path) {
   std::vector<std::pair<int64_t, int64_t>> periodic_raw;
   double period = 0;
   bool saw_format = false, saw_nodes = false, saw_elements = false, saw_periodic = false;
+  bool saw_gouge = false, saw_bodies = false, saw_key = false;
+  std::vector<Body> file_bodies; // from $GougeMesh
   std::size_t unnamed_curves = 0;
 
   std::string s;
@@ -501,6 +606,52 @@ Mesh read_msh(std::istream& in, const std::string& path) {
       }
       if (L.next_line() != "$EndPeriodic") L.fail("expected $EndPeriodic");
       saw_periodic = true;
+    } else if (s == "$GougeMesh") {
+      if (saw_gouge) L.fail("a second $GougeMesh section");
+      saw_gouge = true;
+      for (std::string ln = L.next_line(); ln != "$EndGougeMesh"; ln = L.next_line()) {
+        std::istringstream r(ln);
+        const std::string word = L.get<std::string>(r, "a $GougeMesh record");
+        if (word == "bodies") {
+          if (saw_bodies) L.fail("a second bodies record in $GougeMesh");
+          saw_bodies = true;
+          const std::size_t n = L.count(r, "body count");
+          for (std::size_t i = 0; i < n; ++i) {
+            const std::string b = L.next_line();
+            const std::size_t sp = b.find(' ');
+            Body body{};
+            if (sp == std::string::npos || !body_kind(b.substr(0, sp), body.kind))
+              L.fail("expected a body: KIND \"NAME\" \"MATERIAL\" with KIND one of formation, "
+                     "gouge, solid, disk");
+            std::size_t pos = sp;
+            if (!unquote(b, pos, body.name) || !unquote(b, pos, body.material) ||
+                b.find_first_not_of(' ', pos) != std::string::npos)
+              L.fail("expected a body: KIND \"NAME\" \"MATERIAL\", both names quoted");
+            file_bodies.push_back(body);
+          }
+        } else if (word == "mesher_version") {
+          m.provenance.mesher_version = L.get<int>(r, "mesher version");
+          if (m.provenance.mesher_version < 1)
+            L.fail("mesher_version must be 1 or more, got " +
+                   std::to_string(m.provenance.mesher_version));
+        } else if (word == "shape_hash") {
+          m.provenance.shape_hash = L.get<std::string>(r, "shape hash");
+          if (m.provenance.shape_hash.size() != 16 ||
+              m.provenance.shape_hash.find_first_not_of("0123456789abcdef") != std::string::npos)
+            L.fail("shape_hash must be 16 lowercase hexadecimal digits, got \"" +
+                   m.provenance.shape_hash + "\"");
+        } else if (word == "shape_key") {
+          if (saw_key) L.fail("a second shape_key record in $GougeMesh");
+          saw_key = true;
+          const std::size_t n = L.count(r, "shape_key line count");
+          for (std::size_t i = 0; i < n; ++i)
+            m.provenance.shape_key += L.next_line() + "\n";
+        } else {
+          L.fail("unknown $GougeMesh record \"" + word +
+                 "\" (this gouge knows bodies, mesher_version, shape_hash, shape_key; was the "
+                 "file written by a newer one?)");
+        }
+      }
     } else if (s[0] == '$') {
       // Unknown sections are skipped, as gmsh does.
       std::string end = "$End" + s.substr(1);
@@ -521,6 +672,17 @@ Mesh read_msh(std::istream& in, const std::string& path) {
     throw MeshFileError(path + ": periodic side curves are declared but the $Periodic section is "
                                "missing; the file is incomplete");
 
+  // Provenance: all three records or none, and the hash is that of the text.
+  const Provenance& pv = m.provenance;
+  if (saw_gouge && (pv.mesher_version > 0 || !pv.shape_hash.empty() || saw_key) &&
+      !(pv.mesher_version > 0 && !pv.shape_hash.empty() && saw_key))
+    throw MeshFileError(path + ": $GougeMesh has part of the provenance; it needs all of "
+                               "mesher_version, shape_hash and shape_key, or none");
+  if (pv.known() && pv.shape_hash != hash_hex(fnv1a64(pv.shape_key)))
+    throw MeshFileError(path + ": $GougeMesh shape_hash " + pv.shape_hash +
+                        " is not the FNV-1a hash of its shape_key (" +
+                        hash_hex(fnv1a64(pv.shape_key)) + "); the file was edited or damaged");
+
   // Bodies: one per 2-D physical group, in physical-tag order.
   std::map<int, int32_t> phys_body;
   for (auto& [key, name] : phys_name)
@@ -532,6 +694,26 @@ Mesh read_msh(std::istream& in, const std::string& path) {
       std::string mat = name == "gouge" ? "grain" : kind == BodyKind::formation ? name : "";
       m.bodies.push_back({name, kind, mat});
     }
+  // $GougeMesh names every body's kind and material; without it (a file from
+  // before it, or from another program) they are inferred from the names
+  // above, and the material of a verification body is unknown ("").
+  if (saw_bodies) {
+    bool same = file_bodies.size() == m.bodies.size();
+    for (std::size_t b = 0; same && b < m.bodies.size(); ++b)
+      same = file_bodies[b].name == m.bodies[b].name;
+    if (!same) {
+      auto names = [](const std::vector<Body>& v) {
+        std::string out;
+        for (const auto& b : v)
+          out += (out.empty() ? "\"" : ", \"") + b.name + "\"";
+        return out.empty() ? std::string("none") : out;
+      };
+      throw MeshFileError(path + ": $GougeMesh lists the bodies " + names(file_bodies) +
+                          " but the 2-D physical groups are " + names(m.bodies) +
+                          "; the file was edited or damaged");
+    }
+    m.bodies = file_bodies;
+  }
   std::set<int32_t> disk_bodies;
   for (auto& t : tri_raw) {
     for (int k = 0; k < 3; ++k)
@@ -545,8 +727,9 @@ Mesh read_msh(std::istream& in, const std::string& path) {
     m.particle.push_back(p);
     if (p >= 0 && m.bodies[it->second].kind == BodyKind::solid) disk_bodies.insert(it->second);
   }
-  for (int32_t b : disk_bodies)
-    m.bodies[b].kind = BodyKind::disk;
+  if (!saw_bodies)
+    for (int32_t b : disk_bodies)
+      m.bodies[b].kind = BodyKind::disk;
   for (auto& [name, tags] : set_raw) {
     auto& v = m.node_sets[name];
     for (auto t : tags)

@@ -1,5 +1,6 @@
 #include "gouge/mesh/outputs.hpp"
 #include "gouge/mesh/io.hpp"
+#include "gouge/mesh/vtu.hpp"
 
 #include <cerrno>
 #include <cstdio>

@@ -1,6 +1,8 @@
 // mesh.vtu: the mesh for ParaView, with cell data body, material, particle.
 // Drawn by VTK's XML writer into memory (inline base64 binary, uncompressed),
 // then written to PATH.tmp and renamed into place.
+#include "gouge/mesh/vtu.hpp"
+
 #include "gouge/mesh/io.hpp"
 
 #include <cerrno>

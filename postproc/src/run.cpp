@@ -3,13 +3,16 @@
 
 #include "gouge/scene/scene.hpp"
 
-#include <cmath>
+#include <algorithm>
 
 namespace gouge::postproc {
 
 double RunInfo::grain_cs() const {
-  const double G = grain_E / (2 * (1 + grain_nu));
-  return grain_rho > 0 ? std::sqrt(G / grain_rho) : 0.0;
+  scene::Material m;
+  m.density = grain_rho;
+  m.youngs_modulus = grain_E;
+  m.poisson_ratio = grain_nu;
+  return scene::wave_speeds(m, mass_scaling).cs;
 }
 
 double RunInfo::transit_time() const {
@@ -39,13 +42,14 @@ RunInfo run_info(const std::string& toml) {
   r.normal_stress = s.drive.normal_stress;
   r.grain_E = s.grain.youngs_modulus;
   r.grain_nu = s.grain.poisson_ratio;
-  r.grain_rho = s.grain.density * (s.run.mass_scaling > 0 ? s.run.mass_scaling : 1.0);
+  r.grain_rho = s.grain.density;
+  r.mass_scaling = s.run.mass_scaling;
   r.d_mean = 0.5 * (s.grains.d_small + s.grains.d_large);
-  const double Gb = s.upper.youngs_modulus / (2 * (1 + s.upper.poisson_ratio));
-  r.block_cs = s.upper.density > 0 ? std::sqrt(Gb / s.upper.density) : 0.0;
-  const double nu = s.upper.poisson_ratio,
-               lam = s.upper.youngs_modulus * nu / ((1 + nu) * (1 - 2 * nu));
-  r.block_cp = s.upper.density > 0 ? std::sqrt((lam + 2 * Gb) / s.upper.density) : 0.0;
+  // The run scales every density, the blocks' too: their waves are slowed
+  // like the grains'.
+  const scene::WaveSpeeds block = scene::wave_speeds(s.upper, s.run.mass_scaling);
+  r.block_cs = block.cs;
+  r.block_cp = block.cp;
   for (const auto& q : s.sensors.farfield) {
     r.ff_x.push_back(q[0]);
     r.ff_y.push_back(q[1]);

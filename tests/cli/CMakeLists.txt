@@ -46,3 +46,11 @@ add_test(NAME cli.catalogue
           ${CMAKE_SOURCE_DIR}/data/scenes/tiny.toml ${GOUGE_PYTHON})
 set_tests_properties(cli.catalogue PROPERTIES LABELS unit FIXTURES_REQUIRED catalogue_run
   RESOURCE_LOCK xvfb TIMEOUT 300)
+
+# `gouge run` into a directory that already holds a mesh: reuse when the mesh
+# values match, rebuild (or refuse under --keep-mesh) when they do not, and a
+# bodies scene run twice into one directory (rerun.sh).
+add_test(NAME cli.rerun
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rerun.sh ${GOUGE_BIN} ${CMAKE_SOURCE_DIR}
+          ${CLI_OUT}/rerun)
+set_tests_properties(cli.rerun PROPERTIES LABELS unit TIMEOUT 300)

@@ -19,17 +19,18 @@ if(GOUGE_FUZZ)
     PRIVATE ${src}/geometry/include)
   target_link_libraries(gouge_fuzz_scene PUBLIC tomlplusplus::tomlplusplus)
 
-  add_library(gouge_fuzz_mesh STATIC ${src}/mesh/src/msh.cpp ${src}/mesh/src/quality.cpp
-    ${src}/mesh/src/atomic.cpp)
-  target_include_directories(gouge_fuzz_mesh PUBLIC ${src}/mesh/include)
+  # The light mesh library (gouge_mesh_core: msh reader and writer, atomic
+  # writer, provenance) has no heavy dependency, so it is linked as it is;
+  # of the builder library only quality.cpp is fuzzed.
+  add_library(gouge_fuzz_mesh STATIC ${src}/mesh/src/quality.cpp)
+  target_link_libraries(gouge_fuzz_mesh PUBLIC gouge_mesh_core)
 
   file(GLOB fuzz_postproc_src CONFIGURE_DEPENDS ${src}/postproc/src/*.cpp)
   # postproc writes its files through the mesh stage's atomic and VTU writers.
-  add_library(gouge_fuzz_postproc STATIC ${fuzz_postproc_src} ${src}/mesh/src/atomic.cpp
-    ${src}/mesh/src/vtu.cpp)
+  add_library(gouge_fuzz_postproc STATIC ${fuzz_postproc_src} ${src}/mesh/src/vtu.cpp)
   target_include_directories(gouge_fuzz_postproc PUBLIC ${src}/postproc/include
-    ${src}/mesh/include PRIVATE ${HDF5_INCLUDE_DIRS})
-  target_link_libraries(gouge_fuzz_postproc PUBLIC gouge_fuzz_scene
+    PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(gouge_fuzz_postproc PUBLIC gouge_fuzz_scene gouge_mesh_core
     PRIVATE ${HDF5_C_LIBRARIES} ${VTK_LIBRARIES})
   target_compile_definitions(gouge_fuzz_postproc PRIVATE
     GOUGE_PLOT_SCRIPT="${src}/postproc/plot.py" GOUGE_PYTHON="${GOUGE_PYTHON}")

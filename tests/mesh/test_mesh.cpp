@@ -4,7 +4,9 @@
 #include "gouge/mesh/build.hpp"
 #include "gouge/mesh/io.hpp"
 #include "gouge/mesh/outputs.hpp"
+#include "gouge/mesh/provenance.hpp"
 #include "gouge/mesh/quality.hpp"
+#include "gouge/mesh/shape.hpp"
 #include "gouge/scene/scene.hpp"
 
 #include <catch2/catch.hpp>
@@ -169,6 +171,8 @@ TEST_CASE("MSH 4.1 round trip is exact", "[mesh][io]") {
   CHECK(r.periodic_x == m.periodic_x);
   CHECK(r.period == m.period);
   CHECK(r.periodic_pairs == m.periodic_pairs);
+  CHECK(r.provenance.known());
+  CHECK(r.provenance == m.provenance);
   std::filesystem::remove_all(dir);
 }
 
@@ -274,4 +278,136 @@ TEST_CASE("the demo scene packs to at least 0.80", "[mesh][packing]") {
   CHECK(b.report.packing_fraction >= 0.80);
   CHECK(b.report.min_clearance >= 0);
   CHECK(mesh::quality(b.mesh).inverted == 0);
+}
+
+namespace {
+
+const char* two_bodies = R"(
+kind = "bodies"
+[materials.steel]
+youngs_modulus = 2e11
+[materials.rubber]
+youngs_modulus = 1e7
+[[body]]
+name = "plate"
+shape = "rectangle"
+material = "steel"
+origin = [0.0, -0.01]
+size = [0.04, 0.01]
+cells = [4, 2]
+[[body]]
+name = "ball"
+shape = "disk"
+material = "rubber"
+center = [0.02, 0.005]
+radius = 0.005
+triangles = 24
+velocity = [0.0, -1.0]
+)";
+
+} // namespace
+
+TEST_CASE("bodies scene: the msh round trip keeps each body's name, kind and material",
+          "[mesh][io]") {
+  // `gouge run` into a directory that already holds the mesh reads it back;
+  // the solver then finds each body's material by name, so it must survive.
+  const auto s = scene::parse(two_bodies, "two_bodies.toml");
+  const auto b = mesh::build_mesh(s);
+  REQUIRE(b.mesh.bodies.size() == 2);
+  CHECK(b.mesh.bodies[0].material == "steel");
+  CHECK(b.mesh.bodies[1].material == "rubber");
+  auto dir = tmpdir("bodies-materials");
+  std::filesystem::create_directories(dir);
+  mesh::write_msh(b.mesh, dir + "/mesh.msh");
+  const auto r = mesh::read_msh(dir + "/mesh.msh");
+  REQUIRE(r.bodies.size() == b.mesh.bodies.size());
+  for (std::size_t i = 0; i < r.bodies.size(); ++i) {
+    INFO("body " << i);
+    CHECK(r.bodies[i].name == b.mesh.bodies[i].name);
+    CHECK(r.bodies[i].kind == b.mesh.bodies[i].kind);
+    CHECK(r.bodies[i].material == b.mesh.bodies[i].material);
+  }
+  CHECK(r.provenance == b.mesh.provenance);
+  CHECK(mesh::mismatch(r.provenance, mesh::provenance(s)).empty());
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("build_mesh records the scene's provenance", "[mesh][provenance]") {
+  const auto& m = tiny_mesh().mesh;
+  CHECK(m.provenance.mesher_version == mesh::mesher_version);
+  CHECK(m.provenance.shape_key == mesh::shape_key(tiny()));
+  CHECK(m.provenance.shape_hash == mesh::hash_hex(mesh::shape_hash(tiny())));
+  CHECK(m.provenance == mesh::provenance(tiny()));
+}
+
+TEST_CASE("the shape hash follows the values that shape the mesh, and only those",
+          "[mesh][provenance]") {
+  const auto& t = tiny();
+  const uint64_t h = mesh::shape_hash(t);
+  auto differs = [&](auto edit) {
+    scene::Scene s = t;
+    edit(s);
+    return mesh::shape_hash(s) != h;
+  };
+  // Each of these changes the mesh.
+  CHECK(differs([](scene::Scene& s) { s.grains.seed += 1; }));
+  CHECK(differs([](scene::Scene& s) { s.grains.d_small *= 1.01; }));
+  CHECK(differs([](scene::Scene& s) { s.grains.triangles = 54; }));
+  CHECK(differs([](scene::Scene& s) { s.geometry.layer_length *= 2; }));
+  CHECK(differs([](scene::Scene& s) { s.geometry.roughness.amplitude *= 2; }));
+  CHECK(differs([](scene::Scene& s) { s.geometry.periodic = !s.geometry.periodic; }));
+  CHECK(differs([](scene::Scene& s) { s.geometry.grading *= 1.1; }));
+  CHECK(differs([](scene::Scene& s) { s.sensors.count += 1; }));
+  CHECK(differs([](scene::Scene& s) { s.sensors.farfield.push_back({1e-3, -3e-3}); }));
+  // These do not: materials, drive, contact, run and output are the solver's.
+  CHECK_FALSE(differs([](scene::Scene& s) { s.grain.youngs_modulus *= 2; }));
+  CHECK_FALSE(differs([](scene::Scene& s) { s.drive.velocity *= 2; }));
+  CHECK_FALSE(differs([](scene::Scene& s) { s.contact.penalty_factor *= 2; }));
+  CHECK_FALSE(differs([](scene::Scene& s) { s.run.duration *= 2; }));
+  CHECK_FALSE(differs([](scene::Scene& s) { s.run.mass_scaling *= 2; }));
+  CHECK_FALSE(differs([](scene::Scene& s) { s.source = "elsewhere.toml"; }));
+  scene::Scene s2 = t;
+  s2.grains.seed = 4;
+  CHECK(mesh::mismatch(mesh::provenance(t), mesh::provenance(s2)) == "grains.seed changed: 3 -> 4");
+
+  const auto b = scene::parse(two_bodies, "two_bodies.toml");
+  const uint64_t hb = mesh::shape_hash(b);
+  auto body_differs = [&](auto edit) {
+    scene::Scene s = b;
+    edit(s);
+    return mesh::shape_hash(s) != hb;
+  };
+  CHECK(body_differs([](scene::Scene& s) { s.bodies[1].radius *= 1.5; }));
+  CHECK(body_differs([](scene::Scene& s) { s.bodies[1].material = "steel"; }));
+  CHECK(body_differs([](scene::Scene& s) { s.bodies[0].cells[0] += 1; }));
+  CHECK(body_differs([](scene::Scene& s) { std::swap(s.bodies[0], s.bodies[1]); }));
+  CHECK_FALSE(body_differs([](scene::Scene& s) { s.bodies[1].velocity = {3.0, 0.0}; }));
+  CHECK_FALSE(body_differs([](scene::Scene& s) { s.bodies[0].fixed = true; }));
+  CHECK_FALSE(body_differs([](scene::Scene& s) { s.materials["steel"].density *= 2; }));
+}
+
+TEST_CASE("the shape key and hash of a fixed scene are pinned", "[mesh][provenance]") {
+  // Defined on the text, so the same on every machine. This test fails when
+  // the key text changes: then every existing mesh.msh is rebuilt by the next
+  // `gouge run`, which is a change to say in the commit.
+  const auto s = scene::parse(two_bodies, "two_bodies.toml");
+  CHECK(mesh::shape_key(s) == "kind = \"bodies\"\n"
+                              "body.count = 2\n"
+                              "body[0].name = \"plate\"\n"
+                              "body[0].shape = \"rectangle\"\n"
+                              "body[0].material = \"steel\"\n"
+                              "body[0].origin = [0, -0.01]\n"
+                              "body[0].size = [0.04, 0.01]\n"
+                              "body[0].cells = [4, 2]\n"
+                              "body[1].name = \"ball\"\n"
+                              "body[1].shape = \"disk\"\n"
+                              "body[1].material = \"rubber\"\n"
+                              "body[1].center = [0.02, 0.005]\n"
+                              "body[1].radius = 0.005\n"
+                              "body[1].triangles = 24\n"
+                              "body[1].pattern = \"fan\"\n"
+                              "body[1].rotation = 0\n");
+  CHECK(mesh::hash_hex(mesh::shape_hash(s)) == mesh::hash_hex(mesh::fnv1a64(mesh::shape_key(s))));
+  CHECK(mesh::hash_hex(mesh::shape_hash(s)) ==
+        "346f5d9e8cfa8186"); // FNV-1a of the text above, also computed in Python
 }

@@ -28,6 +28,28 @@ struct Body {
   std::string name; ///< "formation_upper", "formation_lower", "gouge", or a scene body name
   BodyKind kind;
   std::string material; ///< material name from the scene
+
+  bool operator==(const Body& o) const {
+    return name == o.name && kind == o.kind && material == o.material;
+  }
+};
+
+/// Where a mesh came from: which mesher built it from which scene values
+/// (docs/mesh-format.md, section $GougeMesh). All empty / 0 = unknown, as for
+/// a file written before gouge recorded it, or by another program.
+struct Provenance {
+  int mesher_version = 0; ///< the builder's version (mesh::mesher_version); 0 = unknown
+  /// The canonical text of the scene values that shape the mesh, one
+  /// "key = value" line each (mesh::shape_key); empty = unknown.
+  std::string shape_key;
+  /// FNV-1a 64 of shape_key as 16 lowercase hex digits (mesh::hash_hex); empty = unknown.
+  std::string shape_hash;
+
+  bool known() const { return mesher_version > 0 && !shape_hash.empty(); }
+  bool operator==(const Provenance& o) const {
+    return mesher_version == o.mesher_version && shape_key == o.shape_key &&
+           shape_hash == o.shape_hash;
+  }
 };
 
 struct Mesh {
@@ -54,6 +76,9 @@ struct Mesh {
   double period = 0.0; ///< cell length L [m] when periodic_x
   /// (node on x = L, matching node on x = 0), one pair per matched node.
   std::vector<std::pair<int32_t, int32_t>> periodic_pairs;
+
+  // --- where it came from ---------------------------------------------------
+  Provenance provenance;
 
   std::size_t num_nodes() const { return x.size(); }
   std::size_t num_triangles() const { return tri.size() / 3; }

@@ -19,15 +19,20 @@ struct RunInfo {
   double L = 0;  ///< cell length [m]
   bool periodic = false;
   double period() const { return periodic ? L : 0.0; }
-  double spacing = 0;                              ///< sensor spacing s [m]
-  int sensors = 0;                                 ///< sensor pairs declared
-  double normal_stress = 0;                        ///< N [Pa]
-  double grain_E = 0, grain_nu = 0, grain_rho = 0; ///< [Pa], [-], [kg/m^3]
-  double d_mean = 0;                               ///< mean of the two grain diameters [m]
-  double block_cs = 0;                             ///< shear-wave speed of the upper block [m/s]
-  double block_cp = 0;            ///< plane-strain P-wave speed of the upper block [m/s]
+  double spacing = 0;       ///< sensor spacing s [m]
+  int sensors = 0;          ///< sensor pairs declared
+  double normal_stress = 0; ///< N [Pa]
+  /// The grain material: E [Pa], nu [-] and density [kg/m^3] before mass scaling.
+  double grain_E = 0, grain_nu = 0, grain_rho = 0;
+  double mass_scaling = 1; ///< run.mass_scaling: the run multiplies every density by it [-]
+  double d_mean = 0;       ///< mean of the two grain diameters [m]
+  /// Wave speeds of the upper block as the run sees them (scene::wave_speeds,
+  /// mass scaling included) [m/s].
+  double block_cs = 0, block_cp = 0;
   std::vector<double> ff_x, ff_y; ///< far-field sensor positions [m], scene order
-  double grain_cs() const;        ///< sqrt(G / rho) [m/s]
+  /// Grain shear-wave speed as the run sees it, scene::wave_speeds with
+  /// mass_scaling: sqrt(G / (rho mass_scaling)) [m/s].
+  double grain_cs() const;
   /// Grain shear-wave transit time d_mean / c_s [s], the unit of the dimensionless durations.
   double transit_time() const;
   std::vector<std::string> warnings;

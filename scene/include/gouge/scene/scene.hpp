@@ -26,6 +26,19 @@ struct Material {
   double damping{};        ///< xi, fraction of critical [-]
 };
 
+/// Plane-strain elastic wave speeds of a material [m/s].
+struct WaveSpeeds {
+  double cp = 0; ///< P wave, sqrt((lambda + 2 mu) / rho)
+  double cs = 0; ///< S wave, sqrt(mu / rho)
+};
+
+/// The wave speeds a run sees in `m`: Lame lambda = E nu / ((1 + nu)(1 - 2 nu)),
+/// mu = E / (2 (1 + nu)), and rho = density * mass_scaling, because
+/// run.mass_scaling multiplies every density (and so slows every wave by
+/// sqrt(mass_scaling)). Pass mass_scaling = 1 for the physical speeds. A
+/// non-positive rho (a material that did not pass validation) gives {0, 0}.
+WaveSpeeds wave_speeds(const Material& m, double mass_scaling);
+
 struct Roughness {
   std::string profile{}; ///< flat | sawtooth | sinusoid | self_affine
   double amplitude{};    ///< [m] half peak-to-peak (sawtooth, sinusoid) or rms (self_affine)

@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <set>
 #include <string>
 
@@ -192,4 +193,22 @@ TEST_CASE("bodies scenes reject inconsistent entries", "[scene][bad-input]") {
                  "[geometry]\nlayer_length = 0.02\n[[body]]\nname = \"a\"\nmaterial = \"glass\"\n")
             .find("only to kind = \"gouge\"") != std::string::npos);
   CHECK(error_of("[[body]]\nname = \"a\"\n").find("kind = \"bodies\"") != std::string::npos);
+}
+
+TEST_CASE("wave speeds: plane strain, and mass scaling multiplies the density", "[scene]") {
+  gouge::scene::Material m;
+  m.density = 2500;
+  m.youngs_modulus = 1e9;
+  m.poisson_ratio = 0.25;
+  // nu = 1/4: lambda = mu = E / 2.5 = 4e8 Pa, so c_p = sqrt(3 mu / rho), c_s = sqrt(mu / rho).
+  const auto w = gouge::scene::wave_speeds(m, 1);
+  CHECK(w.cs == Approx(400.0).epsilon(1e-14));
+  CHECK(w.cp == Approx(std::sqrt(3.0) * 400.0).epsilon(1e-14));
+  // Four times the density: every wave at half the speed.
+  const auto s = gouge::scene::wave_speeds(m, 4);
+  CHECK(s.cs == Approx(200.0).epsilon(1e-14));
+  CHECK(s.cp == Approx(std::sqrt(3.0) * 200.0).epsilon(1e-14));
+  m.density = 0;
+  CHECK(gouge::scene::wave_speeds(m, 1).cp == 0);
+  CHECK(gouge::scene::wave_speeds(m, 1).cs == 0);
 }

@@ -3,6 +3,7 @@
 // element (docs/performance.md). A program that prints figures, never a test.
 #include "commands.hpp"
 
+#include "gouge/mesh/build.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/bench.hpp"
 
@@ -26,7 +27,8 @@ void add_bench(CLI::App& app, Action& action) {
   cmd->callback([&action] {
     action = [] {
       const scene::Scene s = scene::load(scene_path);
-      solver::bench_table(s, steps, scales, threads, max_cons);
+      const mesh::Built b = mesh::build_mesh(s);
+      solver::bench_table(b.mesh, b.disks.size(), s, steps, scales, threads, max_cons);
       return int(ok);
     };
   });

@@ -6,6 +6,7 @@
 //   and prints element-steps/s on 1 and 2 threads, counting every element
 //   (grains and blocks) and grains alone, contact pairs per step, the time
 //   split and memory per element. Prints figures; never fails on time.
+#include "gouge/mesh/build.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/bench.hpp"
 
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
                               ? std::atof(std::getenv("GOUGE_BENCH_CONSOLIDATION"))
                               : 2e-3;
   std::printf("scene %s\n", argv[1]);
-  solver::bench_table(s, steps, scales, {1, 2}, max_cons);
+  const mesh::Built b = mesh::build_mesh(s);
+  solver::bench_table(b.mesh, b.disks.size(), s, steps, scales, {1, 2}, max_cons);
   return 0;
 }

@@ -1,7 +1,6 @@
 // Shear-stage benchmark (see bench.hpp).
 #include "gouge/solver/bench.hpp"
 
-#include "gouge/mesh/build.hpp"
 
 #include <omp.h>
 
@@ -103,12 +102,12 @@ mesh::Mesh tile(const Solver& sv, int k, std::vector<double> state[4]) {
   return t;
 }
 
-void bench_table(const scene::Scene& s, long steps, const std::vector<int>& scales,
-                 const std::vector<int>& threads, double max_cons) {
+void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, long steps,
+                 const std::vector<int>& scales, const std::vector<int>& threads,
+                 double max_cons) {
   std::printf("%ld timed shear steps after an untimed consolidation (criterion or t = %.3g s)\n",
               steps, max_cons);
-  const mesh::Built b = mesh::build_mesh(s);
-  Solver base(b.mesh, s);
+  Solver base(m, s);
   consolidate(base, max_cons);
   std::printf("consolidated 1x cell to t = %.4g s (stage %d), dt = %.4g s\n", base.t(),
               base.state().stage, base.dt());
@@ -132,7 +131,7 @@ void bench_table(const scene::Scene& s, long steps, const std::vector<int>& scal
       const double tot = r.time.elements + r.time.detection + r.time.contact + r.time.update;
       std::printf("%-6d %-8zu %-7zu %-7d %-12.3g %-12.3g %-9.0f %-9.0f %5.1f / %5.1f / %5.1f / "
                   "%5.1f        %.0f\n",
-                  k, r.elements, b.disks.size() * std::size_t(k), t, r.elem_steps_per_s,
+                  k, r.elements, disks * std::size_t(k), t, r.elem_steps_per_s,
                   r.grain_elem_steps_per_s, r.pairs_per_step, r.touching_per_step,
                   100 * r.time.elements / tot, 100 * r.time.detection / tot,
                   100 * r.time.contact / tot, 100 * r.time.update / tot, r.bytes_per_element);

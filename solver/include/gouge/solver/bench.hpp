@@ -41,11 +41,13 @@ std::size_t solver_bytes(const Solver& s);
 /// Peak resident set of this process [bytes] (VmHWM), 0 if unknown.
 std::size_t peak_rss_bytes();
 
-/// The whole benchmark behind `gouge bench` and bench/bench_solver: builds
-/// the scene's mesh, consolidates it (untimed, up to max_cons [s]), tiles it
-/// by each scale and prints one table row per (scale, thread count) to stdout,
-/// then the peak memory.
-void bench_table(const scene::Scene& s, long steps, const std::vector<int>& scales,
+/// The whole benchmark behind `gouge bench` and bench/bench_solver: takes the
+/// scene's mesh `m` (with `disks` grains; the caller builds it, so the solver
+/// does not link the mesher), consolidates it (untimed, up to max_cons [s]),
+/// tiles it by each scale and prints one table row per (scale, thread count)
+/// to stdout, then the peak memory.
+void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, long steps,
+                 const std::vector<int>& scales,
                  const std::vector<int>& threads, double max_cons);
 
 } // namespace gouge::solver

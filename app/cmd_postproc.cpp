@@ -4,6 +4,7 @@
 // main.cpp maps to exit code 2.
 #include "commands.hpp"
 
+#include "gouge/layout/layout.hpp"
 #include "gouge/postproc/analyze.hpp"
 #include "gouge/postproc/export.hpp"
 #include "gouge/postproc/render.hpp"
@@ -180,7 +181,7 @@ void add_render(CLI::App& app, Action& action) {
           throw InputError("--window wants x0,x1 in metres with x1 > x0, got '" + window + "'");
         p.window = true;
       }
-      postproc::FramesFile ff(dir + "/frames.h5");
+      postproc::FramesFile ff(dir + "/" + layout::kFramesFile);
       for (const auto& w : ff.warnings())
         std::fprintf(stderr, "gouge render: warning: %s\n", w.c_str());
       if (ff.size() == 0)

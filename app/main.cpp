@@ -7,10 +7,11 @@
 //      root attribute complete = 0, and every other output is either absent
 //      or the previous complete one (written to a temporary name, renamed).
 //   2  bad input: scene file, arguments, a missing, truncated or malformed
-//      input file (mesh.msh, sensors.h5, frames.h5). Caught before anything
-//      is written.
+//      input file (mesh.msh, sensors.h5, frames.h5, including one of another
+//      layout_version). Caught before anything is written.
 #include "commands.hpp"
 
+#include "gouge/layout/h5.hpp"
 #include "gouge/mesh/io.hpp"
 #include "gouge/scene/scene.hpp"
 
@@ -66,6 +67,11 @@ int run_cli(int argc, char** argv) {
 // Nothing escapes main: an exception from setting up the command line (or one
 // thrown while reporting another) is still a message and exit code 1.
 int main(int argc, char** argv) {
+  // HDF5's process-wide settings are the executable's to choose, not the
+  // libraries': no exit handler (a file whose close failed on a full disk
+  // would crash it at exit) and no automatic error stacks (every failure
+  // becomes gouge's own message). First, before any HDF5 call.
+  gouge::layout::h5_process_policy();
   try {
     return run_cli(argc, argv);
   } catch (const std::exception& e) {

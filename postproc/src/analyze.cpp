@@ -1,5 +1,6 @@
 // The analysis pipeline of `gouge analyze` (analyze.hpp; layouts in README).
 #include "gouge/postproc/analyze.hpp"
+#include "gouge/layout/layout.hpp"
 #include "gouge/postproc/ae.hpp"
 #include "gouge/postproc/common.hpp"
 #include "gouge/postproc/io.hpp"
@@ -110,7 +111,7 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   // Scene first (for the declared sensor count), then the sensors themselves.
   SensorData S;
   {
-    SensorData probe = read_sensors(dir + "/sensors.h5");
+    SensorData probe = read_sensors(dir + "/" + layout::kSensorsFile);
     const RunInfo pi = run_info(probe.scene_toml);
     if (pi.sensors > 0 && !probe.scene_toml.empty() && std::size_t(pi.sensors) != probe.ns)
       throw InputError("sensor count mismatch: '" + dir + "/sensors.h5' has " +
@@ -352,7 +353,7 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
 
   // ---- 4. stress chains ---------------------------------------------------------
   std::vector<double> rG, iso_per_frame, per_length, spacing, frame_t, spanning_per_frame;
-  const std::string fpath = dir + "/frames.h5";
+  const std::string fpath = dir + "/" + layout::kFramesFile;
   if (!fs::exists(fpath)) {
     warn("no frames.h5: stress chains skipped");
   } else {

@@ -1,5 +1,6 @@
 // VTU + PVD export (export.hpp).
 #include "gouge/postproc/export.hpp"
+#include "gouge/layout/layout.hpp"
 #include "gouge/postproc/run.hpp"
 
 #include "gouge/mesh/io.hpp"
@@ -98,7 +99,7 @@ void write_pvd(const std::string& path,
 
 ExportSummary export_run(const std::string& dir, const ExportParams& p) {
   ExportSummary s;
-  FramesFile ff(dir + "/frames.h5");
+  FramesFile ff(dir + "/" + layout::kFramesFile);
   s.warnings = ff.warnings();
   if (ff.size() == 0)
     throw InputError("'" + dir +

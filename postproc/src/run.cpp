@@ -1,6 +1,7 @@
 // Scene numbers for the analysis and frame adapters (run.hpp).
 #include "gouge/postproc/run.hpp"
 
+#include "gouge/layout/layout.hpp"
 #include "gouge/scene/scene.hpp"
 
 #include <cmath>
@@ -54,33 +55,13 @@ RunInfo run_info(const std::string& toml) {
 }
 
 std::vector<int8_t> block_side(const FrameMesh& m) {
+  using layout::BodyRole;
   std::vector<int8_t> side(m.ne, 0);
-  if (m.x0.size() < m.nn || m.y0.size() < m.nn) return side;
-  auto cy = [&](std::size_t e) {
-    return (m.y0[m.tri[3 * e]] + m.y0[m.tri[3 * e + 1]] + m.y0[m.tri[3 * e + 2]]) / 3;
-  };
-  double gy = 0;
-  std::size_t ng = 0;
-  int nb = 0;
-  for (std::size_t e = 0; e < m.ne; ++e) {
-    if (m.particle[e] >= 0) {
-      gy += cy(e);
-      ++ng;
-    }
-    nb = std::max(nb, m.body[e] + 1);
-  }
-  if (ng == 0) return side;
-  gy /= double(ng);
-  std::vector<double> by(std::size_t(nb), 0), bn(std::size_t(nb), 0);
-  for (std::size_t e = 0; e < m.ne; ++e)
-    if (m.particle[e] < 0 && m.body[e] >= 0) {
-      by[std::size_t(m.body[e])] += cy(e);
-      bn[std::size_t(m.body[e])] += 1;
-    }
-  for (std::size_t e = 0; e < m.ne; ++e) {
-    if (m.particle[e] >= 0 || m.body[e] < 0) continue;
-    const std::size_t b = std::size_t(m.body[e]);
-    side[e] = by[b] / bn[b] > gy ? 1 : -1;
+  for (std::size_t e = 0; e < m.ne && e < m.body.size(); ++e) {
+    const int32_t b = m.body[e];
+    if (b < 0 || std::size_t(b) >= m.body_role.size()) continue;
+    const int32_t r = m.body_role[std::size_t(b)];
+    side[e] = r == int32_t(BodyRole::upper_block) ? 1 : r == int32_t(BodyRole::lower_block) ? -1 : 0;
   }
   return side;
 }

@@ -1,12 +1,20 @@
-// HDF5 time-series and snapshot writer (see output.hpp).
+// HDF5 writers of a run directory (output.hpp; layout in
+// gouge/layout/layout.hpp and docs/output-format.md).
 #include "gouge/solver/output.hpp"
 
-#include <hdf5.h>
+#include "gouge/layout/h5.hpp"
 
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
 #include <stdexcept>
 
 namespace gouge::solver {
 namespace {
+using layout::H5Quiet;
+
 // Creates the parent groups of `name` (timestamps off, for identical bytes).
 void ensure_parents(hid_t file, const std::string& name) {
   std::size_t pos = 0;
@@ -26,6 +34,19 @@ hid_t dcpl_plain() {
   H5Pset_obj_track_times(p, 0);
   return p;
 }
+// A scalar fixed-length string attribute on `obj`.
+bool string_attr(hid_t obj, const char* name, const std::string& value) {
+  hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, value.size() + 1);
+  H5Tset_strpad(t, H5T_STR_NULLTERM);
+  hid_t sp = H5Screate(H5S_SCALAR);
+  hid_t a = H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+  const bool ok = a >= 0 && H5Awrite(a, t, value.c_str()) >= 0;
+  if (a >= 0) H5Aclose(a);
+  H5Sclose(sp);
+  H5Tclose(t);
+  return ok;
+}
 } // namespace
 
 void H5File::check(bool ok, const std::string& what) const {
@@ -34,13 +55,14 @@ void H5File::check(bool ok, const std::string& what) const {
                              "' (disk full, permissions, or path missing?)");
 }
 
+void H5File::describe(int64_t dataset, const layout::Dataset& d) {
+  check(string_attr(dataset, layout::attr::units, d.units) &&
+            string_attr(dataset, layout::attr::description, d.description),
+        std::string("describe ") + d.path);
+}
+
 H5File::H5File(const std::string& path) : path_(path) {
-  // HDF5 1.10 closes every file again at exit, and one whose H5Fclose failed
-  // (a full disk) crashes it there (SIGSEGV in H5F__close_cb). Every file is
-  // closed explicitly here, so its exit handler is not needed. Effective only
-  // before HDF5's first call in the process; a no-op after.
-  H5dont_atexit();
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  H5Quiet quiet;
   hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
   H5Pset_obj_track_times(fcpl, 0);
   file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
@@ -59,6 +81,7 @@ H5File::~H5File() {
 
 void H5File::close() {
   if (file_ < 0) return;
+  H5Quiet quiet;
   bool ok = true;
   for (auto& [n, s] : series_)
     ok = H5Dclose(s.id) >= 0 && ok;
@@ -72,10 +95,13 @@ void H5File::close() {
 }
 
 void H5File::flush() {
+  H5Quiet quiet;
   if (file_ >= 0) check(H5Fflush(file_, H5F_SCOPE_GLOBAL) >= 0, "flush");
 }
 
-void H5File::append(const std::string& name, const double* v, std::size_t n, bool row) {
+void H5File::append(const layout::Dataset& ds, const double* v, std::size_t n, bool row) {
+  H5Quiet quiet;
+  const std::string name = ds.path;
   const int rank = n == 1 && !row ? 1 : 2;
   auto it = series_.find(name);
   if (it == series_.end()) {
@@ -91,6 +117,7 @@ void H5File::append(const std::string& name, const double* v, std::size_t n, boo
     H5Sclose(sp);
     check(d >= 0, "create dataset " + name);
     it = series_.emplace(name, Series{d, n, 0}).first;
+    describe(d, ds);
   }
   Series& s = it->second;
   check(s.cols == n, "append a row of different width to " + name);
@@ -107,54 +134,93 @@ void H5File::append(const std::string& name, const double* v, std::size_t n, boo
   ++s.rows;
 }
 
-static void write_fixed(hid_t file, const std::string& name, hid_t ftype, hid_t mtype,
-                        const void* v, std::size_t rows, std::size_t cols, const H5File& self,
-                        bool& ok) {
-  (void)self;
+namespace {
+// A fixed (non-extendible) dataset; returns its id (caller closes) or -1.
+hid_t write_fixed(hid_t file, const std::string& name, hid_t ftype, hid_t mtype, const void* v,
+                  std::size_t rows, std::size_t cols) {
   hsize_t dims[2] = {rows, cols};
   hid_t sp = H5Screate_simple(cols ? 2 : 1, dims, nullptr);
   hid_t p = dcpl_plain();
   ensure_parents(file, name);
   hid_t d = H5Dcreate2(file, name.c_str(), ftype, sp, H5P_DEFAULT, p, H5P_DEFAULT);
   H5Pclose(p);
-  ok = d >= 0;
-  if (ok && rows) ok = H5Dwrite(d, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) >= 0;
-  if (d >= 0) H5Dclose(d);
   H5Sclose(sp);
+  if (d >= 0 && rows && H5Dwrite(d, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0) {
+    H5Dclose(d);
+    return -1;
+  }
+  return d;
+}
+} // namespace
+
+void H5File::write_f64(const std::string& path, const layout::Dataset& ds, const double* v,
+                       std::size_t rows, std::size_t cols) {
+  H5Quiet quiet;
+  const hid_t d = write_fixed(file_, path, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v, rows, cols);
+  check(d >= 0, "write " + path);
+  describe(d, ds);
+  H5Dclose(d);
+}
+void H5File::write_i32(const std::string& path, const layout::Dataset& ds, const int32_t* v,
+                       std::size_t rows, std::size_t cols) {
+  H5Quiet quiet;
+  const hid_t d = write_fixed(file_, path, H5T_STD_I32LE, H5T_NATIVE_INT32, v, rows, cols);
+  check(d >= 0, "write " + path);
+  describe(d, ds);
+  H5Dclose(d);
+}
+void H5File::write_u8(const std::string& path, const layout::Dataset& ds, const uint8_t* v,
+                      std::size_t rows) {
+  H5Quiet quiet;
+  const hid_t d = write_fixed(file_, path, H5T_STD_U8LE, H5T_NATIVE_UINT8, v, rows, 0);
+  check(d >= 0, "write " + path);
+  describe(d, ds);
+  H5Dclose(d);
+}
+void H5File::write_strings(const std::string& path, const layout::Dataset& ds,
+                           const std::vector<std::string>& v) {
+  H5Quiet quiet;
+  std::size_t w = 1;
+  for (const auto& s : v)
+    w = std::max(w, s.size() + 1);
+  std::vector<char> buf(w * v.size(), 0);
+  for (std::size_t i = 0; i < v.size(); ++i)
+    std::copy(v[i].begin(), v[i].end(), buf.begin() + std::ptrdiff_t(i * w));
+  hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, w);
+  H5Tset_strpad(t, H5T_STR_NULLTERM);
+  const hid_t d = write_fixed(file_, path, t, t, buf.data(), v.size(), 0);
+  H5Tclose(t);
+  check(d >= 0, "write " + path);
+  describe(d, ds);
+  H5Dclose(d);
 }
 
-void H5File::write_f64(const std::string& name, const double* v, std::size_t rows,
-                       std::size_t cols) {
-  bool ok;
-  write_fixed(file_, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v, rows, cols, *this, ok);
-  check(ok, "write " + name);
-}
-void H5File::write_i32(const std::string& name, const int32_t* v, std::size_t rows,
-                       std::size_t cols) {
-  bool ok;
-  write_fixed(file_, name, H5T_STD_I32LE, H5T_NATIVE_INT32, v, rows, cols, *this, ok);
-  check(ok, "write " + name);
-}
-void H5File::write_u8(const std::string& name, const uint8_t* v, std::size_t rows) {
-  bool ok;
-  write_fixed(file_, name, H5T_STD_U8LE, H5T_NATIVE_UINT8, v, rows, 0, *this, ok);
-  check(ok, "write " + name);
+void H5File::dataset_attr(const std::string& path, const char* name, const std::string& value) {
+  H5Quiet quiet;
+  hid_t d = H5Dopen2(file_, path.c_str(), H5P_DEFAULT);
+  const bool ok = d >= 0 && string_attr(d, name, value);
+  if (d >= 0) H5Dclose(d);
+  check(ok, "write attribute " + std::string(name) + " of " + path);
 }
 
 void H5File::attr(const std::string& name, const std::string& value) {
-  hid_t t = H5Tcopy(H5T_C_S1);
-  H5Tset_size(t, value.size() + 1);
-  H5Tset_strpad(t, H5T_STR_NULLTERM);
+  H5Quiet quiet;
+  check(string_attr(file_, name.c_str(), value), "write attribute " + name);
+}
+
+void H5File::attr(const std::string& name, double value) {
+  H5Quiet quiet;
   hid_t sp = H5Screate(H5S_SCALAR);
-  hid_t a = H5Acreate2(file_, name.c_str(), t, sp, H5P_DEFAULT, H5P_DEFAULT);
-  bool ok = a >= 0 && H5Awrite(a, t, value.empty() ? "" : value.c_str()) >= 0;
+  hid_t a = H5Acreate2(file_, name.c_str(), H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT);
+  bool ok = a >= 0 && H5Awrite(a, H5T_NATIVE_DOUBLE, &value) >= 0;
   if (a >= 0) H5Aclose(a);
   H5Sclose(sp);
-  H5Tclose(t);
   check(ok, "write attribute " + name);
 }
 
 void H5File::attr_i32(const std::string& name, int32_t value) {
+  H5Quiet quiet;
   // Overwritten in place when present: `complete` goes 0 -> 1 at the end.
   hid_t a = -1;
   if (H5Aexists(file_, name.c_str()) > 0) {
@@ -170,20 +236,175 @@ void H5File::attr_i32(const std::string& name, int32_t value) {
 }
 
 bool h5_readable(const std::string& path) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  H5Quiet quiet;
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (f < 0) return false;
   H5Fclose(f);
   return true;
 }
 
-void H5File::attr(const std::string& name, double value) {
-  hid_t sp = H5Screate(H5S_SCALAR);
-  hid_t a = H5Acreate2(file_, name.c_str(), H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT);
-  bool ok = a >= 0 && H5Awrite(a, H5T_NATIVE_DOUBLE, &value) >= 0;
-  if (a >= 0) H5Aclose(a);
-  H5Sclose(sp);
-  check(ok, "write attribute " + name);
+// ---- RunOutput --------------------------------------------------------------
+
+RunOutput::RunOutput(const std::string& dir, const RunMeta& meta, const MeshOut& m)
+    : sens_path_(dir + "/" + layout::kSensorsFile),
+      frames_path_(dir + "/" + layout::kFramesFile) {
+  namespace A = layout::attr;
+  namespace F = layout::frames;
+  // The previous run's files go first: if creating one of the new ones
+  // fails, no file of the old run is left beside a file of the new one.
+  std::remove(sens_path_.c_str());
+  std::remove(frames_path_.c_str());
+  try {
+    sens_ = std::make_unique<H5File>(sens_path_);
+    // Marked incomplete before anything else: a run killed or stopped by an
+    // error leaves files that say so (set to 1 in finish).
+    sens_->attr_i32(A::complete, 0);
+    frames_ = std::make_unique<H5File>(frames_path_);
+    frames_->attr_i32(A::complete, 0);
+    for (H5File* f : {sens_.get(), frames_.get()}) {
+      f->attr_i32(A::layout_version, layout::kVersion);
+      f->attr(A::scene, meta.scene_toml);
+      f->attr(A::dt, meta.dt);
+      f->attr(A::dt_stable, meta.dt_stable);
+      f->attr(A::solver, meta.solver);
+    }
+    frames_->write_i32(F::tri.path, F::tri, m.tri, m.ne, 3);
+    frames_->write_i32(F::body.path, F::body, m.body, m.ne);
+    frames_->write_i32(F::particle.path, F::particle, m.particle, m.ne);
+    buf_.resize(2 * m.nn);
+    for (std::size_t i = 0; i < m.nn; ++i) {
+      buf_[2 * i] = m.x0[i];
+      buf_[2 * i + 1] = m.y0[i];
+    }
+    frames_->write_f64(F::reference_position.path, F::reference_position, buf_.data(), m.nn, 2);
+    frames_->write_strings(F::body_name.path, F::body_name, m.body_names);
+    std::vector<int32_t> roles;
+    for (layout::BodyRole r : m.body_roles)
+      roles.push_back(int32_t(r));
+    frames_->write_i32(F::body_role.path, F::body_role, roles.data(), roles.size());
+    frames_->dataset_attr(F::body_role.path, A::role_codes, layout::kRoleCodes);
+    sens_->flush();
+    frames_->flush();
+  } catch (...) {
+    abandon();
+    throw;
+  }
+}
+
+RunOutput::~RunOutput() {
+  abandon();
+}
+
+void RunOutput::sample(const SampleOut& s) {
+  namespace S = layout::sensors;
+  H5File& f = *sens_;
+  f.append(S::time, s.time);
+  f.append(S::stage, s.stage);
+  f.append(S::kinetic, s.kinetic);
+  f.append(S::elastic, s.elastic);
+  f.append(S::contact, s.contact);
+  f.append(S::boundary_work, s.boundary_work);
+  f.append(S::damping_dissipated, s.damping);
+  f.append(S::friction_dissipated, s.friction_diss);
+  if (s.gouge) {
+    f.append(S::friction, s.friction);
+    f.append(S::friction_upper, s.friction_upper);
+    f.append(S::friction_lower, s.friction_lower);
+    f.append(S::shear_force, s.shear_force);
+    f.append(S::normal_force, s.normal_force);
+    // Rows stay 2-D (samples x sensors) even for a single sensor.
+    if (s.n_top) {
+      f.append(S::top_vx, s.top_vx, s.n_top, true);
+      f.append(S::top_vy, s.top_vy, s.n_top, true);
+      f.append(S::top_x, s.top_x, s.n_top, true);
+    }
+    if (s.n_bottom) {
+      f.append(S::bottom_vx, s.bottom_vx, s.n_bottom, true);
+      f.append(S::bottom_vy, s.bottom_vy, s.n_bottom, true);
+      f.append(S::bottom_x, s.bottom_x, s.n_bottom, true);
+    }
+    if (s.n_farfield) {
+      f.append(S::farfield_vx, s.ff_vx, s.n_farfield, true);
+      f.append(S::farfield_vy, s.ff_vy, s.n_farfield, true);
+    }
+    f.append(S::layer_thickness, s.layer_thickness);
+    f.append(S::load_displacement, s.load_displacement);
+    f.append(S::load_velocity, s.load_velocity);
+  } else if (s.n_bodies) {
+    f.append(S::body_x, s.body_x, s.n_bodies, true);
+    f.append(S::body_y, s.body_y, s.n_bodies, true);
+    f.append(S::body_vx, s.body_vx, s.n_bodies, true);
+    f.append(S::body_vy, s.body_vy, s.n_bodies, true);
+  }
+}
+
+void RunOutput::frame(const FrameOut& fr) {
+  namespace F = layout::frames;
+  H5File& f = *frames_;
+  const long k = frame_no_++;
+  f.append(F::frame_time, fr.time);
+  auto interleave = [&](const double* a, const double* b, std::size_t n) {
+    buf_.resize(2 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      buf_[2 * i] = a[i];
+      buf_[2 * i + 1] = b[i];
+    }
+    return buf_.data();
+  };
+  f.write_f64(layout::in_frame(k, F::position), F::position, interleave(fr.x, fr.y, fr.nn), fr.nn,
+              2);
+  f.write_f64(layout::in_frame(k, F::velocity), F::velocity, interleave(fr.vx, fr.vy, fr.nn),
+              fr.nn, 2);
+  f.write_f64(layout::in_frame(k, F::stress), F::stress, fr.stress, fr.ne, 3);
+  f.write_f64(layout::in_frame(k, F::sigma1), F::sigma1, fr.sigma1, fr.ne);
+  f.write_f64(layout::in_frame(k, F::sigma2), F::sigma2, fr.sigma2, fr.ne);
+  f.write_i32(layout::in_frame(k, F::contact_pair), F::contact_pair, fr.pair, fr.nc, 2);
+  f.write_f64(layout::in_frame(k, F::contact_normal_force), F::contact_normal_force, fr.fn, fr.nc);
+  f.write_f64(layout::in_frame(k, F::contact_tangential_force), F::contact_tangential_force, fr.ft,
+              fr.nc);
+  f.write_f64(layout::in_frame(k, F::contact_normal), F::contact_normal, fr.normal, fr.nc, 2);
+  f.write_u8(layout::in_frame(k, F::contact_sliding), F::contact_sliding, fr.sliding, fr.nc);
+}
+
+void RunOutput::flush() {
+  if (sens_) sens_->flush();
+  if (frames_) frames_->flush();
+}
+
+void RunOutput::finish() {
+  sens_->attr(layout::attr::shear_start_time, shear_start_);
+  sens_->flush();
+  sens_->attr_i32(layout::attr::complete, 1);
+  sens_->close();
+  frames_->flush();
+  frames_->attr_i32(layout::attr::complete, 1);
+  frames_->close();
+  sens_.reset();
+  frames_.reset();
+}
+
+void RunOutput::abandon() noexcept {
+  if (!sens_ && !frames_) return;
+  if (sens_) try {
+      sens_->attr(layout::attr::shear_start_time, shear_start_);
+    } catch (...) {
+    }
+  for (H5File* f : {sens_.get(), frames_.get()})
+    if (f) try {
+        f->close();
+      } catch (...) {
+      }
+  sens_.reset();
+  frames_.reset();
+  // A file HDF5 could not finish (a full disk while writing its metadata)
+  // may not open at all: it is removed rather than left unreadable under the
+  // final name. One that opens says complete = 0.
+  for (const std::string& p : {sens_path_, frames_path_})
+    if (access(p.c_str(), F_OK) == 0 && !h5_readable(p)) {
+      std::remove(p.c_str());
+      std::fprintf(stderr, "gouge run: removed '%s': it could not be reopened after the failure\n",
+                   p.c_str());
+    }
 }
 
 } // namespace gouge::solver

@@ -1,5 +1,6 @@
 // The run driver: stages, sampling on a simulated-time grid, HDF5 output,
-// progress, signals and the blow-up checks (layouts in solver/README.md).
+// progress, signals and the blow-up checks. The files' layout is
+// docs/output-format.md; writing them is RunOutput's (output.cpp).
 #include "gouge/solver/output.hpp"
 #include "gouge/solver/solver.hpp"
 
@@ -39,58 +40,30 @@ RunSummary Solver::run(const RunOptions& o) {
     }
   } restore{old_int, old_term};
 
-  std::unique_ptr<H5File> sens, frames;
-  // A file HDF5 could not finish (a full disk while writing its metadata) may
-  // not open at all: it is removed rather than left unreadable under the final
-  // name. One that opens says complete = 0.
-  const std::string sens_path = o.out_dir + "/sensors.h5", frames_path = o.out_dir + "/frames.h5";
-  // After a failure: close each file on its own (a failure on one still
-  // closes the other; `complete` stays 0), then remove any that no longer opens.
-  auto abandon_files = [&]() {
-    for (H5File* f : {sens.get(), frames.get()})
-      if (f) try {
-          f->close();
-        } catch (...) {
-        }
-    for (const std::string& p : {sens_path, frames_path})
-      if (access(p.c_str(), F_OK) == 0 && !h5_readable(p)) {
-        std::remove(p.c_str());
-        std::fprintf(stderr,
-                     "gouge run: removed '%s': it could not be reopened after the failure\n",
-                     p.c_str());
-      }
-  };
+  // The run's files (output.hpp): the solver hands over plain arrays, the
+  // writer owns every dataset name and the crash semantics.
+  std::unique_ptr<RunOutput> files;
   if (!o.out_dir.empty()) {
-    // The previous run's files go first: if creating one of the new ones
-    // fails, no file of the old run is left beside a file of the new one.
-    std::remove(sens_path.c_str());
-    std::remove(frames_path.c_str());
-    try {
-      sens = std::make_unique<H5File>(sens_path);
-      // Marked incomplete before anything else: a run killed or stopped by
-      // an error leaves files that say so (set to 1 in close_all).
-      sens->attr_i32("complete", 0);
-      frames = std::make_unique<H5File>(frames_path);
-      frames->attr_i32("complete", 0);
-      for (H5File* f : {sens.get(), frames.get()}) {
-        f->attr("scene", scene.resolved_toml);
-        f->attr("dt", dt);
-        f->attr("dt_stable", dt_stable);
-        f->attr("solver",
-                std::string("gouge FDEM: neo-Hookean CST, Munjiza potential contact, leapfrog"));
-      }
-      std::vector<int32_t> body(mesh.body), part(mesh.particle);
-      frames->write_i32("/mesh/tri", tri.data(), ne, 3);
-      frames->write_i32("/mesh/body", body.data(), ne);
-      frames->write_i32("/mesh/particle", part.data(), ne);
-      frames->write_f64("/mesh/x0", mesh.x.data(), nn);
-      frames->write_f64("/mesh/y0", mesh.y.data(), nn);
-      sens->flush();
-      frames->flush();
-    } catch (...) {
-      abandon_files();
-      throw;
-    }
+    MeshOut mo;
+    mo.nn = nn;
+    mo.ne = ne;
+    mo.x0 = mesh.x.data();
+    mo.y0 = mesh.y.data();
+    mo.tri = tri.data();
+    mo.body = mesh.body.data();
+    mo.particle = mesh.particle.data();
+    // A body's role is the side its elements have in the contact model (0
+    // grain, 1 upper block, 2 lower block, 3 other: the codes of BodyRole).
+    mo.body_roles.assign(mesh.bodies.size(), layout::BodyRole::other);
+    for (std::size_t e = 0; e < ne; ++e)
+      mo.body_roles[std::size_t(mesh.body[e])] = layout::BodyRole(side[e]);
+    for (const auto& b : mesh.bodies)
+      mo.body_names.push_back(b.name);
+    files = std::make_unique<RunOutput>(
+        o.out_dir,
+        RunMeta{scene.resolved_toml,
+                "gouge FDEM: neo-Hookean CST, Munjiza potential contact, leapfrog", dt, dt_stable},
+        mo);
   }
   const auto& out = scene.output;
   const double L = period > 0 ? period : scene.geometry.layer_length;
@@ -154,38 +127,47 @@ RunSummary Solver::run(const RunOptions& o) {
       interface_forces(Fx, Fy);
       last_fn = 0.5 * (Fy[1] - Fy[2]);
     }
-    if (!sens) return E;
-    sens->append("/time", t);
-    sens->append("/stage", double(stage));
-    sens->append("/energy/kinetic", E.kinetic);
-    sens->append("/energy/elastic", E.elastic);
-    sens->append("/energy/contact", E.contact);
-    sens->append("/energy/boundary_work", E.boundary_work + E.initial);
-    sens->append("/energy/damping_dissipated", E.damping);
-    sens->append("/energy/friction_dissipated", E.friction);
+    if (!files) return E;
+    SampleOut so;
+    so.time = t;
+    so.stage = double(stage);
+    so.kinetic = E.kinetic;
+    so.elastic = E.elastic;
+    so.contact = E.contact;
+    so.boundary_work = E.boundary_work + E.initial;
+    so.damping = E.damping;
+    so.friction_diss = E.friction;
+    so.gouge = gouge_kind;
+    std::vector<double> rows[8]; // sensor rows: top vx vy x, bottom vx vy x, far field vx vy
+    std::vector<double> m, cx, cy, cvx, cvy;
     if (gouge_kind) {
       const double mu_u = Fy[1] != 0 ? -Fx[1] / Fy[1] : 0, mu_l = Fy[2] != 0 ? -Fx[2] / Fy[2] : 0;
-      sens->append("/friction", 0.5 * (mu_u + mu_l));
-      sens->append("/friction_upper", mu_u);
-      sens->append("/friction_lower", mu_l);
-      sens->append("/shear_force", 0.5 * (Fx[2] - Fx[1]));
-      sens->append("/normal_force", 0.5 * (Fy[1] - Fy[2]));
-      auto rows = [&](const std::vector<int32_t>& s, const std::string& g, bool with_x) {
-        if (s.empty()) return;
-        // Rows stay 2-D (samples x sensors) even for a single sensor.
-        std::vector<double> a(s.size()), b(s.size()), c(s.size());
-        for (std::size_t i = 0; i < s.size(); ++i) {
-          a[i] = vx[s[i]];
-          b[i] = vy[s[i]];
-          c[i] = wrap(x[s[i]], period);
+      so.friction = 0.5 * (mu_u + mu_l);
+      so.friction_upper = mu_u;
+      so.friction_lower = mu_l;
+      so.shear_force = 0.5 * (Fx[2] - Fx[1]);
+      so.normal_force = 0.5 * (Fy[1] - Fy[2]);
+      auto fill = [&](const std::vector<int32_t>& s, std::vector<double>* r, bool with_x) {
+        for (int32_t i : s) {
+          r[0].push_back(vx[i]);
+          r[1].push_back(vy[i]);
+          if (with_x) r[2].push_back(wrap(x[i], period));
         }
-        sens->append(g + "/vx", a.data(), a.size(), true);
-        sens->append(g + "/vy", b.data(), b.size(), true);
-        if (with_x) sens->append(g + "/x", c.data(), c.size(), true);
       };
-      rows(sens_top, "/sensors/top", true);
-      rows(sens_bot, "/sensors/bottom", true);
-      rows(farfield, "/farfield", false);
+      fill(sens_top, rows, true);
+      fill(sens_bot, rows + 3, true);
+      fill(farfield, rows + 6, false);
+      so.n_top = sens_top.size();
+      so.n_bottom = sens_bot.size();
+      so.n_farfield = farfield.size();
+      so.top_vx = rows[0].data();
+      so.top_vy = rows[1].data();
+      so.top_x = rows[2].data();
+      so.bottom_vx = rows[3].data();
+      so.bottom_vy = rows[4].data();
+      so.bottom_x = rows[5].data();
+      so.ff_vx = rows[6].data();
+      so.ff_vy = rows[7].data();
       double yt = 0, yb = 0;
       for (int32_t i : sens_top)
         yt += y[i];
@@ -194,15 +176,19 @@ RunSummary Solver::run(const RunOptions& o) {
       double thick = H;
       if (!sens_top.empty() && !sens_bot.empty())
         thick = yt / sens_top.size() - yb / sens_bot.size();
-      sens->append("/layer_thickness", thick);
+      so.layer_thickness = thick;
       double ly = 0;
       for (int32_t i : load_nodes)
         ly += y[i] - mesh.y[i];
-      sens->append("/load_edge/displacement", ly / double(load_nodes.size()));
-      sens->append("/load_edge/velocity", load_v);
+      so.load_displacement = ly / double(load_nodes.size());
+      so.load_velocity = load_v;
     } else {
       const std::size_t nbod = mesh.bodies.size();
-      std::vector<double> m(nbod, 0), cx(nbod, 0), cy(nbod, 0), cvx(nbod, 0), cvy(nbod, 0);
+      m.assign(nbod, 0);
+      cx.assign(nbod, 0);
+      cy.assign(nbod, 0);
+      cvx.assign(nbod, 0);
+      cvy.assign(nbod, 0);
       std::vector<uint8_t> seen(nn, 0);
       for (std::size_t e = 0; e < ne; ++e)
         for (int q = 0; q < 3; ++q) {
@@ -223,27 +209,21 @@ RunSummary Solver::run(const RunOptions& o) {
           cvx[b] /= m[b];
           cvy[b] /= m[b];
         }
-      sens->append("/bodies/x", cx.data(), nbod, true);
-      sens->append("/bodies/y", cy.data(), nbod, true);
-      sens->append("/bodies/vx", cvx.data(), nbod, true);
-      sens->append("/bodies/vy", cvy.data(), nbod, true);
+      so.n_bodies = nbod;
+      so.body_x = cx.data();
+      so.body_y = cy.data();
+      so.body_vx = cvx.data();
+      so.body_vy = cvy.data();
     }
+    files->sample(so);
     timing.io += wall() - ti;
     return E;
   };
 
   auto frame = [&]() {
-    if (!frames) return;
+    if (!files) return;
     const double ti = wall();
-    char g[64];
-    std::snprintf(g, sizeof g, "/frames/%06ld", frame_no++);
-    const std::string G = g;
-    frames->append("/frame_time", t);
-    frames->write_f64(G + "/x", x.data(), nn);
-    frames->write_f64(G + "/y", y.data(), nn);
-    frames->write_f64(G + "/vx", vx.data(), nn);
-    frames->write_f64(G + "/vy", vy.data(), nn);
-    std::vector<double> sxx(ne), syy(ne), sxy(ne), s1(ne), s2(ne);
+    std::vector<double> st(3 * ne), s1(ne), s2(ne);
     for (std::size_t e = 0; e < ne; ++e) {
       const int32_t* tn = &tri[3 * e];
       const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
@@ -251,18 +231,12 @@ RunSummary Solver::run(const RunOptions& o) {
                    VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
       CstOut c;
       cst_eval(X, Y, VX, VY, ref[e], emu[e], elam[e], eks[e], c);
-      sxx[e] = c.s[0];
-      syy[e] = c.s[1];
-      sxy[e] = c.s[2];
+      for (int q = 0; q < 3; ++q)
+        st[3 * e + q] = c.s[q];
       principal(c.s, s1[e], s2[e]);
     }
-    frames->write_f64(G + "/stress_xx", sxx.data(), ne);
-    frames->write_f64(G + "/stress_yy", syy.data(), ne);
-    frames->write_f64(G + "/stress_xy", sxy.data(), ne);
-    frames->write_f64(G + "/sigma1", s1.data(), ne);
-    frames->write_f64(G + "/sigma2", s2.data(), ne);
     std::vector<int32_t> pr;
-    std::vector<double> fn, ft, nxv, nyv;
+    std::vector<double> fn, ft, nrm;
     std::vector<uint8_t> sl;
     for (std::size_t k = 0; k < pa.size(); ++k) {
       if (!ptouch[k]) continue;
@@ -270,39 +244,31 @@ RunSummary Solver::run(const RunOptions& o) {
       pr.push_back(pb[k]);
       fn.push_back(pfn[k]);
       ft.push_back(pft[k]);
-      nxv.push_back(pnx[k]);
-      nyv.push_back(pny[k]);
+      nrm.push_back(pnx[k]);
+      nrm.push_back(pny[k]);
       sl.push_back(pslide[k]);
     }
-    frames->write_i32(G + "/contacts/pair", pr.data(), fn.size(), 2);
-    frames->write_f64(G + "/contacts/normal_force", fn.data(), fn.size());
-    frames->write_f64(G + "/contacts/tangential_force", ft.data(), ft.size());
-    frames->write_f64(G + "/contacts/nx", nxv.data(), fn.size());
-    frames->write_f64(G + "/contacts/ny", nyv.data(), fn.size());
-    frames->write_u8(G + "/contacts/sliding", sl.data(), sl.size());
+    FrameOut fo;
+    fo.time = t;
+    fo.nn = nn;
+    fo.ne = ne;
+    fo.nc = fn.size();
+    fo.x = x.data();
+    fo.y = y.data();
+    fo.vx = vx.data();
+    fo.vy = vy.data();
+    fo.stress = st.data();
+    fo.sigma1 = s1.data();
+    fo.sigma2 = s2.data();
+    fo.pair = pr.data();
+    fo.fn = fn.data();
+    fo.ft = ft.data();
+    fo.normal = nrm.data();
+    fo.sliding = sl.data();
+    files->frame(fo);
     timing.io += wall() - ti;
   };
 
-  // `complete` = 1 is written only after every sample is on disk (flush
-  // first), so a failure at the end never leaves a file marked complete that
-  // lacks data.
-  auto close_all = [&](bool complete) {
-    if (sens) {
-      sens->attr("shear_start_time", t_shear);
-      if (complete) {
-        sens->flush();
-        sens->attr_i32("complete", 1);
-      }
-      sens->close();
-    }
-    if (frames) {
-      if (complete) {
-        frames->flush();
-        frames->attr_i32("complete", 1);
-      }
-      frames->close();
-    }
-  };
   auto progress = [&](bool final) {
     if (!o.progress) return;
     const double te = end_time(), w = wall() - w0;
@@ -332,8 +298,7 @@ RunSummary Solver::run(const RunOptions& o) {
         const Energies E = sample();
         ++nsamples;
         if (prm.flush_samples > 0 && nsamples % prm.flush_samples == 0) {
-          if (sens) sens->flush();
-          if (frames) frames->flush();
+          if (files) files->flush();
         }
         if (o.on_sample) o.on_sample(*this);
         next_sample += out.sensor_interval;
@@ -347,6 +312,7 @@ RunSummary Solver::run(const RunOptions& o) {
             set_stage(1);
             t_shear = t;
             sum.t_shear_start = t;
+            if (files) files->set_shear_start(t);
             if (o.stop_at_shear) break;
           }
         }
@@ -362,7 +328,7 @@ RunSummary Solver::run(const RunOptions& o) {
       if (o.max_steps >= 0 && nstep - steps0 >= o.max_steps) break;
       if (g_signal) {
         const int s = g_signal;
-        close_all(false);
+        if (files) files->abandon();
         throw SolverError("interrupted by signal " + std::to_string(s) + " at t = " +
                           std::to_string(t) + " s; the HDF5 files hold every sample so far");
       }
@@ -370,8 +336,7 @@ RunSummary Solver::run(const RunOptions& o) {
       pairs_acc += double(pa.size());
       if (wall() - last_flush > out.flush_interval) {
         const double ti = wall();
-        if (sens) sens->flush();
-        if (frames) frames->flush();
+        if (files) files->flush();
         last_flush = wall();
         timing.io += last_flush - ti;
       }
@@ -382,16 +347,12 @@ RunSummary Solver::run(const RunOptions& o) {
     }
     for (std::size_t k = 0; k < ptouch.size(); ++k)
       touch_acc += ptouch[k];
-    if (sens) sample();
+    if (files) sample();
     progress(true);
-    close_all(true);
+    if (files) files->finish();
   } catch (...) {
     if (o.progress) std::fprintf(stderr, "\n");
-    if (sens) try {
-        sens->attr("shear_start_time", t_shear);
-      } catch (...) {
-      }
-    abandon_files();
+    if (files) files->abandon();
     throw;
   }
   sum.steps = nstep - steps0;

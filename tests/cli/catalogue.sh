@@ -195,11 +195,21 @@ h5_case tri_2_columns frames "/mesh/tri" \
 h5_case tri_bad_node frames "refers to node 1000000" \
   'h5edit "$f" "f[\"mesh/tri\"][0, 1] = 1000000"' analyze export render
 h5_case frame_wrong_length frames "no complete frame" \
-  'h5edit "$f" "g = f[\"frames/000000\"]; x = g[\"x\"][:5]; del g[\"x\"]; g[\"x\"] = x"' export render
+  'h5edit "$f" "g = f[\"frames/000000\"]; x = g[\"position\"][:5]; del g[\"position\"]; g[\"position\"] = x"' export render
 h5_case contact_bad_element frames "refers to element" \
-  'h5edit "$f" "g = f[\"frames/000000/contacts\"]; [g.__delitem__(k) for k in list(g)]; g[\"pair\"] = np.array([[10**7, 0]], \"i4\"); [g.__setitem__(k, np.ones(1)) for k in (\"normal_force\", \"tangential_force\", \"nx\", \"ny\")]; g[\"sliding\"] = np.zeros(1, \"u1\")"' export render
+  'h5edit "$f" "g = f[\"frames/000000/contacts\"]; [g.__delitem__(k) for k in list(g)]; g[\"pair\"] = np.array([[10**7, 0]], \"i4\"); [g.__setitem__(k, np.ones(1)) for k in (\"normal_force\", \"tangential_force\")]; g[\"normal\"] = np.ones((1, 2)); g[\"sliding\"] = np.zeros(1, \"u1\")"' export render
 h5_case huge_declared frames "more than a file of" \
-  'h5edit "$f" "del f[\"mesh/x0\"]; f.create_dataset(\"mesh/x0\", shape=(10**12,), chunks=(1024,), dtype=\"f8\")"' export render
+  'h5edit "$f" "del f[\"mesh/reference_position\"]; f.create_dataset(\"mesh/reference_position\", shape=(10**12, 2), chunks=(1024, 2), dtype=\"f8\")"' export render
+# Layout versions (docs/output-format.md): layout 1 had no layout_version
+# attribute and is refused with the advice to rerun; a newer one is refused.
+for which in sensors frames; do
+  h5_case layout_1 $which "layout 1" 'h5edit "$f" "del f.attrs[\"layout_version\"]"' analyze
+  h5_case layout_3 $which "newer than this gouge" 'h5edit "$f" "f.attrs[\"layout_version\"] = np.int32(3)"' analyze
+done
+h5_case layout_1 frames "layout 1" 'h5edit "$f" "del f.attrs[\"layout_version\"]"' export render
+# Body roles decide which block is which.
+h5_case no_body_role frames "/mesh/body_role" 'h5edit "$f" "del f[\"mesh/body_role\"]"' analyze export render
+h5_case bad_body_role frames "is not a role" 'h5edit "$f" "f[\"mesh/body_role\"][0] = 9"' analyze export render
 
 # A run marked incomplete is analysed, with a warning that says so.
 d=$(fresh incomplete)

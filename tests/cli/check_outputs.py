@@ -5,7 +5,8 @@ Usage: /usr/bin/python3 check_outputs.py DIR [--complete 0|1]
 
 - no temporary leftovers (*.tmp, analysis.partial/);
 - sensors.h5 and frames.h5, where present, open with h5py and carry the root
-  attribute `complete` (with --complete, that value);
+  attributes `complete` (with --complete, that value) and `layout_version`
+  (docs/output-format.md: the current layout is 2);
 - mesh.msh and every .vtu, where present, are read by meshio;
 - every .csv parses, with the same number of fields on every row.
 """
@@ -15,6 +16,8 @@ import sys
 
 import h5py
 import meshio
+
+LAYOUT_VERSION = 2  # gouge/layout/layout.hpp kVersion; docs/output-format.md
 
 d = sys.argv[1]
 want = int(sys.argv[sys.argv.index("--complete") + 1]) if "--complete" in sys.argv else None
@@ -35,6 +38,9 @@ for root, dirs, files in os.walk(d):
                             bad.append("%s has no complete attribute" % p)
                         elif want is not None and int(f.attrs["complete"]) != want:
                             bad.append("%s: complete = %s, expected %d" % (p, f.attrs["complete"], want))
+                        if int(f.attrs.get("layout_version", -1)) != LAYOUT_VERSION:
+                            bad.append("%s: layout_version = %s, expected %d"
+                                       % (p, f.attrs.get("layout_version"), LAYOUT_VERSION))
             except Exception as e:  # noqa: BLE001 - any failure to open is the finding
                 bad.append("%s does not open: %s" % (p, e))
         elif name.endswith(".msh") or name.endswith(".vtu"):

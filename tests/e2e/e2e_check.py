@@ -1,7 +1,9 @@
 """Checks a tiny.toml run directory written by e2e.sh: every file the stages
-document, their layout (solver/README.md, postproc/README.md,
+document, their layout (docs/output-format.md, postproc/README.md,
 docs/mesh-format.md) and a few physical figures. Prints one line per check
-and exits 1 if any fails.
+and exits 1 if any fails. The HDF5 dataset paths spelled here are checked
+against the tables of docs/output-format.md, so a renamed dataset fails
+here as well as in the C++ tests (which use gouge/layout/layout.hpp).
 
 Usage: /usr/bin/python3 e2e_check.py DIR
 """
@@ -29,6 +31,17 @@ def check(name, cond, detail=""):
 
 def path(*p):
     return os.path.join(d, *p)
+
+
+DOC = open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "docs",
+                        "output-format.md")).read()
+used = set()
+
+
+def ds(name):
+    """A dataset path as this script reads it, recorded for the docs check."""
+    used.add("/" + name if not name.startswith("/") else name)
+    return name
 
 
 # ---- files -------------------------------------------------------------------
@@ -59,18 +72,20 @@ check("sensors.csv: 16 top, 16 bottom, 1 far-field",
 
 # ---- sensors.h5 ----------------------------------------------------------------
 S = h5py.File(path("sensors.h5"), "r")
-n = S["time"].shape[0]
+n = S[ds("time")].shape[0]
 check("sensors.h5: complete = 1", int(S.attrs.get("complete", -1)) == 1)
+check("sensors.h5: layout_version = 2", int(S.attrs.get("layout_version", -1)) == 2)
 check("sensors.h5: attributes scene, dt, dt_stable, solver, shear_start_time",
       all(k in S.attrs for k in ("scene", "dt", "dt_stable", "solver", "shear_start_time")))
-one_d = ["time", "stage", "friction", "friction_upper", "friction_lower", "shear_force",
-         "normal_force", "layer_thickness", "load_edge/displacement", "load_edge/velocity"] + \
-    ["energy/" + k for k in ("kinetic", "elastic", "contact", "boundary_work",
-                             "damping_dissipated", "friction_dissipated")]
+one_d = [ds(k) for k in ["time", "stage", "friction", "friction_upper", "friction_lower",
+                         "shear_force", "normal_force", "layer_thickness",
+                         "load_edge/displacement", "load_edge/velocity"]] + \
+    [ds("energy/" + k) for k in ("kinetic", "elastic", "contact", "boundary_work",
+                                 "damping_dissipated", "friction_dissipated")]
 bad = [k for k in one_d if k not in S or S[k].shape != (n,)]
 check("sensors.h5: series of shape (%d,)" % n, not bad, str(bad))
-two_d = {"sensors/%s/%s" % (s, q): 16 for s in ("top", "bottom") for q in ("vx", "vy", "x")}
-two_d.update({"farfield/vx": 1, "farfield/vy": 1})
+two_d = {ds("sensors/%s/%s" % (s, q)): 16 for s in ("top", "bottom") for q in ("vx", "vy", "x")}
+two_d.update({ds("farfield/vx"): 1, ds("farfield/vy"): 1})
 bad = [k for k, c in two_d.items() if k not in S or S[k].shape != (n, c)]
 check("sensors.h5: sensor rows of shape (%d, 16) and far field (%d, 1)" % (n, n), not bad, str(bad))
 t = S["time"][:]
@@ -87,25 +102,48 @@ check("sensors.h5: time starts at 0 on the sensor_interval grid (to within one d
 # ---- frames.h5 -------------------------------------------------------------------
 F = h5py.File(path("frames.h5"), "r")
 check("frames.h5: complete = 1", int(F.attrs.get("complete", -1)) == 1)
-nf = F["frame_time"].shape[0]
-ok = F["mesh/tri"].shape == (ne, 3) and F["mesh/x0"].shape == (nn,) and \
-    F["mesh/body"].shape == (ne,) and F["mesh/particle"].shape == (ne,)
+check("frames.h5: layout_version = 2", int(F.attrs.get("layout_version", -1)) == 2)
+nf = F[ds("frame_time")].shape[0]
+ok = F[ds("mesh/tri")].shape == (ne, 3) and F[ds("mesh/reference_position")].shape == (nn, 2) and \
+    F[ds("mesh/body")].shape == (ne,) and F[ds("mesh/particle")].shape == (ne,)
 check("frames.h5: /mesh of the mesh.msh sizes", ok)
+names_b = [x.decode() for x in F[ds("mesh/body_name")][:]]
+roles = dict(zip(names_b, F[ds("mesh/body_role")][:].tolist()))
+check("frames.h5: body roles name the blocks (formation_upper 1, formation_lower 2, gouge 0)",
+      roles.get("formation_upper") == 1 and roles.get("formation_lower") == 2
+      and roles.get("gouge") == 0, str(roles))
 names = sorted(F["frames"].keys())
 check("frames.h5: one group per frame time", names == ["%06d" % k for k in range(nf)],
       "%d frames" % nf)
 shape_ok, order_ok = True, True
 for g in names:
     G = F["frames"][g]
-    shape_ok &= all(G[q].shape == (nn,) for q in ("x", "y", "vx", "vy"))
-    shape_ok &= all(G[q].shape == (ne,) for q in ("stress_xx", "stress_yy", "stress_xy",
-                                                 "sigma1", "sigma2"))
+    shape_ok &= all(G[q].shape == (nn, 2) for q in ("position", "velocity"))
+    shape_ok &= G["stress"].shape == (ne, 3)
+    shape_ok &= all(G[q].shape == (ne,) for q in ("sigma1", "sigma2"))
     nc = G["contacts/normal_force"].shape[0]
-    shape_ok &= G["contacts/pair"].shape == (nc, 2) and all(
-        G["contacts/" + q].shape == (nc,) for q in ("tangential_force", "nx", "ny", "sliding"))
+    shape_ok &= G["contacts/pair"].shape == (nc, 2) and G["contacts/normal"].shape == (nc, 2) and \
+        all(G["contacts/" + q].shape == (nc,) for q in ("tangential_force", "sliding"))
     order_ok &= bool(np.all(G["sigma1"][:] >= G["sigma2"][:]))
+for q in ("position", "velocity", "stress", "sigma1", "sigma2", "contacts/pair",
+          "contacts/normal_force", "contacts/tangential_force", "contacts/normal",
+          "contacts/sliding"):
+    used.add("/frames/NNNNNN/" + q)
 check("frames.h5: per-frame nodes, elements and contacts of the documented shapes", shape_ok)
 check("frames.h5: sigma1 >= sigma2 everywhere", order_ok)
+
+# Every dataset of both files carries the units and description attributes.
+undescribed = []
+for name, h in (("sensors.h5", S), ("frames.h5", F)):
+    def visit(k, o, name=name):
+        if isinstance(o, h5py.Dataset) and not {"units", "description"} <= set(o.attrs):
+            undescribed.append("%s:/%s" % (name, k))
+    h.visititems(visit)
+check("every dataset has units and description attributes", not undescribed,
+      str(undescribed[:5]))
+undocumented = sorted(k for k in used if "| `%s` |" % k not in DOC)
+check("every dataset path this script reads is in docs/output-format.md", not undocumented,
+      str(undocumented))
 
 # ---- the energy book ---------------------------------------------------------------
 # gouge run prints "work W = ... ; residual R (P % of work)". The same balance
@@ -167,7 +205,7 @@ check("last VTU read by meshio: nodes, cells, velocity, stress, sigma_1, chain_i
       len(last.points) == nn and len(last.cells_dict["triangle"]) == ne
       and {"velocity", "displacement"} <= set(last.point_data)
       and {"stress", "sigma_1", "sigma_2", "particle", "body", "chain_id"} <= set(last.cell_data))
-xlast = F["frames"][names[-1]]["x"][:]
+xlast = F["frames"][names[-1]]["position"][:, 0]
 check("last VTU points are the last frame's positions",
       np.allclose(last.points[:, 0], xlast, rtol=0, atol=1e-12))
 

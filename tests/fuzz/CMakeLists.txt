@@ -29,7 +29,7 @@ if(GOUGE_FUZZ)
     ${src}/mesh/src/vtu.cpp)
   target_include_directories(gouge_fuzz_postproc PUBLIC ${src}/postproc/include
     ${src}/mesh/include PRIVATE ${HDF5_INCLUDE_DIRS})
-  target_link_libraries(gouge_fuzz_postproc PUBLIC gouge_fuzz_scene
+  target_link_libraries(gouge_fuzz_postproc PUBLIC gouge_fuzz_scene gouge_layout
     PRIVATE ${HDF5_C_LIBRARIES} ${VTK_LIBRARIES})
   target_compile_definitions(gouge_fuzz_postproc PRIVATE
     GOUGE_PLOT_SCRIPT="${src}/postproc/plot.py" GOUGE_PYTHON="${GOUGE_PYTHON}")

@@ -10,6 +10,8 @@
 // means "the layout the solver writes", so short inputs are valid runs.
 #include "fuzz_common.hpp"
 
+#include "gouge/layout/h5.hpp"
+#include "gouge/layout/layout.hpp"
 #include "gouge/postproc/analyze.hpp"
 #include "gouge/postproc/chains.hpp"
 #include "gouge/postproc/io.hpp"
@@ -34,6 +36,9 @@
 namespace {
 
 namespace fs = std::filesystem;
+namespace L = gouge::layout;
+namespace LS = gouge::layout::sensors;
+namespace LF = gouge::layout::frames;
 using gouge::fuzz::require;
 
 struct Recipe {
@@ -373,6 +378,34 @@ struct Writer {
     }
     H5Sclose(sp);
   }
+
+  // Root attribute "layout_version": the layout's (byte 0), absent (layout
+  // 1), older, newer, fractional, or a string.
+  void version_attr() {
+    const uint8_t b = r.byte();
+    if (b % 6 == 1) return;
+    if (b % 6 == 5) {
+      hid_t t = H5Tcopy(H5T_C_S1);
+      H5Tset_size(t, 2);
+      hid_t sp = H5Screate(H5S_SCALAR);
+      hid_t a = H5Acreate2(f, L::attr::layout_version, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+      if (a >= 0) {
+        H5Awrite(a, t, "2");
+        H5Aclose(a);
+      }
+      H5Sclose(sp);
+      H5Tclose(t);
+      return;
+    }
+    const double v = b % 6 == 0 ? L::kVersion : b % 6 == 2 ? 1 : b % 6 == 3 ? 3 : 2.5;
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(f, L::attr::layout_version, H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    if (a >= 0) {
+      H5Awrite(a, H5T_NATIVE_DOUBLE, &v);
+      H5Aclose(a);
+    }
+    H5Sclose(sp);
+  }
 };
 
 hid_t create(const std::string& path) {
@@ -387,33 +420,35 @@ void write_run(Recipe& r, const std::string& dir) {
   const std::size_t nt = 1 + r.byte() % 40, ns = 1 + r.byte() % 5, nff = r.byte() % 3;
   const uint8_t what = r.byte(); // bit 0: no sensors.h5, bit 1: no frames.h5
   if (!(what & 1)) {
-    Writer w{create(dir + "/sensors.h5"), r};
+    Writer w{create(dir + "/" + L::kSensorsFile), r};
     const double dt = 1e-5;
     auto time = [&](std::size_t k) { return double(k) * dt; };
-    w.dataset("/time", {nt}, Type::f64, time);
-    w.dataset("/stage", {nt}, Type::f64, [&](std::size_t k) { return k >= nt / 4 ? 1.0 : 0.0; });
-    w.dataset("/friction", {nt}, Type::f64,
+    w.dataset(LS::time.path, {nt}, Type::f64, time);
+    w.dataset(LS::stage.path, {nt}, Type::f64,
+              [&](std::size_t k) { return k >= nt / 4 ? 1.0 : 0.0; });
+    w.dataset(LS::friction.path, {nt}, Type::f64,
               [&](std::size_t k) { return 0.6 - 0.05 * double(k % 7 == 6); });
-    for (const char* n : {"/friction_upper", "/friction_lower"})
+    for (const char* n : {LS::friction_upper.path, LS::friction_lower.path})
       w.dataset(n, {nt}, Type::f64, [](std::size_t) { return 0.6; });
-    w.dataset("/shear_force", {nt}, Type::f64, [](std::size_t) { return 1e3; });
-    w.dataset("/normal_force", {nt}, Type::f64, [](std::size_t) { return 4e3; });
-    w.dataset("/layer_thickness", {nt}, Type::f64, [](std::size_t) { return 4e-3; });
+    w.dataset(LS::shear_force.path, {nt}, Type::f64, [](std::size_t) { return 1e3; });
+    w.dataset(LS::normal_force.path, {nt}, Type::f64, [](std::size_t) { return 4e3; });
+    w.dataset(LS::layer_thickness.path, {nt}, Type::f64, [](std::size_t) { return 4e-3; });
     const double spacing = 0.24e-3;
-    for (const char* side : {"top", "bottom"}) {
-      const std::string g = std::string("/sensors/") + side;
-      const double sign = side[0] == 't' ? 1 : -1;
-      w.dataset(g + "/vx", {nt, ns}, Type::f64,
+    for (int top = 1; top >= 0; --top) {
+      const double sign = top ? 1 : -1;
+      w.dataset(top ? LS::top_vx.path : LS::bottom_vx.path, {nt, ns}, Type::f64,
                 [&](std::size_t k) { return sign * 5e-3 * (1 + (k % 5 == 0 ? 30 : 0)); });
-      w.dataset(g + "/vy", {nt, ns}, Type::f64, [](std::size_t) { return 0.0; });
-      w.dataset(g + "/x", {nt, ns}, Type::f64,
+      w.dataset(top ? LS::top_vy.path : LS::bottom_vy.path, {nt, ns}, Type::f64,
+                [](std::size_t) { return 0.0; });
+      w.dataset(top ? LS::top_x.path : LS::bottom_x.path, {nt, ns}, Type::f64,
                 [&](std::size_t k) { return spacing * double(k % ns) + 1e-3; });
     }
-    for (const char* n : {"/farfield/vx", "/farfield/vy"})
+    for (const char* n : {LS::farfield_vx.path, LS::farfield_vy.path})
       w.dataset(n, {nt, nff}, Type::f64,
                 [](std::size_t k) { return k % 11 == 3 ? 1e-2 : 1e-6 * double(k % 3); });
     w.scene_attr(ns);
     w.start_attr();
+    w.version_attr();
     H5Fclose(w.f);
   }
   if (!(what & 2)) {
@@ -442,35 +477,42 @@ void write_run(Recipe& r, const std::string& dir) {
           particle.push_back(pa);
         }
       }
-    Writer w{create(dir + "/frames.h5"), r};
-    w.dataset("/mesh/tri", {ne, 3}, Type::i32, [&](std::size_t k) { return double(tri[k]); });
-    w.dataset("/mesh/body", {ne}, Type::i32, [&](std::size_t k) { return double(body[k]); });
-    w.dataset("/mesh/particle", {ne}, Type::i32,
+    Writer w{create(dir + "/" + L::kFramesFile), r};
+    w.dataset(LF::tri.path, {ne, 3}, Type::i32, [&](std::size_t k) { return double(tri[k]); });
+    w.dataset(LF::body.path, {ne}, Type::i32, [&](std::size_t k) { return double(body[k]); });
+    w.dataset(LF::particle.path, {ne}, Type::i32,
               [&](std::size_t k) { return double(particle[k]); });
-    w.dataset("/mesh/x0", {nn}, Type::f64, [&](std::size_t k) { return x0[k]; });
-    w.dataset("/mesh/y0", {nn}, Type::f64, [&](std::size_t k) { return y0[k]; });
-    w.dataset("/frame_time", {nframes}, Type::f64,
+    w.dataset(LF::reference_position.path, {nn, 2}, Type::f64,
+              [&](std::size_t k) { return k % 2 ? y0[k / 2] : x0[k / 2]; });
+    // Bodies 0 lower block, 1 grains, 2 upper block (codes of BodyRole).
+    w.dataset(LF::body_role.path, {3}, Type::i32,
+              [](std::size_t k) { return k == 0 ? 2.0 : k == 1 ? 0.0 : 1.0; });
+    w.dataset(LF::body_name.path, {3}, Type::str, [](std::size_t k) { return double(k); });
+    w.dataset(LF::frame_time.path, {nframes}, Type::f64,
               [&](std::size_t k) { return 1e-5 * double(k * nt) / double(nframes); });
     for (std::size_t q = 0; q < nframes; ++q) {
-      char g[64];
-      std::snprintf(g, sizeof g, "/frames/%06zu", q);
-      const std::string G = g;
-      w.dataset(G + "/x", {nn}, Type::f64, [&](std::size_t k) { return x0[k] + 1e-6; });
-      w.dataset(G + "/y", {nn}, Type::f64, [&](std::size_t k) { return y0[k]; });
-      for (const char* n : {"/vx", "/vy"})
-        w.dataset(G + n, {nn}, Type::f64, [](std::size_t) { return 1e-3; });
-      for (const char* n : {"/stress_xx", "/stress_yy", "/stress_xy", "/sigma1"})
-        w.dataset(G + n, {ne}, Type::f64, [](std::size_t k) { return -1e5 * double(k % 3); });
-      w.dataset(G + "/sigma2", {ne}, Type::f64,
+      const long fk = long(q);
+      w.dataset(L::in_frame(fk, LF::position), {nn, 2}, Type::f64,
+                [&](std::size_t k) { return k % 2 ? y0[k / 2] : x0[k / 2] + 1e-6; });
+      w.dataset(L::in_frame(fk, LF::velocity), {nn, 2}, Type::f64,
+                [](std::size_t) { return 1e-3; });
+      w.dataset(L::in_frame(fk, LF::stress), {ne, 3}, Type::f64,
+                [](std::size_t k) { return -1e5 * double(k % 3); });
+      w.dataset(L::in_frame(fk, LF::sigma1), {ne}, Type::f64,
+                [](std::size_t k) { return -1e5 * double(k % 3); });
+      w.dataset(L::in_frame(fk, LF::sigma2), {ne}, Type::f64,
                 [](std::size_t k) { return -1e6 * double(1 + k % 3); });
-      w.dataset(G + "/contacts/pair", {nc, 2}, Type::i32,
+      w.dataset(L::in_frame(fk, LF::contact_pair), {nc, 2}, Type::i32,
                 [&](std::size_t k) { return double((k / 2 * 2 + 2 + k % 2) % ne); });
-      for (const char* n :
-           {"/contacts/normal_force", "/contacts/tangential_force", "/contacts/nx", "/contacts/ny"})
-        w.dataset(G + n, {nc}, Type::f64, [](std::size_t) { return 10.0; });
-      w.dataset(G + "/contacts/sliding", {nc}, Type::u8, [](std::size_t k) { return k % 2; });
+      for (const L::Dataset* d : {&LF::contact_normal_force, &LF::contact_tangential_force})
+        w.dataset(L::in_frame(fk, *d), {nc}, Type::f64, [](std::size_t) { return 10.0; });
+      w.dataset(L::in_frame(fk, LF::contact_normal), {nc, 2}, Type::f64,
+                [](std::size_t k) { return k % 2 ? 1.0 : 0.0; });
+      w.dataset(L::in_frame(fk, LF::contact_sliding), {nc}, Type::u8,
+                [](std::size_t k) { return k % 2; });
     }
     w.scene_attr(0);
+    w.version_attr();
     H5Fclose(w.f);
   }
 }
@@ -482,7 +524,7 @@ std::string scratch_dir() {
     require(mkdtemp(tmpl.data()) != nullptr, "cannot create a scratch directory");
     dir = tmpl;
     std::atexit([] { fs::remove_all(dir); });
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    L::h5_process_policy();
   }
   return dir;
 }
@@ -507,11 +549,15 @@ void check_frames(const gouge::postproc::FramesFile& ff) {
   require(m.tri.size() == 3 * m.ne, "FramesFile: /mesh/tri is not ne x 3");
   require(m.body.size() == m.ne && m.particle.size() == m.ne,
           "FramesFile: body/particle not one per element");
+  require(m.body_name.size() == m.body_role.size(), "FramesFile: not one name per body");
+  for (int32_t role : m.body_role)
+    require(role >= 0 && role < L::kNumRoles, "FramesFile: a body role outside the codes");
   require(m.x0.size() >= m.nn && m.y0.size() >= m.nn, "FramesFile: x0/y0 shorter than nn");
   for (int32_t v : m.tri)
     require(v >= 0 && std::size_t(v) < m.nn, "FramesFile: /mesh/tri node index out of range");
   for (int32_t b : m.body)
-    require(b >= 0 && std::size_t(b) < m.ne, "FramesFile: /mesh/body index out of range");
+    require(b >= 0 && std::size_t(b) < m.body_role.size(),
+            "FramesFile: /mesh/body index without a role");
 }
 
 void check_frame(const gouge::postproc::FramesFile& ff, const gouge::postproc::Frame& f) {
@@ -541,13 +587,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   write_run(r, dir);
 
   try {
-    check_sensors(pp::read_sensors(dir + "/sensors.h5"));
+    check_sensors(pp::read_sensors(dir + "/" + L::kSensorsFile));
   } catch (const pp::InputError&) {
   } catch (const std::runtime_error&) {
   }
   // `gouge export` without the VTK files: frames, block sides, chains.
   try {
-    pp::FramesFile ff(dir + "/frames.h5");
+    pp::FramesFile ff(dir + "/" + L::kFramesFile);
     check_frames(ff);
     const pp::RunInfo info = pp::run_info(ff.scene_toml());
     pp::ChainParams cp;

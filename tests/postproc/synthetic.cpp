@@ -1,5 +1,7 @@
 #include "synthetic.hpp"
 
+#include "gouge/layout/layout.hpp"
+
 #include <hdf5.h>
 
 #include <stdexcept>
@@ -63,6 +65,10 @@ void lattice_frames(const Lattice& L, gouge::postproc::FrameMesh& m, gouge::post
   m.body.clear();
   for (auto b : in.block)
     m.body.push_back(b == 0 ? 2 : b > 0 ? 1 : 0);
+  using gouge::layout::BodyRole;
+  m.body_role = {int32_t(BodyRole::lower_block), int32_t(BodyRole::upper_block),
+                 int32_t(BodyRole::grain)};
+  m.body_name = {"formation_lower", "formation_upper", "gouge"};
   m.x0 = in.x;
   m.y0 = in.y;
   f = {};

@@ -2,6 +2,7 @@
 // back by meshio; a headless render through the private Xvfb.
 #include "synthetic.hpp"
 
+#include "gouge/layout/layout.hpp"
 #include "gouge/postproc/export.hpp"
 #include "gouge/postproc/io.hpp"
 #include "gouge/postproc/render.hpp"
@@ -16,6 +17,9 @@
 
 using namespace gouge::postproc;
 namespace fs = std::filesystem;
+namespace LS = gouge::layout::sensors;
+namespace LF = gouge::layout::frames;
+using gouge::layout::in_frame;
 
 namespace {
 std::string out_dir(const std::string& name) {
@@ -67,7 +71,7 @@ TEST_CASE("io: sensors.h5 round trip, a killed run, and clear errors", "[postpro
   CHECK(s.warnings.size() == 4); // friction_upper/lower, shear and normal force absent
 
   SECTION("series of unequal length: cut to the shortest, with a warning") {
-    replace(p, "/friction", 7, 0);
+    replace(p, LS::friction.path, 7, 0);
     SensorData k = read_sensors(p);
     CHECK(k.nt == 7);
     CHECK(k.time.size() == 7);
@@ -75,7 +79,7 @@ TEST_CASE("io: sensors.h5 round trip, a killed run, and clear errors", "[postpro
     CHECK(k.warnings.back().find("interrupted") != std::string::npos);
   }
   SECTION("top and bottom sensor counts differ") {
-    replace(p, "/sensors/bottom/vx", 10, 3);
+    replace(p, LS::bottom_vx.path, 10, 3);
     CHECK_THROWS_AS(read_sensors(p), InputError);
     CHECK_THROWS_WITH(read_sensors(p), Catch::Contains("sensor count mismatch") &&
                                            Catch::Contains("4 top") && Catch::Contains("3 bottom"));
@@ -85,7 +89,7 @@ TEST_CASE("io: sensors.h5 round trip, a killed run, and clear errors", "[postpro
   }
   SECTION("missing file, empty file") {
     CHECK_THROWS_AS(read_sensors(d + "/none.h5"), InputError);
-    replace(p, "/time", 0, 0);
+    replace(p, LS::time.path, 0, 0);
     CHECK_THROWS_WITH(read_sensors(p), Catch::Contains("no samples"));
   }
 }
@@ -110,7 +114,7 @@ TEST_CASE("io: frames.h5 skips a frame cut short and reports none when empty", "
     CHECK(r.sigma2 == f.sigma2);
   }
   // A kill while frame 2 was being written: its sigma1 has the wrong size.
-  replace(d + "/frames.h5", "/frames/000002/sigma1", 5, 0);
+  replace(d + "/frames.h5", in_frame(2, LF::sigma1), 5, 0);
   {
     FramesFile ff(d + "/frames.h5");
     CHECK(ff.size() == 2);
@@ -207,5 +211,5 @@ TEST_CASE("io: frames.h5 whose connectivity names a missing node is refused", "[
   write_frames_h5(d + "/frames.h5", m, {f});
   CHECK_THROWS_AS(FramesFile(d + "/frames.h5"), InputError);
   CHECK_THROWS_WITH(FramesFile(d + "/frames.h5"),
-                    Catch::Contains("/mesh/tri row 1") && Catch::Contains("the file is corrupt"));
+                    Catch::Contains(std::string(LF::tri.path) + " row 1") && Catch::Contains("the file is corrupt"));
 }

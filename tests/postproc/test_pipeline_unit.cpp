@@ -4,6 +4,7 @@
 // isolated spanning chain of known tilt.
 #include "synthetic.hpp"
 
+#include "gouge/layout/layout.hpp"
 #include "gouge/postproc/analyze.hpp"
 #include "gouge/postproc/io.hpp"
 
@@ -172,7 +173,8 @@ TEST_CASE("analyze: bad run directories give clear errors", "[postproc][pipeline
     SensorData S = read_sensors(killed + "/sensors.h5");
     S.friction.resize(2300);
     write_sensors_h5(killed + "/sensors.h5", S);
-    synth::replace_dataset(killed + "/frames.h5", "/frames/000002/vx", 3, 0);
+    synth::replace_dataset(killed + "/frames.h5",
+                          gouge::layout::in_frame(2, gouge::layout::frames::velocity), 3, 0);
     AnalyzeParams q;
     q.plots = false;
     q.renders = false;

@@ -1,5 +1,6 @@
 // Integration tests on data/scenes/tiny.toml: consolidation under the load
 // edge, the sensors.h5 layout, energy balance and byte-identical reruns.
+#include "gouge/layout/layout.hpp"
 #include "gouge/mesh/build.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/solver.hpp"
@@ -16,6 +17,7 @@
 
 using namespace gouge;
 namespace fs = std::filesystem;
+namespace LS = gouge::layout::sensors;
 
 namespace {
 std::vector<double> read1(hid_t f, const std::string& name, std::size_t* cols = nullptr) {
@@ -59,28 +61,12 @@ TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, e
   INFO("consolidated at t = " << r.t_shear_start << " s after " << r.steps << " steps");
   hid_t f = H5Fopen((dir / "sensors.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   REQUIRE(f >= 0);
-  const char* names[] = {"/time",
-                         "/friction",
-                         "/friction_upper",
-                         "/friction_lower",
-                         "/shear_force",
-                         "/normal_force",
-                         "/sensors/top/vx",
-                         "/sensors/top/vy",
-                         "/sensors/top/x",
-                         "/sensors/bottom/vx",
-                         "/sensors/bottom/vy",
-                         "/sensors/bottom/x",
-                         "/farfield/vx",
-                         "/farfield/vy",
-                         "/energy/kinetic",
-                         "/energy/elastic",
-                         "/energy/contact",
-                         "/energy/boundary_work",
-                         "/energy/damping_dissipated",
-                         "/energy/friction_dissipated",
-                         "/layer_thickness"};
-  const auto time = read1(f, "/time");
+  // Every series of a gouge scene (the body-scene centroids are not written).
+  std::vector<const char*> names;
+  for (const layout::Dataset* d : layout::sensors::all)
+    if (d != &LS::body_x && d != &LS::body_y && d != &LS::body_vx && d != &LS::body_vy)
+      names.push_back(d->path);
+  const auto time = read1(f, LS::time.path);
   REQUIRE(time.size() > 10);
   for (const char* n : names) {
     std::size_t cols = 0;
@@ -94,7 +80,7 @@ TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, e
     CHECK(finite);
   }
   std::size_t ns = 0;
-  const auto sx = read1(f, "/sensors/top/x", &ns);
+  const auto sx = read1(f, LS::top_x.path, &ns);
   CHECK(ns == std::size_t(T.s.sensors.count));
   // sensors are material points reported in the periodic cell [0, L)
   bool inside = true;
@@ -102,7 +88,7 @@ TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, e
     inside &= v >= 0 && v < T.b.mesh.period;
   CHECK(inside);
   // mean normal stress over the shear stage against the target
-  const auto nf = read1(f, "/normal_force"), stage = read1(f, "/stage");
+  const auto nf = read1(f, LS::normal_force.path), stage = read1(f, LS::stage.path);
   double sum = 0;
   int n = 0;
   for (std::size_t i = 0; i < nf.size(); ++i)
@@ -115,10 +101,10 @@ TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, e
   INFO("mean normal force " << sum / n << " N/m, target " << target);
   CHECK(std::fabs(sum / n / target - 1) < 0.02);
   // energy balance from t = 0 to the end
-  const auto W = read1(f, "/energy/boundary_work"), K = read1(f, "/energy/kinetic"),
-             U = read1(f, "/energy/elastic"), C = read1(f, "/energy/contact"),
-             D = read1(f, "/energy/damping_dissipated"),
-             F = read1(f, "/energy/friction_dissipated");
+  const auto W = read1(f, LS::boundary_work.path), K = read1(f, LS::kinetic.path),
+             U = read1(f, LS::elastic.path), C = read1(f, LS::contact.path),
+             D = read1(f, LS::damping_dissipated.path),
+             F = read1(f, LS::friction_dissipated.path);
   const std::size_t e = W.size() - 1;
   const double res = W[e] - (K[e] + U[e] + C[e] + D[e] + F[e]);
   INFO("work " << W[e] << " residual " << res);
@@ -178,8 +164,8 @@ TEST_CASE("SIGINT during a run flushes, closes and reports; the files stay reada
   CHECK_THAT(msg, Catch::Contains("interrupted by signal"));
   hid_t f = H5Fopen((dir / "sensors.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   REQUIRE(f >= 0);
-  CHECK(read1(f, "/time").size() == 5);
-  CHECK(read1(f, "/energy/kinetic").size() == 5);
+  CHECK(read1(f, LS::time.path).size() == 5);
+  CHECK(read1(f, LS::kinetic.path).size() == 5);
   H5Fclose(f);
 }
 

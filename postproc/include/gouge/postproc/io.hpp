@@ -1,7 +1,9 @@
-// Readers for a run directory's HDF5 files (layouts: solver issue 3 and
-// solver/src/output.cpp; summary in postproc/README.md), tolerant of a run
-// that was killed midway: they keep every complete sample and frame and say
-// what they dropped. Also writers of the same layout, for synthetic tests.
+// Readers for a run directory's HDF5 files (layout 2: gouge/layout/layout.hpp,
+// docs/output-format.md), tolerant of a run that was killed midway: they keep
+// every complete sample and frame and say what they dropped. A file of
+// another layout_version (1, before the attribute existed, or a newer one) is
+// refused with an InputError that says what to do. Also writers of the same
+// layout, for synthetic tests.
 #pragma once
 
 #include "gouge/postproc/common.hpp"
@@ -29,20 +31,27 @@ struct SensorData {
   std::vector<std::string> warnings; ///< what was truncated or missing
 };
 
-/// Throws InputError (missing file, no /time, T and B sensor counts that
-/// differ, expected_sensors > 0 that does not match) or std::runtime_error.
+/// Throws InputError (missing file, layout_version not 2, no /time, T and B
+/// sensor counts that differ, expected_sensors > 0 that does not match) or
+/// std::runtime_error.
 /// Series of unequal length (a killed run) are cut to the shortest.
 SensorData read_sensors(const std::string& path, std::size_t expected_sensors = 0);
 
-/// The element connectivity stored once in frames.h5 (/mesh).
+/// The element connectivity stored once in frames.h5 (/mesh). x0, y0 are
+/// /mesh/reference_position de-interleaved; body_role and body_name have one
+/// entry per body (role codes of gouge::layout::BodyRole).
 struct FrameMesh {
   std::size_t nn = 0, ne = 0;
   std::vector<int32_t> tri, body, particle;
   std::vector<double> x0, y0;
+  std::vector<int32_t> body_role;
+  std::vector<std::string> body_name;
 };
 
-/// One frame (/frames/NNNNNN). Stress is Cauchy, tension positive [Pa];
-/// sigma1 >= sigma2 are its principal values as the solver wrote them.
+/// One frame (/frames/NNNNNN), de-interleaved: x, y from position, vx, vy
+/// from velocity, sxx, syy, sxy from stress, contact_nx, contact_ny from
+/// contacts/normal. Stress is Cauchy, tension positive [Pa]; sigma1 >= sigma2
+/// are its principal values as the solver wrote them.
 struct Frame {
   double time = 0;
   std::vector<double> x, y, vx, vy;
@@ -55,8 +64,9 @@ struct Frame {
 
 /// DIR/frames.h5 opened for reading. The constructor lists the complete
 /// frames (every dataset present with the mesh's size); a frame cut short by
-/// a kill is skipped with a warning. Throws InputError if the file or /mesh is
-/// missing; an empty list is not an error here (callers decide).
+/// a kill is skipped with a warning. Throws InputError if the file, /mesh or
+/// its body roles are missing or inconsistent, or the layout_version is not
+/// 2; an empty list is not an error here (callers decide).
 class FramesFile {
 public:
   explicit FramesFile(const std::string& path);
@@ -65,7 +75,7 @@ public:
   FramesFile& operator=(const FramesFile&) = delete;
 
   const FrameMesh& mesh() const { return mesh_; }
-  std::size_t size() const { return names_.size(); }
+  std::size_t size() const { return numbers_.size(); }
   double time(std::size_t i) const { return times_[i]; }
   /// Index into this list of the frame with the given number in the file (-1 if absent).
   long index_of_number(long number) const;
@@ -81,19 +91,22 @@ private:
   int complete_ = -1;
   std::string path_, scene_;
   FrameMesh mesh_;
-  std::vector<std::string> names_, warnings_;
+  std::vector<std::string> warnings_;
   std::vector<long> numbers_;
   std::vector<double> times_;
 };
 
-/// Writers of the same layout (tests and tools). Timestamps off.
+/// Writers of the same layout (tests and tools): layout_version 2, units and
+/// description on every dataset, timestamps off. write_frames_h5 needs
+/// m.body_role (one per body); an empty m.body_name writes "body<i>".
 void write_sensors_h5(const std::string& path, const SensorData& s);
 /// write_sensors_h5 writes "complete" when s.complete >= 0; write_frames_h5
 /// when complete >= 0.
 void write_frames_h5(const std::string& path, const FrameMesh& m, const std::vector<Frame>& frames,
                      const std::string& scene_toml = "", int complete = -1);
 
-/// A plain array for write_arrays_h5: exactly one of f64 / i32 set; cols 0 = 1-D.
+/// A plain array for write_arrays_h5 (analysis outputs such as dipole.h5, not
+/// the run layout): exactly one of f64 / i32 set; cols 0 = 1-D.
 struct H5Array {
   std::string name;
   const std::vector<double>* f64 = nullptr;

@@ -36,8 +36,8 @@ struct RunInfo {
 RunInfo run_info(const std::string& scene_toml);
 
 /// +1 for elements of the upper block, -1 for the lower block, 0 for grains
-/// (particle >= 0) and anything else. A body is "upper" when the mean
-/// reference y of its elements lies above that of the grain elements.
+/// and anything else, from the role of each element's body (/mesh/body_role:
+/// upper_block, lower_block; FramesFile has checked the indices).
 std::vector<int8_t> block_side(const FrameMesh& m);
 
 /// The chain analysis' input for one frame: s_comp = -sigma2 (the most

@@ -1,0 +1,43 @@
+// HDF5 error-reporting policy: the process-wide part belongs to executables
+// (app/main.cpp, test and fuzz mains), the libraries only silence HDF5 for
+// the duration of their own calls and restore the caller's setting.
+#pragma once
+
+#include <hdf5.h>
+
+namespace gouge::layout {
+
+/// The process-wide HDF5 policy of gouge's executables; call once at start-up,
+/// before any other HDF5 call.
+/// - H5dont_atexit: HDF5 1.10 closes every open file again at exit, and a
+///   file whose H5Fclose already failed (a full disk) crashes it there
+///   (SIGSEGV in H5F__close_cb). gouge closes every file explicitly, so the
+///   exit handler has nothing to do. Effective only before HDF5's first call.
+/// - No automatic error stack printing: every failure gouge cares about is
+///   turned into its own message naming the file and dataset.
+inline void h5_process_policy() {
+  H5dont_atexit();
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
+/// Silences HDF5's automatic error printing on this thread's default stack
+/// while it lives and restores the caller's handler after (exception-safe,
+/// unlike H5E_BEGIN_TRY / H5E_END_TRY, which a throw would skip). The
+/// libraries put one around each public call that probes or may fail, so a
+/// library user's HDF5 settings are left as they were.
+class H5Quiet {
+public:
+  H5Quiet() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~H5Quiet() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+  H5Quiet(const H5Quiet&) = delete;
+  H5Quiet& operator=(const H5Quiet&) = delete;
+
+private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+} // namespace gouge::layout

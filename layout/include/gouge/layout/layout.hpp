@@ -1,0 +1,254 @@
+// The run directory's HDF5 layout, version 2: every file name, dataset path,
+// attribute name, unit, description and shape rule in one place. The solver
+// writes through these names, postproc reads through them, and
+// docs/output-format.md documents them (a unit test checks that the three
+// agree: tests/postproc/test_layout_unit.cpp). No dataset path is spelled anywhere else.
+//
+// Shape rules name the extents: `samples` (rows of the extendible time
+// series), `sensors` (top/bottom sensor pairs), `farfield`, `bodies`,
+// `nodes`, `elements` (triangles), `frames`, `contacts` (touching pairs of
+// one frame). Arrays are row-major; a trailing 2 or 3 is the interleaved
+// component axis ((x, y) or (xx, yy, xy)), so XDMF and numpy read them as
+// they are.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+namespace gouge::layout {
+
+/// Root attribute `layout_version` of both files. Version 1 is the layout
+/// before this attribute existed (separate x / y / vx / vy / stress_*
+/// datasets, no body roles); readers refuse it and ask for a rerun.
+inline constexpr int32_t kVersion = 2;
+
+inline constexpr const char* kSensorsFile = "sensors.h5";
+inline constexpr const char* kFramesFile = "frames.h5";
+
+/// Root attributes. `complete` (int32) is 0 from the first flush and 1 only
+/// after a run ended well; `layout_version` (int32); `scene` (string: the
+/// resolved scene TOML); `dt`, `dt_stable` [s]; `solver` (string);
+/// `shear_start_time` [s] (sensors.h5; -1 if the shear stage never began).
+/// Every dataset carries the string attributes `units` and `description`.
+namespace attr {
+inline constexpr const char* layout_version = "layout_version";
+inline constexpr const char* complete = "complete";
+inline constexpr const char* scene = "scene";
+inline constexpr const char* dt = "dt";
+inline constexpr const char* dt_stable = "dt_stable";
+inline constexpr const char* solver = "solver";
+inline constexpr const char* shear_start_time = "shear_start_time";
+inline constexpr const char* units = "units";
+inline constexpr const char* description = "description";
+/// On /mesh/body_role: the meaning of its codes, as text.
+inline constexpr const char* role_codes = "codes";
+} // namespace attr
+
+/// One dataset: its path (absolute, or relative to a frame group for the
+/// per-frame ones), SI units ("1" for dimensionless, "index" for indices,
+/// "" for strings), a description, and its shape rule.
+struct Dataset {
+  const char* path;
+  const char* units;
+  const char* description;
+  const char* shape;
+};
+
+/// What a body is to the analyses; stored per body in /mesh/body_role.
+enum class BodyRole : int32_t { grain = 0, upper_block = 1, lower_block = 2, other = 3 };
+inline constexpr int32_t kNumRoles = 4;
+inline constexpr const char* role_name(int32_t r) {
+  return r == 0 ? "grain" : r == 1 ? "upper_block" : r == 2 ? "lower_block" : "other";
+}
+inline constexpr const char* kRoleCodes = "0 grain, 1 upper_block, 2 lower_block, 3 other";
+
+// ---- sensors.h5: extendible time series, one row per sample --------------
+namespace sensors {
+inline constexpr Dataset time{"/time", "s", "simulated time of the sample", "(samples,)"};
+inline constexpr Dataset stage{"/stage", "1", "run stage: 0 consolidation, 1 shear",
+                               "(samples,)"};
+inline constexpr Dataset kinetic{"/energy/kinetic", "J/m",
+                                 "kinetic energy per unit out-of-plane thickness", "(samples,)"};
+inline constexpr Dataset elastic{"/energy/elastic", "J/m", "elastic strain energy of the triangles",
+                                 "(samples,)"};
+inline constexpr Dataset contact{"/energy/contact", "J/m", "contact potential energy",
+                                 "(samples,)"};
+inline constexpr Dataset boundary_work{
+    "/energy/boundary_work", "J/m",
+    "initial mechanical energy plus the work of every constraint and external force since t = 0",
+    "(samples,)"};
+inline constexpr Dataset damping_dissipated{"/energy/damping_dissipated", "J/m",
+                                            "energy dissipated by damping since t = 0",
+                                            "(samples,)"};
+inline constexpr Dataset friction_dissipated{"/energy/friction_dissipated", "J/m",
+                                             "energy dissipated by contact friction since t = 0",
+                                             "(samples,)"};
+// Gouge scenes only.
+inline constexpr Dataset friction{"/friction", "1",
+                                  "apparent friction: mean of friction_upper and friction_lower",
+                                  "(samples,)"};
+inline constexpr Dataset friction_upper{
+    "/friction_upper", "1", "-F_x / F_y of the force the gouge exerts on the upper block",
+    "(samples,)"};
+inline constexpr Dataset friction_lower{
+    "/friction_lower", "1", "-F_x / F_y of the force the gouge exerts on the lower block",
+    "(samples,)"};
+inline constexpr Dataset shear_force{
+    "/shear_force", "N/m",
+    "shear force carried by the layer, (F_x,lower - F_x,upper) / 2, per unit thickness",
+    "(samples,)"};
+inline constexpr Dataset normal_force{
+    "/normal_force", "N/m",
+    "normal force carried by the layer, (F_y,upper - F_y,lower) / 2, per unit thickness",
+    "(samples,)"};
+inline constexpr Dataset top_vx{"/sensors/top/vx", "m/s",
+                                "x velocity of each sensor node on the upper block's face",
+                                "(samples, sensors)"};
+inline constexpr Dataset top_vy{"/sensors/top/vy", "m/s",
+                                "y velocity of each sensor node on the upper block's face",
+                                "(samples, sensors)"};
+inline constexpr Dataset top_x{"/sensors/top/x", "m",
+                               "x of each upper sensor node (wrapped into [0, L) when periodic)",
+                               "(samples, sensors)"};
+inline constexpr Dataset bottom_vx{"/sensors/bottom/vx", "m/s",
+                                   "x velocity of each sensor node on the lower block's face",
+                                   "(samples, sensors)"};
+inline constexpr Dataset bottom_vy{"/sensors/bottom/vy", "m/s",
+                                   "y velocity of each sensor node on the lower block's face",
+                                   "(samples, sensors)"};
+inline constexpr Dataset bottom_x{"/sensors/bottom/x", "m",
+                                  "x of each lower sensor node (wrapped into [0, L) when periodic)",
+                                  "(samples, sensors)"};
+inline constexpr Dataset farfield_vx{"/farfield/vx", "m/s",
+                                     "x velocity of each far-field sensor node, scene order",
+                                     "(samples, farfield)"};
+inline constexpr Dataset farfield_vy{"/farfield/vy", "m/s",
+                                     "y velocity of each far-field sensor node, scene order",
+                                     "(samples, farfield)"};
+inline constexpr Dataset layer_thickness{
+    "/layer_thickness", "m", "mean y of the top sensors minus mean y of the bottom sensors",
+    "(samples,)"};
+inline constexpr Dataset load_displacement{"/load_edge/displacement", "m",
+                                           "mean y displacement of the load-edge nodes",
+                                           "(samples,)"};
+inline constexpr Dataset load_velocity{"/load_edge/velocity", "m/s",
+                                       "rigid y velocity of the load edge", "(samples,)"};
+// Body scenes (kind "bodies") only: mass-weighted centroid of each body.
+inline constexpr Dataset body_x{"/bodies/x", "m", "x of each body's centre of mass",
+                                "(samples, bodies)"};
+inline constexpr Dataset body_y{"/bodies/y", "m", "y of each body's centre of mass",
+                                "(samples, bodies)"};
+inline constexpr Dataset body_vx{"/bodies/vx", "m/s", "x velocity of each body's centre of mass",
+                                 "(samples, bodies)"};
+inline constexpr Dataset body_vy{"/bodies/vy", "m/s", "y velocity of each body's centre of mass",
+                                 "(samples, bodies)"};
+
+inline constexpr const Dataset* all[] = {&time,
+                                         &stage,
+                                         &kinetic,
+                                         &elastic,
+                                         &contact,
+                                         &boundary_work,
+                                         &damping_dissipated,
+                                         &friction_dissipated,
+                                         &friction,
+                                         &friction_upper,
+                                         &friction_lower,
+                                         &shear_force,
+                                         &normal_force,
+                                         &top_vx,
+                                         &top_vy,
+                                         &top_x,
+                                         &bottom_vx,
+                                         &bottom_vy,
+                                         &bottom_x,
+                                         &farfield_vx,
+                                         &farfield_vy,
+                                         &layer_thickness,
+                                         &load_displacement,
+                                         &load_velocity,
+                                         &body_x,
+                                         &body_y,
+                                         &body_vx,
+                                         &body_vy};
+} // namespace sensors
+
+// ---- frames.h5: the mesh once, then one group per frame -------------------
+namespace frames {
+inline constexpr Dataset tri{"/mesh/tri", "index",
+                             "node indices of each triangle, counter-clockwise", "(elements, 3)"};
+inline constexpr Dataset body{"/mesh/body", "index",
+                              "body of each triangle: a row of /mesh/body_name and /mesh/body_role",
+                              "(elements,)"};
+inline constexpr Dataset particle{"/mesh/particle", "index",
+                                  "grain (disk) of each triangle, -1 for a triangle of no grain",
+                                  "(elements,)"};
+inline constexpr Dataset reference_position{
+    "/mesh/reference_position", "m", "reference (undeformed) x, y of each node", "(nodes, 2)"};
+inline constexpr Dataset body_name{"/mesh/body_name", "",
+                                   "name of each body (fixed-length strings)", "(bodies,)"};
+inline constexpr Dataset body_role{"/mesh/body_role", "1",
+                                   "role of each body: 0 grain, 1 upper_block, 2 lower_block, "
+                                   "3 other (the attribute `codes` says the same)",
+                                   "(bodies,)"};
+inline constexpr Dataset frame_time{"/frame_time", "s", "simulated time of each frame",
+                                    "(frames,)"};
+/// The group of frame k (0-based, in write order): /frames/000000, ...
+inline constexpr const char* kFrameGroupFormat = "/frames/%06ld";
+inline std::string frame_group(long k) {
+  char g[32];
+  std::snprintf(g, sizeof g, kFrameGroupFormat, k);
+  return g;
+}
+// Per-frame datasets, relative to the frame's group.
+inline constexpr Dataset position{"position", "m", "current x, y of each node", "(nodes, 2)"};
+inline constexpr Dataset velocity{"velocity", "m/s", "velocity (vx, vy) of each node",
+                                  "(nodes, 2)"};
+inline constexpr Dataset stress{"stress", "Pa",
+                                "Cauchy stress (xx, yy, xy) of each triangle, tension positive",
+                                "(elements, 3)"};
+inline constexpr Dataset sigma1{"sigma1", "Pa",
+                                "larger in-plane principal Cauchy stress of each triangle",
+                                "(elements,)"};
+inline constexpr Dataset sigma2{
+    "sigma2", "Pa", "smaller (most compressive) in-plane principal Cauchy stress of each triangle",
+    "(elements,)"};
+inline constexpr Dataset contact_pair{"contacts/pair", "index",
+                                      "the two triangles of each touching contact pair",
+                                      "(contacts, 2)"};
+inline constexpr Dataset contact_normal_force{"contacts/normal_force", "N/m",
+                                              "normal force of each contact, per unit thickness",
+                                              "(contacts,)"};
+inline constexpr Dataset contact_tangential_force{
+    "contacts/tangential_force", "N/m",
+    "tangential (friction) force of each contact, per unit thickness", "(contacts,)"};
+inline constexpr Dataset contact_normal{
+    "contacts/normal", "1",
+    "unit normal (nx, ny) of each contact, from the pair's second triangle towards its first",
+    "(contacts, 2)"};
+inline constexpr Dataset contact_sliding{"contacts/sliding", "1",
+                                         "1 if the contact slides (Coulomb limit reached), else 0",
+                                         "(contacts,)"};
+
+inline constexpr const Dataset* mesh_all[] = {&tri,       &body,      &particle, &reference_position,
+                                              &body_name, &body_role, &frame_time};
+inline constexpr const Dataset* frame_all[] = {&position,
+                                               &velocity,
+                                               &stress,
+                                               &sigma1,
+                                               &sigma2,
+                                               &contact_pair,
+                                               &contact_normal_force,
+                                               &contact_tangential_force,
+                                               &contact_normal,
+                                               &contact_sliding};
+} // namespace frames
+
+/// Path of a per-frame dataset in frame k.
+inline std::string in_frame(long k, const Dataset& d) {
+  return frames::frame_group(k) + "/" + d.path;
+}
+
+} // namespace gouge::layout

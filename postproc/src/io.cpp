@@ -188,9 +188,10 @@ std::string incomplete_warning(const std::string& path) {
 void check_layout(hid_t f, const std::string& path) {
   const std::string what = "'" + path + "'";
   if (H5Aexists(f, L::attr::layout_version) <= 0)
-    throw InputError(what + " has no layout_version attribute: it was written by an older gouge "
-                            "(layout 1), which this gouge no longer reads; rerun `gouge run` on "
-                            "the scene to write layout " +
+    throw InputError(what +
+                     " has no layout_version attribute: it was written by an older gouge "
+                     "(layout 1), which this gouge no longer reads; rerun `gouge run` on "
+                     "the scene to write layout " +
                      std::to_string(L::kVersion));
   const double v = read_num_attr(f, L::attr::layout_version, -1);
   if (v == double(L::kVersion)) return;
@@ -316,14 +317,11 @@ SensorData read_sensors(const std::string& path, std::size_t expected) {
     bool optional; // the far field: a scene may have none
   };
   std::size_t ntop = 0, nbot = 0, w = 0;
-  const S2 two[] = {{LS::top_vx.path, &s.top_vx, &ntop, false},
-                    {LS::top_vy.path, &s.top_vy, &w, false},
-                    {LS::top_x.path, &s.top_x, &w, false},
-                    {LS::bottom_vx.path, &s.bot_vx, &nbot, false},
-                    {LS::bottom_vy.path, &s.bot_vy, &w, false},
-                    {LS::bottom_x.path, &s.bot_x, &w, false},
-                    {LS::farfield_vx.path, &s.ff_vx, &s.nff, true},
-                    {LS::farfield_vy.path, &s.ff_vy, &w, true}};
+  const S2 two[] = {
+      {LS::top_vx.path, &s.top_vx, &ntop, false},     {LS::top_vy.path, &s.top_vy, &w, false},
+      {LS::top_x.path, &s.top_x, &w, false},          {LS::bottom_vx.path, &s.bot_vx, &nbot, false},
+      {LS::bottom_vy.path, &s.bot_vy, &w, false},     {LS::bottom_x.path, &s.bot_x, &w, false},
+      {LS::farfield_vx.path, &s.ff_vx, &s.nff, true}, {LS::farfield_vy.path, &s.ff_vy, &w, true}};
   std::map<std::string, std::size_t> width;
   for (const auto& q : two) {
     if (!read_ds(f, q.name, *q.v, r, c, 2)) {
@@ -438,19 +436,18 @@ FramesFile::FramesFile(const std::string& path) : path_(path) {
   // Every consumer (export, render, chains) indexes nodes through tri unchecked.
   for (std::size_t q = 0; q < mesh_.tri.size(); ++q)
     if (mesh_.tri[q] < 0 || std::size_t(mesh_.tri[q]) >= mesh_.nn)
-      fail(std::string(": ") + LF::tri.path + " row " + std::to_string(q / 3) +
-           " refers to node " + std::to_string(mesh_.tri[q]) + ", but " +
-           LF::reference_position.path + " holds " + std::to_string(mesh_.nn) +
-           " nodes; the file is corrupt");
+      fail(std::string(": ") + LF::tri.path + " row " + std::to_string(q / 3) + " refers to node " +
+           std::to_string(mesh_.tri[q]) + ", but " + LF::reference_position.path + " holds " +
+           std::to_string(mesh_.nn) + " nodes; the file is corrupt");
   // Body roles decide which block is which; the analyses need them.
   if (!read_ds(f, LF::body_role.path, mesh_.body_role, r, c) || mesh_.body_role.empty())
-    fail(std::string(" has no ") + LF::body_role.path +
-         " (one role per body: " + L::kRoleCodes + ")" + what_is(f, LF::body_role.path));
+    fail(std::string(" has no ") + LF::body_role.path + " (one role per body: " + L::kRoleCodes +
+         ")" + what_is(f, LF::body_role.path));
   const std::size_t nb = mesh_.body_role.size();
   for (std::size_t b = 0; b < nb; ++b)
     if (mesh_.body_role[b] < 0 || mesh_.body_role[b] >= L::kNumRoles)
-      fail(std::string(": ") + LF::body_role.path + "[" + std::to_string(b) + "] = " +
-           std::to_string(mesh_.body_role[b]) + " is not a role (" + L::kRoleCodes + ")");
+      fail(std::string(": ") + LF::body_role.path + "[" + std::to_string(b) +
+           "] = " + std::to_string(mesh_.body_role[b]) + " is not a role (" + L::kRoleCodes + ")");
   if (!read_strings(f, LF::body_name.path, mesh_.body_name) || mesh_.body_name.size() != nb) {
     if (exists(f, LF::body_name.path))
       warnings_.push_back(std::string(LF::body_name.path) +
@@ -468,9 +465,9 @@ FramesFile::FramesFile(const std::string& path) : path_(path) {
   // indices of /mesh/tri are checked above).
   for (std::size_t e = 0; e < mesh_.ne; ++e)
     if (mesh_.body[e] < 0 || std::size_t(mesh_.body[e]) >= nb)
-      fail(std::string(": ") + LF::body.path + "[" + std::to_string(e) + "] = " +
-           std::to_string(mesh_.body[e]) + " is not a body index (0 .. " + std::to_string(nb) +
-           " - 1, the rows of " + LF::body_role.path + ")");
+      fail(std::string(": ") + LF::body.path + "[" + std::to_string(e) +
+           "] = " + std::to_string(mesh_.body[e]) + " is not a body index (0 .. " +
+           std::to_string(nb) + " - 1, the rows of " + LF::body_role.path + ")");
   scene_ = read_str_attr(f, L::attr::scene);
   complete_ = read_complete_attr(f);
   if (complete_ == 0) warnings_.push_back(incomplete_warning(path));
@@ -483,9 +480,11 @@ FramesFile::FramesFile(const std::string& path) : path_(path) {
     const std::string G = LF::frame_group(k);
     if (!exists(f, G)) break;
     bool ok = k < long(ft.size());
-    for (const auto& [d, want] :
-         {std::pair{&LF::position, &node2}, {&LF::velocity, &node2}, {&LF::stress, &elem3},
-          {&LF::sigma1, &elem1}, {&LF::sigma2, &elem1}})
+    for (const auto& [d, want] : {std::pair{&LF::position, &node2},
+                                  {&LF::velocity, &node2},
+                                  {&LF::stress, &elem3},
+                                  {&LF::sigma1, &elem1},
+                                  {&LF::sigma2, &elem1}})
       ok = ok && shape_of(f, L::in_frame(k, *d)) == *want;
     for (const L::Dataset* d : {&LF::contact_pair, &LF::contact_normal_force})
       ok = ok && exists(f, L::in_frame(k, *d));
@@ -623,8 +622,7 @@ struct W {
   }
   void i32(const std::string& n, const std::vector<int32_t>& v, std::size_t cols = 0,
            const L::Dataset* meta = nullptr) {
-    ds(n, H5T_STD_I32LE, H5T_NATIVE_INT32, v.data(), cols ? v.size() / cols : v.size(), cols,
-       meta);
+    ds(n, H5T_STD_I32LE, H5T_NATIVE_INT32, v.data(), cols ? v.size() / cols : v.size(), cols, meta);
   }
   // The layout's dataset `d` (absolute path).
   void f64(const L::Dataset& d, const std::vector<double>& v, std::size_t cols = 0) {

@@ -61,7 +61,9 @@ std::vector<int8_t> block_side(const FrameMesh& m) {
     const int32_t b = m.body[e];
     if (b < 0 || std::size_t(b) >= m.body_role.size()) continue;
     const int32_t r = m.body_role[std::size_t(b)];
-    side[e] = r == int32_t(BodyRole::upper_block) ? 1 : r == int32_t(BodyRole::lower_block) ? -1 : 0;
+    side[e] = r == int32_t(BodyRole::upper_block)   ? 1
+              : r == int32_t(BodyRole::lower_block) ? -1
+                                                    : 0;
   }
   return side;
 }

@@ -246,8 +246,7 @@ bool h5_readable(const std::string& path) {
 // ---- RunOutput --------------------------------------------------------------
 
 RunOutput::RunOutput(const std::string& dir, const RunMeta& meta, const MeshOut& m)
-    : sens_path_(dir + "/" + layout::kSensorsFile),
-      frames_path_(dir + "/" + layout::kFramesFile) {
+    : sens_path_(dir + "/" + layout::kSensorsFile), frames_path_(dir + "/" + layout::kFramesFile) {
   namespace A = layout::attr;
   namespace F = layout::frames;
   // The previous run's files go first: if creating one of the new ones
@@ -353,8 +352,8 @@ void RunOutput::frame(const FrameOut& fr) {
   };
   f.write_f64(layout::in_frame(k, F::position), F::position, interleave(fr.x, fr.y, fr.nn), fr.nn,
               2);
-  f.write_f64(layout::in_frame(k, F::velocity), F::velocity, interleave(fr.vx, fr.vy, fr.nn),
-              fr.nn, 2);
+  f.write_f64(layout::in_frame(k, F::velocity), F::velocity, interleave(fr.vx, fr.vy, fr.nn), fr.nn,
+              2);
   f.write_f64(layout::in_frame(k, F::stress), F::stress, fr.stress, fr.ne, 3);
   f.write_f64(layout::in_frame(k, F::sigma1), F::sigma1, fr.sigma1, fr.ne);
   f.write_f64(layout::in_frame(k, F::sigma2), F::sigma2, fr.sigma2, fr.ne);

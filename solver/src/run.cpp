@@ -69,7 +69,7 @@ RunSummary Solver::run(const RunOptions& o) {
   const double L = period > 0 ? period : scene.geometry.layer_length;
   const double H = scene.geometry.layer_thickness;
   double next_sample = t, next_frame = t, last_flush = wall();
-  long frame_no = 0, nsamples = 0;
+  long nsamples = 0;
   const bool tty = isatty(2);
   double last_prog = wall(), t_shear = -1;
   int last_pct = -1;

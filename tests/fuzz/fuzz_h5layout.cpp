@@ -485,8 +485,9 @@ void write_run(Recipe& r, const std::string& dir) {
     w.dataset(LF::reference_position.path, {nn, 2}, Type::f64,
               [&](std::size_t k) { return k % 2 ? y0[k / 2] : x0[k / 2]; });
     // Bodies 0 lower block, 1 grains, 2 upper block (codes of BodyRole).
-    w.dataset(LF::body_role.path, {3}, Type::i32,
-              [](std::size_t k) { return k == 0 ? 2.0 : k == 1 ? 0.0 : 1.0; });
+    w.dataset(LF::body_role.path, {3}, Type::i32, [](std::size_t k) {
+      return k == 0 ? 2.0 : k == 1 ? 0.0 : 1.0;
+    });
     w.dataset(LF::body_name.path, {3}, Type::str, [](std::size_t k) { return double(k); });
     w.dataset(LF::frame_time.path, {nframes}, Type::f64,
               [&](std::size_t k) { return 1e-5 * double(k * nt) / double(nframes); });

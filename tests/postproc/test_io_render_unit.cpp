@@ -211,5 +211,6 @@ TEST_CASE("io: frames.h5 whose connectivity names a missing node is refused", "[
   write_frames_h5(d + "/frames.h5", m, {f});
   CHECK_THROWS_AS(FramesFile(d + "/frames.h5"), InputError);
   CHECK_THROWS_WITH(FramesFile(d + "/frames.h5"),
-                    Catch::Contains(std::string(LF::tri.path) + " row 1") && Catch::Contains("the file is corrupt"));
+                    Catch::Contains(std::string(LF::tri.path) + " row 1") &&
+                        Catch::Contains("the file is corrupt"));
 }

@@ -114,8 +114,8 @@ TEST_CASE("layout: blocks come from /mesh/body_role, not from where they lie",
   std::size_t up = 0, low = 0, grain = 0;
   for (std::size_t e = 0; e < ff.mesh().ne; ++e) {
     const int32_t b = ff.mesh().body[e];
-    if (b == 0) up += side[e] == 1;       // below the grains, but upper_block now
-    if (b == 1) low += side[e] == -1;     // above the grains, but lower_block now
+    if (b == 0) up += side[e] == 1;   // below the grains, but upper_block now
+    if (b == 1) low += side[e] == -1; // above the grains, but lower_block now
     if (b == 2) grain += side[e] == 0;
   }
   CHECK(up == 4);
@@ -137,8 +137,8 @@ TEST_CASE("layout: blocks come from /mesh/body_role, not from where they lie",
     m.body_role.clear();
     m.body_name.clear();
     write_frames_h5(fp, m, {f});
-    CHECK_THROWS_WITH(FramesFile(fp), Catch::Contains(std::string("has no ") +
-                                                      L::frames::body_role.path));
+    CHECK_THROWS_WITH(FramesFile(fp),
+                      Catch::Contains(std::string("has no ") + L::frames::body_role.path));
   }
 }
 
@@ -147,9 +147,7 @@ TEST_CASE("layout: the readers leave the caller's HDF5 error handler as it was",
   const std::string d = out_dir("layout-handler");
   // A file that is not HDF5 and a dataset that is missing: both probe HDF5
   // into failures.
-  {
-    std::ofstream(d + "/" + L::kSensorsFile) << "not hdf5";
-  }
+  { std::ofstream(d + "/" + L::kSensorsFile) << "not hdf5"; }
   H5E_auto2_t saved_func = nullptr;
   void* saved_data = nullptr;
   H5Eget_auto2(H5E_DEFAULT, &saved_func, &saved_data);

@@ -174,7 +174,7 @@ TEST_CASE("analyze: bad run directories give clear errors", "[postproc][pipeline
     S.friction.resize(2300);
     write_sensors_h5(killed + "/sensors.h5", S);
     synth::replace_dataset(killed + "/frames.h5",
-                          gouge::layout::in_frame(2, gouge::layout::frames::velocity), 3, 0);
+                           gouge::layout::in_frame(2, gouge::layout::frames::velocity), 3, 0);
     AnalyzeParams q;
     q.plots = false;
     q.renders = false;

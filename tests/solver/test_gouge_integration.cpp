@@ -103,8 +103,7 @@ TEST_CASE("tiny scene: load edge holds the normal stress, sensors.h5 complete, e
   // energy balance from t = 0 to the end
   const auto W = read1(f, LS::boundary_work.path), K = read1(f, LS::kinetic.path),
              U = read1(f, LS::elastic.path), C = read1(f, LS::contact.path),
-             D = read1(f, LS::damping_dissipated.path),
-             F = read1(f, LS::friction_dissipated.path);
+             D = read1(f, LS::damping_dissipated.path), F = read1(f, LS::friction_dissipated.path);
   const std::size_t e = W.size() - 1;
   const double res = W[e] - (K[e] + U[e] + C[e] + D[e] + F[e]);
   INFO("work " << W[e] << " residual " << res);

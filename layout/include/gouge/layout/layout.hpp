@@ -67,8 +67,7 @@ inline constexpr const char* kRoleCodes = "0 grain, 1 upper_block, 2 lower_block
 // ---- sensors.h5: extendible time series, one row per sample --------------
 namespace sensors {
 inline constexpr Dataset time{"/time", "s", "simulated time of the sample", "(samples,)"};
-inline constexpr Dataset stage{"/stage", "1", "run stage: 0 consolidation, 1 shear",
-                               "(samples,)"};
+inline constexpr Dataset stage{"/stage", "1", "run stage: 0 consolidation, 1 shear", "(samples,)"};
 inline constexpr Dataset kinetic{"/energy/kinetic", "J/m",
                                  "kinetic energy per unit out-of-plane thickness", "(samples,)"};
 inline constexpr Dataset elastic{"/energy/elastic", "J/m", "elastic strain energy of the triangles",
@@ -79,16 +78,14 @@ inline constexpr Dataset boundary_work{
     "/energy/boundary_work", "J/m",
     "initial mechanical energy plus the work of every constraint and external force since t = 0",
     "(samples,)"};
-inline constexpr Dataset damping_dissipated{"/energy/damping_dissipated", "J/m",
-                                            "energy dissipated by damping since t = 0",
-                                            "(samples,)"};
+inline constexpr Dataset damping_dissipated{
+    "/energy/damping_dissipated", "J/m", "energy dissipated by damping since t = 0", "(samples,)"};
 inline constexpr Dataset friction_dissipated{"/energy/friction_dissipated", "J/m",
                                              "energy dissipated by contact friction since t = 0",
                                              "(samples,)"};
 // Gouge scenes only.
-inline constexpr Dataset friction{"/friction", "1",
-                                  "apparent friction: mean of friction_upper and friction_lower",
-                                  "(samples,)"};
+inline constexpr Dataset friction{
+    "/friction", "1", "apparent friction: mean of friction_upper and friction_lower", "(samples,)"};
 inline constexpr Dataset friction_upper{
     "/friction_upper", "1", "-F_x / F_y of the force the gouge exerts on the upper block",
     "(samples,)"};
@@ -130,9 +127,8 @@ inline constexpr Dataset farfield_vy{"/farfield/vy", "m/s",
 inline constexpr Dataset layer_thickness{
     "/layer_thickness", "m", "mean y of the top sensors minus mean y of the bottom sensors",
     "(samples,)"};
-inline constexpr Dataset load_displacement{"/load_edge/displacement", "m",
-                                           "mean y displacement of the load-edge nodes",
-                                           "(samples,)"};
+inline constexpr Dataset load_displacement{
+    "/load_edge/displacement", "m", "mean y displacement of the load-edge nodes", "(samples,)"};
 inline constexpr Dataset load_velocity{"/load_edge/velocity", "m/s",
                                        "rigid y velocity of the load edge", "(samples,)"};
 // Body scenes (kind "bodies") only: mass-weighted centroid of each body.
@@ -209,15 +205,13 @@ inline constexpr Dataset velocity{"velocity", "m/s", "velocity (vx, vy) of each 
 inline constexpr Dataset stress{"stress", "Pa",
                                 "Cauchy stress (xx, yy, xy) of each triangle, tension positive",
                                 "(elements, 3)"};
-inline constexpr Dataset sigma1{"sigma1", "Pa",
-                                "larger in-plane principal Cauchy stress of each triangle",
-                                "(elements,)"};
+inline constexpr Dataset sigma1{
+    "sigma1", "Pa", "larger in-plane principal Cauchy stress of each triangle", "(elements,)"};
 inline constexpr Dataset sigma2{
     "sigma2", "Pa", "smaller (most compressive) in-plane principal Cauchy stress of each triangle",
     "(elements,)"};
-inline constexpr Dataset contact_pair{"contacts/pair", "index",
-                                      "the two triangles of each touching contact pair",
-                                      "(contacts, 2)"};
+inline constexpr Dataset contact_pair{
+    "contacts/pair", "index", "the two triangles of each touching contact pair", "(contacts, 2)"};
 inline constexpr Dataset contact_normal_force{"contacts/normal_force", "N/m",
                                               "normal force of each contact, per unit thickness",
                                               "(contacts,)"};
@@ -232,8 +226,8 @@ inline constexpr Dataset contact_sliding{"contacts/sliding", "1",
                                          "1 if the contact slides (Coulomb limit reached), else 0",
                                          "(contacts,)"};
 
-inline constexpr const Dataset* mesh_all[] = {&tri,       &body,      &particle, &reference_position,
-                                              &body_name, &body_role, &frame_time};
+inline constexpr const Dataset* mesh_all[] = {
+    &tri, &body, &particle, &reference_position, &body_name, &body_role, &frame_time};
 inline constexpr const Dataset* frame_all[] = {&position,
                                                &velocity,
                                                &stress,

@@ -83,9 +83,9 @@ struct RunMeta {
 /// stated sizes; body_names and body_roles have one entry per body.
 struct MeshOut {
   std::size_t nn = 0, ne = 0;
-  const double *x0 = nullptr, *y0 = nullptr;           ///< nn each
-  const int32_t* tri = nullptr;                        ///< 3 ne
-  const int32_t *body = nullptr, *particle = nullptr;  ///< ne each
+  const double *x0 = nullptr, *y0 = nullptr;          ///< nn each
+  const int32_t* tri = nullptr;                       ///< 3 ne
+  const int32_t *body = nullptr, *particle = nullptr; ///< ne each
   std::vector<std::string> body_names;
   std::vector<layout::BodyRole> body_roles;
 };
@@ -96,8 +96,8 @@ struct SampleOut {
   double time = 0, stage = 0;
   double kinetic = 0, elastic = 0, contact = 0, boundary_work = 0, damping = 0, friction_diss = 0;
   bool gouge = true;
-  double friction = 0, friction_upper = 0, friction_lower = 0, shear_force = 0,
-         normal_force = 0, layer_thickness = 0, load_displacement = 0, load_velocity = 0;
+  double friction = 0, friction_upper = 0, friction_lower = 0, shear_force = 0, normal_force = 0,
+         layer_thickness = 0, load_displacement = 0, load_velocity = 0;
   std::size_t n_top = 0, n_bottom = 0, n_farfield = 0; ///< a group of 0 is not written
   const double *top_vx = nullptr, *top_vy = nullptr, *top_x = nullptr;
   const double *bottom_vx = nullptr, *bottom_vy = nullptr, *bottom_x = nullptr;

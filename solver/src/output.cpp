@@ -380,10 +380,12 @@ void RunOutput::finish() {
   frames_->close();
   sens_.reset();
   frames_.reset();
+  finished_ = true;
 }
 
 void RunOutput::abandon() noexcept {
-  if (!sens_ && !frames_) return;
+  // Also when a file was never opened: H5Fcreate may have left one behind.
+  if (finished_) return;
   if (sens_) try {
       sens_->attr(layout::attr::shear_start_time, shear_start_);
     } catch (...) {

@@ -114,7 +114,7 @@ TEST_CASE("io: frames.h5 skips a frame cut short and reports none when empty", "
     CHECK(r.sigma2 == f.sigma2);
   }
   // A kill while frame 2 was being written: its sigma1 has the wrong size.
-  replace(d + "/frames.h5", in_frame(2, LF::sigma1), 5, 0);
+  synth::replace_dataset(d + "/frames.h5", in_frame(2, LF::sigma1), 5, 0);
   {
     FramesFile ff(d + "/frames.h5");
     CHECK(ff.size() == 2);

@@ -78,17 +78,21 @@ TEST_CASE("layout: a file of another layout_version is refused, saying what to d
   // Layout 1: the attribute did not exist yet.
   set_version(sp, nullptr);
   set_version(fp, nullptr);
-  const auto old = Catch::Contains("layout 1") && Catch::Contains("rerun `gouge run`");
+  // (Catch2 matchers are combined inside each check: a stored && keeps
+  // references to temporaries.)
   CHECK_THROWS_AS(read_sensors(sp), InputError);
-  CHECK_THROWS_WITH(read_sensors(sp), old);
-  CHECK_THROWS_WITH(FramesFile(fp), old);
+  CHECK_THROWS_WITH(read_sensors(sp),
+                    Catch::Contains("layout 1") && Catch::Contains("rerun `gouge run`"));
+  CHECK_THROWS_WITH(FramesFile(fp),
+                    Catch::Contains("layout 1") && Catch::Contains("rerun `gouge run`"));
   // A newer layout.
   const double newer = L::kVersion + 1;
   set_version(sp, &newer);
   set_version(fp, &newer);
-  const auto nw = Catch::Contains("layout_version 3") && Catch::Contains("newer than this gouge");
-  CHECK_THROWS_WITH(read_sensors(sp), nw);
-  CHECK_THROWS_WITH(FramesFile(fp), nw);
+  CHECK_THROWS_WITH(read_sensors(sp), Catch::Contains("layout_version 3") &&
+                                          Catch::Contains("newer than this gouge"));
+  CHECK_THROWS_WITH(FramesFile(fp), Catch::Contains("layout_version 3") &&
+                                        Catch::Contains("newer than this gouge"));
   // Not a layout at all.
   const double odd = 1.5;
   set_version(sp, &odd);
@@ -107,20 +111,22 @@ TEST_CASE("layout: blocks come from /mesh/body_role, not from where they lie",
   // swap the sides: a reader that looked at mean y would not.
   std::swap(m.body_role[0], m.body_role[1]);
   write_frames_h5(fp, m, {f});
-  const FramesFile ff(fp);
-  REQUIRE(ff.mesh().body_role == m.body_role);
-  CHECK(ff.mesh().body_name == m.body_name);
-  const auto side = block_side(ff.mesh());
-  std::size_t up = 0, low = 0, grain = 0;
-  for (std::size_t e = 0; e < ff.mesh().ne; ++e) {
-    const int32_t b = ff.mesh().body[e];
-    if (b == 0) up += side[e] == 1;   // below the grains, but upper_block now
-    if (b == 1) low += side[e] == -1; // above the grains, but lower_block now
-    if (b == 2) grain += side[e] == 0;
-  }
-  CHECK(up == 4);
-  CHECK(low == 4);
-  CHECK(grain == 4 * 4 * 2);
+  {
+    const FramesFile ff(fp);
+    REQUIRE(ff.mesh().body_role == m.body_role);
+    CHECK(ff.mesh().body_name == m.body_name);
+    const auto side = block_side(ff.mesh());
+    std::size_t up = 0, low = 0, grain = 0;
+    for (std::size_t e = 0; e < ff.mesh().ne; ++e) {
+      const int32_t b = ff.mesh().body[e];
+      if (b == 0) up += side[e] == 1;   // below the grains, but upper_block now
+      if (b == 1) low += side[e] == -1; // above the grains, but lower_block now
+      if (b == 2) grain += side[e] == 0;
+    }
+    CHECK(up == 4);
+    CHECK(low == 4);
+    CHECK(grain == 4 * 4 * 2);
+  } // closed: the sections below rewrite the file
 
   SECTION("a role outside the codes is refused") {
     m.body_role[2] = 7;

@@ -150,6 +150,7 @@ private:
   std::unique_ptr<H5File> sens_, frames_;
   long frame_no_ = 0;
   double shear_start_ = -1;
+  bool finished_ = false;   ///< finish() succeeded: nothing to abandon
   std::vector<double> buf_; ///< interleaving scratch
 };
 

@@ -171,6 +171,15 @@ h5_case() { # name, file (sensors|frames), substring, edit command on $f, comman
     esac
   done
 }
+# The dataset paths the edits below spell out are the documented ones
+# (docs/output-format.md; the C++ code takes them from gouge/layout/layout.hpp).
+for p in /time /friction /sensors/top/vx /mesh/tri /mesh/reference_position /mesh/body_role \
+  /frames/NNNNNN/position /frames/NNNNNN/contacts/pair /frames/NNNNNN/contacts/normal_force \
+  /frames/NNNNNN/contacts/tangential_force /frames/NNNNNN/contacts/normal \
+  /frames/NNNNNN/contacts/sliding; do
+  if grep -qF "| \`$p\` |" "$HERE/../../docs/output-format.md"; then ok "documented: $p" ""
+  else bad "documented: $p" "not in docs/output-format.md"; fi
+done
 ssize=$(size "$BASE/sensors.h5")
 fsize=$(size "$BASE/frames.h5")
 for at in 0 100 $((ssize / 2)) $((ssize - 1)); do

@@ -4,5 +4,5 @@ target_include_directories(gouge_solver PUBLIC include PRIVATE ${HDF5_INCLUDE_DI
 # OpenMP is PUBLIC: contact_law.hpp's templated pair loop (instantiated in the
 # code that registers a law) is an orphaned `omp for`, which must be compiled
 # with OpenMP wherever it is instantiated, or each thread would run all of it.
-target_link_libraries(gouge_solver PUBLIC gouge_mesh_core gouge_scene OpenMP::OpenMP_CXX
+target_link_libraries(gouge_solver PUBLIC gouge_mesh_core gouge_scene gouge_layout OpenMP::OpenMP_CXX
   PRIVATE Eigen3::Eigen ${HDF5_C_LIBRARIES})

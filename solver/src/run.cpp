@@ -1,5 +1,6 @@
 // The run driver: stages, sampling on a simulated-time grid, HDF5 output,
-// progress, signals and the blow-up checks (layouts in solver/README.md).
+// progress, the interrupt flag and the blow-up checks. The files' layout is
+// docs/output-format.md; writing them is RunOutput's (output.cpp).
 #include "gouge/solver/output.hpp"
 #include "gouge/solver/solver.hpp"
 
@@ -20,6 +21,12 @@ double wrap(double v, double L) {
 }
 } // namespace
 
+static_assert(int(Role::grain) == int(layout::BodyRole::grain) &&
+                  int(Role::upper_block) == int(layout::BodyRole::upper_block) &&
+                  int(Role::lower_block) == int(layout::BodyRole::lower_block) &&
+                  int(Role::other) == int(layout::BodyRole::other),
+              "the solver's roles are written as the layout's body roles");
+
 RunSummary Solver::run(const RunOptions& o) {
   RunSummary sum;
   const double w0 = wall();
@@ -35,59 +42,30 @@ RunSummary Solver::run(const RunOptions& o) {
   const std::vector<double>&x = S.x, &y = S.y, &vx = S.vx, &vy = S.vy, &mass = M.mass;
   const std::vector<int32_t>& tri = M.tri;
   const ContactList& C = S.contacts;
-  const mesh::Mesh& mesh = *mesh_;
-  std::unique_ptr<H5File> sens, frames;
-  // A file HDF5 could not finish (a full disk while writing its metadata) may
-  // not open at all: it is removed rather than left unreadable under the final
-  // name. One that opens says complete = 0.
-  const std::string sens_path = o.out_dir + "/sensors.h5", frames_path = o.out_dir + "/frames.h5";
-  // After a failure: close each file on its own (a failure on one still
-  // closes the other; `complete` stays 0), then remove any that no longer opens.
-  auto abandon_files = [&]() {
-    for (H5File* f : {sens.get(), frames.get()})
-      if (f) try {
-          f->close();
-        } catch (...) {
-        }
-    for (const std::string& p : {sens_path, frames_path})
-      if (access(p.c_str(), F_OK) == 0 && !h5_readable(p)) {
-        std::remove(p.c_str());
-        std::fprintf(stderr,
-                     "gouge run: removed '%s': it could not be reopened after the failure\n",
-                     p.c_str());
-      }
-  };
+
+  // The run's files (output.hpp): the solver hands over plain arrays, the
+  // writer owns every dataset name and the crash semantics.
+  std::unique_ptr<RunOutput> files;
   if (!o.out_dir.empty()) {
-    // The previous run's files go first: if creating one of the new ones
-    // fails, no file of the old run is left beside a file of the new one.
-    std::remove(sens_path.c_str());
-    std::remove(frames_path.c_str());
-    try {
-      sens = std::make_unique<H5File>(sens_path);
-      // Marked incomplete before anything else: a run killed or stopped by
-      // an error leaves files that say so (set to 1 in close_all).
-      sens->attr_i32("complete", 0);
-      frames = std::make_unique<H5File>(frames_path);
-      frames->attr_i32("complete", 0);
-      for (H5File* f : {sens.get(), frames.get()}) {
-        f->attr("scene", M.scene_toml);
-        f->attr("dt", M.dt);
-        f->attr("dt_stable", M.dt_stable);
-        f->attr("solver",
-                std::string("gouge FDEM: neo-Hookean CST, Munjiza potential contact, leapfrog"));
-      }
-      std::vector<int32_t> body(mesh.body), part(mesh.particle);
-      frames->write_i32("/mesh/tri", tri.data(), ne, 3);
-      frames->write_i32("/mesh/body", body.data(), ne);
-      frames->write_i32("/mesh/particle", part.data(), ne);
-      frames->write_f64("/mesh/x0", mesh.x.data(), nn);
-      frames->write_f64("/mesh/y0", mesh.y.data(), nn);
-      sens->flush();
-      frames->flush();
-    } catch (...) {
-      abandon_files();
-      throw;
-    }
+    MeshOut mo;
+    mo.nn = nn;
+    mo.ne = ne;
+    mo.x0 = M.x0.data();
+    mo.y0 = M.y0.data();
+    mo.tri = tri.data();
+    mo.body = M.body.data();
+    mo.particle = M.particle.data();
+    // A body's role is the Model's (solver::Role and layout::BodyRole share
+    // their codes: 0 grain, 1 upper block, 2 lower block, 3 other).
+    for (Role r : M.body_roles)
+      mo.body_roles.push_back(layout::BodyRole(int(r)));
+    mo.body_names = M.body_names;
+    files = std::make_unique<RunOutput>(
+        o.out_dir,
+        RunMeta{M.scene_toml,
+                "gouge FDEM: neo-Hookean CST, " + M.contact.law + " contact law, leapfrog", M.dt,
+                M.dt_stable},
+        mo);
   }
   const double L = period > 0 ? period : M.layer_length;
   const double H = M.layer_thickness;
@@ -99,7 +77,6 @@ RunSummary Solver::run(const RunOptions& o) {
   }
   double& next_sample = sch.next_sample;
   double& next_frame = sch.next_frame;
-  long& frame_no = sch.frame_no;
   long& nsamples = sch.nsamples;
   double last_flush = wall();
   const bool tty = isatty(2);
@@ -124,10 +101,10 @@ RunSummary Solver::run(const RunOptions& o) {
       if (!C.touch[k]) continue;
       const int sa = int(M.role[C.a[k]]), sb = int(M.role[C.b[k]]);
       const double* f = &C.force[12 * k];
-      if (sa == int(Role::grain) && (sb == 1 || sb == 2)) {
+      if (sa == 0 && (sb == 1 || sb == 2)) {
         Fx[sb] += f[6] + f[8] + f[10];
         Fy[sb] += f[7] + f[9] + f[11];
-      } else if (sb == int(Role::grain) && (sa == 1 || sa == 2)) {
+      } else if (sb == 0 && (sa == 1 || sa == 2)) {
         Fx[sa] += f[0] + f[2] + f[4];
         Fy[sa] += f[1] + f[3] + f[5];
       }
@@ -135,8 +112,9 @@ RunSummary Solver::run(const RunOptions& o) {
   };
   double& last_fn = sch.last_fn;
   auto end_time = [&]() {
-    double e =
-        gouge_kind ? (t_shear >= 0 ? t_shear : M.consolidation_time) + M.duration : M.duration;
+    double e = gouge_kind
+                   ? (t_shear >= 0 ? t_shear : M.consolidation_time) + M.duration
+                   : M.duration;
     if (o.until > 0) e = std::min(e, o.until);
     return e;
   };
@@ -147,8 +125,8 @@ RunSummary Solver::run(const RunOptions& o) {
     const double ti = wall();
     const Energies E = energies();
     const double mech = E.kinetic + E.elastic + E.contact;
-    if (mech >
-        M.prm.energy_growth_factor * (S.book.initial + S.book.boundary_abs) + 1e-12 * M.e_scale)
+    if (mech > M.prm.energy_growth_factor * (S.book.initial + S.book.boundary_abs) +
+                   1e-12 * M.e_scale)
       throw SolverError("energy grew without work input: stored energy " + std::to_string(mech) +
                         " J/m exceeds " + std::to_string(M.prm.energy_growth_factor) +
                         " x (initial energy + work done) at t = " + std::to_string(t) + " s; " +
@@ -160,38 +138,47 @@ RunSummary Solver::run(const RunOptions& o) {
       interface_forces(Fx, Fy);
       last_fn = 0.5 * (Fy[1] - Fy[2]);
     }
-    if (!sens) return E;
-    sens->append("/time", t);
-    sens->append("/stage", double(stage));
-    sens->append("/energy/kinetic", E.kinetic);
-    sens->append("/energy/elastic", E.elastic);
-    sens->append("/energy/contact", E.contact);
-    sens->append("/energy/boundary_work", E.boundary_work + E.initial);
-    sens->append("/energy/damping_dissipated", E.damping);
-    sens->append("/energy/friction_dissipated", E.friction);
+    if (!files) return E;
+    SampleOut so;
+    so.time = t;
+    so.stage = double(stage);
+    so.kinetic = E.kinetic;
+    so.elastic = E.elastic;
+    so.contact = E.contact;
+    so.boundary_work = E.boundary_work + E.initial;
+    so.damping = E.damping;
+    so.friction_diss = E.friction;
+    so.gouge = gouge_kind;
+    std::vector<double> rows[8]; // sensor rows: top vx vy x, bottom vx vy x, far field vx vy
+    std::vector<double> m, cx, cy, cvx, cvy;
     if (gouge_kind) {
       const double mu_u = Fy[1] != 0 ? -Fx[1] / Fy[1] : 0, mu_l = Fy[2] != 0 ? -Fx[2] / Fy[2] : 0;
-      sens->append("/friction", 0.5 * (mu_u + mu_l));
-      sens->append("/friction_upper", mu_u);
-      sens->append("/friction_lower", mu_l);
-      sens->append("/shear_force", 0.5 * (Fx[2] - Fx[1]));
-      sens->append("/normal_force", 0.5 * (Fy[1] - Fy[2]));
-      auto rows = [&](const std::vector<int32_t>& s, const std::string& g, bool with_x) {
-        if (s.empty()) return;
-        // Rows stay 2-D (samples x sensors) even for a single sensor.
-        std::vector<double> a(s.size()), b(s.size()), c(s.size());
-        for (std::size_t i = 0; i < s.size(); ++i) {
-          a[i] = vx[s[i]];
-          b[i] = vy[s[i]];
-          c[i] = wrap(x[s[i]], period);
+      so.friction = 0.5 * (mu_u + mu_l);
+      so.friction_upper = mu_u;
+      so.friction_lower = mu_l;
+      so.shear_force = 0.5 * (Fx[2] - Fx[1]);
+      so.normal_force = 0.5 * (Fy[1] - Fy[2]);
+      auto fill = [&](const std::vector<int32_t>& s, std::vector<double>* r, bool with_x) {
+        for (int32_t i : s) {
+          r[0].push_back(vx[i]);
+          r[1].push_back(vy[i]);
+          if (with_x) r[2].push_back(wrap(x[i], period));
         }
-        sens->append(g + "/vx", a.data(), a.size(), true);
-        sens->append(g + "/vy", b.data(), b.size(), true);
-        if (with_x) sens->append(g + "/x", c.data(), c.size(), true);
       };
-      rows(M.sens_top, "/sensors/top", true);
-      rows(M.sens_bot, "/sensors/bottom", true);
-      rows(M.farfield, "/farfield", false);
+      fill(M.sens_top, rows, true);
+      fill(M.sens_bot, rows + 3, true);
+      fill(M.farfield, rows + 6, false);
+      so.n_top = M.sens_top.size();
+      so.n_bottom = M.sens_bot.size();
+      so.n_farfield = M.farfield.size();
+      so.top_vx = rows[0].data();
+      so.top_vy = rows[1].data();
+      so.top_x = rows[2].data();
+      so.bottom_vx = rows[3].data();
+      so.bottom_vy = rows[4].data();
+      so.bottom_x = rows[5].data();
+      so.ff_vx = rows[6].data();
+      so.ff_vy = rows[7].data();
       double yt = 0, yb = 0;
       for (int32_t i : M.sens_top)
         yt += y[i];
@@ -200,15 +187,19 @@ RunSummary Solver::run(const RunOptions& o) {
       double thick = H;
       if (!M.sens_top.empty() && !M.sens_bot.empty())
         thick = yt / M.sens_top.size() - yb / M.sens_bot.size();
-      sens->append("/layer_thickness", thick);
+      so.layer_thickness = thick;
       double ly = 0;
       for (int32_t i : M.load_nodes)
         ly += y[i] - M.y0[i];
-      sens->append("/load_edge/displacement", ly / double(M.load_nodes.size()));
-      sens->append("/load_edge/velocity", S.load_v);
+      so.load_displacement = ly / double(M.load_nodes.size());
+      so.load_velocity = S.load_v;
     } else {
-      const std::size_t nbod = mesh.bodies.size();
-      std::vector<double> m(nbod, 0), cx(nbod, 0), cy(nbod, 0), cvx(nbod, 0), cvy(nbod, 0);
+      const std::size_t nbod = M.body_names.size();
+      m.assign(nbod, 0);
+      cx.assign(nbod, 0);
+      cy.assign(nbod, 0);
+      cvx.assign(nbod, 0);
+      cvy.assign(nbod, 0);
       std::vector<uint8_t> seen(nn, 0);
       for (std::size_t e = 0; e < ne; ++e)
         for (int q = 0; q < 3; ++q) {
@@ -229,27 +220,21 @@ RunSummary Solver::run(const RunOptions& o) {
           cvx[b] /= m[b];
           cvy[b] /= m[b];
         }
-      sens->append("/bodies/x", cx.data(), nbod, true);
-      sens->append("/bodies/y", cy.data(), nbod, true);
-      sens->append("/bodies/vx", cvx.data(), nbod, true);
-      sens->append("/bodies/vy", cvy.data(), nbod, true);
+      so.n_bodies = nbod;
+      so.body_x = cx.data();
+      so.body_y = cy.data();
+      so.body_vx = cvx.data();
+      so.body_vy = cvy.data();
     }
+    files->sample(so);
     timing_.io += wall() - ti;
     return E;
   };
 
   auto frame = [&]() {
-    if (!frames) return;
+    if (!files) return;
     const double ti = wall();
-    char g[64];
-    std::snprintf(g, sizeof g, "/frames/%06ld", frame_no++);
-    const std::string G = g;
-    frames->append("/frame_time", t);
-    frames->write_f64(G + "/x", x.data(), nn);
-    frames->write_f64(G + "/y", y.data(), nn);
-    frames->write_f64(G + "/vx", vx.data(), nn);
-    frames->write_f64(G + "/vy", vy.data(), nn);
-    std::vector<double> sxx(ne), syy(ne), sxy(ne), s1(ne), s2(ne);
+    std::vector<double> st(3 * ne), s1(ne), s2(ne);
     for (std::size_t e = 0; e < ne; ++e) {
       const int32_t* tn = &tri[3 * e];
       const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
@@ -257,18 +242,12 @@ RunSummary Solver::run(const RunOptions& o) {
                    VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
       CstOut c;
       cst_eval(X, Y, VX, VY, M.ref[e], M.emu[e], M.elam[e], M.eks[e], c);
-      sxx[e] = c.s[0];
-      syy[e] = c.s[1];
-      sxy[e] = c.s[2];
+      for (int q = 0; q < 3; ++q)
+        st[3 * e + q] = c.s[q];
       principal(c.s, s1[e], s2[e]);
     }
-    frames->write_f64(G + "/stress_xx", sxx.data(), ne);
-    frames->write_f64(G + "/stress_yy", syy.data(), ne);
-    frames->write_f64(G + "/stress_xy", sxy.data(), ne);
-    frames->write_f64(G + "/sigma1", s1.data(), ne);
-    frames->write_f64(G + "/sigma2", s2.data(), ne);
     std::vector<int32_t> pr;
-    std::vector<double> fn, ft, nxv, nyv;
+    std::vector<double> fn, ft, nrm;
     std::vector<uint8_t> sl;
     for (std::size_t k = 0; k < C.size(); ++k) {
       if (!C.touch[k]) continue;
@@ -276,39 +255,32 @@ RunSummary Solver::run(const RunOptions& o) {
       pr.push_back(C.b[k]);
       fn.push_back(C.fn[k]);
       ft.push_back(C.ft[k]);
-      nxv.push_back(C.nx[k]);
-      nyv.push_back(C.ny[k]);
+      nrm.push_back(C.nx[k]);
+      nrm.push_back(C.ny[k]);
       sl.push_back(C.slide[k]);
     }
-    frames->write_i32(G + "/contacts/pair", pr.data(), fn.size(), 2);
-    frames->write_f64(G + "/contacts/normal_force", fn.data(), fn.size());
-    frames->write_f64(G + "/contacts/tangential_force", ft.data(), ft.size());
-    frames->write_f64(G + "/contacts/nx", nxv.data(), fn.size());
-    frames->write_f64(G + "/contacts/ny", nyv.data(), fn.size());
-    frames->write_u8(G + "/contacts/sliding", sl.data(), sl.size());
+    FrameOut fo;
+    fo.time = t;
+    fo.nn = nn;
+    fo.ne = ne;
+    fo.nc = fn.size();
+    fo.x = x.data();
+    fo.y = y.data();
+    fo.vx = vx.data();
+    fo.vy = vy.data();
+    fo.stress = st.data();
+    fo.sigma1 = s1.data();
+    fo.sigma2 = s2.data();
+    fo.pair = pr.data();
+    fo.fn = fn.data();
+    fo.ft = ft.data();
+    fo.normal = nrm.data();
+    fo.sliding = sl.data();
+    files->frame(fo);
+    ++sch.frame_no;
     timing_.io += wall() - ti;
   };
 
-  // `complete` = 1 is written only after every sample is on disk (flush
-  // first), so a failure at the end never leaves a file marked complete that
-  // lacks data.
-  auto close_all = [&](bool complete) {
-    if (sens) {
-      sens->attr("shear_start_time", t_shear);
-      if (complete) {
-        sens->flush();
-        sens->attr_i32("complete", 1);
-      }
-      sens->close();
-    }
-    if (frames) {
-      if (complete) {
-        frames->flush();
-        frames->attr_i32("complete", 1);
-      }
-      frames->close();
-    }
-  };
   auto progress = [&](bool final) {
     if (!o.progress) return;
     const double te = end_time(), w = wall() - w0;
@@ -338,20 +310,21 @@ RunSummary Solver::run(const RunOptions& o) {
         const Energies E = sample();
         ++nsamples;
         if (M.prm.flush_samples > 0 && nsamples % M.prm.flush_samples == 0) {
-          if (sens) sens->flush();
-          if (frames) frames->flush();
+          if (files) files->flush();
         }
         if (o.on_sample) o.on_sample(*this);
         next_sample += M.sensor_interval;
         if (next_sample <= t) next_sample = t + M.sensor_interval;
         if (gouge_kind && stage == 0) {
-          const bool settled = t >= M.prm.consolidation_min_fraction * M.consolidation_time &&
-                               E.kinetic / ke_scale < M.consolidation_ke &&
-                               std::abs(last_fn / fn_target - 1) < 0.02;
+          const bool settled =
+              t >= M.prm.consolidation_min_fraction * M.consolidation_time &&
+              E.kinetic / ke_scale < M.consolidation_ke &&
+              std::abs(last_fn / fn_target - 1) < 0.02;
           if (settled || t >= M.consolidation_time) {
             set_stage(1);
             t_shear = t;
             sum.t_shear_start = t;
+            if (files) files->set_shear_start(t);
             if (o.stop_at_shear) break;
           }
         }
@@ -361,12 +334,13 @@ RunSummary Solver::run(const RunOptions& o) {
         next_frame += M.frame_interval;
         if (next_frame <= t) next_frame = t + M.frame_interval;
       }
-      if (gouge_kind ? (stage == 1 && t >= t_shear + M.duration) : t >= M.duration) break;
+      if (gouge_kind ? (stage == 1 && t >= t_shear + M.duration) : t >= M.duration)
+        break;
       if (o.until > 0 && t >= o.until) break;
       if (o.max_steps >= 0 && nstep - steps0 >= o.max_steps) break;
       if (o.interrupt && *o.interrupt) {
         const int s = int(*o.interrupt);
-        close_all(false);
+        if (files) files->abandon();
         throw SolverError("interrupted by signal " + std::to_string(s) + " at t = " +
                           std::to_string(t) + " s; the HDF5 files hold every sample so far");
       }
@@ -380,8 +354,7 @@ RunSummary Solver::run(const RunOptions& o) {
       }
       if (wall() - last_flush > M.flush_interval) {
         const double ti = wall();
-        if (sens) sens->flush();
-        if (frames) frames->flush();
+        if (files) files->flush();
         last_flush = wall();
         timing_.io += last_flush - ti;
       }
@@ -390,16 +363,12 @@ RunSummary Solver::run(const RunOptions& o) {
         last_prog = wall();
       }
     }
-    if (sens) sample();
+    if (files) sample();
     progress(true);
-    close_all(true);
+    if (files) files->finish();
   } catch (...) {
     if (o.progress) std::fprintf(stderr, "\n");
-    if (sens) try {
-        sens->attr("shear_start_time", t_shear);
-      } catch (...) {
-      }
-    abandon_files();
+    if (files) files->abandon();
     throw;
   }
   sum.steps = nstep - steps0;

@@ -29,8 +29,8 @@ if(GOUGE_FUZZ)
   # postproc writes its files through the mesh stage's atomic and VTU writers.
   add_library(gouge_fuzz_postproc STATIC ${fuzz_postproc_src} ${src}/mesh/src/vtu.cpp)
   target_include_directories(gouge_fuzz_postproc PUBLIC ${src}/postproc/include
-    PRIVATE ${HDF5_INCLUDE_DIRS})
-  target_link_libraries(gouge_fuzz_postproc PUBLIC gouge_fuzz_scene gouge_mesh_core
+    ${src}/mesh/include PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(gouge_fuzz_postproc PUBLIC gouge_fuzz_scene gouge_mesh_core gouge_layout
     PRIVATE ${HDF5_C_LIBRARIES} ${VTK_LIBRARIES})
   target_compile_definitions(gouge_fuzz_postproc PRIVATE
     GOUGE_PLOT_SCRIPT="${src}/postproc/plot.py" GOUGE_PYTHON="${GOUGE_PYTHON}")

@@ -1,7 +1,6 @@
 // Shear-stage benchmark (see bench.hpp).
 #include "gouge/solver/bench.hpp"
 
-
 #include <omp.h>
 
 #include <chrono>
@@ -103,8 +102,7 @@ mesh::Mesh tile(const Solver& sv, int k, std::vector<double> state[4]) {
 }
 
 void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, long steps,
-                 const std::vector<int>& scales, const std::vector<int>& threads,
-                 double max_cons) {
+                 const std::vector<int>& scales, const std::vector<int>& threads, double max_cons) {
   std::printf("%ld timed shear steps after an untimed consolidation (criterion or t = %.3g s)\n",
               steps, max_cons);
   Solver base(m, s);

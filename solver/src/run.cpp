@@ -81,7 +81,9 @@ RunSummary Solver::run(const RunOptions& o) {
   double last_flush = wall();
   const bool tty = isatty(2);
   double last_prog = wall();
-  double& t_shear = sch.t_shear;
+  // The shear stage's start is the State's (set_stage(1) sets it, so a run of
+  // a solver put into shear from outside ends after run.duration as well).
+  const double& t_shear = S.shear_t0;
   int last_pct = -1;
   // Consolidation has settled when the residual motion is small against the
   // motion the drive is about to impose, KE < consolidation_ke * (M V0^2 / 2),
@@ -112,9 +114,8 @@ RunSummary Solver::run(const RunOptions& o) {
   };
   double& last_fn = sch.last_fn;
   auto end_time = [&]() {
-    double e = gouge_kind
-                   ? (t_shear >= 0 ? t_shear : M.consolidation_time) + M.duration
-                   : M.duration;
+    double e =
+        gouge_kind ? (t_shear >= 0 ? t_shear : M.consolidation_time) + M.duration : M.duration;
     if (o.until > 0) e = std::min(e, o.until);
     return e;
   };
@@ -125,8 +126,8 @@ RunSummary Solver::run(const RunOptions& o) {
     const double ti = wall();
     const Energies E = energies();
     const double mech = E.kinetic + E.elastic + E.contact;
-    if (mech > M.prm.energy_growth_factor * (S.book.initial + S.book.boundary_abs) +
-                   1e-12 * M.e_scale)
+    if (mech >
+        M.prm.energy_growth_factor * (S.book.initial + S.book.boundary_abs) + 1e-12 * M.e_scale)
       throw SolverError("energy grew without work input: stored energy " + std::to_string(mech) +
                         " J/m exceeds " + std::to_string(M.prm.energy_growth_factor) +
                         " x (initial energy + work done) at t = " + std::to_string(t) + " s; " +
@@ -316,13 +317,11 @@ RunSummary Solver::run(const RunOptions& o) {
         next_sample += M.sensor_interval;
         if (next_sample <= t) next_sample = t + M.sensor_interval;
         if (gouge_kind && stage == 0) {
-          const bool settled =
-              t >= M.prm.consolidation_min_fraction * M.consolidation_time &&
-              E.kinetic / ke_scale < M.consolidation_ke &&
-              std::abs(last_fn / fn_target - 1) < 0.02;
+          const bool settled = t >= M.prm.consolidation_min_fraction * M.consolidation_time &&
+                               E.kinetic / ke_scale < M.consolidation_ke &&
+                               std::abs(last_fn / fn_target - 1) < 0.02;
           if (settled || t >= M.consolidation_time) {
             set_stage(1);
-            t_shear = t;
             sum.t_shear_start = t;
             if (files) files->set_shear_start(t);
             if (o.stop_at_shear) break;
@@ -334,8 +333,7 @@ RunSummary Solver::run(const RunOptions& o) {
         next_frame += M.frame_interval;
         if (next_frame <= t) next_frame = t + M.frame_interval;
       }
-      if (gouge_kind ? (stage == 1 && t >= t_shear + M.duration) : t >= M.duration)
-        break;
+      if (gouge_kind ? (stage == 1 && t >= t_shear + M.duration) : t >= M.duration) break;
       if (o.until > 0 && t >= o.until) break;
       if (o.max_steps >= 0 && nstep - steps0 >= o.max_steps) break;
       if (o.interrupt && *o.interrupt) {

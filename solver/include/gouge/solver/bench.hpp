@@ -47,7 +47,6 @@ std::size_t peak_rss_bytes();
 /// tiles it by each scale and prints one table row per (scale, thread count)
 /// to stdout, then the peak memory.
 void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, long steps,
-                 const std::vector<int>& scales,
-                 const std::vector<int>& threads, double max_cons);
+                 const std::vector<int>& scales, const std::vector<int>& threads, double max_cons);
 
 } // namespace gouge::solver

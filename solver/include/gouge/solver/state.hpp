@@ -55,8 +55,7 @@ struct EnergyAccumulators {
 struct Schedule {
   double next_sample = 0, next_frame = 0; ///< simulated times [s]
   long frame_no = 0, nsamples = 0;
-  double t_shear = -1; ///< time the shear stage began [s], -1 before
-  double last_fn = 0;  ///< normal force on the blocks at the last sample [N/m]
+  double last_fn = 0; ///< normal force on the blocks at the last sample [N/m]
   bool started = false;
 };
 

@@ -4,6 +4,7 @@
 #include "gouge/postproc/run.hpp"
 
 #include "gouge/mesh/io.hpp"
+#include "gouge/mesh/vtu.hpp"
 
 #include <vtkCellArray.h>
 #include <vtkCellData.h>

@@ -4,9 +4,6 @@
 #pragma once
 
 #include "gouge/mesh/mesh.hpp"
-// The VTU writers live in the builder library (vtu.hpp, VTK). Included here
-// only for the files that still take write_vtu_grid from this header.
-#include "gouge/mesh/vtu.hpp"
 
 #include <iosfwd>
 #include <stdexcept>

@@ -718,12 +718,8 @@ void write_frames_h5(const std::string& path, const FrameMesh& m, const std::vec
     std::vector<std::string> names = m.body_name;
     for (std::size_t b = names.size(); b < m.body_role.size(); ++b)
       names.push_back("body" + std::to_string(b));
-    std::size_t width = 1;
-    for (const auto& n : names)
-      width = std::max(width, n.size() + 1);
-    std::vector<char> buf(width * names.size(), 0);
-    for (std::size_t b = 0; b < names.size(); ++b)
-      std::copy(names[b].begin(), names[b].end(), buf.begin() + std::ptrdiff_t(b * width));
+    std::vector<char> buf;
+    const std::size_t width = layout::pack_strings(names, buf);
     hid_t st = H5Tcopy(H5T_C_S1);
     H5Tset_size(st, width);
     try {

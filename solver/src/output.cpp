@@ -180,12 +180,8 @@ void H5File::write_u8(const std::string& path, const layout::Dataset& ds, const 
 void H5File::write_strings(const std::string& path, const layout::Dataset& ds,
                            const std::vector<std::string>& v) {
   H5Quiet quiet;
-  std::size_t w = 1;
-  for (const auto& s : v)
-    w = std::max(w, s.size() + 1);
-  std::vector<char> buf(w * v.size(), 0);
-  for (std::size_t i = 0; i < v.size(); ++i)
-    std::copy(v[i].begin(), v[i].end(), buf.begin() + std::ptrdiff_t(i * w));
+  std::vector<char> buf;
+  const std::size_t w = layout::pack_strings(v, buf);
   hid_t t = H5Tcopy(H5T_C_S1);
   H5Tset_size(t, w);
   H5Tset_strpad(t, H5T_STR_NULLTERM);

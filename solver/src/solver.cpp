@@ -96,12 +96,7 @@ void Solver::init_state(const scene::Scene& scene) {
   for (std::size_t k = 0; k < C.size(); ++k) {
     const int32_t a = C.a[k], b = C.b[k];
     double cx[3], cy[3], tx[3], ty[3];
-    for (int q = 0; q < 3; ++q) {
-      cx[q] = S.x[M.tri[3 * a + q]];
-      cy[q] = S.y[M.tri[3 * a + q]];
-      tx[q] = S.x[M.tri[3 * b + q]] + C.shift[k];
-      ty[q] = S.y[M.tri[3 * b + q]];
-    }
+    pair_coords(M, S, k, cx, cy, tx, ty);
     const double ov = overlap_area(cx, cy, tx, ty);
     if (!(ov > 0)) continue;
     const double frac = ov / std::min(M.ref[a].area, M.ref[b].area);
@@ -136,14 +131,8 @@ void Solver::restart_book() {
   for (std::size_t i = 0; i < M.nn; ++i)
     B.initial += 0.5 * M.mass[i] * (S.vx[i] * S.vx[i] + S.vy[i] * S.vy[i]);
   for (std::size_t k = 0; k < C.size(); ++k) {
-    const int32_t a = C.a[k], b = C.b[k];
     double cx[3], cy[3], tx[3], ty[3];
-    for (int q = 0; q < 3; ++q) {
-      cx[q] = S.x[M.tri[3 * a + q]];
-      cy[q] = S.y[M.tri[3 * a + q]];
-      tx[q] = S.x[M.tri[3 * b + q]] + C.shift[k];
-      ty[q] = S.y[M.tri[3 * b + q]];
-    }
+    pair_coords(M, S, k, cx, cy, tx, ty);
     const double h = law_->stored(k, &C.hist[std::size_t(C.history_size) * k]);
     if (!(overlap_area(cx, cy, tx, ty) > 0)) {
       B.contact0 += h;

@@ -5,6 +5,11 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
+#include <cstddef>
+#include <string>
+#include <vector>
+
 namespace gouge::layout {
 
 /// The process-wide HDF5 policy of gouge's executables; call once at start-up,
@@ -18,6 +23,19 @@ namespace gouge::layout {
 inline void h5_process_policy() {
   H5dont_atexit();
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
+/// Packs strings into one buffer of fixed-width, NUL-terminated cells (the
+/// layout's string datasets, e.g. /mesh/body_name); returns the cell width,
+/// the longest string + 1.
+inline std::size_t pack_strings(const std::vector<std::string>& v, std::vector<char>& buf) {
+  std::size_t w = 1;
+  for (const auto& s : v)
+    w = std::max(w, s.size() + 1);
+  buf.assign(w * v.size(), 0);
+  for (std::size_t i = 0; i < v.size(); ++i)
+    std::copy(v[i].begin(), v[i].end(), buf.begin() + std::ptrdiff_t(i * w));
+  return w;
 }
 
 /// Silences HDF5's automatic error printing on this thread's default stack

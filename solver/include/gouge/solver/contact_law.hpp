@@ -36,6 +36,20 @@ inline void barycentric(const double x[3], const double y[3], double px, double 
   l[2] = 1.0 - l[0] - l[1];
 }
 
+/// Coordinates of pair k's two triangles, b's shifted into a's periodic image.
+inline void pair_coords(const Model& m, const State& s, std::size_t k, double cx[3], double cy[3],
+                        double tx[3], double ty[3]) {
+  const ContactList& C = s.contacts;
+  const int32_t* ta = &m.tri[3 * C.a[k]];
+  const int32_t* tb = &m.tri[3 * C.b[k]];
+  for (int q = 0; q < 3; ++q) {
+    cx[q] = s.x[ta[q]];
+    cy[q] = s.y[ta[q]];
+    tx[q] = s.x[tb[q]] + C.shift[k];
+    ty[q] = s.y[tb[q]];
+  }
+}
+
 /// Normal law N + damping D + tangential T. The normal law's force fixes the
 /// normal n (its direction) and the contact point P; damping and friction act
 /// at P, spread on both triangles by P's barycentric weights, so that linear
@@ -274,15 +288,8 @@ public:
     double e = 0;
     for (std::size_t k = 0; k < C.size(); ++k) {
       if (!C.touch[k]) continue;
-      const int32_t* ta = &m.tri[3 * C.a[k]];
-      const int32_t* tb = &m.tri[3 * C.b[k]];
       double cx[3], cy[3], tx[3], ty[3];
-      for (int q = 0; q < 3; ++q) {
-        cx[q] = s.x[ta[q]];
-        cy[q] = s.y[ta[q]];
-        tx[q] = s.x[tb[q]] + C.shift[k];
-        ty[q] = s.y[tb[q]];
-      }
+      pair_coords(m, s, k, cx, cy, tx, ty);
       e += Law::Normal::energy(cx, cy, tx, ty, prm_[k].n);
       e += Law::Tangential::stored(&C.hist[std::size_t(Law::history) * k], prm_[k].t);
     }

@@ -573,15 +573,7 @@ Frame FramesFile::read(std::size_t i) const {
 namespace {
 // A scalar string attribute on `obj`; false on failure.
 bool str_attr(hid_t obj, const char* name, const std::string& value) {
-  hid_t t = H5Tcopy(H5T_C_S1);
-  H5Tset_size(t, value.size() + 1);
-  hid_t sp = H5Screate(H5S_SCALAR);
-  hid_t a = H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
-  const bool ok = a >= 0 && H5Awrite(a, t, value.c_str()) >= 0;
-  if (a >= 0) H5Aclose(a);
-  H5Sclose(sp);
-  H5Tclose(t);
-  return ok;
+  return layout::write_string_attr(obj, name, value);
 }
 struct W {
   hid_t f;

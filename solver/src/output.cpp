@@ -36,16 +36,7 @@ hid_t dcpl_plain() {
 }
 // A scalar fixed-length string attribute on `obj`.
 bool string_attr(hid_t obj, const char* name, const std::string& value) {
-  hid_t t = H5Tcopy(H5T_C_S1);
-  H5Tset_size(t, value.size() + 1);
-  H5Tset_strpad(t, H5T_STR_NULLTERM);
-  hid_t sp = H5Screate(H5S_SCALAR);
-  hid_t a = H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
-  const bool ok = a >= 0 && H5Awrite(a, t, value.c_str()) >= 0;
-  if (a >= 0) H5Aclose(a);
-  H5Sclose(sp);
-  H5Tclose(t);
-  return ok;
+  return layout::write_string_attr(obj, name, value);
 }
 } // namespace
 

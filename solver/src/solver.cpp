@@ -143,21 +143,23 @@ void Solver::restart_book() {
   B.initial += B.contact0;
 }
 
+namespace {
+void check_node_arrays(const char* what, std::size_t a, std::size_t b, std::size_t nn) {
+  if (a != nn || b != nn)
+    throw std::invalid_argument(std::string(what) + ": " + std::to_string(a) + " and " +
+                                std::to_string(b) + " values for " + std::to_string(nn) + " nodes");
+}
+} // namespace
+
 void Solver::set_velocities(const std::vector<double>& vx, const std::vector<double>& vy) {
-  if (vx.size() != model_.nn || vy.size() != model_.nn)
-    throw std::invalid_argument("set_velocities: " + std::to_string(vx.size()) + " and " +
-                                std::to_string(vy.size()) + " values for " +
-                                std::to_string(model_.nn) + " nodes");
+  check_node_arrays("set_velocities", vx.size(), vy.size(), model_.nn);
   st_.vx = vx;
   st_.vy = vy;
   restart_book();
 }
 
 void Solver::set_positions(const std::vector<double>& x, const std::vector<double>& y) {
-  if (x.size() != model_.nn || y.size() != model_.nn)
-    throw std::invalid_argument("set_positions: " + std::to_string(x.size()) + " and " +
-                                std::to_string(y.size()) + " values for " +
-                                std::to_string(model_.nn) + " nodes");
+  check_node_arrays("set_positions", x.size(), y.size(), model_.nn);
   st_.x = x;
   st_.y = y;
   rebuild_contacts();

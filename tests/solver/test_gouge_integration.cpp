@@ -202,3 +202,42 @@ TEST_CASE("drive.ramp_time starts the drive smoothly: V = V0 (1 - cos(pi s / ram
   }
   CHECK(inside > 3); // the ramp was sampled, not only its ends
 }
+
+TEST_CASE("set_positions / set_velocities: a solver started from another's state sees the same "
+          "contacts and forces",
+          "[gouge][integration]") {
+  // What bench_solver does with a consolidated, tiled pack. Friction off, so
+  // that the tangential history (which a restart does not carry) plays no part.
+  Tiny T;
+  T.s.contact.friction_grain = T.s.contact.friction_block = 0;
+  solver::Solver a(T.b.mesh, T.s);
+  while (a.state().rebuilds < 12) // far enough that the t = 0 pair list is stale
+    a.step();
+  solver::Solver b(T.b.mesh, T.s);
+  b.set_positions(a.state().x, a.state().y);
+  b.set_velocities(a.state().vx, a.state().vy);
+  b.set_stage(a.state().stage);
+  a.forces();
+  b.forces();
+  auto touching = [](const solver::Solver& s) {
+    std::vector<std::pair<int32_t, int32_t>> v;
+    const auto& C = s.state().contacts;
+    for (std::size_t k = 0; k < C.size(); ++k)
+      if (C.touch[k]) v.emplace_back(C.a[k], C.b[k]);
+    return v;
+  };
+  const auto ta = touching(a), tb = touching(b);
+  REQUIRE(ta.size() >= 5);
+  CHECK(ta == tb);
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < a.model().nn; ++i)
+    same += a.state().fx[i] == b.state().fx[i] && a.state().fy[i] == b.state().fy[i];
+  CHECK(same == a.model().nn);
+  // A solver that keeps its t = 0 list at those positions (the old benchmark)
+  // would miss pairs: the fresh list is not the initial one.
+  solver::Solver c(T.b.mesh, T.s);
+  CHECK(c.state().contacts.a != b.state().contacts.a);
+  // Its energy book restarts there: nothing done, nothing dissipated yet.
+  CHECK(b.state().book.boundary == 0);
+  CHECK(b.state().book.initial > 0);
+}

@@ -38,6 +38,21 @@ inline std::size_t pack_strings(const std::vector<std::string>& v, std::vector<c
   return w;
 }
 
+/// Writes a scalar fixed-length (NUL-terminated) string attribute on `obj`;
+/// false on failure (the caller names the file and object).
+inline bool write_string_attr(hid_t obj, const char* name, const std::string& value) {
+  hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, value.size() + 1);
+  H5Tset_strpad(t, H5T_STR_NULLTERM);
+  hid_t sp = H5Screate(H5S_SCALAR);
+  hid_t a = H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+  const bool ok = a >= 0 && H5Awrite(a, t, value.c_str()) >= 0;
+  if (a >= 0) H5Aclose(a);
+  H5Sclose(sp);
+  H5Tclose(t);
+  return ok;
+}
+
 /// Silences HDF5's automatic error printing on this thread's default stack
 /// while it lives and restores the caller's handler after (exception-safe,
 /// unlike H5E_BEGIN_TRY / H5E_END_TRY, which a throw would skip). The

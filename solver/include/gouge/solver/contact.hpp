@@ -45,8 +45,11 @@ struct PairOut {
 bool potential_force(const double cx[3], const double cy[3], const double tx[3], const double ty[3],
                      double p, double f[12], double* px = nullptr, double* py = nullptr);
 
-/// Full pair law: potential force, normal damping and the friction spring.
-/// ft_old: tangential spring force carried from the previous step. dt [s].
+/// The shipped contact law "munjiza" (laws::Munjiza: potential force, normal
+/// damping and the friction spring) on one pair, with its constants given
+/// directly; the solver runs the same code through its pair loop
+/// (contact_law.hpp). ft_old: tangential spring force carried from the
+/// previous step. dt [s].
 void pair_eval(const double cx[3], const double cy[3], const double cvx[3], const double cvy[3],
                const double tx[3], const double ty[3], const double tvx[3], const double tvy[3],
                const PairLaw& law, double ft_old, double dt, PairOut& o);

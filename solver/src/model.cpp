@@ -135,14 +135,16 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
                                " is degenerate or clockwise in the mesh");
     const int32_t b = mesh.body[e];
     const scene::Material& mt = *bmat[b];
-    const double E = mt.youngs_modulus, nu = mt.poisson_ratio, rho = mt.density * ms;
-    emu[e] = E / (2 * (1 + nu));
-    elam[e] = E * nu / ((1 + nu) * (1 - 2 * nu));
+    const double E = mt.youngs_modulus, rho = mt.density * ms;
     erho[e] = rho;
     eE[e] = E;
     exi[e] = mt.damping;
     eh[e] = tri_min_altitude(X, Y);
-    eks[e] = 2 * eh[e] * mt.damping * std::sqrt(E * rho); // Munjiza 2004, eq. 4.76
+    // The element law declares its constants; the step reads them as flat arrays.
+    const ElementLaw::Params ep = ElementLaw::params(mt, eh[e], rho);
+    emu[e] = ep.mu;
+    elam[e] = ep.lam;
+    eks[e] = ep.ks;
     any_viscous |= eks[e] != 0;
     const double me = rho * ref[e].area / 3;
     for (int k = 0; k < 3; ++k)

@@ -60,12 +60,13 @@ RunSummary Solver::run(const RunOptions& o) {
     for (Role r : M.body_roles)
       mo.body_roles.push_back(layout::BodyRole(int(r)));
     mo.body_names = M.body_names;
-    files = std::make_unique<RunOutput>(
-        o.out_dir,
-        RunMeta{M.scene_toml,
-                "gouge FDEM: neo-Hookean CST, " + M.contact.law + " contact law, leapfrog", M.dt,
-                M.dt_stable},
-        mo);
+    files = std::make_unique<RunOutput>(o.out_dir,
+                                        RunMeta{M.scene_toml,
+                                                "gouge FDEM: " + std::string(ElementLaw::name) +
+                                                    " element law (CST), " + M.contact.law +
+                                                    " contact law, leapfrog",
+                                                M.dt, M.dt_stable},
+                                        mo);
   }
   const double L = period > 0 ? period : M.layer_length;
   const double H = M.layer_thickness;
@@ -242,7 +243,7 @@ RunSummary Solver::run(const RunOptions& o) {
       const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]},
                    VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
       CstOut c;
-      cst_eval(X, Y, VX, VY, M.ref[e], M.emu[e], M.elam[e], M.eks[e], c);
+      ElementLaw::eval(X, Y, VX, VY, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]}, c);
       for (int q = 0; q < 3; ++q)
         st[3 * e + q] = c.s[q];
       principal(c.s, s1[e], s2[e]);

@@ -350,7 +350,7 @@ void Solver::forces() {
         const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]},
                      VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
         CstOut o;
-        cst_eval(X, Y, VX, VY, M.ref[e], M.emu[e], M.elam[e], M.eks[e], o);
+        ElementLaw::eval(X, Y, VX, VY, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]}, o);
         if (!(o.J > 0) && bad < 0) bad = int32_t(e);
         double* g = &ef_[6 * e];
         for (int q = 0; q < 6; ++q)
@@ -663,7 +663,7 @@ Energies Solver::energies() const {
     const int32_t* tn = &M.tri[3 * e];
     const double X[3] = {S.x[tn[0]], S.x[tn[1]], S.x[tn[2]]},
                  Y[3] = {S.y[tn[0]], S.y[tn[1]], S.y[tn[2]]};
-    E.elastic += cst_energy(X, Y, M.ref[e], M.emu[e], M.elam[e]);
+    E.elastic += ElementLaw::energy(X, Y, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]});
   }
   E.contact = law_->energy(M, S);
   E.boundary_work = S.book.boundary;

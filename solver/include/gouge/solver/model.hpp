@@ -11,6 +11,7 @@
 #include "gouge/mesh/mesh.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/cst.hpp"
+#include "gouge/solver/laws/element_neo_hookean.hpp"
 
 #include <array>
 #include <cstdint>
@@ -49,6 +50,10 @@ struct SolverParams {
   /// smaller one's area is refused (std::invalid_argument). Not a scene key.
   double max_initial_overlap = 1e-3;
 };
+
+/// The element law: one for now (laws/element_neo_hookean.hpp), named so
+/// that the outputs and a second law have a place to go.
+using ElementLaw = laws::NeoHookeanKelvinVoigt;
 
 /// What an element belongs to, decided once from the mesh's bodies.
 enum class Role : uint8_t {

@@ -10,10 +10,6 @@
 
 namespace gouge::solver {
 
-std::size_t solver_bytes(const Solver& s) {
-  return s.bytes();
-}
-
 std::size_t peak_rss_bytes() {
   std::ifstream f("/proc/self/status");
   std::string line;
@@ -58,7 +54,7 @@ BenchResult bench_shear(const Solver& base, long steps, int threads) {
   r.pairs_per_step = sum.mean_pairs;
   r.touching_per_step = sum.mean_touching;
   r.time = sum.time;
-  r.bytes_per_element = double(solver_bytes(sv)) / double(M.ne);
+  r.bytes_per_element = double(sv.bytes()) / double(M.ne);
   return r;
 }
 

@@ -71,10 +71,6 @@ double time_value(TimeFn fn, double t0, double duration, double t) {
   return 0;
 }
 
-double time_function(const scene::Load& l, double t) {
-  return time_value(parse_time_fn(l.time_function), l.t0, l.duration, t);
-}
-
 SolverParams::SolverParams() : SolverParams(scene::defaults()) {}
 
 SolverParams::SolverParams(const scene::Scene& s)

@@ -279,7 +279,6 @@ RunSummary Solver::run(const RunOptions& o) {
     fo.normal = nrm.data();
     fo.sliding = sl.data();
     files->frame(fo);
-    ++sch.frame_no;
     timing_.io += wall() - ti;
   };
 

@@ -40,7 +40,7 @@ Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
       cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_), part_bad_(o.part_bad_),
       bp_(o.bp_) {
-  for (int i = 0; i < 10; ++i)
+  for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
 }
 
@@ -221,8 +221,6 @@ void Solver::rebuild_contacts() {
   C.ds.assign(n, 0);
   C.w.assign(6 * n, 0);
   C.force.assign(12 * n, 0);
-  for (std::size_t k = 0; k < n; ++k)
-    C.ft[k] = H > 0 ? C.hist[std::size_t(H) * k] : 0;
   law_->set_params(M, C);
   const std::size_t ne = M.ne;
   cadj_start_.assign(ne + 1, 0);
@@ -322,8 +320,8 @@ void Solver::forces() {
   const std::size_t ne = M.ne, nn = M.nn;
   const std::size_t nbp = reduce_blocks(C.size());
   const std::size_t nbe = reduce_blocks(ne);
-  std::vector<double>& part_df = scratch_[1];
-  std::vector<double>& part_v = scratch_[2];
+  std::vector<double>& part_df = scratch_[0];
+  std::vector<double>& part_v = scratch_[1];
   part_df.assign(nbp, 0);
   part_v.assign(nbe, 0);
   part_bad_.assign(nbe, -1);
@@ -441,18 +439,18 @@ void Solver::advance() {
   }
   // ---- update ------------------------------------------------------------------
   const std::size_t nbn = reduce_blocks(nn);
-  std::vector<double>& part_w = scratch_[3];
-  std::vector<double>& part_wa = scratch_[4];
-  std::vector<double>& part_vm = scratch_[5];
-  std::vector<double>& part_md = scratch_[6];
+  std::vector<double>& part_w = scratch_[2];
+  std::vector<double>& part_wa = scratch_[3];
+  std::vector<double>& part_vm = scratch_[4];
+  std::vector<double>& part_md = scratch_[5];
   part_w.assign(nbn, 0);
   part_wa.assign(nbn, 0);
   part_vm.assign(nbn, 0);
   part_md.assign(nbn, 0);
   const std::size_t nbp = reduce_blocks(S.contacts.size()), nbe = reduce_blocks(M.ne);
+  scratch_[6].assign(nbp, 0);
   scratch_[7].assign(nbp, 0);
-  scratch_[8].assign(nbp, 0);
-  scratch_[9].assign(nbe, 0);
+  scratch_[8].assign(nbe, 0);
   const double h = dt, cm = S.mass_damping, al = S.local_damping;
   const double* mass = M.mass.data();
   const uint8_t* fix = M.fix.data();
@@ -535,11 +533,11 @@ void Solver::advance() {
     vmax = std::max(vmax, part_vm[b]);
   }
   for (std::size_t b = 0; b < nbp; ++b) {
-    B.damping += scratch_[7][b];
-    B.friction += scratch_[8][b];
+    B.damping += scratch_[6][b];
+    B.friction += scratch_[7][b];
   }
-  for (std::size_t b = 0; b < scratch_[9].size(); ++b)
-    B.damping += scratch_[9][b];
+  for (std::size_t b = 0; b < scratch_[8].size(); ++b)
+    B.damping += scratch_[8][b];
   if (M.period > 0)
     for (std::size_t i = 0; i < nn; ++i)
       if (slave_of[i] >= 0) {
@@ -570,9 +568,9 @@ void Solver::advance() {
 
 // Work of the damping and friction forces over the step, with the trapezoid
 // (v(t - dt/2) + v(t + dt/2)) / 2 of the leapfrog energy identity, on the
-// geometry at t. Contact damping and the viscous stress go to scratch_[7] and
-// scratch_[9] (block sums), the friction force's work less the change of its
-// stored energy to scratch_[8]. Generic over the contact law: it reads only
+// geometry at t. Contact damping and the viscous stress go to scratch_[6] and
+// scratch_[8] (block sums), the friction force's work less the change of its
+// stored energy to scratch_[7]. Generic over the contact law: it reads only
 // the law's outputs (fd, ft, vn, vt, ds, the contact-point weights). Called
 // inside advance()'s parallel region.
 void Solver::dissipation_work() {
@@ -583,8 +581,8 @@ void Solver::dissipation_work() {
   const std::size_t np = C.size(), nbp = reduce_blocks(np), ne = M.ne;
   const int32_t* tri = M.tri.data();
   const double *x = S.x.data(), *y = S.y.data(), *vx = S.vx.data(), *vy = S.vy.data();
-  std::vector<double>& pd = scratch_[7];
-  std::vector<double>& pf = scratch_[8];
+  std::vector<double>& pd = scratch_[6];
+  std::vector<double>& pf = scratch_[7];
 #pragma omp for schedule(static) nowait
   for (std::size_t blk = 0; blk < nbp; ++blk) {
     double sd = 0, sf = 0;
@@ -607,7 +605,7 @@ void Solver::dissipation_work() {
     pf[blk] = sf;
   }
   const std::size_t nbe = M.any_viscous ? reduce_blocks(ne) : 0;
-  std::vector<double>& pe = scratch_[9];
+  std::vector<double>& pe = scratch_[8];
 #pragma omp for schedule(static)
   for (std::size_t blk = 0; blk < nbe; ++blk) {
     double s = 0;

@@ -35,9 +35,6 @@ BenchResult bench_shear(const Solver& sv, long steps, int threads);
 /// Returns the tiled mesh; `state` receives x, y, vx, vy of the tiled nodes.
 mesh::Mesh tile(const Solver& sv, int k, std::vector<double> state[4]);
 
-/// Bytes held by the solver's arrays (state, model, contact list).
-std::size_t solver_bytes(const Solver& s);
-
 /// Peak resident set of this process [bytes] (VmHWM), 0 if unknown.
 std::size_t peak_rss_bytes();
 

@@ -159,7 +159,4 @@ struct Model {
 /// Material of a mesh body under a scene (gouge: grain/upper/lower; bodies: materials map).
 const scene::Material& body_material(const scene::Scene& s, const mesh::Body& b);
 
-/// Time function value (constant | ramp | ricker | halfsine) at t, for a load.
-double time_function(const scene::Load& l, double t);
-
 } // namespace gouge::solver

@@ -123,7 +123,7 @@ private:
   std::vector<int32_t> cadj_start_, cadj_; // element -> 2k + side of its pairs
   std::vector<double> ef_;                 // element forces, 6 per element
   std::vector<double> esv_;                // viscous stress per element (3)
-  std::vector<double> scratch_[10];        // per-block partial sums (fixed blocks)
+  std::vector<double> scratch_[9];         // per-block partial sums (fixed blocks)
   std::vector<int32_t> part_bad_;
   BroadPhase bp_;
 

@@ -54,7 +54,7 @@ struct EnergyAccumulators {
 /// Where the run driver is in its output schedule and its stage criterion.
 struct Schedule {
   double next_sample = 0, next_frame = 0; ///< simulated times [s]
-  long frame_no = 0, nsamples = 0;
+  long nsamples = 0;
   double last_fn = 0; ///< normal force on the blocks at the last sample [N/m]
   bool started = false;
 };

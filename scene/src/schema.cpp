@@ -510,6 +510,11 @@ const Table<Scene>& scene_table() {
              "fan: wedges around a centre node; ring: concentric rings, N = 6 k^2",
              [](Scene& s) -> std::string& { return s.grains.pattern; });
     mark(G);
+    t.choice("grains.mass_lumping", "standard", {"standard", "inertia"},
+             "standard: rho A / 3 per element vertex (Munjiza's lineage; a 24-fan carries "
+             "(2/3) m r^2 instead of 0.494 m r^2); inertia: rescaled so that each disk keeps "
+             "its mass and the meshed polygon's polar moment",
+             [](Scene& s) -> std::string& { return s.grains.mass_lumping; });
     t.integer(
         "grains.seed", "-", 1, 0, (int64_t(1) << 62), "packing seed",
         [](Scene& s, int64_t v) { s.grains.seed = v; }, [](Scene& s) { return s.grains.seed; });
@@ -536,9 +541,11 @@ const Table<Scene>& scene_table() {
            "tangential spring stiffness over the normal penalty",
            [](Scene& s) -> double& { return s.contact.tangential_ratio; });
     mark(GB);
-    t.text("contact.law", "munjiza",
-           "contact law by name: munjiza = Munjiza potential + critical-fraction normal damping "
-           "+ Coulomb spring (the solver's registry lists the others)",
+    t.text("contact.law", "grain",
+           "contact law by name: grain = Munjiza potential per triangle pair, pairs clustered "
+           "into grain contacts with one normal, one critical-fraction dashpot and one Coulomb "
+           "spring each; pair = the same pieces on every triangle pair (Munjiza's lineage); "
+           "the solver's registry lists the others",
            [](Scene& s) -> std::string& { return s.contact.law; });
     mark(GB);
     t.real("contact.buffer", "-", 0.1, 0, true, 1, false,
@@ -697,6 +704,10 @@ const Table<BodySpec>& body_table() {
         [](BodySpec& b) { return int64_t(b.triangles); });
     t.choice("pattern", "fan", {"fan", "ring"}, "disk: fan or ring (N = 6 k^2)",
              [](BodySpec& b) -> std::string& { return b.pattern; });
+    t.choice("mass_lumping", "standard", {"standard", "inertia"},
+             "standard: rho A / 3 per element vertex; inertia: keeps the body's mass and the "
+             "meshed polygon's polar moment (see grains.mass_lumping)",
+             [](BodySpec& b) -> std::string& { return b.mass_lumping; });
     t.real("rotation", "rad", 0, -inf, true, inf, true, "disk: rotation of the mesh pattern",
            [](BodySpec& b) -> double& { return b.rotation; });
     t.vec2("origin", "m", {0, 0}, "rectangle: lower-left corner",

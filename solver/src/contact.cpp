@@ -24,8 +24,9 @@ inline double min3(double a, double b, double c) {
 // Integrals over the part of the segment s in [0,1] (barycentric coordinates la
 // at s=0, lb at s=1 with respect to the target) that lies inside the target:
 // I = Int phi ds, Is = Int phi s ds, Ik[k] = Int phi lambda_k ds. Returns false
-// when the segment misses the target.
-bool seg_integrals(const double la[3], const double lb[3], double& I, double& Is, double Ik[3]) {
+// when the segment misses the target. [s0, s1] receives the part inside.
+bool seg_integrals(const double la[3], const double lb[3], double& I, double& Is, double Ik[3],
+                   double& s0_out, double& s1_out) {
   double s0 = 0, s1 = 1;
   for (int i = 0; i < 3; ++i) {
     const double a = la[i], b = lb[i];
@@ -38,6 +39,8 @@ bool seg_integrals(const double la[3], const double lb[3], double& I, double& Is
       s1 = std::min(s1, s);
   }
   if (!(s1 > s0)) return false;
+  s0_out = s0;
+  s1_out = s1;
   double pts[5];
   int np = 0;
   pts[np++] = s0;
@@ -74,14 +77,42 @@ bool seg_integrals(const double la[3], const double lb[3], double& I, double& Is
 
 // Edges of triangle `e` (owner) against the potential of triangle `o`. Forces go
 // to fe (owner's 3 nodes, 6 doubles) and fo (other's). l[v][k]: barycentric
-// coordinate k of owner vertex v in `o`.
+// coordinate k of owner vertex v in `o`. ksum (when not null) receives the
+// tangent normal stiffness of the segments: moving an owner edge by d along
+// its inward normal raises phi_o along the part inside o by
+// 3 |grad lambda_k . n| d (lambda_k the smallest coordinate there), so
+// dF/dd = 3 p |grad lambda_k . n| times the length inside (Leibniz: phi_o
+// is 0 where the edge enters o, so the moving ends add nothing).
 void edges_against(const double ex[3], const double ey[3], const double l[3][3], double p,
-                   double* fe, double* fo, double& wsum, double& pxs, double& pys) {
+                   double* fe, double* fo, double& wsum, double& pxs, double& pys, double* ksum) {
+  const double a2o = (ex[1] - ex[0]) * (ey[2] - ey[0]) - (ex[2] - ex[0]) * (ey[1] - ey[0]);
   for (int i = 0; i < 3; ++i) {
     const int a = (i + 1) % 3, b = (i + 2) % 3;
-    double I, Is, Ik[3];
-    if (!seg_integrals(l[a], l[b], I, Is, Ik)) continue;
+    double I, Is, Ik[3], s0, s1;
+    if (!seg_integrals(l[a], l[b], I, Is, Ik, s0, s1)) continue;
     const double nx = ey[b] - ey[a], ny = -(ex[b] - ex[a]);
+    if (ksum) {
+      // lambda_k of `o` is affine: its gradient from its values at the owner's
+      // vertices and the owner's shape-function gradients.
+      const double sm = 0.5 * (s0 + s1);
+      int km = 0;
+      double lm = 1e300;
+      for (int k = 0; k < 3; ++k) {
+        const double v = l[a][k] + sm * (l[b][k] - l[a][k]);
+        if (v < lm) {
+          lm = v;
+          km = k;
+        }
+      }
+      double gx = 0, gy = 0;
+      for (int v = 0; v < 3; ++v) {
+        const int v1 = (v + 1) % 3, v2 = (v + 2) % 3;
+        gx += l[v][km] * (ey[v1] - ey[v2]) / a2o;
+        gy += l[v][km] * (ex[v2] - ex[v1]) / a2o;
+      }
+      // |grad . n_hat| len (s1 - s0) with n = (nx, ny) of length len
+      *ksum += 3 * p * std::fabs(gx * nx + gy * ny) * (s1 - s0);
+    }
     const double gx = p * nx, gy = p * ny;
     fe[2 * a] -= gx * (I - Is);
     fe[2 * a + 1] -= gy * (I - Is);
@@ -168,7 +199,7 @@ double poly_phi(const double* px, const double* py, int n, const double x[3], co
 } // namespace
 
 bool potential_force(const double cx[3], const double cy[3], const double tx[3], const double ty[3],
-                     double p, double f[12], double* px, double* py) {
+                     double p, double f[12], double* px, double* py, double* kn) {
   const double ac = area2(cx, cy), at = area2(tx, ty);
   double lc[3][3], lt[3][3]; // lc[v]: vertex v of c in t; lt[v]: vertex v of t in c
   for (int v = 0; v < 3; ++v)
@@ -182,8 +213,9 @@ bool potential_force(const double cx[3], const double cy[3], const double tx[3],
   for (int i = 0; i < 12; ++i)
     f[i] = 0;
   double w = 0, sx = 0, sy = 0;
-  edges_against(cx, cy, lc, p, f, f + 6, w, sx, sy);
-  edges_against(tx, ty, lt, p, f + 6, f, w, sx, sy);
+  if (kn) *kn = 0;
+  edges_against(cx, cy, lc, p, f, f + 6, w, sx, sy, kn);
+  edges_against(tx, ty, lt, p, f + 6, f, w, sx, sy, kn);
   if (!(w > 0)) return false;
 #ifndef NDEBUG
   {

@@ -1,6 +1,7 @@
 // The contact-law registry and the built-in laws (contact_law.hpp).
 #include "gouge/solver/contact_law.hpp"
 
+#include "gouge/solver/grain_contact.hpp"
 #include "gouge/solver/laws/builtin.hpp"
 
 #include <map>
@@ -25,9 +26,13 @@ std::mutex& registry_mutex() {
 // library would be dropped by the linker).
 void ensure_builtins() {
   static const bool done = [] {
-    registry()["munjiza"] = {
-        &make_contact_kernel<laws::Munjiza>,
-        "Munjiza potential (p = alpha min E) + critical-fraction normal damping + Coulomb spring"};
+    registry()["grain"] = {&make_grain_kernel,
+                           "Munjiza potential (p = alpha min E) per triangle pair; pairs "
+                           "clustered into grain contacts, each with one normal, a dashpot at a "
+                           "fraction of critical and one Coulomb spring (the default)"};
+    registry()["pair"] = {&make_contact_kernel<laws::Munjiza>,
+                          "Munjiza potential (p = alpha min E) + normal damping + Coulomb spring "
+                          "on every triangle pair (Munjiza's lineage)"};
     return true;
   }();
   (void)done;

@@ -6,7 +6,8 @@
 
 namespace gouge::solver {
 
-double cst_omega_max(const double X[3], const double Y[3], double rho, double E, double nu) {
+double cst_omega_max(const double X[3], const double Y[3], double rho, double E, double nu,
+                     const double* scale) {
   // K = A B^T C B (plane strain), M = rho A / 3 I; omega_max^2 = lambda_max(K) / m.
   const double a2 = (X[1] - X[0]) * (Y[2] - Y[0]) - (X[2] - X[0]) * (Y[1] - Y[0]);
   const double A = 0.5 * a2;
@@ -22,7 +23,14 @@ double cst_omega_max(const double X[3], const double Y[3], double rho, double E,
   const double lam = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
   Eigen::Matrix3d C;
   C << lam + 2 * mu, lam, 0, lam, lam + 2 * mu, 0, 0, 0, mu;
-  const Eigen::Matrix<double, 6, 6> K = A * B.transpose() * C * B;
+  Eigen::Matrix<double, 6, 6> K = A * B.transpose() * C * B;
+  if (scale) {
+    // node masses s_i rho A / 3: the eigenvalues of S^-1/2 K S^-1/2 over rho A / 3
+    Eigen::Matrix<double, 6, 1> d;
+    for (int i = 0; i < 3; ++i)
+      d(2 * i) = d(2 * i + 1) = 1.0 / std::sqrt(scale[i]);
+    K = d.asDiagonal() * K * d.asDiagonal();
+  }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(K, Eigen::EigenvaluesOnly);
   const double m = rho * A / 3.0;
   return std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()) / m);

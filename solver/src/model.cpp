@@ -27,6 +27,78 @@ TimeFn parse_time_fn(const std::string& s) {
   throw std::runtime_error("unknown time_function '" + s +
                            "' (constant, ramp, ricker or halfsine)");
 }
+
+// Inertia-preserving lumping of body b (Model::mass holds the standard rho A / 3
+// per element vertex). The standard lumping keeps the mass and the centroid
+// but not the polar moment: a 24-triangle fan puts m/3 on its centre and 2m/3
+// on the rim, I = (2/3) m r^2 against (1/6)(2 + cos(2 pi / n)) m r^2 = 0.494 m r^2
+// for the meshed polygon. Here the body's masses are rescaled,
+// m_i = m_i^std (a + b r_i^2), r_i the distance to the standard centroid, with
+// a and b chosen so that the body's mass and its polar moment about that
+// centroid equal those of the meshed polygon (exact per triangle:
+// Int_T |x - c|^2 dA = A (|g - c|^2 + Sum_k |v_k - g|^2 / 12), g the triangle's
+// centroid). For a fan this is m_rim = I / (n r^2) per rim node and the rest on
+// the centre. The centroid is kept exactly when the mesh is symmetric about it
+// (fans, rings); the scales must stay positive, else the body is refused.
+void inertia_lumping(Model& M, const mesh::Mesh& mesh, int32_t b) {
+  std::vector<int32_t> nodes;
+  double I = 0;
+  for (std::size_t e = 0; e < M.ne; ++e)
+    if (M.body[e] == b)
+      for (int k = 0; k < 3; ++k)
+        nodes.push_back(M.tri[3 * e + k]);
+  std::sort(nodes.begin(), nodes.end());
+  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+  double m = 0, cx = 0, cy = 0;
+  for (int32_t i : nodes) {
+    m += M.mass[i];
+    cx += M.mass[i] * M.x0[i];
+    cy += M.mass[i] * M.y0[i];
+  }
+  const std::string& name = mesh.bodies[b].name;
+  if (!(m > 0)) throw std::invalid_argument("body '" + name + "' has no mass to lump");
+  cx /= m;
+  cy /= m;
+  for (std::size_t e = 0; e < M.ne; ++e) {
+    if (M.body[e] != b) continue;
+    const int32_t* t = &M.tri[3 * e];
+    const double gx = (M.x0[t[0]] + M.x0[t[1]] + M.x0[t[2]]) / 3,
+                 gy = (M.y0[t[0]] + M.y0[t[1]] + M.y0[t[2]]) / 3;
+    double s = 0;
+    for (int k = 0; k < 3; ++k)
+      s += (M.x0[t[k]] - gx) * (M.x0[t[k]] - gx) + (M.y0[t[k]] - gy) * (M.y0[t[k]] - gy);
+    I += M.erho[e] * M.ref[e].area * ((gx - cx) * (gx - cx) + (gy - cy) * (gy - cy) + s / 12);
+  }
+  double S1 = 0, S2 = 0;
+  for (int32_t i : nodes) {
+    const double r2 = (M.x0[i] - cx) * (M.x0[i] - cx) + (M.y0[i] - cy) * (M.y0[i] - cy);
+    S1 += M.mass[i] * r2;
+    S2 += M.mass[i] * r2 * r2;
+  }
+  // a m + b S1 = m, a S1 + b S2 = I
+  const double det = m * S2 - S1 * S1;
+  double a = 1, bb = 0;
+  if (std::fabs(det) > 1e-12 * m * S2) {
+    a = (m * S2 - S1 * I) / det;
+    bb = (m * I - S1 * m) / det;
+  } else if (std::fabs(S1 - I) > 1e-9 * I) {
+    throw std::invalid_argument("body '" + name +
+                                "': mass_lumping = \"inertia\" needs nodes at two distances "
+                                "from the centroid at least; use \"standard\"");
+  }
+  for (int32_t i : nodes) {
+    const double r2 = (M.x0[i] - cx) * (M.x0[i] - cx) + (M.y0[i] - cy) * (M.y0[i] - cy);
+    const double sc = a + bb * r2;
+    if (!(sc > 0.05))
+      throw std::invalid_argument(
+          "body '" + name + "': mass_lumping = \"inertia\" would give node " + std::to_string(i) +
+          " " + fmt("%.3g", sc) +
+          " times its standard mass (allowed: > 0.05); this mesh cannot keep its polar moment "
+          "with positive nodal masses, use \"standard\"");
+    M.mass[i] *= sc;
+    M.lump_scale[i] = sc;
+  }
+}
 } // namespace
 
 Role body_role(const mesh::Body& b, bool gouge_kind) {
@@ -150,6 +222,25 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
     role[e] = body_roles[b];
     if (role[e] == Role::lower_block) lower_mass += rho * ref[e].area;
   }
+  lump_scale.assign(nn, 1.0);
+  body_inertia_lumped.assign(mesh.bodies.size(), 0);
+  for (std::size_t b = 0; b < mesh.bodies.size(); ++b) {
+    const mesh::Body& mb = mesh.bodies[b];
+    std::string lumping = "standard";
+    if (gouge_kind) {
+      if (mb.kind == mesh::BodyKind::gouge) lumping = scene.grains.mass_lumping;
+    } else {
+      for (const auto& bs : scene.bodies)
+        if (bs.name == mb.name) lumping = bs.mass_lumping;
+    }
+    if (lumping == "inertia") {
+      inertia_lumping(*this, mesh, int32_t(b));
+      body_inertia_lumped[b] = 1;
+    } else if (!lumping.empty() && lumping != "standard") {
+      throw std::invalid_argument("body '" + mb.name + "': mass_lumping = '" + lumping +
+                                  "' is not standard or inertia");
+    }
+  }
   // boundary edges -> contact-capable elements
   {
     std::map<std::pair<int32_t, int32_t>, int> cnt;
@@ -174,6 +265,9 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
         hbnd[e] = hb;
       }
     }
+    bnode.assign(nn, 0);
+    for (const auto& [edge, c] : cnt)
+      if (c == 1) bnode[edge.first] = bnode[edge.second] = 1;
   }
   // node -> element adjacency (fixed order: ascending 3e+local)
   nadj_start.assign(nn + 1, 0);
@@ -203,7 +297,19 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
     if (slave_of[i] >= 0) {
       mass[slave_of[i]] += mass[i];
       mass[i] = 0;
+      if (bnode[i]) bnode[slave_of[i]] = 1;
     }
+  // body masses (a fixed body, held by kinematic constraints, acts as an
+  // infinite mass in a contact's reduced mass)
+  body_mass.assign(mesh.bodies.size(), 0);
+  {
+    std::vector<int32_t> nbody(nn, -1);
+    for (std::size_t e = 0; e < ne; ++e)
+      for (int k = 0; k < 3; ++k)
+        nbody[tri[3 * e + k]] = body[e];
+    for (std::size_t i = 0; i < nn; ++i)
+      if (nbody[i] >= 0) body_mass[nbody[i]] += mass[i];
+  }
   auto set_of = [&](const std::string& n) {
     std::vector<int32_t> out;
     auto it = mesh.node_sets.find(n);
@@ -255,9 +361,12 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
     for (const auto& b : scene.bodies) {
       const auto nodes = set_of(b.name + ".all");
       if (nodes.empty()) throw std::runtime_error("mesh lacks node set '" + b.name + ".all'");
-      if (b.fixed)
+      if (b.fixed) {
         for (int32_t i : nodes)
           fix[i] |= 3;
+        for (std::size_t q = 0; q < mesh.bodies.size(); ++q)
+          if (mesh.bodies[q].name == b.name) body_mass[q] = HUGE_VAL;
+      }
       if (b.shape == "disk") rmin = rmin > 0 ? std::min(rmin, b.radius) : b.radius;
     }
     for (const auto& l : scene.loads) {
@@ -324,25 +433,42 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
   const double alpha = contact.penalty_factor, xin = contact.normal_damping;
   dt_stable = 1e300;
   dt_element = 1e300;
-  for (std::size_t e = 0; e < ne; ++e) {
-    const int32_t* t = &tri[3 * e];
-    const double X[3] = {x0[t[0]], x0[t[1]], x0[t[2]]}, Y[3] = {y0[t[0]], y0[t[1]], y0[t[2]]};
-    const double nu = elam[e] / (2 * (elam[e] + emu[e]));
-    const double we = cst_omega_max(X, Y, erho[e], eE[e], nu);
-    double w2 = we * we, xi = exi[e];
-    if (is_c[e]) {
-      const double hc = p.contact_dt_min_altitude ? eh[e] : hbnd[e];
-      const double wc = 2.0 / hc * std::sqrt(alpha * eE[e] / erho[e]);
-      w2 += wc * wc * std::max(1.0, contact.tangential_ratio);
-      xi = std::max(xi, xin);
+  bool any_inertia = false;
+  for (uint8_t q : body_inertia_lumped)
+    any_inertia |= q != 0;
+  // pass 0: the lumping in use; pass 1 (only when some body keeps its polar
+  // moment): the standard lumping, for the report of what that choice costs
+  for (int pass = 0; pass < (any_inertia ? 2 : 1); ++pass) {
+    double dts = 1e300;
+    for (std::size_t e = 0; e < ne; ++e) {
+      const int32_t* t = &tri[3 * e];
+      const double X[3] = {x0[t[0]], x0[t[1]], x0[t[2]]}, Y[3] = {y0[t[0]], y0[t[1]], y0[t[2]]};
+      const double nu = elam[e] / (2 * (elam[e] + emu[e]));
+      const double sc[3] = {lump_scale[t[0]], lump_scale[t[1]], lump_scale[t[2]]};
+      const bool scaled = pass == 0 && (sc[0] != 1 || sc[1] != 1 || sc[2] != 1);
+      const double we = cst_omega_max(X, Y, erho[e], eE[e], nu, scaled ? sc : nullptr);
+      double w2 = we * we, xi = exi[e];
+      if (is_c[e]) {
+        const double hc = p.contact_dt_min_altitude ? eh[e] : hbnd[e];
+        double wc2 = 4.0 / (hc * hc) * alpha * eE[e] / erho[e];
+        if (scaled) wc2 /= std::min(sc[0], std::min(sc[1], sc[2])); // the lightest node
+        w2 += wc2 * std::max(1.0, contact.tangential_ratio);
+        xi = std::max(xi, xin);
+      }
+      const double d = 2.0 / std::sqrt(w2) * (std::sqrt(1 + xi * xi) - xi);
+      if (pass == 1) {
+        dts = std::min(dts, d);
+        continue;
+      }
+      dt_element = std::min(dt_element, 2.0 / we);
+      if (d < dt_stable) {
+        dt_stable = d;
+        dt_critical_element = int32_t(e);
+      }
     }
-    dt_element = std::min(dt_element, 2.0 / we);
-    const double d = 2.0 / std::sqrt(w2) * (std::sqrt(1 + xi * xi) - xi);
-    if (d < dt_stable) {
-      dt_stable = d;
-      dt_critical_element = int32_t(e);
-    }
+    if (pass == 1) dt_stable_standard = dts;
   }
+  if (!any_inertia) dt_stable_standard = dt_stable;
   if (!(p.dt_override > 0) && !(scene.run.dt_safety > 0 && scene.run.dt_safety <= 1))
     throw std::runtime_error("run.dt_safety must lie in (0, 1], got " +
                              fmt("%g", scene.run.dt_safety));

@@ -350,6 +350,14 @@ void RunOutput::frame(const FrameOut& fr) {
               fr.nc);
   f.write_f64(layout::in_frame(k, F::contact_normal), F::contact_normal, fr.normal, fr.nc, 2);
   f.write_u8(layout::in_frame(k, F::contact_sliding), F::contact_sliding, fr.sliding, fr.nc);
+  f.write_i32(layout::in_frame(k, F::grain_bodies), F::grain_bodies, fr.g_bodies, fr.gc, 2);
+  f.write_f64(layout::in_frame(k, F::grain_point), F::grain_point, fr.g_point, fr.gc, 2);
+  f.write_f64(layout::in_frame(k, F::grain_normal), F::grain_normal, fr.g_normal, fr.gc, 2);
+  f.write_f64(layout::in_frame(k, F::grain_normal_force), F::grain_normal_force, fr.g_fn, fr.gc);
+  f.write_f64(layout::in_frame(k, F::grain_tangential_force), F::grain_tangential_force, fr.g_ft,
+              fr.gc);
+  f.write_u8(layout::in_frame(k, F::grain_sliding), F::grain_sliding, fr.g_sliding, fr.gc);
+  f.write_i32(layout::in_frame(k, F::grain_pairs), F::grain_pairs, fr.g_pairs, fr.gc);
 }
 
 void RunOutput::flush() {

@@ -261,7 +261,55 @@ RunSummary Solver::run(const RunOptions& o) {
       nrm.push_back(C.ny[k]);
       sl.push_back(C.slide[k]);
     }
+    // grain contacts as the law sees them (law "pair": each touching pair)
+    std::vector<int32_t> gb, gp;
+    std::vector<double> gpt, gn, gfn, gft;
+    std::vector<uint8_t> gsl;
+    const GrainContacts& G = st_.grains;
+    if (!G.start.empty()) {
+      for (std::size_t c = 0; c < G.size(); ++c) {
+        gb.push_back(G.body_a[c]);
+        gb.push_back(G.body_b[c]);
+        gp.push_back(G.start[c + 1] - G.start[c]);
+        gpt.push_back(G.px[c]);
+        gpt.push_back(G.py[c]);
+        gn.push_back(G.nx[c]);
+        gn.push_back(G.ny[c]);
+        gfn.push_back(G.fn[c]);
+        gft.push_back(G.ft[c]);
+        gsl.push_back(G.slide[c]);
+      }
+    } else {
+      for (std::size_t k = 0; k < C.size(); ++k) {
+        if (!C.touch[k]) continue;
+        gb.push_back(M.body[C.a[k]]);
+        gb.push_back(M.body[C.b[k]]);
+        gp.push_back(1);
+        double cx[3], cy[3], tx[3], ty[3];
+        pair_coords(M, st_, k, cx, cy, tx, ty);
+        double px = 0, py = 0;
+        for (int q = 0; q < 3; ++q) {
+          px += C.w[6 * k + q] * cx[q];
+          py += C.w[6 * k + q] * cy[q];
+        }
+        gpt.push_back(px);
+        gpt.push_back(py);
+        gn.push_back(C.nx[k]);
+        gn.push_back(C.ny[k]);
+        gfn.push_back(C.fn[k]);
+        gft.push_back(C.ft[k]);
+        gsl.push_back(C.slide[k]);
+      }
+    }
     FrameOut fo;
+    fo.gc = gfn.size();
+    fo.g_bodies = gb.data();
+    fo.g_pairs = gp.data();
+    fo.g_point = gpt.data();
+    fo.g_normal = gn.data();
+    fo.g_fn = gfn.data();
+    fo.g_ft = gft.data();
+    fo.g_sliding = gsl.data();
     fo.time = t;
     fo.nn = nn;
     fo.ne = ne;

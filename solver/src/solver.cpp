@@ -140,6 +140,7 @@ void Solver::restart_book() {
     }
     B.contact0 += law_->potential(k, cx, cy, tx, ty) + h;
   }
+  B.contact0 += law_->state_energy(S);
   B.initial += B.contact0;
 }
 
@@ -329,11 +330,11 @@ void Solver::forces() {
   const int32_t* tri = M.tri.data();
   const double *x = S.x.data(), *y = S.y.data(), *vx = S.vx.data(), *vy = S.vy.data();
   const double dt = M.dt;
-  double t2 = 0, t3 = 0;
+  double t2 = 0, t3 = 0, released = 0;
 #pragma omp parallel if (ne > std::size_t(M.prm.parallel_min))
   {
     // ---- contact forces: one pair at a time, fixed blocks (the law's loop) ---
-    law_->pair_forces(M, S, dt, part_df.data());
+    law_->pair_forces(M, S, dt, part_df.data(), &released);
 #pragma omp master
     t2 = now();
     // ---- element forces + contact gather --------------------------------------
@@ -388,6 +389,7 @@ void Solver::forces() {
   timing_.elements += t3 - t2;
   for (std::size_t b = 0; b < nbp; ++b)
     S.book.friction += part_df[b];
+  S.book.friction += released;
   for (std::size_t b = 0; b < nbe; ++b) {
     S.book.damping += part_v[b];
     if (part_bad_[b] >= 0) {

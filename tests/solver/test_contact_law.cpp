@@ -123,7 +123,8 @@ TEST_CASE("a contact law registered from a test runs through the solver's generi
   register_contact_law("linear_incircle", &make_contact_kernel<LinearLaw>,
                        "test law: linear spring between triangle incircles");
   const auto names = contact_law_names();
-  CHECK(std::find(names.begin(), names.end(), "munjiza") != names.end());
+  CHECK(std::find(names.begin(), names.end(), "grain") != names.end());
+  CHECK(std::find(names.begin(), names.end(), "pair") != names.end());
   REQUIRE(std::find(names.begin(), names.end(), "linear_incircle") != names.end());
 
   // The incircles (radius h/3) touch the facing edges at their midpoints, so
@@ -135,7 +136,7 @@ TEST_CASE("a contact law registered from a test runs through the solver's generi
   Solver sv(T.M, T.S);
   Solver ref(T.M, [&] {
     scene::Scene s = T.S;
-    s.contact.law = "munjiza";
+    s.contact.law = "grain";
     return s;
   }());
   const double E0 = sv.energies().kinetic;
@@ -179,7 +180,7 @@ TEST_CASE("a contact law registered from a test runs through the solver's generi
   }
   CHECK(va < 0);
   CHECK(vb > 0);
-  // And it is not the shipped law: the same scene under "munjiza" differs.
+  // And it is not the shipped law: the same scene under "grain" differs.
   CHECK(ref.state().vx[0] != sv.state().vx[0]);
 }
 
@@ -193,6 +194,6 @@ TEST_CASE("contact.law names an unknown law: refused, listing the known ones",
   } catch (const std::invalid_argument& e) {
     const std::string m = e.what();
     CHECK_THAT(m, Catch::Contains("hertz_mindlin"));
-    CHECK_THAT(m, Catch::Contains("munjiza"));
+    CHECK_THAT(m, Catch::Contains("grain"));
   }
 }

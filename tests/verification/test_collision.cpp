@@ -2,7 +2,7 @@
 // (data/verification/collision.toml, collision_damped.toml).
 // Undamped: momentum exact, total energy (kinetic + strain + contact)
 // conserved; translational restitution is a measured figure. Damped: the
-// restitution follows the damped linear oscillator, e = exp(-pi xi/sqrt(1-xi^2)).
+// restitution of the no-pull linear spring-dashpot (Schwager and Poeschel 2007).
 #include "verif.hpp"
 
 #include <catch2/catch.hpp>
@@ -117,6 +117,12 @@ void undamped(double rotation, const char* label) {
   }
 }
 
+std::string tag_of(double xi) {
+  char tag[64];
+  std::snprintf(tag, sizeof tag, "collision_damped xi %g", xi);
+  return tag;
+}
+
 } // namespace
 
 TEST_CASE("undamped collision, vertex on vertex: momentum to round-off, total energy within 0.5 %",
@@ -134,13 +140,17 @@ TEST_CASE(
   undamped(M_PI / 24, "edge-edge");
 }
 
-// [!mayfail]: solver bug reported in docs/verification.md. contact.normal_damping
-// is documented as a fraction of critical, but the solver sizes c_n per
-// element pair from the two element masses and the penalty p, not from the
-// bodies' reduced mass and the contact's actual stiffness; the measured
-// effective damping ratio is 0.3-0.4 of xi.
-TEST_CASE("damped soft collision: restitution follows exp(-pi xi / sqrt(1 - xi^2))",
-          "[verification][collision][!mayfail]") {
+// contact.normal_damping is a fraction of critical of each grain contact,
+// c_n = 2 xi sqrt(k_n m*), with k_n the contact's normal stiffness and m* the
+// two disks' reduced mass. The dashpot never pulls, so the contact ends when
+// the total force vanishes, before the overlap does; for the linear
+// spring-dashpot the restitution is then (Schwager and Poeschel, Granular
+// Matter 9 (2007) 465, eq. 13, beta = xi w0 < w0 / sqrt 2, w = sqrt(w0^2 - beta^2))
+//   e = exp(-(beta / w) (pi - atan(2 beta w / (w^2 - beta^2)))),
+// not exp(-pi xi / sqrt(1 - xi^2)), which assumes the dashpot may pull; the
+// two agree to 0.5 % at xi = 0.05 and differ by 43 % at xi = 0.4.
+TEST_CASE("damped soft collision: restitution of the no-pull linear spring-dashpot",
+          "[verification][collision]") {
   const double tol = 0.05;
   const double alpha = verif::load_scene("collision_damped").contact.penalty_factor;
   {
@@ -153,9 +163,11 @@ TEST_CASE("damped soft collision: restitution follows exp(-pi xi / sqrt(1 - xi^2
     const Collision c = collide("collision_damped", alpha, xi, M_PI / 24);
     const double le = -std::log(c.e_trans);
     const double xi_eff = le / std::sqrt(M_PI * M_PI + le * le);
-    const double e_ref = std::exp(-M_PI * xi / std::sqrt(1 - xi * xi));
-    char tag[64];
-    std::snprintf(tag, sizeof tag, "collision_damped xi %g", xi);
+    const double w = std::sqrt(1 - xi * xi); // in units of w0
+    const double e_ref = std::exp(-(xi / w) * (M_PI - std::atan(2 * xi * w / (w * w - xi * xi))));
+    verif::figure(tag_of(xi), "exp(-pi xi / sqrt(1 - xi^2)), the pulling dashpot's e",
+                  std::exp(-M_PI * xi / w));
+    const std::string tag = tag_of(xi);
     const bool ok = verif::report(tag, "restitution e", c.e_trans, e_ref,
                                   std::fabs(c.e_trans - e_ref) / e_ref, tol);
     verif::figure(tag, "effective damping ratio from e", xi_eff, xi);

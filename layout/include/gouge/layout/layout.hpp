@@ -211,7 +211,7 @@ inline constexpr Dataset sigma2{
     "sigma2", "Pa", "smaller (most compressive) in-plane principal Cauchy stress of each triangle",
     "(elements,)"};
 inline constexpr Dataset contact_pair{
-    "contacts/pair", "index", "the two triangles of each touching contact pair", "(contacts, 2)"};
+    "contacts/pair", "index", "the two triangles of each touching triangle pair", "(contacts, 2)"};
 inline constexpr Dataset contact_normal_force{"contacts/normal_force", "N/m",
                                               "normal force of each contact, per unit thickness",
                                               "(contacts,)"};
@@ -226,6 +226,34 @@ inline constexpr Dataset contact_sliding{"contacts/sliding", "1",
                                          "1 if the contact slides (Coulomb limit reached), else 0",
                                          "(contacts,)"};
 
+// Grain-level contacts: one record per contact as the contact law sees it
+// (law "grain": a connected set of touching triangle pairs of two bodies;
+// law "pair": each touching pair).
+inline constexpr Dataset grain_bodies{"grain_contacts/bodies", "index",
+                                      "the two bodies of each contact (a side, b side)",
+                                      "(grain_contacts, 2)"};
+inline constexpr Dataset grain_point{"grain_contacts/point", "m",
+                                     "contact point (x, y): the force-weighted mean of its pairs'",
+                                     "(grain_contacts, 2)"};
+inline constexpr Dataset grain_normal{
+    "grain_contacts/normal", "1",
+    "unit normal (nx, ny), from the b body towards the a body (the resultant of the pairs' "
+    "potential forces)",
+    "(grain_contacts, 2)"};
+inline constexpr Dataset grain_normal_force{
+    "grain_contacts/normal_force", "N/m",
+    "normal force (potential + damping) of each contact, per unit thickness", "(grain_contacts,)"};
+inline constexpr Dataset grain_tangential_force{
+    "grain_contacts/tangential_force", "N/m",
+    "tangential (friction) force along (-ny, nx) on the a body, per unit thickness",
+    "(grain_contacts,)"};
+inline constexpr Dataset grain_sliding{"grain_contacts/sliding", "1",
+                                       "1 if the contact is at the Coulomb limit, else 0",
+                                       "(grain_contacts,)"};
+inline constexpr Dataset grain_pairs{"grain_contacts/pairs", "1",
+                                     "number of touching triangle pairs in each contact",
+                                     "(grain_contacts,)"};
+
 inline constexpr const Dataset* mesh_all[] = {
     &tri, &body, &particle, &reference_position, &body_name, &body_role, &frame_time};
 inline constexpr const Dataset* frame_all[] = {&position,
@@ -237,7 +265,14 @@ inline constexpr const Dataset* frame_all[] = {&position,
                                                &contact_normal_force,
                                                &contact_tangential_force,
                                                &contact_normal,
-                                               &contact_sliding};
+                                               &contact_sliding,
+                                               &grain_bodies,
+                                               &grain_point,
+                                               &grain_normal,
+                                               &grain_normal_force,
+                                               &grain_tangential_force,
+                                               &grain_sliding,
+                                               &grain_pairs};
 } // namespace frames
 
 /// Path of a per-frame dataset in frame k.

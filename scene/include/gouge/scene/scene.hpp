@@ -63,11 +63,12 @@ struct Grains {
   double number_ratio{};       ///< small per large [-]
   int triangles{};             ///< per disk
   std::string pattern{};       ///< fan | ring
+  std::string mass_lumping{};  ///< standard | inertia
   int64_t seed{};
 };
 
 struct Contact {
-  std::string law = "munjiza"; ///< contact law name (solver registry)
+  std::string law = "grain";   ///< contact law name (solver registry)
   double penalty_factor{};     ///< alpha, p = alpha E [-]
   double friction_grain{};     ///< grain-grain Coulomb mu [-]
   double friction_block{};     ///< grain-formation mu [-]
@@ -129,6 +130,7 @@ struct BodySpec {
   double radius{};                  ///< disk [m]
   int triangles{};                  ///< disk
   std::string pattern{};            ///< disk: fan | ring
+  std::string mass_lumping{};       ///< standard | inertia
   double rotation{};                ///< disk pattern rotation [rad]
   std::array<double, 2> origin{};   ///< rectangle lower-left [m]
   std::array<double, 2> size{};     ///< rectangle width, height [m]

@@ -162,11 +162,17 @@ public:
                            const double tx[3], const double ty[3]) const = 0;
   /// Pair forces of every pair into s.contacts (force, fn, ft, ...) with the
   /// history updated; part_fric[blk] receives the friction energy released
-  /// by pairs that parted in block blk. Orphaned `omp for`: call it from
-  /// inside a parallel region (or serially).
-  virtual void pair_forces(const Model& m, State& s, double dt, double* part_fric) = 0;
+  /// by pairs that parted in block blk, *released (written by one thread)
+  /// the energy released by state beyond the pairs (grain contacts that
+  /// ended). Orphaned `omp for`: call it from inside a parallel region (or
+  /// serially).
+  virtual void pair_forces(const Model& m, State& s, double dt, double* part_fric,
+                           double* released) = 0;
   /// Contact stored energy (normal law + history) of the touching pairs [J/m].
   virtual double energy(const Model& m, const State& s) const = 0;
+  /// Energy held in contact state beyond the pairs' history (grain-level
+  /// springs) [J/m]; part of energy().
+  virtual double state_energy(const State&) const { return 0; }
 };
 
 template <class Law> class ContactKernelT final : public ContactKernel {
@@ -198,7 +204,10 @@ public:
                    const double ty[3]) const override {
     return Law::Normal::energy(cx, cy, tx, ty, prm_[k].n);
   }
-  void pair_forces(const Model& m, State& s, double dt, double* part_fric) override {
+  void pair_forces(const Model& m, State& s, double dt, double* part_fric,
+                   double* released) override {
+#pragma omp single nowait
+    *released = 0;
     ContactList& C = s.contacts;
     constexpr int H = Law::history;
     const std::size_t np = C.size(), nbp = reduce_blocks(np);

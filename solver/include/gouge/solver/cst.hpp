@@ -129,7 +129,10 @@ inline void principal(const double s[3], double& s1, double& s2) {
 /// Highest angular frequency [rad/s] of a lumped-mass linear-elastic CST
 /// (closed-form eigenvalues of the 3 deformation modes of M^-1 K; the 3 rigid
 /// modes have zero frequency). rho [kg/m^3], E [Pa], nu [-] plane strain.
-double cst_omega_max(const double X[3], const double Y[3], double rho, double E, double nu);
+/// scale (3 values, optional): node masses s_i rho A / 3 instead of rho A / 3
+/// (a lumping other than the standard one).
+double cst_omega_max(const double X[3], const double Y[3], double rho, double E, double nu,
+                     const double* scale = nullptr);
 
 /// Smallest altitude of a triangle [m].
 double tri_min_altitude(const double X[3], const double Y[3]);

@@ -106,6 +106,10 @@ struct Model {
   std::vector<int32_t> body, particle;   ///< per element (mesh::Mesh)
   std::vector<std::string> body_names;   ///< per body, for messages
   std::vector<Role> body_roles;          ///< per body
+  /// Per body: mass [kg/m] (infinite for a fixed body: what a contact's
+  /// reduced mass sees) and whether its masses keep the polar moment.
+  std::vector<double> body_mass;
+  std::vector<uint8_t> body_inertia_lumped;
   std::vector<int32_t> nadj_start, nadj; ///< node -> 3e + local, ascending
   std::vector<int32_t> slave_of;         ///< periodic: a slave's master, else -1
   double period = 0;                     ///< periodic cell length [m], 0 = none
@@ -124,6 +128,11 @@ struct Model {
 
   // ---- nodes -------------------------------------------------------------
   std::vector<double> mass;         ///< lumped [kg/m] (0 on periodic slaves)
+  /// Per node: mass over the standard rho A / 3 lumping (1 unless the body's
+  /// mass_lumping is "inertia").
+  std::vector<double> lump_scale;
+  /// Per node: on a body's boundary (an edge of one triangle), by master id.
+  std::vector<uint8_t> bnode;
   std::vector<uint8_t> fix;         ///< bit 1: vx prescribed, 2: vy, 4: vy is the load body
   std::vector<int32_t> constrained; ///< nodes with any fix bit, ascending
   double skin = 0;                  ///< Verlet skin [m]
@@ -149,6 +158,9 @@ struct Model {
   double dt_stable = 0;  ///< [s] estimate before the safety factor
   double dt_element = 0; ///< [s] elements alone (no contact, no damping)
   int32_t dt_critical_element = -1;
+  /// [s] dt_stable with every body lumped the standard way (= dt_stable
+  /// unless some body keeps its polar moment), for gouge check's report.
+  double dt_stable_standard = 0;
 
   /// Resolves `s` on `m`. Throws std::runtime_error (std::invalid_argument
   /// for a scene that cannot run) naming what is wrong.

@@ -117,6 +117,11 @@ struct FrameOut {
   const int32_t* pair = nullptr;
   const double *fn = nullptr, *ft = nullptr, *normal = nullptr;
   const uint8_t* sliding = nullptr;
+  // grain contacts (gc of them)
+  std::size_t gc = 0;
+  const int32_t *g_bodies = nullptr, *g_pairs = nullptr;
+  const double *g_point = nullptr, *g_normal = nullptr, *g_fn = nullptr, *g_ft = nullptr;
+  const uint8_t* g_sliding = nullptr;
 };
 
 /// DIR/sensors.h5 and DIR/frames.h5 of one run. The constructor removes the

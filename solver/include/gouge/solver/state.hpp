@@ -41,6 +41,32 @@ struct ContactList {
   std::size_t size() const { return a.size(); }
 };
 
+/// Grain-level contacts (law "grain", grain_contact.hpp): the touching
+/// triangle pairs of two bodies, clustered into connected contacts, each
+/// with one normal, one damping dashpot and one Coulomb spring. Rebuilt every
+/// step, in canonical order (by each contact's lowest pair index). The
+/// tangential history travels with the pairs: ContactList::hist of a
+/// touching pair holds 1 + the index of its contact at the last step.
+struct GrainContacts {
+  // ---- state (read by the next step) ------------------------------------------
+  std::vector<int32_t> body_a, body_b; ///< bodies of the pairs' a and b sides
+  std::vector<double> shift;           ///< periodic x offset of b's side [m]
+  std::vector<double> ft;              ///< tangential spring force along (-ny, nx) [N/m]
+  std::vector<double> kt;              ///< tangential stiffness [Pa]; stored energy ft^2/(2 kt)
+  std::vector<double> px, py;          ///< contact point [m]
+  // ---- results of the last evaluation (outputs) -----------------------------
+  std::vector<int32_t> start;  ///< contact c's pairs are pairs[start[c] .. start[c+1])
+  std::vector<int32_t> pairs;  ///< pair indices, ascending within a contact
+  std::vector<double> fn;      ///< normal force (potential + damping) >= 0 [N/m]
+  std::vector<double> fd;      ///< normal damping force along n [N/m]
+  std::vector<double> nx, ny;  ///< unit normal from b's body towards a's
+  std::vector<double> kn;      ///< normal tangent stiffness, sum over its pairs [Pa]
+  std::vector<double> vn, vt;  ///< relative velocity, pair velocities weighted by force share [m/s]
+  std::vector<uint8_t> slide;  ///< at the Coulomb cap
+  std::vector<uint8_t> capped; ///< dashpot held at its explicit stability limit
+  std::size_t size() const { return ft.size(); }
+};
+
 /// Cumulative terms of the energy book [J/m] (Energies gives the stored ones).
 struct EnergyAccumulators {
   double boundary = 0;     ///< work of constraints and external forces from t = 0
@@ -76,6 +102,7 @@ struct State {
   double shear_t0 = -1;     ///< time the shear stage began [s]
   // ---- contacts ---------------------------------------------------------------
   ContactList contacts;
+  GrainContacts grains; ///< empty unless the contact law is "grain"
   long rebuilds = 0;
   double skin_acc = 1e300; ///< displacement bound since the last rebuild [m]
   // ---- energy and schedule -----------------------------------------------------

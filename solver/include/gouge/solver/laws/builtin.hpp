@@ -8,7 +8,8 @@
 
 namespace gouge::solver::laws {
 
-/// "munjiza": Munjiza potential + critical-fraction normal damping + Coulomb spring.
+/// "pair": Munjiza potential + normal damping + Coulomb spring on every
+/// triangle pair. (The default, "grain", clusters the pairs: grain_contact.hpp.)
 using Munjiza = ContactLaw<MunjizaPotential, CriticalFractionDamping, CoulombSpring>;
 
 } // namespace gouge::solver::laws

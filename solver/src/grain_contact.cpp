@@ -1,0 +1,448 @@
+// Contact law "grain" (grain_contact.hpp): the pair pass, the clustering of
+// touching pairs into grain contacts, their damping and Coulomb springs, and
+// the spreading of the contact forces back to the pairs.
+#include "gouge/solver/grain_contact.hpp"
+
+#include "gouge/solver/laws/normal_munjiza.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+namespace gouge::solver {
+namespace {
+
+using Normal = laws::MunjizaPotential;
+
+inline int32_t master(const Model& m, int32_t n) {
+  return m.slave_of[n] >= 0 ? m.slave_of[n] : n;
+}
+
+// Elements e1 and e2 of one body are neighbours on its surface: the same
+// element, or sharing a boundary node (a fan's centre node does not count).
+bool surface_neighbours(const Model& m, int32_t e1, int32_t e2) {
+  if (e1 == e2) return true;
+  const int32_t* t1 = &m.tri[3 * e1];
+  const int32_t* t2 = &m.tri[3 * e2];
+  for (int i = 0; i < 3; ++i) {
+    const int32_t a = master(m, t1[i]);
+    if (!m.bnode[a]) continue;
+    for (int j = 0; j < 3; ++j)
+      if (master(m, t2[j]) == a) return true;
+  }
+  return false;
+}
+
+class GrainKernel final : public ContactKernel {
+public:
+  std::unique_ptr<ContactKernel> clone() const override {
+    return std::make_unique<GrainKernel>(*this);
+  }
+  int history_size() const override { return 1; }
+  void set_params(const Model& m, const ContactList& c) override {
+    const std::size_t n = c.size();
+    prm_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      laws::PairProps q;
+      q.E_a = m.eE[c.a[k]];
+      q.E_b = m.eE[c.b[k]];
+      q.m_a = m.erho[c.a[k]] * m.ref[c.a[k]].area;
+      q.m_b = m.erho[c.b[k]] * m.ref[c.b[k]].area;
+      q.formation = false;
+      q.settings = &m.contact;
+      prm_[k] = Normal::params(q);
+    }
+    F_.assign(2 * n, 0);
+    P_.assign(2 * n, 0);
+    V_.assign(2 * n, 0);
+    kp_.assign(n, 0);
+    mob_.assign(n, 0);
+  }
+  // The pairs hold no energy of their own: the springs are the contacts'.
+  double stored(std::size_t, const double*) const override { return 0; }
+  double potential(std::size_t k, const double cx[3], const double cy[3], const double tx[3],
+                   const double ty[3]) const override {
+    return Normal::energy(cx, cy, tx, ty, prm_[k]);
+  }
+  double state_energy(const State& s) const override {
+    const GrainContacts& G = s.grains;
+    double e = 0;
+    for (std::size_t c = 0; c < G.size(); ++c)
+      if (G.kt[c] > 0) e += 0.5 * G.ft[c] * G.ft[c] / G.kt[c];
+    return e;
+  }
+  double energy(const Model& m, const State& s) const override {
+    const ContactList& C = s.contacts;
+    double e = 0;
+    for (std::size_t k = 0; k < C.size(); ++k) {
+      if (!C.touch[k]) continue;
+      double cx[3], cy[3], tx[3], ty[3];
+      pair_coords(m, s, k, cx, cy, tx, ty);
+      e += Normal::energy(cx, cy, tx, ty, prm_[k]);
+    }
+    return e + state_energy(s);
+  }
+  void pair_forces(const Model& m, State& s, double dt, double* part_fric,
+                   double* released) override {
+    pair_pass(m, s, part_fric);
+#pragma omp single
+    contacts(m, s, dt, released);
+  }
+
+private:
+  void pair_pass(const Model& m, State& s, double* part_fric);
+  void contacts(const Model& m, State& s, double dt, double* released);
+
+  std::vector<Normal::Params> prm_; // per pair, derived at each rebuild
+  // per pair, this step: potential force on a, contact point, relative
+  // velocity there, tangent normal stiffness
+  std::vector<double> F_, P_, V_, kp_;
+  // per pair: mobility of its contact point, Sum_i w_i^2 / m_i over both
+  // triangles' nodes (0 for a node held by kinematic constraints) [m/kg]
+  std::vector<double> mob_;
+  // clustering scratch
+  std::vector<int32_t> touching_, parent_, root_pairs_;
+  GrainContacts old_;
+  std::vector<double> fsum_, ft_in_, e_in_, fnp_;
+  std::vector<int32_t> nsucc_, npred_, claimed_;
+  std::vector<uint8_t> active_;
+};
+
+void GrainKernel::pair_pass(const Model& m, State& s, double* part_fric) {
+  ContactList& C = s.contacts;
+  const std::size_t np = C.size(), nbp = reduce_blocks(np);
+  const int32_t* tri = m.tri.data();
+  const double *x = s.x.data(), *y = s.y.data(), *vx = s.vx.data(), *vy = s.vy.data();
+#pragma omp for schedule(static)
+  for (std::size_t blk = 0; blk < nbp; ++blk) {
+    const std::size_t k1 = std::min(np, (blk + 1) * kReduceBlock);
+    for (std::size_t k = blk * kReduceBlock; k < k1; ++k) {
+      const int32_t* ta = &tri[3 * C.a[k]];
+      const int32_t* tb = &tri[3 * C.b[k]];
+      const double sh = C.shift[k];
+      double cx[3], cy[3], tx[3], ty[3];
+      for (int q = 0; q < 3; ++q) {
+        cx[q] = x[ta[q]];
+        cy[q] = y[ta[q]];
+        tx[q] = x[tb[q]] + sh;
+        ty[q] = y[tb[q]];
+      }
+      const double ax0 = std::min(cx[0], std::min(cx[1], cx[2])),
+                   ax1 = std::max(cx[0], std::max(cx[1], cx[2]));
+      const double bx0 = std::min(tx[0], std::min(tx[1], tx[2])),
+                   bx1 = std::max(tx[0], std::max(tx[1], tx[2]));
+      const double ay0 = std::min(cy[0], std::min(cy[1], cy[2])),
+                   ay1 = std::max(cy[0], std::max(cy[1], cy[2]));
+      const double by0 = std::min(ty[0], std::min(ty[1], ty[2])),
+                   by1 = std::max(ty[0], std::max(ty[1], ty[2]));
+      double* f = &C.force[12 * k];
+      bool touch = !(ax0 > bx1 || bx0 > ax1 || ay0 > by1 || by0 > ay1);
+      double px = 0, py = 0, kn = 0;
+      if (touch) touch = Normal::force_k(cx, cy, tx, ty, prm_[k], f, px, py, kn);
+      double Fx = 0, Fy = 0;
+      if (touch) {
+        Fx = f[0] + f[2] + f[4];
+        Fy = f[1] + f[3] + f[5];
+        touch = std::hypot(Fx, Fy) > 0;
+      }
+      if (!touch) {
+        if (C.touch[k] || C.hist[k] != 0) {
+          for (int q = 0; q < 12; ++q)
+            f[q] = 0;
+          C.fn[k] = C.ft[k] = C.fd[k] = 0;
+          C.touch[k] = C.slide[k] = 0;
+          C.hist[k] = 0;
+        }
+        continue;
+      }
+      double lc[3], lt[3];
+      barycentric(cx, cy, px, py, lc);
+      barycentric(tx, ty, px, py, lt);
+      double rx = 0, ry = 0, mob = 0;
+      for (int q = 0; q < 3; ++q) {
+        rx += lc[q] * vx[ta[q]] - lt[q] * vx[tb[q]];
+        ry += lc[q] * vy[ta[q]] - lt[q] * vy[tb[q]];
+        const int32_t na = master(m, ta[q]), nb = master(m, tb[q]);
+        if ((m.fix[na] & 3) != 3) mob += lc[q] * lc[q] / m.mass[na];
+        if ((m.fix[nb] & 3) != 3) mob += lt[q] * lt[q] / m.mass[nb];
+        C.w[6 * k + q] = lc[q];
+        C.w[6 * k + 3 + q] = lt[q];
+      }
+      F_[2 * k] = Fx;
+      F_[2 * k + 1] = Fy;
+      P_[2 * k] = px;
+      P_[2 * k + 1] = py;
+      V_[2 * k] = rx;
+      V_[2 * k + 1] = ry;
+      kp_[k] = kn;
+      mob_[k] = mob;
+      C.touch[k] = 1;
+    }
+    part_fric[blk] = 0; // the springs are the contacts': see contacts()
+  }
+}
+
+// Serial: runs over the touching pairs only (a few per cent of the list).
+void GrainKernel::contacts(const Model& m, State& s, double dt, double* released) {
+  ContactList& C = s.contacts;
+  const ContactSettings& cs = m.contact;
+  std::swap(old_, s.grains);
+  GrainContacts& G = s.grains;
+  const std::size_t no = old_.size();
+  // ---- cluster the touching pairs ---------------------------------------------
+  touching_.clear();
+  for (std::size_t k = 0; k < C.size(); ++k)
+    if (C.touch[k]) touching_.push_back(int32_t(k));
+  std::vector<int32_t>& T = touching_;
+  auto key_less = [&](int32_t p, int32_t q) {
+    const int32_t bap = m.body[C.a[p]], baq = m.body[C.a[q]];
+    if (bap != baq) return bap < baq;
+    const int32_t bbp = m.body[C.b[p]], bbq = m.body[C.b[q]];
+    if (bbp != bbq) return bbp < bbq;
+    if (C.shift[p] != C.shift[q]) return C.shift[p] < C.shift[q];
+    return p < q;
+  };
+  auto same_group = [&](int32_t p, int32_t q) {
+    return m.body[C.a[p]] == m.body[C.a[q]] && m.body[C.b[p]] == m.body[C.b[q]] &&
+           C.shift[p] == C.shift[q];
+  };
+  std::sort(T.begin(), T.end(), key_less);
+  const std::size_t nt = T.size();
+  parent_.resize(nt);
+  for (std::size_t i = 0; i < nt; ++i)
+    parent_[i] = int32_t(i);
+  auto find = [&](int32_t i) {
+    while (parent_[i] != i) {
+      parent_[i] = parent_[parent_[i]];
+      i = parent_[i];
+    }
+    return i;
+  };
+  for (std::size_t g0 = 0; g0 < nt;) {
+    std::size_t g1 = g0 + 1;
+    while (g1 < nt && same_group(T[g0], T[g1]))
+      ++g1;
+    for (std::size_t i = g0; i < g1; ++i)
+      for (std::size_t j = i + 1; j < g1; ++j) {
+        const int32_t p = T[i], q = T[j];
+        if (surface_neighbours(m, C.a[p], C.a[q]) && surface_neighbours(m, C.b[p], C.b[q])) {
+          const int32_t ri = find(int32_t(i)), rj = find(int32_t(j));
+          if (ri != rj) parent_[std::max(ri, rj)] = std::min(ri, rj);
+        }
+      }
+    g0 = g1;
+  }
+  // canonical order: contacts by their lowest pair index, pairs ascending
+  // (root_pairs_ holds (lowest pair of the root's cluster, pair) per member)
+  std::vector<int32_t> low(nt, INT32_MAX);
+  for (std::size_t i = 0; i < nt; ++i) {
+    const int32_t r = find(int32_t(i));
+    low[r] = std::min(low[r], T[i]);
+  }
+  std::vector<std::pair<int32_t, int32_t>> mem(nt);
+  for (std::size_t i = 0; i < nt; ++i)
+    mem[i] = {low[find(int32_t(i))], T[i]};
+  std::sort(mem.begin(), mem.end());
+  G.start.clear();
+  G.pairs.clear();
+  for (std::size_t i = 0; i < nt; ++i) {
+    if (i == 0 || mem[i].first != mem[i - 1].first) G.start.push_back(int32_t(i));
+    G.pairs.push_back(mem[i].second);
+  }
+  G.start.push_back(int32_t(nt));
+  const std::size_t nc = G.start.size() - 1;
+  for (auto* v : {&G.shift, &G.ft, &G.kt, &G.px, &G.py, &G.fn, &G.fd, &G.nx, &G.ny, &G.kn, &G.vn,
+                  &G.vt})
+    v->assign(nc, 0);
+  G.body_a.assign(nc, 0);
+  G.body_b.assign(nc, 0);
+  G.slide.assign(nc, 0);
+  G.capped.assign(nc, 0);
+  fnp_.assign(nc, 0);
+  active_.assign(nc, 0);
+  // ---- normal, damping, point, velocity per contact ------------------------------
+  for (std::size_t c = 0; c < nc; ++c) {
+    const int32_t* pk = &G.pairs[G.start[c]];
+    const int32_t np = G.start[c + 1] - G.start[c];
+    double Fx = 0, Fy = 0, kn = 0;
+    for (int32_t q = 0; q < np; ++q) {
+      Fx += F_[2 * pk[q]];
+      Fy += F_[2 * pk[q] + 1];
+      kn += kp_[pk[q]];
+    }
+    const int32_t k0 = pk[0];
+    G.body_a[c] = m.body[C.a[k0]];
+    G.body_b[c] = m.body[C.b[k0]];
+    G.shift[c] = C.shift[k0];
+    G.kn[c] = kn;
+    const double F = std::hypot(Fx, Fy);
+    fnp_[c] = F;
+    if (!(F > 0)) continue; // pair forces that cancel: no normal, no damping, no friction
+    active_[c] = 1;
+    const double nx = Fx / F, ny = Fy / F;
+    double ssum = 0;
+    for (int32_t q = 0; q < np; ++q)
+      ssum += std::max(0.0, F_[2 * pk[q]] * nx + F_[2 * pk[q] + 1] * ny);
+    double vx = 0, vy = 0, px = 0, py = 0, mob = 0;
+    for (int32_t q = 0; q < np; ++q) {
+      const int32_t k = pk[q];
+      const double sk = std::max(0.0, F_[2 * k] * nx + F_[2 * k + 1] * ny) / ssum;
+      vx += sk * V_[2 * k];
+      vy += sk * V_[2 * k + 1];
+      px += sk * P_[2 * k];
+      py += sk * P_[2 * k + 1];
+      mob += sk * mob_[k]; // >= the spread force's true mobility (Jensen)
+    }
+    const double ma = m.body_mass[G.body_a[c]], mb = m.body_mass[G.body_b[c]];
+    const double mr = std::isinf(ma) ? (std::isinf(mb) ? 0.0 : mb)
+                                     : (std::isinf(mb) ? ma : ma * mb / (ma + mb));
+    double cn = 2 * cs.normal_damping * std::sqrt(kn * mr);
+    // The dashpot acts on the few nodes at the contact, explicitly (velocities
+    // of the last half step): it is stable for c dt mob < 2. Where a stiff
+    // contact between heavy bodies asks for more, it is held at c dt mob = 1
+    // and the contact is damped below xi (counted in GrainContacts::capped).
+    if (cn * dt * mob > 1) {
+      cn = 1 / (dt * mob);
+      G.capped[c] = 1;
+    }
+    const double vn = vx * nx + vy * ny;
+    double fd = -cn * vn;
+    if (F + fd < 0) fd = -F;
+    G.nx[c] = nx;
+    G.ny[c] = ny;
+    G.px[c] = px;
+    G.py[c] = py;
+    G.vn[c] = vn;
+    G.vt[c] = -vx * ny + vy * nx;
+    G.fd[c] = fd;
+    G.fn[c] = F + fd;
+  }
+  // ---- history: predecessors, successors, take-overs ------------------------------
+  fsum_.assign(no, 0);
+  nsucc_.assign(no, 0);
+  ft_in_.assign(nc, 0);
+  e_in_.assign(nc, 0);
+  npred_.assign(nc, 0);
+  // links (old i -> new c), each once: the pairs of c name their old contacts
+  std::vector<std::pair<int32_t, int32_t>> links;
+  for (std::size_t c = 0; c < nc; ++c) {
+    const std::size_t l0 = links.size();
+    for (int32_t q = G.start[c]; q < G.start[c + 1]; ++q) {
+      const double h = C.hist[G.pairs[q]];
+      if (!(h >= 1) || h > double(no)) continue;
+      const int32_t i = int32_t(h) - 1;
+      bool seen = false;
+      for (std::size_t l = l0; l < links.size(); ++l)
+        seen |= links[l].first == i;
+      if (!seen) links.push_back({i, int32_t(c)});
+    }
+  }
+  for (const auto& [i, c] : links) {
+    fsum_[i] += G.fn[c];
+    ++nsucc_[i];
+    ++npred_[c];
+  }
+  for (const auto& [i, c] : links) {
+    const double share = fsum_[i] > 0 ? G.fn[c] / fsum_[i] : 1.0 / nsucc_[i];
+    ft_in_[c] += share * old_.ft[i];
+    if (old_.kt[i] > 0) e_in_[c] += share * 0.5 * old_.ft[i] * old_.ft[i] / old_.kt[i];
+  }
+  claimed_.assign(no, 0);
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (npred_[c] || !active_[c]) continue;
+    // a contact that hopped to the next triangle pair in one step
+    double reach = 0;
+    for (int32_t q = G.start[c]; q < G.start[c + 1]; ++q)
+      reach = std::max(reach, m.eh[C.a[G.pairs[q]]] + m.eh[C.b[G.pairs[q]]]);
+    int32_t best = -1;
+    double bd = reach;
+    for (std::size_t i = 0; i < no; ++i) {
+      if (nsucc_[i] || claimed_[i] || old_.body_a[i] != G.body_a[c] ||
+          old_.body_b[i] != G.body_b[c] || old_.shift[i] != G.shift[c])
+        continue;
+      const double d = std::hypot(old_.px[i] - G.px[c], old_.py[i] - G.py[c]);
+      if (d < bd) {
+        bd = d;
+        best = int32_t(i);
+      }
+    }
+    if (best >= 0) {
+      claimed_[best] = 1;
+      ft_in_[c] = old_.ft[best];
+      if (old_.kt[best] > 0) e_in_[c] = 0.5 * old_.ft[best] * old_.ft[best] / old_.kt[best];
+    }
+  }
+  double rel = 0;
+  for (std::size_t i = 0; i < no; ++i)
+    if (!nsucc_[i] && !claimed_[i] && old_.kt[i] > 0)
+      rel += 0.5 * old_.ft[i] * old_.ft[i] / old_.kt[i];
+  // ---- Coulomb springs and the forces on the pairs ----------------------------------
+  for (std::size_t c = 0; c < nc; ++c) {
+    const int32_t* pk = &G.pairs[G.start[c]];
+    const int32_t np = G.start[c + 1] - G.start[c];
+    double ft = 0, kt = 0, ds = -e_in_[c];
+    bool sliding = false;
+    if (active_[c]) {
+      const bool formation = m.body_roles[G.body_a[c]] == Role::upper_block ||
+                             m.body_roles[G.body_a[c]] == Role::lower_block ||
+                             m.body_roles[G.body_b[c]] == Role::upper_block ||
+                             m.body_roles[G.body_b[c]] == Role::lower_block;
+      const double mu = formation ? cs.friction_block : cs.friction_grain;
+      kt = cs.tangential_ratio * G.kn[c];
+      if (kt > 0) {
+        const double trial = ft_in_[c] - kt * G.vt[c] * dt;
+        const double cap = mu * G.fn[c];
+        ft = trial;
+        if (std::fabs(trial) > cap) {
+          ft = trial > 0 ? cap : -cap;
+          sliding = true;
+        }
+        ds += 0.5 * ft * ft / kt;
+      }
+    } else {
+      rel += e_in_[c]; // an inactive contact holds no spring
+      ds = 0;
+    }
+    G.ft[c] = ft;
+    G.kt[c] = kt;
+    G.slide[c] = sliding;
+    const double nx = G.nx[c], ny = G.ny[c];
+    double ssum = 0;
+    for (int32_t q = 0; q < np; ++q)
+      ssum += std::max(0.0, F_[2 * pk[q]] * nx + F_[2 * pk[q] + 1] * ny);
+    for (int32_t q = 0; q < np; ++q) {
+      const int32_t k = pk[q];
+      const double fk = F_[2 * k] * nx + F_[2 * k + 1] * ny;
+      const double sk = active_[c] ? std::max(0.0, fk) / ssum : 0.0;
+      const double fdk = sk * G.fd[c], ftk = sk * ft;
+      C.nx[k] = nx;
+      C.ny[k] = ny;
+      C.fd[k] = fdk;
+      C.ft[k] = ftk;
+      C.fn[k] = fk + fdk;
+      C.vn[k] = V_[2 * k] * nx + V_[2 * k + 1] * ny;
+      C.vt[k] = -V_[2 * k] * ny + V_[2 * k + 1] * nx;
+      C.ds[k] = sk * ds;
+      C.slide[k] = sliding;
+      C.hist[k] = double(c + 1);
+      const double gx = fdk * nx - ftk * ny, gy = fdk * ny + ftk * nx;
+      double* f = &C.force[12 * k];
+      const double* w = &C.w[6 * k];
+      for (int v = 0; v < 3; ++v) {
+        f[2 * v] += w[v] * gx;
+        f[2 * v + 1] += w[v] * gy;
+        f[6 + 2 * v] -= w[3 + v] * gx;
+        f[6 + 2 * v + 1] -= w[3 + v] * gy;
+      }
+    }
+  }
+  *released = rel;
+}
+
+} // namespace
+
+std::unique_ptr<ContactKernel> make_grain_kernel() {
+  return std::make_unique<GrainKernel>();
+}
+
+} // namespace gouge::solver

@@ -251,6 +251,19 @@ void print_cost(const scene::Scene& s) {
               s.run.dt_safety, sv.model().dt_stable);
   std::printf("  dt of the elements alone  %.4g s (critical element %d)\n", sv.model().dt_element,
               int(sv.model().dt_critical_element));
+  {
+    std::size_t ni = 0;
+    for (uint8_t q : sv.model().body_inertia_lumped)
+      ni += q;
+    if (ni > 0)
+      std::printf("  mass lumping              inertia-preserving on %zu of %zu bodies: stable dt "
+                  "%.4g s against %.4g s with the standard lumping (x %.3f)\n",
+                  ni, sv.model().body_inertia_lumped.size(), sv.model().dt_stable,
+                  sv.model().dt_stable_standard,
+                  sv.model().dt_stable / sv.model().dt_stable_standard);
+    else
+      std::printf("  mass lumping              standard (rho A / 3 per vertex)\n");
+  }
   if (gouge)
     std::printf("  steps                     %.3g (consolidation up to %.3g + shear %.3g)\n", steps,
                 s.drive.consolidation_time / sv.dt(), s.run.duration / sv.dt());

@@ -560,6 +560,15 @@ Frame FramesFile::read(std::size_t i) const {
       throw InputError(L::in_frame(k, LF::contact_pair) + " row " + std::to_string(q / 2) +
                        " refers to element " + std::to_string(fr.contact_pair[q]) +
                        ", outside 0.." + std::to_string(mesh_.ne) + " - 1, in '" + path_ + "'");
+  read_ds(f, L::in_frame(k, LF::grain_particles), fr.grain_particles, r, c, 2);
+  read_ds(f, L::in_frame(k, LF::grain_normal_force), fr.grain_fn, r, c);
+  read_ds(f, L::in_frame(k, LF::grain_sliding), fr.grain_sliding, r, c);
+  if (fr.grain_particles.size() != 2 * fr.grain_fn.size() ||
+      fr.grain_sliding.size() != fr.grain_fn.size())
+    throw InputError(L::in_frame(k, LF::grain_normal_force) + ": grain_contacts/ datasets of " +
+                     std::to_string(fr.grain_fn.size()) + " contacts, " +
+                     std::to_string(fr.grain_particles.size()) + " particle ids and " +
+                     std::to_string(fr.grain_sliding.size()) + " sliding flags in '" + path_ + "'");
   for (const auto& [d, size] : {std::pair{&LF::contact_tangential_force, fr.contact_ft.size()},
                                 {&LF::contact_normal, fr.contact_nx.size()},
                                 {&LF::contact_sliding, fr.contact_sliding.size()}})
@@ -746,6 +755,12 @@ void write_frames_h5(const std::string& path, const FrameMesh& m, const std::vec
       w.i32(L::in_frame(k, LF::contact_pair), fr.contact_pair, 2, &LF::contact_pair);
       w.ds(L::in_frame(k, LF::contact_sliding), H5T_STD_U8LE, H5T_NATIVE_UINT8,
            fr.contact_sliding.data(), fr.contact_sliding.size(), 0, &LF::contact_sliding);
+      if (!fr.grain_fn.empty()) {
+        w.i32(L::in_frame(k, LF::grain_particles), fr.grain_particles, 2, &LF::grain_particles);
+        put(LF::grain_normal_force, fr.grain_fn);
+        w.ds(L::in_frame(k, LF::grain_sliding), H5T_STD_U8LE, H5T_NATIVE_UINT8,
+             fr.grain_sliding.data(), fr.grain_sliding.size(), 0, &LF::grain_sliding);
+      }
     }
     if (!scene_toml.empty()) w.attr(L::attr::scene, scene_toml);
     if (complete >= 0) w.attr_i32(L::attr::complete, complete);

@@ -515,6 +515,7 @@ const Table<Scene>& scene_table() {
              "(2/3) m r^2 instead of 0.494 m r^2); inertia: rescaled so that each disk keeps "
              "its mass and the meshed polygon's polar moment",
              [](Scene& s) -> std::string& { return s.grains.mass_lumping; });
+    mark(G);
     t.integer(
         "grains.seed", "-", 1, 0, (int64_t(1) << 62), "packing seed",
         [](Scene& s, int64_t v) { s.grains.seed = v; }, [](Scene& s) { return s.grains.seed; });

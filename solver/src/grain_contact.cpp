@@ -195,15 +195,15 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
     if (C.touch[k]) touching_.push_back(int32_t(k));
   std::vector<int32_t>& T = touching_;
   auto key_less = [&](int32_t p, int32_t q) {
-    const int32_t bap = m.body[C.a[p]], baq = m.body[C.a[q]];
+    const int32_t bap = m.part[C.a[p]], baq = m.part[C.a[q]];
     if (bap != baq) return bap < baq;
-    const int32_t bbp = m.body[C.b[p]], bbq = m.body[C.b[q]];
+    const int32_t bbp = m.part[C.b[p]], bbq = m.part[C.b[q]];
     if (bbp != bbq) return bbp < bbq;
     if (C.shift[p] != C.shift[q]) return C.shift[p] < C.shift[q];
     return p < q;
   };
   auto same_group = [&](int32_t p, int32_t q) {
-    return m.body[C.a[p]] == m.body[C.a[q]] && m.body[C.b[p]] == m.body[C.b[q]] &&
+    return m.part[C.a[p]] == m.part[C.a[q]] && m.part[C.b[p]] == m.part[C.b[q]] &&
            C.shift[p] == C.shift[q];
   };
   std::sort(T.begin(), T.end(), key_less);
@@ -251,11 +251,11 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
   }
   G.start.push_back(int32_t(nt));
   const std::size_t nc = G.start.size() - 1;
-  for (auto* v : {&G.shift, &G.ft, &G.kt, &G.px, &G.py, &G.fn, &G.fd, &G.nx, &G.ny, &G.kn, &G.vn,
-                  &G.vt})
+  for (auto* v :
+       {&G.shift, &G.ft, &G.kt, &G.px, &G.py, &G.fn, &G.fd, &G.nx, &G.ny, &G.kn, &G.vn, &G.vt})
     v->assign(nc, 0);
-  G.body_a.assign(nc, 0);
-  G.body_b.assign(nc, 0);
+  G.part_a.assign(nc, 0);
+  G.part_b.assign(nc, 0);
   G.slide.assign(nc, 0);
   G.capped.assign(nc, 0);
   fnp_.assign(nc, 0);
@@ -271,8 +271,8 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
       kn += kp_[pk[q]];
     }
     const int32_t k0 = pk[0];
-    G.body_a[c] = m.body[C.a[k0]];
-    G.body_b[c] = m.body[C.b[k0]];
+    G.part_a[c] = m.part[C.a[k0]];
+    G.part_b[c] = m.part[C.b[k0]];
     G.shift[c] = C.shift[k0];
     G.kn[c] = kn;
     const double F = std::hypot(Fx, Fy);
@@ -293,9 +293,9 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
       py += sk * P_[2 * k + 1];
       mob += sk * mob_[k]; // >= the spread force's true mobility (Jensen)
     }
-    const double ma = m.body_mass[G.body_a[c]], mb = m.body_mass[G.body_b[c]];
-    const double mr = std::isinf(ma) ? (std::isinf(mb) ? 0.0 : mb)
-                                     : (std::isinf(mb) ? ma : ma * mb / (ma + mb));
+    const double ma = m.part_mass[G.part_a[c]], mb = m.part_mass[G.part_b[c]];
+    const double mr =
+        std::isinf(ma) ? (std::isinf(mb) ? 0.0 : mb) : (std::isinf(mb) ? ma : ma * mb / (ma + mb));
     double cn = 2 * cs.normal_damping * std::sqrt(kn * mr);
     // The dashpot acts on the few nodes at the contact, explicitly (velocities
     // of the last half step): it is stable for c dt mob < 2. Where a stiff
@@ -357,8 +357,8 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
     int32_t best = -1;
     double bd = reach;
     for (std::size_t i = 0; i < no; ++i) {
-      if (nsucc_[i] || claimed_[i] || old_.body_a[i] != G.body_a[c] ||
-          old_.body_b[i] != G.body_b[c] || old_.shift[i] != G.shift[c])
+      if (nsucc_[i] || claimed_[i] || old_.part_a[i] != G.part_a[c] ||
+          old_.part_b[i] != G.part_b[c] || old_.shift[i] != G.shift[c])
         continue;
       const double d = std::hypot(old_.px[i] - G.px[c], old_.py[i] - G.py[c]);
       if (d < bd) {
@@ -383,10 +383,10 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
     double ft = 0, kt = 0, ds = -e_in_[c];
     bool sliding = false;
     if (active_[c]) {
-      const bool formation = m.body_roles[G.body_a[c]] == Role::upper_block ||
-                             m.body_roles[G.body_a[c]] == Role::lower_block ||
-                             m.body_roles[G.body_b[c]] == Role::upper_block ||
-                             m.body_roles[G.body_b[c]] == Role::lower_block;
+      const bool formation = m.body_roles[m.part_body[G.part_a[c]]] == Role::upper_block ||
+                             m.body_roles[m.part_body[G.part_a[c]]] == Role::lower_block ||
+                             m.body_roles[m.part_body[G.part_b[c]]] == Role::upper_block ||
+                             m.body_roles[m.part_body[G.part_b[c]]] == Role::lower_block;
       const double mu = formation ? cs.friction_block : cs.friction_grain;
       kt = cs.tangential_ratio * G.kn[c];
       if (kt > 0) {

@@ -40,13 +40,14 @@ TimeFn parse_time_fn(const std::string& s) {
 // centroid). For a fan this is m_rim = I / (n r^2) per rim node and the rest on
 // the centre. The centroid is kept exactly when the mesh is symmetric about it
 // (fans, rings); the scales must stay positive, else the body is refused.
-void inertia_lumping(Model& M, const mesh::Mesh& mesh, int32_t b) {
+// `elems`: the elements of one disk (a particle, or a body not split into
+// particles); `name` says which in messages.
+void inertia_lumping(Model& M, const std::vector<int32_t>& elems, const std::string& name) {
   std::vector<int32_t> nodes;
   double I = 0;
-  for (std::size_t e = 0; e < M.ne; ++e)
-    if (M.body[e] == b)
-      for (int k = 0; k < 3; ++k)
-        nodes.push_back(M.tri[3 * e + k]);
+  for (int32_t e : elems)
+    for (int k = 0; k < 3; ++k)
+      nodes.push_back(M.tri[3 * e + k]);
   std::sort(nodes.begin(), nodes.end());
   nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
   double m = 0, cx = 0, cy = 0;
@@ -55,12 +56,10 @@ void inertia_lumping(Model& M, const mesh::Mesh& mesh, int32_t b) {
     cx += M.mass[i] * M.x0[i];
     cy += M.mass[i] * M.y0[i];
   }
-  const std::string& name = mesh.bodies[b].name;
-  if (!(m > 0)) throw std::invalid_argument("body '" + name + "' has no mass to lump");
+  if (!(m > 0)) throw std::invalid_argument(name + " has no mass to lump");
   cx /= m;
   cy /= m;
-  for (std::size_t e = 0; e < M.ne; ++e) {
-    if (M.body[e] != b) continue;
+  for (int32_t e : elems) {
     const int32_t* t = &M.tri[3 * e];
     const double gx = (M.x0[t[0]] + M.x0[t[1]] + M.x0[t[2]]) / 3,
                  gy = (M.y0[t[0]] + M.y0[t[1]] + M.y0[t[2]]) / 3;
@@ -82,17 +81,16 @@ void inertia_lumping(Model& M, const mesh::Mesh& mesh, int32_t b) {
     a = (m * S2 - S1 * I) / det;
     bb = (m * I - S1 * m) / det;
   } else if (std::fabs(S1 - I) > 1e-9 * I) {
-    throw std::invalid_argument("body '" + name +
-                                "': mass_lumping = \"inertia\" needs nodes at two distances "
-                                "from the centroid at least; use \"standard\"");
+    throw std::invalid_argument(name + ": mass_lumping = \"inertia\" needs nodes at two distances "
+                                       "from the centroid at least; use \"standard\"");
   }
   for (int32_t i : nodes) {
     const double r2 = (M.x0[i] - cx) * (M.x0[i] - cx) + (M.y0[i] - cy) * (M.y0[i] - cy);
     const double sc = a + bb * r2;
     if (!(sc > 0.05))
       throw std::invalid_argument(
-          "body '" + name + "': mass_lumping = \"inertia\" would give node " + std::to_string(i) +
-          " " + fmt("%.3g", sc) +
+          name + ": mass_lumping = \"inertia\" would give node " + std::to_string(i) + " " +
+          fmt("%.3g", sc) +
           " times its standard mass (allowed: > 0.05); this mesh cannot keep its polar moment "
           "with positive nodal masses, use \"standard\"");
     M.mass[i] *= sc;
@@ -234,7 +232,15 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
         if (bs.name == mb.name) lumping = bs.mass_lumping;
     }
     if (lumping == "inertia") {
-      inertia_lumping(*this, mesh, int32_t(b));
+      // each particle of the body (each grain of the gouge) keeps its own
+      // polar moment; a body not split into particles keeps the body's
+      std::map<int32_t, std::vector<int32_t>> sets;
+      for (std::size_t e = 0; e < ne; ++e)
+        if (mesh.body[e] == int32_t(b)) sets[mesh.particle[e]].push_back(int32_t(e));
+      for (const auto& [pid, elems] : sets)
+        inertia_lumping(*this, elems,
+                        pid >= 0 ? "body '" + mb.name + "', particle " + std::to_string(pid)
+                                 : "body '" + mb.name + "'");
       body_inertia_lumped[b] = 1;
     } else if (!lumping.empty() && lumping != "standard") {
       throw std::invalid_argument("body '" + mb.name + "': mass_lumping = '" + lumping +
@@ -299,16 +305,30 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
       mass[i] = 0;
       if (bnode[i]) bnode[slave_of[i]] = 1;
     }
-  // body masses (a fixed body, held by kinematic constraints, acts as an
-  // infinite mass in a contact's reduced mass)
-  body_mass.assign(mesh.bodies.size(), 0);
+  // contact parts and their masses (a fixed body, held by kinematic
+  // constraints, acts as an infinite mass in a contact's reduced mass)
   {
-    std::vector<int32_t> nbody(nn, -1);
+    part.assign(ne, -1);
+    std::map<int32_t, int32_t> of_group;
+    for (std::size_t e = 0; e < ne; ++e) {
+      const auto it = of_group.find(group[e]);
+      if (it != of_group.end()) {
+        part[e] = it->second;
+        continue;
+      }
+      const int32_t p = int32_t(part_body.size());
+      of_group[group[e]] = p;
+      part[e] = p;
+      part_body.push_back(body[e]);
+      part_particle.push_back(particle[e]);
+    }
+    part_mass.assign(part_body.size(), 0);
+    std::vector<int32_t> npart(nn, -1);
     for (std::size_t e = 0; e < ne; ++e)
       for (int k = 0; k < 3; ++k)
-        nbody[tri[3 * e + k]] = body[e];
+        npart[tri[3 * e + k]] = part[e];
     for (std::size_t i = 0; i < nn; ++i)
-      if (nbody[i] >= 0) body_mass[nbody[i]] += mass[i];
+      if (npart[i] >= 0) part_mass[npart[i]] += mass[i];
   }
   auto set_of = [&](const std::string& n) {
     std::vector<int32_t> out;
@@ -364,8 +384,8 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
       if (b.fixed) {
         for (int32_t i : nodes)
           fix[i] |= 3;
-        for (std::size_t q = 0; q < mesh.bodies.size(); ++q)
-          if (mesh.bodies[q].name == b.name) body_mass[q] = HUGE_VAL;
+        for (std::size_t q = 0; q < part_body.size(); ++q)
+          if (mesh.bodies[part_body[q]].name == b.name) part_mass[q] = HUGE_VAL;
       }
       if (b.shape == "disk") rmin = rmin > 0 ? std::min(rmin, b.radius) : b.radius;
     }

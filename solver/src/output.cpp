@@ -351,6 +351,8 @@ void RunOutput::frame(const FrameOut& fr) {
   f.write_f64(layout::in_frame(k, F::contact_normal), F::contact_normal, fr.normal, fr.nc, 2);
   f.write_u8(layout::in_frame(k, F::contact_sliding), F::contact_sliding, fr.sliding, fr.nc);
   f.write_i32(layout::in_frame(k, F::grain_bodies), F::grain_bodies, fr.g_bodies, fr.gc, 2);
+  f.write_i32(layout::in_frame(k, F::grain_particles), F::grain_particles, fr.g_particles, fr.gc,
+              2);
   f.write_f64(layout::in_frame(k, F::grain_point), F::grain_point, fr.g_point, fr.gc, 2);
   f.write_f64(layout::in_frame(k, F::grain_normal), F::grain_normal, fr.g_normal, fr.gc, 2);
   f.write_f64(layout::in_frame(k, F::grain_normal_force), F::grain_normal_force, fr.g_fn, fr.gc);

@@ -262,14 +262,16 @@ RunSummary Solver::run(const RunOptions& o) {
       sl.push_back(C.slide[k]);
     }
     // grain contacts as the law sees them (law "pair": each touching pair)
-    std::vector<int32_t> gb, gp;
+    std::vector<int32_t> gb, gq, gp;
     std::vector<double> gpt, gn, gfn, gft;
     std::vector<uint8_t> gsl;
     const GrainContacts& G = st_.grains;
     if (!G.start.empty()) {
       for (std::size_t c = 0; c < G.size(); ++c) {
-        gb.push_back(G.body_a[c]);
-        gb.push_back(G.body_b[c]);
+        gb.push_back(M.part_body[G.part_a[c]]);
+        gb.push_back(M.part_body[G.part_b[c]]);
+        gq.push_back(M.part_particle[G.part_a[c]]);
+        gq.push_back(M.part_particle[G.part_b[c]]);
         gp.push_back(G.start[c + 1] - G.start[c]);
         gpt.push_back(G.px[c]);
         gpt.push_back(G.py[c]);
@@ -284,6 +286,8 @@ RunSummary Solver::run(const RunOptions& o) {
         if (!C.touch[k]) continue;
         gb.push_back(M.body[C.a[k]]);
         gb.push_back(M.body[C.b[k]]);
+        gq.push_back(M.particle[C.a[k]]);
+        gq.push_back(M.particle[C.b[k]]);
         gp.push_back(1);
         double cx[3], cy[3], tx[3], ty[3];
         pair_coords(M, st_, k, cx, cy, tx, ty);
@@ -304,6 +308,7 @@ RunSummary Solver::run(const RunOptions& o) {
     FrameOut fo;
     fo.gc = gfn.size();
     fo.g_bodies = gb.data();
+    fo.g_particles = gq.data();
     fo.g_pairs = gp.data();
     fo.g_point = gpt.data();
     fo.g_normal = gn.data();
@@ -353,10 +358,12 @@ RunSummary Solver::run(const RunOptions& o) {
     }
   };
 
+  long sampled_at = -1; // the step of the last sample
   try {
     for (;;) {
       if (t >= next_sample - 1e-9 * M.sensor_interval) {
         const Energies E = sample();
+        sampled_at = nstep;
         ++nsamples;
         if (M.prm.flush_samples > 0 && nsamples % M.prm.flush_samples == 0) {
           if (files) files->flush();
@@ -409,7 +416,8 @@ RunSummary Solver::run(const RunOptions& o) {
         last_prog = wall();
       }
     }
-    if (files) sample();
+    // the state the run ends in, unless the loop's last sample was of it
+    if (files && nstep != sampled_at) sample();
     progress(true);
     if (files) files->finish();
   } catch (...) {

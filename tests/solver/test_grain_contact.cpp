@@ -111,9 +111,10 @@ TEST_CASE("a pressed grain contact with no tangential load does not slide", "[co
       worst_of = tt;
     }
   }
-  std::printf("[grain] the same under law \"pair\": %ld of %ld steps in contact have triangle pairs "
-              "at the Coulomb cap, up to %zu of %zu (a figure)\n",
-              with_sliding, in_contact, worst, worst_of);
+  std::printf(
+      "[grain] the same under law \"pair\": %ld of %ld steps in contact have triangle pairs "
+      "at the Coulomb cap, up to %zu of %zu (a figure)\n",
+      with_sliding, in_contact, worst, worst_of);
 }
 
 TEST_CASE("grain contacts conserve linear and angular momentum in an oblique frictional impact",
@@ -202,8 +203,8 @@ TEST_CASE("a disk in a V-shaped valley of one body makes two grain contacts", "[
     INFO("contact " << c << " normal " << G.nx[c] << ", " << G.ny[c]);
     CHECK(std::fabs(std::fabs(G.nx[c]) - M_SQRT1_2) < 0.05);
     CHECK(std::fabs(G.ny[c] + M_SQRT1_2) < 0.05);
-    CHECK(G.body_a[c] == 0);
-    CHECK(G.body_b[c] == 1);
+    CHECK(G.part_a[c] == 0);
+    CHECK(G.part_b[c] == 1);
   }
   CHECK(G.nx[0] * G.nx[1] < 0); // one on each face
 }

@@ -212,19 +212,22 @@ inline constexpr Dataset sigma2{
     "(elements,)"};
 inline constexpr Dataset contact_pair{
     "contacts/pair", "index", "the two triangles of each touching triangle pair", "(contacts, 2)"};
-inline constexpr Dataset contact_normal_force{"contacts/normal_force", "N/m",
-                                              "normal force of each contact, per unit thickness",
-                                              "(contacts,)"};
+inline constexpr Dataset contact_normal_force{
+    "contacts/normal_force", "N/m",
+    "normal force of each pair (law grain: its share of its grain contact's), per unit thickness",
+    "(contacts,)"};
 inline constexpr Dataset contact_tangential_force{
     "contacts/tangential_force", "N/m",
-    "tangential (friction) force of each contact, per unit thickness", "(contacts,)"};
+    "tangential (friction) force of each pair (law grain: its share), per unit thickness",
+    "(contacts,)"};
 inline constexpr Dataset contact_normal{
     "contacts/normal", "1",
-    "unit normal (nx, ny) of each contact, from the pair's second triangle towards its first",
+    "unit normal (nx, ny) of each pair (law grain: its grain contact's), from the pair's second "
+    "triangle towards its first",
     "(contacts, 2)"};
-inline constexpr Dataset contact_sliding{"contacts/sliding", "1",
-                                         "1 if the contact slides (Coulomb limit reached), else 0",
-                                         "(contacts,)"};
+inline constexpr Dataset contact_sliding{
+    "contacts/sliding", "1",
+    "1 if the pair (law grain: its grain contact) is at the Coulomb limit, else 0", "(contacts,)"};
 
 // Grain-level contacts: one record per contact as the contact law sees it
 // (law "grain": a connected set of touching triangle pairs of two bodies;
@@ -232,6 +235,10 @@ inline constexpr Dataset contact_sliding{"contacts/sliding", "1",
 inline constexpr Dataset grain_bodies{"grain_contacts/bodies", "index",
                                       "the two bodies of each contact (a side, b side)",
                                       "(grain_contacts, 2)"};
+inline constexpr Dataset grain_particles{
+    "grain_contacts/particles", "index",
+    "the two particles (grains) of each contact, -1 for a body not split into particles",
+    "(grain_contacts, 2)"};
 inline constexpr Dataset grain_point{"grain_contacts/point", "m",
                                      "contact point (x, y): the force-weighted mean of its pairs'",
                                      "(grain_contacts, 2)"};
@@ -267,6 +274,7 @@ inline constexpr const Dataset* frame_all[] = {&position,
                                                &contact_normal,
                                                &contact_sliding,
                                                &grain_bodies,
+                                               &grain_particles,
                                                &grain_point,
                                                &grain_normal,
                                                &grain_normal_force,

@@ -60,6 +60,12 @@ struct Frame {
   std::vector<double> contact_fn, contact_ft, contact_nx, contact_ny;
   std::vector<uint8_t> contact_sliding;
   std::size_t num_contacts() const { return contact_fn.size(); }
+  /// grain_contacts/ (empty in files that lack the group): per contact its
+  /// two particles (-1: a body not split into particles), normal force [N/m]
+  /// and sliding flag.
+  std::vector<int32_t> grain_particles;
+  std::vector<double> grain_fn;
+  std::vector<uint8_t> grain_sliding;
 };
 
 /// DIR/frames.h5 opened for reading. The constructor lists the complete

@@ -68,13 +68,13 @@ struct Grains {
 };
 
 struct Contact {
-  std::string law = "grain";   ///< contact law name (solver registry)
-  double penalty_factor{};     ///< alpha, p = alpha E [-]
-  double friction_grain{};     ///< grain-grain Coulomb mu [-]
-  double friction_block{};     ///< grain-formation mu [-]
-  double normal_damping{};     ///< fraction of critical [-]
-  double tangential_ratio{};   ///< tangential / normal penalty [-]
-  double buffer{};             ///< Verlet skin as a fraction of the smallest grain radius [-]
+  std::string law = "grain"; ///< contact law name (solver registry)
+  double penalty_factor{};   ///< alpha, p = alpha E [-]
+  double friction_grain{};   ///< grain-grain Coulomb mu [-]
+  double friction_block{};   ///< grain-formation mu [-]
+  double normal_damping{};   ///< fraction of critical [-]
+  double tangential_ratio{}; ///< tangential / normal penalty [-]
+  double buffer{};           ///< Verlet skin as a fraction of the smallest grain radius [-]
 };
 
 struct Drive {

@@ -2,7 +2,8 @@
 // damping and friction per grain contact.
 //
 // A grain contact is a connected set of touching triangle pairs between the
-// same two bodies (and the same periodic image): two pairs belong to the same
+// same two parts (Model::part: two grains, a grain and a block, two bodies of
+// a verification scene) and the same periodic image: two pairs belong to the same
 // contact when their a-side elements are equal or share a boundary node, and
 // so are their b-side elements. A disk in a sawtooth valley touches the block
 // in two places: two contacts. Per contact, every step:
@@ -12,7 +13,7 @@
 //   s_k  = max(0, F_k . n) / Sum_j max(0, F_j . n)   the pairs' shares
 //   v    = Sum_k s_k v_k        relative velocity, each v_k at the pair's point
 //   k_n  = Sum_k k_n,k          tangent normal stiffness (contact.hpp)
-//   c_n  = 2 xi sqrt(k_n m*)    m* = m_a m_b / (m_a + m_b) of the two bodies
+//   c_n  = 2 xi sqrt(k_n m*)    m* = m_a m_b / (m_a + m_b) of the two parts
 //   f_d  = -c_n v.n, capped so that |F_c| + f_d >= 0 (never pulls)
 //   f_n  = |F_c| + f_d
 //   k_t  = tangential_ratio k_n
@@ -38,10 +39,14 @@
 // contact left with no successor ends: its stored energy is released as
 // friction.
 //
-// Reduced mass: the two bodies' (a fixed body counts as infinite). The
+// Reduced mass: the two parts' (a fixed body counts as infinite). The
 // damping ratio is then the restitution's: a collision of two grains as rigid
 // bodies on the contact spring has e = exp(-pi xi / sqrt(1 - xi^2)) without
-// the no-pull cap (Schwager and Poeschel 2007 give e with it).
+// the no-pull cap (Schwager and Poeschel 2007 give e with it). The dashpot
+// acts explicitly on the few nodes at the contact; it is held at its
+// stability limit c dt Sum w_i^2 / m_i = 1 where a stiff contact between
+// heavy parts asks for more (GrainContacts::capped), and is damped below xi
+// there.
 #pragma once
 
 #include "gouge/solver/contact_law.hpp"

@@ -101,15 +101,21 @@ struct Model {
 
   // ---- sizes and topology (global ids = mesh order) ----------------------
   std::size_t nn = 0, ne = 0;
-  std::vector<int32_t> tri;              ///< 3 nodes per element, CCW
-  std::vector<double> x0, y0;            ///< reference coordinates [m]
-  std::vector<int32_t> body, particle;   ///< per element (mesh::Mesh)
-  std::vector<std::string> body_names;   ///< per body, for messages
-  std::vector<Role> body_roles;          ///< per body
-  /// Per body: mass [kg/m] (infinite for a fixed body: what a contact's
-  /// reduced mass sees) and whether its masses keep the polar moment.
-  std::vector<double> body_mass;
+  std::vector<int32_t> tri;            ///< 3 nodes per element, CCW
+  std::vector<double> x0, y0;          ///< reference coordinates [m]
+  std::vector<int32_t> body, particle; ///< per element (mesh::Mesh)
+  std::vector<std::string> body_names; ///< per body, for messages
+  std::vector<Role> body_roles;        ///< per body
+  /// Per body: whether its masses keep the polar moment.
   std::vector<uint8_t> body_inertia_lumped;
+  /// Contact parts: each particle (grain) is a part, and so is each body not
+  /// split into particles; a grain contact joins two parts. Per element its
+  /// part (dense, in order of first element); per part its body, its particle
+  /// (-1 for a whole body) and its mass [kg/m] (infinite for a fixed body: what
+  /// a contact's reduced mass sees).
+  std::vector<int32_t> part;
+  std::vector<int32_t> part_body, part_particle;
+  std::vector<double> part_mass;
   std::vector<int32_t> nadj_start, nadj; ///< node -> 3e + local, ascending
   std::vector<int32_t> slave_of;         ///< periodic: a slave's master, else -1
   double period = 0;                     ///< periodic cell length [m], 0 = none
@@ -127,7 +133,7 @@ struct Model {
   double e_scale = 0; ///< sum E A [J/m], the scale of the energy checks
 
   // ---- nodes -------------------------------------------------------------
-  std::vector<double> mass;         ///< lumped [kg/m] (0 on periodic slaves)
+  std::vector<double> mass; ///< lumped [kg/m] (0 on periodic slaves)
   /// Per node: mass over the standard rho A / 3 lumping (1 unless the body's
   /// mass_lumping is "inertia").
   std::vector<double> lump_scale;

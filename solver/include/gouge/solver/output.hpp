@@ -119,7 +119,7 @@ struct FrameOut {
   const uint8_t* sliding = nullptr;
   // grain contacts (gc of them)
   std::size_t gc = 0;
-  const int32_t *g_bodies = nullptr, *g_pairs = nullptr;
+  const int32_t *g_bodies = nullptr, *g_particles = nullptr, *g_pairs = nullptr;
   const double *g_point = nullptr, *g_normal = nullptr, *g_fn = nullptr, *g_ft = nullptr;
   const uint8_t* g_sliding = nullptr;
 };

@@ -42,14 +42,15 @@ struct ContactList {
 };
 
 /// Grain-level contacts (law "grain", grain_contact.hpp): the touching
-/// triangle pairs of two bodies, clustered into connected contacts, each
+/// triangle pairs of two contact parts (grains, or bodies not split into
+/// grains), clustered into connected contacts, each
 /// with one normal, one damping dashpot and one Coulomb spring. Rebuilt every
 /// step, in canonical order (by each contact's lowest pair index). The
 /// tangential history travels with the pairs: ContactList::hist of a
 /// touching pair holds 1 + the index of its contact at the last step.
 struct GrainContacts {
   // ---- state (read by the next step) ------------------------------------------
-  std::vector<int32_t> body_a, body_b; ///< bodies of the pairs' a and b sides
+  std::vector<int32_t> part_a, part_b; ///< contact parts (Model::part) of the a and b sides
   std::vector<double> shift;           ///< periodic x offset of b's side [m]
   std::vector<double> ft;              ///< tangential spring force along (-ny, nx) [N/m]
   std::vector<double> kt;              ///< tangential stiffness [Pa]; stored energy ft^2/(2 kt)

@@ -3,6 +3,7 @@
 // `gouge check --list` prints every declared parameter.
 #include "commands.hpp"
 
+#include "gouge/layout/layout.hpp"
 #include "gouge/mesh/build.hpp"
 #include "gouge/mesh/estimate.hpp"
 #include "gouge/mesh/provenance.hpp"
@@ -98,6 +99,31 @@ void print_derived(const scene::Scene& s) {
                             : "(rigid-grain regime, >= 1e3)");
     std::printf("  shear strain of the run   %.4g (slip %.4g m)\n", gdot * s.run.duration,
                 s.drive.velocity * s.run.duration);
+    // Sensor sampling against the grain transit time t_s = d / c_s (the
+    // unit of the analysis' durations), and what it costs on disk: one value
+    // per (samples,) series, one per sensor or far-field point for the tables
+    // (layout::sensors::all), 8 bytes each, consolidation cap included.
+    {
+      const double ts = d / scene::wave_speeds(s.grain, s.run.mass_scaling).cs;
+      const double dts = s.output.sensor_interval;
+      double per = 0;
+      for (const auto* ds : layout::sensors::all) {
+        const std::string sh = ds->shape;
+        if (sh == "(samples,)") per += 1;
+        if (sh == "(samples, sensors)") per += double(s.sensors.count);
+        if (sh == "(samples, farfield)") per += double(s.sensors.farfield.size());
+      }
+      const double samples = std::floor((s.drive.consolidation_time + s.run.duration) / dts) + 1;
+      std::printf("  sensor interval           %.4g s = %.3g x grain transit time %.4g s%s\n", dts,
+                  dts / ts, ts,
+                  dts > ts ? " (WARNING: coarser than the transit time; events are not resolved)"
+                           : "");
+      const double bytes = samples * per * 8;
+      std::printf(
+          "  sensors.h5 (estimate)     %.4g %s: %.3g samples x %.0f values x 8 B (up to the "
+          "consolidation cap)\n",
+          bytes >= 1e9 ? bytes / 1e9 : bytes / 1e6, bytes >= 1e9 ? "GB" : "MB", samples, per);
+    }
     for (std::size_t i = 0; i < s.sensors.farfield.size(); ++i) {
       auto [x, y] = s.sensors.farfield[i];
       double depth = std::fabs(y) - g.layer_thickness / 2;

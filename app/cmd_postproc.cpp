@@ -31,42 +31,94 @@ void need_dir(const std::string& dir) {
 // event counts, chain density, match rate or b-value).
 void print_headline(const std::string& summary_json) {
   const nlohmann::json J = nlohmann::json::parse(summary_json);
-  auto num = [&](const char* k, const char* f) {
+  auto fmt = [](const nlohmann::json& v, const char* f) {
     char b[64];
-    if (!J.contains(k) || !J[k].is_number()) return std::string("n/a");
-    std::snprintf(b, sizeof b, f, J[k].get<double>());
+    if (!v.is_number()) return std::string("n/a");
+    std::snprintf(b, sizeof b, f, v.get<double>());
     return std::string(b);
   };
-  auto row = [](const char* what, const std::string& ours, const char* paper) {
-    std::printf("  %-44s %-22s %s\n", what, ours.c_str(), paper);
+  auto num = [&](const char* k, const char* f) {
+    return J.contains(k) ? fmt(J[k], f) : std::string("n/a");
   };
-  std::printf("headline numbers (summary.json)             this run               paper\n");
-  row("mean friction mu", num("mean_mu", "%.3f"), "-");
-  row("stick-slip drops (Delta mu/mu >= threshold)", num("stick_slip_events", "%.0f"),
+  // A key of a nested object (e.g. r_F.index.r_F_mean); n/a when absent.
+  auto sub = [&](const char* o, const char* k, const char* f, const char* k2 = nullptr) {
+    if (!J.contains(o) || !J[o].is_object() || !J[o].contains(k)) return std::string("n/a");
+    const nlohmann::json& v = J[o][k];
+    if (k2) return v.is_object() && v.contains(k2) ? fmt(v[k2], f) : std::string("n/a");
+    return fmt(v, f);
+  };
+  auto row = [](const char* what, const std::string& ours, const char* paper) {
+    std::printf("  %-46s %-30s %s\n", what, ours.c_str(), paper);
+  };
+  std::printf(
+      "headline numbers (summary.json)               this run                       paper\n");
+  const bool reached = J.contains("plateau_reached") && J["plateau_reached"].is_boolean() &&
+                       J["plateau_reached"].get<bool>();
+  row("run-in ends at t [s] (plateau reached?)",
+      num("run_in_end_s", "%.4g") + (reached ? " (yes)" : " (no: mu still rising)"), "-");
+  row("mean friction mu: plateau, run-in",
+      num("mean_mu", "%.3f") + ", " + num("mean_mu_run_in", "%.3f"), "-");
+  row("mu noise per sample / mu (plateau)", num("mu_noise_rel", "%.2g"), "-");
+  row("stick-slip drops (Delta mu/mu >= threshold): plateau, run-in",
+      num("stick_slip_events", "%.0f") + ", " + num("stick_slip_events_run_in", "%.0f"),
       "many; largest ~0.2");
-  row("largest Delta mu/mu", num("max_drop_rel", "%.3f"), "~0.2 (Fig. 3b)");
+  row("largest Delta mu/mu (plateau)", num("max_drop_rel", "%.3f"), "~0.2 (Fig. 3b)");
   row("mean normal stress / N (shear stage)", num("normal_stress_over_N", "%.4f"), "1");
-  row("background D / V0 (median)", num("D_median_over_V0", "%.3g"), "-");
   row("Vbar_T / V0, Vbar_B / V0 (shear-stage mean)",
       num("vbar_top_over_V0", "%.3f") + ", " + num("vbar_bottom_over_V0", "%.3f"),
       "~0.5, ~0.5 background");
-  row("dipole events", num("dipole_events", "%.0f"), "-");
-  row("r_F mean, sd (small events)", num("r_F_mean", "%.2f") + ", " + num("r_F_sd", "%.2f"),
-      "mostly > 0 (Fig. 5)");
-  row("isolated chains", num("isolated_chains", "%.0f"), "-");
-  row("r_G mean, sd", num("r_G_mean", "%.2f") + ", " + num("r_G_sd", "%.2f"),
+  row("sample interval / grain transit time t_s", num("sample_interval_over_ts", "%.3g"), "-");
+  row("noise of D / V0; event threshold / V0",
+      num("D_noise_over_V0", "%.3g") + "; " + num("event_threshold_over_V0", "%.3g"), "-");
+  row("dipole events: all, small, large",
+      num("dipole_events", "%.0f") + ", " + num("small_events", "%.0f") + ", " +
+          num("large_events", "%.0f"),
+      "-");
+  row("small events: median duration / t_s", num("small_event_duration_median_over_ts", "%.3g"),
+      "~3 ms, ~20 sensors");
+  for (const char* m : {"drift_corrected", "index"}) {
+    const std::string title = std::string("r_F ") + m + ": mean, sd (n)";
+    row(title.c_str(),
+        sub("r_F", m, "%.2f", "r_F_mean") + ", " + sub("r_F", m, "%.2f", "r_F_sd") + " (" +
+            sub("r_F", m, "%.0f", "tether_events") + ")",
+        "mean ~0.5, both signs (Fig. 5)");
+    const std::string t2 = std::string("  xcorr check: mean, stack; widened; bound");
+    row(t2.c_str(),
+        sub("r_F", m, "%.2f", "xcorr_r_F_mean") + ", " + sub("r_F", m, "%.2f", "xcorr_stack_r_F") +
+            "; " + sub("r_F", m, "%.2f", "r_F_mean_widened") + "; " +
+            sub("r_F", m, "%.2f", "r_F_resolvable"),
+        "-");
+  }
+  row("distinct isolated chains (frame observations)",
+      num("isolated_chains", "%.0f") + " (" + num("isolated_chain_observations", "%.0f") + ")",
+      "-");
+  row("r_G over chains: mean, sd", num("r_G_mean", "%.2f") + ", " + num("r_G_sd", "%.2f"),
       "mostly > 0, like r_F (Fig. 5)");
+  row("chain lifetime median [s]", num("chain_lifetime_median_s", "%.3g"), "-");
+  row("chain threshold [Pa] (/ N)",
+      num("chain_threshold_pa", "%.3g") + " (" + num("chain_threshold_over_N", "%.3g") + ")",
+      "0.4 MPa (~14 N)");
   row("chains per metre (mid-layer strands)", num("chains_per_length", "%.1f"), "-");
-  row("far-field arrivals, match rate",
-      num("farfield_arrivals", "%.0f") + ", " + num("farfield_match_rate", "%.2f"), "-");
-  auto bval = [&](const char* k, const char* ks, const char* kr) {
-    std::string b = num(k, "%.2f") + " +- " + num(ks, "%.2f");
-    if (J.contains(kr) && J[kr].is_boolean() && !J[kr].get<bool>()) b += " (unreliable)";
-    return b;
+  row("far-field arrivals, match rate (chance mean, p95)",
+      num("farfield_arrivals", "%.0f") + ", " + num("farfield_match_rate", "%.2f") + " (" +
+          sub("farfield_match_rate_chance", "mean", "%.2f") + ", " +
+          sub("farfield_match_rate_chance", "p95", "%.2f") + ")",
+      "-");
+  row("xcorr max|D| vs far field (chance p95)",
+      num("xcorr_D_farfield_best", "%.2f") + " (" + sub("xcorr_D_farfield_chance", "p95", "%.2f") +
+          ")",
+      "-");
+  row("xcorr chain failures vs D (chance p95)",
+      num("xcorr_chains_D_best", "%.2f") + " (" + sub("xcorr_chains_D_chance", "p95", "%.2f") + ")",
+      "-");
+  auto bval = [&](const char* k, const char* ks, const char* kst) {
+    if (J.contains(kst) && J[kst].is_string() && J[kst].get<std::string>() != "ok")
+      return J[kst].get<std::string>();
+    return num(k, "%.2f") + " +- " + num(ks, "%.2f");
   };
-  row("b-value, far-field AE catalogue", bval("b_value", "b_value_sigma", "b_value_reliable"), "-");
+  row("b-value, far-field AE catalogue", bval("b_value", "b_value_sigma", "b_value_status"), "-");
   row("b-value, dipole events",
-      bval("b_value_dipole", "b_value_dipole_sigma", "b_value_dipole_reliable"), "-");
+      bval("b_value_dipole", "b_value_dipole_sigma", "b_value_dipole_status"), "-");
 }
 } // namespace
 
@@ -82,7 +134,10 @@ void add_analyze(CLI::App& app, Action& action) {
       ->check(CLI::Range(0.0, 1.0))
       ->check(finite_number());
   cmd->add_option("--event-threshold", p.event_threshold_v0,
-                  "dipole event threshold, |D| in units of V0 [-]")
+                  "dipole event threshold, |D| in units of V0 [-] (default: from the noise of D)")
+      ->check(positive_number());
+  cmd->add_option("--event-sigma", p.event_threshold_sigma,
+                  "dipole event threshold as a multiple of the robust noise of D [-]")
       ->capture_default_str()
       ->check(positive_number());
   cmd->add_option("--chain-threshold", p.chains.threshold, "stress-chain threshold [Pa]")

@@ -71,6 +71,10 @@ if fr:
     if ss:
         ax[0].plot(ss["t_start"], ss["mu_before"], "rv", ms=5, label="stick-slip start (drop >= %g %%)" % (100 * summary["stick_slip_threshold"]))
         ax[0].legend(loc="lower right", fontsize=8)
+    if summary.get("run_in_end_s") is not None:
+        ax[0].axvline(summary["run_in_end_s"], color="g", ls="--", lw=0.8,
+                      label="end of run-in (plateau%s)" % ("" if summary.get("plateau_reached") else " not reached"))
+        ax[0].legend(loc="lower right", fontsize=8)
     ax[0].set_ylabel("friction mu")
     ax[1].plot(fr["t"], fr["vbar_top_over_V0"], "b-", lw=0.8, label="Vbar_X^T / V0")
     ax[1].plot(fr["t"], fr["vbar_bottom_over_V0"], "r-", lw=0.8, label="Vbar_X^B / V0")
@@ -124,8 +128,12 @@ if os.path.exists(dip):
     save(fig, "fig3_dipole.png")
 
     # ---- Fig. 4: a small event close up ------------------------------------------
-    if ev and len(ev.get("tether_valid", [])) and (ev["tether_valid"] > 0).any():
-        ok = np.where(ev["tether_valid"] > 0)[0]
+    # A small event by the paper's definition (class "small": no drop of mu of
+    # the large class inside its window, a few to tens of sensors) with a valid
+    # tether; among those, the one with the most sensors.
+    small = (ev["class"] == "small") & (ev["tether_valid"] > 0) if ev and "class" in ev else None
+    if small is not None and small.any():
+        ok = np.where(small)[0]
         k = ok[int(np.argmax(ev["sensors"][ok]))]
         dt = t[1] - t[0]
         t0, t1 = ev["t_start"][k], ev["t_end"][k]
@@ -135,7 +143,8 @@ if os.path.exists(dip):
         fig, ax = plt.subplots(1, 4, figsize=(14, 3.8))
         sel = (fr["t"] >= t[r0]) & (fr["t"] <= t[r1 - 1])
         ax[0].plot(fr["t"][sel], fr["mu"][sel], "k-")
-        ax[0].set_title("mu, event %d (dmu/mu = %.2g)" % (k, ev["dmu_rel"][k]), fontsize=9)
+        ax[0].set_title("mu, small event %d (dmu/mu = %.2g, %d sensors, %.3g ms)" % (
+            k, ev["dmu_rel"][k], ev["sensors"][k], 1e3 * ev["duration"][k]), fontsize=9)
         ax[0].set_xlabel("time [s]")
         ext = [t[r0], t[r1 - 1], -0.5, D.shape[1] - 0.5]
         lim = np.nanmax(np.abs(D[r0:r1])) / V0
@@ -151,18 +160,37 @@ if os.path.exists(dip):
             a.set_ylabel("sensor n")
         save(fig, "fig4_event.png")
 
-# ---- Fig. 5: PDFs of r_F and r_G ---------------------------------------------------
-pf, pg = table("rF_pdf.csv"), table("rG_pdf.csv")
+# ---- Fig. 5: PDFs of r_F (both pairings) and r_G (over distinct chains) ------------
+pf, pi, pg = table("rF_pdf.csv"), table("rF_index_pdf.csv"), table("rG_pdf.csv")
+xs = table("rF_xcorr.csv")
 if pf or pg:
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for tb, col, lab, key in ((pf, "b", "r_F (dipoles)", "r_F"), (pg, "r", "r_G (isolated chains)", "r_G")):
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    rf = summary.get("r_F", {})
+
+    def stat(m, k):
+        v = rf.get(m, {}).get(k)
+        return np.nan if v is None else v
+
+    for tb, col, lab, mean, sd in (
+            (pf, "b", "r_F drift-corrected", stat("drift_corrected", "r_F_mean"), stat("drift_corrected", "r_F_sd")),
+            (pi, "c", "r_F by index (eq. 2)", stat("index", "r_F_mean"), stat("index", "r_F_sd")),
+            (pg, "r", "r_G (distinct isolated chains)", summary.get("r_G_mean"), summary.get("r_G_sd"))):
         if tb and tb["count"].sum() > 0:
             c = 0.5 * (tb["lo"] + tb["hi"])
-            ax.step(c, tb["density"], where="mid", color=col,
-                    label="%s: n = %d, mean %.2f, sd %.2f" % (lab, tb["count"].sum(), summary.get(key + "_mean") or np.nan, summary.get(key + "_sd") or np.nan))
-    ax.set_xlabel("r")
-    ax.set_ylabel("PDF")
-    ax.legend(fontsize=8)
+            ax[0].step(c, tb["density"], where="mid", color=col,
+                       label="%s: n = %d, mean %.2f, sd %.2f" % (lab, tb["count"].sum(), mean if mean is not None else np.nan,
+                                                                sd if sd is not None else np.nan))
+    ax[0].set_xlabel("r")
+    ax[0].set_ylabel("PDF")
+    ax[0].legend(fontsize=7)
+    if xs:
+        ax[1].plot(xs["r"], xs["c_drift_corrected"], "b-", label="drift-corrected")
+        ax[1].plot(xs["r"], xs["c_index"], "c-", label="by index")
+        ax[1].axvline(0, color="grey", lw=0.5)
+        ax[1].set_xlabel("shift of -d^B onto d^T, as r = k s / H")
+        ax[1].set_ylabel("mean normalised correlation (small events)")
+        ax[1].set_title("estimator-free check", fontsize=9)
+        ax[1].legend(fontsize=8)
     save(fig, "fig5_pdfs.png")
 
 # ---- Fig. 6b: chain fabric by element centroid --------------------------------------
@@ -199,9 +227,11 @@ gr = table("gr.csv")
 if gr:
     fig, ax = plt.subplots(figsize=(5, 4))
     ax.semilogy(gr["magnitude"], gr["count_at_or_above"], "k.", label="N(>= M)")
-    if np.isfinite(gr["fit"]).any():
+    if summary.get("b_value") is not None and np.isfinite(gr["fit"]).any():
         ax.semilogy(gr["magnitude"], gr["fit"], "r-", label="b = %.2f +- %.2f%s" % (
-            summary["b_value"], summary["b_value_sigma"], "" if summary["b_value_reliable"] else " (few events: unreliable)"))
+            summary["b_value"], summary["b_value_sigma"], ""))
+    else:
+        ax.set_title(summary.get("b_value_status", ""), fontsize=7)
     ax.set_xlabel("magnitude proxy log10(peak / V0) [%s]" % summary.get("ae_source"))
     ax.legend(fontsize=8)
     save(fig, "ae_gutenberg_richter.png")

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numeric>
 #include <sstream>
 
 namespace gouge::postproc {
@@ -203,14 +204,33 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
       c.end();
     }
   }
-  const FrictionAnalysis F = analyze_friction(t, mu, u, p.stick_slip);
+  // The whole shear stage gives the catalogue of every drop (the run-in's
+  // included, for the event classes and the stick rows); mean mu, the
+  // plateau catalogue and the loading slopes come from the plateau alone,
+  // after the run-in, where mu no longer climbs.
+  const FrictionAnalysis Fall = analyze_friction(t, mu, u, p.stick_slip);
+  const Plateau PL = find_plateau(t, mu, p.plateau);
+  const std::size_t ipl = PL.i_start;
+  auto tail_of = [&](const std::vector<double>& v) {
+    return std::vector<double>(v.begin() + long(ipl), v.end());
+  };
+  const FrictionAnalysis F = analyze_friction(tail_of(t), tail_of(mu), tail_of(u), p.stick_slip);
+  std::size_t run_in_drops = 0;
+  for (const auto& e : Fall.events)
+    if (e.i_start < ipl) ++run_in_drops;
   {
-    Csv c((A / "stick_slip.csv").string(),
-          "id,t_start,t_end,duration,duration_over_ts,mu_before,mu_after,drop_rel,slip");
-    for (std::size_t k = 0; k < F.events.size(); ++k) {
-      const auto& e = F.events[k];
-      c << double(k) << e.t_start << e.t_end << e.duration << (ts > 0 ? e.duration / ts : nan)
-        << e.mu_before << e.mu_after << e.drop_rel << e.slip;
+    Csv c((A / "stick_slip.csv").string(), "id,t_start,t_end,duration,duration_over_ts,mu_before,"
+                                           "mu_after,drop_rel,slip,phase");
+    std::size_t id = 0;
+    for (const auto& e : Fall.events) // the run-in's drops, then the plateau's
+      if (e.i_start < ipl) {
+        c << double(id++) << e.t_start << e.t_end << e.duration << (ts > 0 ? e.duration / ts : nan)
+          << e.mu_before << e.mu_after << e.drop_rel << e.slip << std::string("run_in");
+        c.end();
+      }
+    for (const auto& e : F.events) {
+      c << double(id++) << e.t_start << e.t_end << e.duration << (ts > 0 ? e.duration / ts : nan)
+        << e.mu_before << e.mu_after << e.drop_rel << e.slip << std::string("plateau");
       c.end();
     }
     Csv l((A / "loading.csv").string(), "t_start,t_end,slope_per_s,slope_per_strain");
@@ -219,13 +239,41 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
       l.end();
     }
   }
+  // Sample-to-sample noise of mu on the plateau: robust sd of the increments / sqrt 2.
+  double mu_noise = nan;
+  {
+    std::vector<double> dm;
+    for (std::size_t k = ipl + 1; k < nt; ++k)
+      dm.push_back(mu[k] - mu[k - 1]);
+    if (dm.size() >= 2) mu_noise = robust_sigma(dm) / std::sqrt(2.0);
+  }
   double vT_mean, vT_sd, vB_mean, vB_sd;
   mean_sd(vT, vT_mean, vT_sd);
   mean_sd(vB, vB_mean, vB_sd);
+  double mu_run_in = nan;
+  if (ipl > 0) {
+    mu_run_in = 0;
+    for (std::size_t k = 0; k < ipl; ++k)
+      mu_run_in += mu[k];
+    mu_run_in /= double(ipl);
+  }
   J["mean_mu"] = F.mean_mu;
+  J["mean_mu_method"] = "mean over the plateau (after the run-in)";
+  J["plateau_reached"] = PL.reached;
+  J["run_in_end_s"] = PL.t_start;
+  J["run_in_end_strain"] = (PL.t_start - t.front()) * V0 / (H > 0 ? H : 1.0);
+  J["plateau_level"] = PL.level;
+  J["plateau_noise"] = PL.noise;
+  J["plateau_trend"] = PL.trend;
+  J["mean_mu_run_in"] = mu_run_in;
+  J["mean_mu_all"] = Fall.mean_mu;
+  J["mu_noise"] = mu_noise;
+  J["mu_noise_rel"] = mu_noise / F.mean_mu;
   J["stick_slip_threshold"] = p.stick_slip.min_drop;
   J["stick_slip_events"] = F.events.size();
+  J["stick_slip_events_run_in"] = run_in_drops;
   J["max_drop_rel"] = F.max_drop_rel;
+  J["max_drop_rel_all"] = Fall.max_drop_rel;
   J["loading_slope_per_s"] = F.mean_loading_slope;
   J["loading_slope_per_strain"] = F.mean_loading_slope * H / V0;
   J["vbar_top_over_V0"] = vT_mean / V0;
@@ -254,6 +302,14 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   pp.period = L;
   pp.spacing = info.spacing;
   const DipoleField D = dipole_field(g, pp);
+  // The paper's eq. 2 pairs T and B sensors by index n (each a material
+  // point of its block). Giving both sides of sensor n the same fixed x (the
+  // T sensor's first recorded x) makes the nearest-x pairing pair by index.
+  SensorGrid gI = g;
+  for (std::size_t k = 0; k < nt; ++k)
+    for (std::size_t n = 0; n < ns; ++n)
+      gI.top_x[k * ns + n] = gI.bot_x[k * ns + n] = S.top_x[n];
+  const DipoleField DI = dipole_field(gI, pp);
   if (D.unpaired)
     warn(std::to_string(D.unpaired) + " of " + std::to_string(nt * ns) +
          " (t, n) points have no B sensor within 0.75 sensor spacings of their T sensor (drift "
@@ -276,6 +332,7 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   std::vector<double> edges_v(edges, edges + 3), xT(g.top_x);
   write_arrays_h5((A / "dipole.h5").string(), {{"/time", &t, nullptr, 0},
                                                {"/D", &D.D, nullptr, ns},
+                                               {"/D_index", &DI.D, nullptr, ns},
                                                {"/v_top", &g.top_vx, nullptr, ns},
                                                {"/v_bottom", &g.bot_vx, nullptr, ns},
                                                {"/band", nullptr, &band, ns},
@@ -293,66 +350,232 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   J["D_median_over_V0"] = median(absD) / V0;
   J["band_edges_over_V0"] = {p.bands_v0[0], p.bands_v0[1], p.bands_v0[2]};
 
-  // ---- 3. events and tether separation ----------------------------------------
-  EventParams ep = p.events;
-  ep.threshold = p.event_threshold_v0 * V0;
-  // Events are departures from the steady background: with blocks too stiff
-  // to sit at V0/2 during stick, D rests near V0/2 instead of 0.
-  const double Dbg = p.subtract_background ? median(D.D) : 0.0;
-  DipoleField Dev = D;
-  if (std::isfinite(Dbg) && Dbg != 0)
-    for (double& v : Dev.D)
-      v -= Dbg;
-  const auto ev = find_events(Dev, ep);
-  J["D_background_over_V0"] = Dbg / V0;
+  // ---- 3. events and tether separation, under both pairings ---------------------
+  // Stick rows (outside every drop of mu) give the noise of D.
+  std::vector<uint8_t> stick_row(nt, 1);
+  for (const auto& e : Fall.events)
+    for (std::size_t k = e.i_start; k <= e.i_end && k < nt; ++k)
+      stick_row[k] = 0;
   TetherParams tp = p.tether;
   if (!(tp.layer_thickness > 0)) tp.layer_thickness = H > 0 ? H : 1.0;
   if (!(tp.period > 0)) tp.period = L;
-  std::vector<double> rF, ev_t, Mdip, dur_small;
-  {
-    Csv c((A / "events.csv").string(), "id,t_start,t_end,duration,duration_over_ts,sensors,n_min,n_"
-                                       "max,points,peak_D,peak_D_over_V0,t_peak,"
-                                       "dmu_rel,tether_valid,n_T,n_B,delta_n,r_F,d_T,d_B,reason");
-    for (std::size_t k = 0; k < ev.size(); ++k) {
-      const auto& e = ev[k];
-      const Tether th = tether_separation(g, D, e, tp);
+  const double s_sp = D.spacing > 0 ? D.spacing : 1.0;
+  tp.margin = p.rF_margin > 0 ? p.rF_margin : int(std::ceil(tp.layer_thickness / s_sp - 1e-9));
+  TetherParams tpw = tp;
+  tpw.margin = int(std::ceil(p.rF_widen * tp.margin));
+  tpw.xc_max_shift = tp.margin; // the same shifts, for comparable curves
+  tp.xc_max_shift = tp.margin;
+  const std::size_t min_sens =
+      p.small_min_sensors > 0 ? p.small_min_sensors
+                              : std::size_t(std::max(1.0, std::ceil(info.d_mean / s_sp - 1e-9)));
+  EventParams ep = p.events;
+  ep.min_rows = std::max<std::size_t>(
+      ep.min_rows, ts > 0 && dt > 0
+                       ? std::size_t(std::ceil(p.event_min_duration_ts * ts / dt - 1e-9))
+                       : std::size_t(1));
+  const int K = tp.margin;
+  struct Method {
+    const char* name = "";
+    const char* file = "";
+    std::vector<double> rF, rF_wide, rF_xc, dur, sens, dmu, offset, stack;
+    std::vector<double> t_start, M; // every event: start time, log10(peak / V0)
+    std::vector<DipoleEvent> ev;
+    std::size_t small = 0, large = 0, other = 0;
+    double noise = 0, threshold = 0, background = 0;
+  };
+  Method methods[2];
+  methods[0].name = "drift_corrected";
+  methods[0].file = "events.csv";
+  methods[1].name = "index";
+  methods[1].file = "events_index.csv";
+  for (int mth = 0; mth < 2; ++mth) {
+    Method& M = methods[mth];
+    const SensorGrid& G = mth == 0 ? g : gI;
+    const DipoleField& DF = mth == 0 ? D : DI;
+    // Events are departures from the steady background: with blocks too stiff
+    // to sit at V0/2 during stick, D rests near V0/2 instead of 0.
+    M.background = p.subtract_background ? median(DF.D) : 0.0;
+    if (!std::isfinite(M.background)) M.background = 0;
+    DipoleField Dev = DF;
+    for (double& v : Dev.D)
+      v -= M.background;
+    std::vector<double> quiet;
+    for (std::size_t k = 0; k < nt; ++k)
+      if (stick_row[k])
+        for (std::size_t n = 0; n < ns; ++n)
+          quiet.push_back(Dev.D[k * ns + n]);
+    M.noise = robust_sigma(quiet);
+    if (p.event_threshold_v0 > 0) {
+      M.threshold = p.event_threshold_v0 * V0;
+    } else if (M.noise > 0) {
+      M.threshold = p.event_threshold_sigma * M.noise;
+    } else {
+      M.threshold = 1e-6 * V0;
+      if (mth == 0)
+        warn("D has no measurable noise (robust sd 0 over the stick rows): events are picked at "
+             "1e-6 V0");
+    }
+    ep.threshold = M.threshold;
+    M.ev = find_events(Dev, ep);
+    M.stack.assign(std::size_t(2 * K + 1), 0.0);
+    Csv c((A / M.file).string(),
+          "id,t_start,t_end,duration,duration_over_ts,sensors,n_min,n_max,points,peak_D,peak_D_"
+          "over_V0,t_peak,dmu_rel,class,tether_valid,n_T,n_B,delta_n,r_F,d_T,d_B,reason,r_F_"
+          "widened,xc_delta_n,xc_r_F,xc_peak,used_T,used_B,index_offset");
+    for (std::size_t k = 0; k < M.ev.size(); ++k) {
+      const auto& e = M.ev[k];
+      const Tether th = tether_separation(G, DF, e, tp);
+      const Tether tw = tether_separation(G, DF, e, tpw);
       const double dur = t[e.t1] - t[e.t0] + dt;
       const std::size_t w0 = e.t0 > tp.pad ? e.t0 - tp.pad : 0;
-      const double dmu = drop_in_window(mu, w0, e.t1 + tp.pad);
+      const double dmu = drop_in_window(mu, w0, std::min(nt - 1, e.t1 + tp.pad));
+      const char* cls = dmu >= p.large_drop                                    ? "large"
+                        : e.sensors >= min_sens && e.sensors <= tp.max_sensors ? "small"
+                                                                               : "other";
+      // How far the B block has moved past the T block at the peak, in
+      // spacings (mean over the sensors of x_T - x_B of the same index): the
+      // offset that index pairing adds to Delta n.
+      double off = 0;
+      for (std::size_t n = 0; n < ns; ++n)
+        off += min_image(g.top_x[e.t_peak * ns + n] - g.bot_x[e.t_peak * ns + n], L);
+      off /= double(ns) * s_sp;
+      const bool small = std::string(cls) == "small";
+      M.small += small;
+      M.large += std::string(cls) == "large";
+      M.other += std::string(cls) == "other";
+      const double xc_r = th.xc_dn * s_sp / tp.layer_thickness;
       c << double(k) << t[e.t0] << t[e.t1] << dur << (ts > 0 ? dur / ts : nan) << double(e.sensors)
         << double(e.n0) << double(e.n1) << double(e.points) << e.peak << e.peak / V0 << t[e.t_peak]
-        << dmu << double(th.valid) << th.n_T << th.n_B << th.dn << (th.valid ? th.r_F : nan)
-        << th.dT << th.dB << std::string(th.reason);
+        << dmu << std::string(cls) << double(th.valid) << th.n_T << th.n_B << th.dn
+        << (th.valid ? th.r_F : nan) << th.dT << th.dB << std::string(th.reason)
+        << (tw.valid ? tw.r_F : nan) << th.xc_dn << xc_r << th.xc_peak << double(th.used_T)
+        << double(th.used_B) << off;
       c.end();
-      ev_t.push_back(t[e.t0]);
-      Mdip.push_back(std::log10(e.peak / V0));
-      if (th.valid) {
-        rF.push_back(th.r_F);
-        dur_small.push_back(dur);
+      M.t_start.push_back(t[e.t0]);
+      M.M.push_back(std::log10(e.peak / V0));
+      if (small && std::isfinite(th.xc_dn)) {
+        M.rF_xc.push_back(xc_r);
+        for (std::size_t q = 0; q < M.stack.size() && q < th.xc_curve.size(); ++q)
+          M.stack[q] += th.xc_curve[q];
+      }
+      if (small && th.valid) {
+        M.rF.push_back(th.r_F);
+        M.dur.push_back(dur);
+        M.sens.push_back(double(e.sensors));
+        M.dmu.push_back(dmu);
+        M.offset.push_back(off);
+        if (tw.valid) M.rF_wide.push_back(tw.r_F);
       }
     }
   }
-  write_hist((A / "rF_pdf.csv").string(), symmetric_pdf(rF, p.pdf_bins));
-  double rF_mean, rF_sd;
-  mean_sd(rF, rF_mean, rF_sd);
-  double absr = 0;
-  for (double r : rF)
-    absr += std::fabs(r);
-  J["event_threshold_over_V0"] = p.event_threshold_v0;
-  J["dipole_events"] = ev.size();
-  J["tether_events"] = rF.size();
-  J["r_F_mean"] = rF_mean;
-  J["r_F_sd"] = rF_sd;
-  J["r_F_mean_abs"] = rF.empty() ? nan : absr / double(rF.size());
-  J["r_F_positive_share"] =
-      rF.empty() ? nan
-                 : double(std::count_if(rF.begin(), rF.end(), [](double r) { return r > 0; })) /
-                       double(rF.size());
+  // The stacked cross-correlation of the small events, both pairings.
+  {
+    Csv c((A / "rF_xcorr.csv").string(), "shift_spacings,r,c_drift_corrected,c_index");
+    for (int k = -K; k <= K; ++k) {
+      const auto q = std::size_t(k + K);
+      const double n0 = double(std::max<std::size_t>(1, methods[0].rF_xc.size()));
+      const double n1 = double(std::max<std::size_t>(1, methods[1].rF_xc.size()));
+      c << double(k) << k * s_sp / tp.layer_thickness << methods[0].stack[q] / n0
+        << methods[1].stack[q] / n1;
+      c.end();
+    }
+  }
+  write_hist((A / "rF_pdf.csv").string(), symmetric_pdf(methods[0].rF, p.pdf_bins));
+  write_hist((A / "rF_index_pdf.csv").string(), symmetric_pdf(methods[1].rF, p.pdf_bins));
+  auto share_pos = [](const std::vector<double>& v) {
+    return v.empty() ? nan
+                     : double(std::count_if(v.begin(), v.end(), [](double r) { return r > 0; })) /
+                           double(v.size());
+  };
+  nlohmann::ordered_json RF;
+  for (const Method& M : methods) {
+    double m, sd, mw, sdw, mx, sdx;
+    mean_sd(M.rF, m, sd);
+    mean_sd(M.rF_wide, mw, sdw);
+    mean_sd(M.rF_xc, mx, sdx);
+    std::size_t best = 0;
+    for (std::size_t q = 0; q < M.stack.size(); ++q)
+      if (M.stack[q] > M.stack[best]) best = q;
+    nlohmann::ordered_json o;
+    o["pairing"] = M.name;
+    o["method"] = std::string(M.name) == "index"
+                      ? "T and B sensors paired by index n (eq. 2 as written)"
+                      : "T sensor paired with the B sensor nearest in current x";
+    o["noise_D_over_V0"] = M.noise / V0;
+    o["event_threshold_over_V0"] = M.threshold / V0;
+    o["event_threshold_over_noise"] = M.noise > 0 ? M.threshold / M.noise : nan;
+    o["background_D_over_V0"] = M.background / V0;
+    o["events"] = M.ev.size();
+    o["small"] = M.small;
+    o["large"] = M.large;
+    o["other"] = M.other;
+    o["tether_events"] = M.rF.size();
+    o["r_F_mean"] = m;
+    o["r_F_sd"] = sd;
+    o["r_F_median"] = median(M.rF);
+    o["r_F_positive_share"] = share_pos(M.rF);
+    o["domain_margin_spacings"] = tp.margin;
+    o["r_F_resolvable"] = tp.margin * s_sp / tp.layer_thickness;
+    o["r_F_mean_widened"] = mw;
+    o["widened_margin_spacings"] = tpw.margin;
+    o["widened_tether_events"] = M.rF_wide.size();
+    o["xcorr_events"] = M.rF_xc.size();
+    o["xcorr_r_F_mean"] = mx;
+    o["xcorr_r_F_sd"] = sdx;
+    o["xcorr_r_F_positive_share"] = share_pos(M.rF_xc);
+    o["xcorr_stack_r_F"] = M.rF_xc.empty() ? nan : (double(best) - K) * s_sp / tp.layer_thickness;
+    o["xcorr_stack_peak"] = M.rF_xc.empty() ? nan : M.stack[best] / double(M.rF_xc.size());
+    o["index_offset_mean_r"] = M.offset.empty()
+                                   ? nan
+                                   : std::accumulate(M.offset.begin(), M.offset.end(), 0.0) /
+                                         double(M.offset.size()) * s_sp / tp.layer_thickness;
+    o["small_duration_median_over_ts"] = ts > 0 ? median(M.dur) / ts : nan;
+    o["small_sensors_median"] = median(M.sens);
+    o["small_dmu_rel_median"] = median(M.dmu);
+    RF[M.name] = o;
+  }
+  const Method& M0 = methods[0];
+  J["event_threshold_over_V0"] = M0.threshold / V0;
+  J["event_threshold_method"] =
+      p.event_threshold_v0 > 0
+          ? "given (--event-threshold, units of V0)"
+          : "event_threshold_sigma x robust sd of D - background over the stick rows";
+  J["event_threshold_sigma"] = p.event_threshold_v0 > 0 ? nan : p.event_threshold_sigma;
+  J["event_min_rows"] = ep.min_rows;
+  J["event_min_duration_s"] = double(ep.min_rows) * dt;
+  J["event_large_drop"] = p.large_drop;
+  J["event_small_min_sensors"] = min_sens;
+  J["event_small_max_sensors"] = tp.max_sensors;
+  J["D_background_over_V0"] = M0.background / V0;
+  J["D_noise_over_V0"] = M0.noise / V0;
+  J["dipole_events"] = M0.ev.size();
+  J["small_events"] = M0.small;
+  J["large_events"] = M0.large;
+  J["tether_events"] = M0.rF.size();
+  {
+    double m, sd, absr = 0;
+    mean_sd(M0.rF, m, sd);
+    for (double r : M0.rF)
+      absr += std::fabs(r);
+    J["r_F_mean"] = m;
+    J["r_F_sd"] = sd;
+    J["r_F_mean_abs"] = M0.rF.empty() ? nan : absr / double(M0.rF.size());
+    J["r_F_positive_share"] = share_pos(M0.rF);
+  }
+  J["r_F"] = RF;
   J["transit_time_s"] = ts;
-  J["small_event_duration_median_over_ts"] = ts > 0 ? median(dur_small) / ts : nan;
+  J["sample_interval_s"] = dt;
+  J["sample_interval_over_ts"] = ts > 0 ? dt / ts : nan;
+  J["small_event_duration_median_over_ts"] = ts > 0 ? median(M0.dur) / ts : nan;
+  const std::vector<DipoleEvent>& ev = M0.ev;
+  const std::vector<double>& ev_t = M0.t_start;
+  const std::vector<double>& Mdip = M0.M;
 
   // ---- 4. stress chains ---------------------------------------------------------
   std::vector<double> rG, iso_per_frame, per_length, spacing, frame_t, spanning_per_frame;
+  std::vector<ChainObservation> obs; // isolated chains, frame by frame
+  std::vector<ChainTrack> tracks;
+  double chain_threshold = nan;
   const std::string fpath = dir + "/" + layout::kFramesFile;
   if (!fs::exists(fpath)) {
     warn("no frames.h5: stress chains skipped");
@@ -381,8 +604,8 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
     Csv cf((A / "chains_frames.csv").string(),
            "frame,t,chains,spanning,isolated,strands_mid,strands_per_length,mean_spacing,mean_"
            "spacing_over_H,threshold");
-    Csv cc((A / "chains.csv").string(), "frame,t,chain,elements,touches_top,touches_bottom,"
-                                        "spanning,isolated,max_strands,x_top,x_bottom,r_G");
+    // chains.csv rows wait for the tracking, which gives each isolated chain its track.
+    std::vector<std::pair<std::vector<double>, long>> chain_rows;
     std::vector<double> s_all;
     std::size_t best = 0, best_iso = 0;
     bool have_best = false;
@@ -397,15 +620,28 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
          << double(ca.isolated) << double(ca.strands_mid) << double(ca.strands_mid) / Lx
          << ca.mean_spacing << ca.mean_spacing / cp.layer_thickness << ca.threshold;
       cf.end();
+      chain_threshold = ca.threshold;
+      std::vector<std::vector<int32_t>> members;
       for (std::size_t k = 0; k < ca.chains.size(); ++k) {
         const auto& ch = ca.chains[k];
         if (ch.elements < 2 && !ch.spanning) continue;
-        cc << double(ff.number(i)) << fr.time << double(k) << double(ch.elements)
-           << double(ch.touches_top) << double(ch.touches_bottom) << double(ch.spanning)
-           << double(ch.isolated) << double(ch.max_strands) << (ch.touches_top ? ch.x_top : nan)
-           << (ch.touches_bottom ? ch.x_bottom : nan) << (ch.spanning ? ch.r_G : nan);
-        cc.end();
-        if (ch.isolated) rG.push_back(ch.r_G);
+        long o = -1;
+        if (ch.isolated) {
+          rG.push_back(ch.r_G);
+          if (members.empty()) {
+            members.resize(ca.chains.size());
+            for (std::size_t e = 0; e < ca.chain_of.size(); ++e)
+              if (ca.chain_of[e] >= 0) members[std::size_t(ca.chain_of[e])].push_back(int32_t(e));
+          }
+          o = long(obs.size());
+          obs.push_back({frame_t.size(), fr.time, members[k], ch.r_G});
+        }
+        chain_rows.push_back(
+            {{double(ff.number(i)), fr.time, double(k), double(ch.elements), double(ch.touches_top),
+              double(ch.touches_bottom), double(ch.spanning), double(ch.isolated),
+              double(ch.max_strands), ch.touches_top ? ch.x_top : nan,
+              ch.touches_bottom ? ch.x_bottom : nan, ch.spanning ? ch.r_G : nan},
+             o});
       }
       frame_t.push_back(fr.time);
       iso_per_frame.push_back(double(ca.isolated));
@@ -416,6 +652,32 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
         best = i;
         best_iso = ca.isolated;
         have_best = true;
+      }
+    }
+    tracks = track_chains(obs, p.chain_tracks);
+    {
+      std::vector<long> track_of(obs.size(), -1);
+      for (std::size_t k = 0; k < tracks.size(); ++k)
+        for (std::size_t q : tracks[k].obs)
+          track_of[q] = long(k);
+      Csv cc((A / "chains.csv").string(), "frame,t,chain,elements,touches_top,touches_bottom,"
+                                          "spanning,isolated,max_strands,x_top,x_bottom,r_G,track");
+      for (const auto& [vals, o] : chain_rows) {
+        for (double v : vals)
+          cc << v;
+        cc << double(o >= 0 ? track_of[std::size_t(o)] : -1);
+        cc.end();
+      }
+      Csv ct((A / "chain_tracks.csv").string(),
+             "track,frames_seen,t_first,t_last,lifetime,r_G_mean,r_G_sd,elements_mean");
+      for (std::size_t k = 0; k < tracks.size(); ++k) {
+        const auto& tr = tracks[k];
+        double el = 0;
+        for (std::size_t q : tr.obs)
+          el += double(obs[q].elements.size());
+        ct << double(k) << double(tr.obs.size()) << tr.t_first << tr.t_last
+           << tr.t_last - tr.t_first << tr.r_G_mean << tr.r_G_sd << el / double(tr.obs.size());
+        ct.end();
       }
     }
     write_hist((A / "sigma_spectrum.csv").string(), histogram_log(s_all, p.spectrum_bins));
@@ -463,17 +725,37 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
       J["chain_threshold_pa"] = ca.threshold;
     }
   }
-  write_hist((A / "rG_pdf.csv").string(), symmetric_pdf(rG, p.pdf_bins));
-  double rG_mean, rG_sd, iso_mean, iso_sd, pl_mean, pl_sd, sp_mean, sp_sd;
-  mean_sd(rG, rG_mean, rG_sd);
+  // r_G and its PDF over distinct chains (each track's mean r_G), not over
+  // the frames that happened to catch the same chain again.
+  std::vector<double> rG_track, life, seen;
+  for (const auto& tr : tracks) {
+    rG_track.push_back(tr.r_G_mean);
+    life.push_back(tr.t_last - tr.t_first);
+    seen.push_back(double(tr.obs.size()));
+  }
+  write_hist((A / "rG_pdf.csv").string(), symmetric_pdf(rG_track, p.pdf_bins));
+  double rG_mean, rG_sd, rGf_mean, rGf_sd, iso_mean, iso_sd, pl_mean, pl_sd, sp_mean, sp_sd;
+  mean_sd(rG_track, rG_mean, rG_sd);
+  mean_sd(rG, rGf_mean, rGf_sd);
   mean_sd(iso_per_frame, iso_mean, iso_sd);
   mean_sd(per_length, pl_mean, pl_sd);
   mean_sd(spacing, sp_mean, sp_sd);
   J["chain_frames"] = frame_t.size();
-  J["isolated_chains"] = rG.size();
+  J["isolated_chains"] = tracks.size();
+  J["isolated_chains_method"] =
+      "distinct chains: isolated chains followed across frames by element-set overlap";
+  J["isolated_chain_observations"] = rG.size();
   J["isolated_chains_per_frame"] = iso_mean;
   J["r_G_mean"] = rG_mean;
   J["r_G_sd"] = rG_sd;
+  J["r_G_frames_mean"] = rGf_mean;
+  J["r_G_frames_sd"] = rGf_sd;
+  J["chain_frames_seen_median"] = median(seen);
+  J["chain_lifetime_median_s"] = median(life);
+  J["chain_lifetime_max_s"] = life.empty() ? nan : *std::max_element(life.begin(), life.end());
+  J["chain_track_min_overlap"] = p.chain_tracks.min_overlap;
+  J["chain_track_max_gap_frames"] = p.chain_tracks.max_gap;
+  J["chain_threshold_over_N"] = info.normal_stress > 0 ? chain_threshold / info.normal_stress : nan;
   J["chains_per_length"] = pl_mean;
   J["chain_spacing"] = sp_mean;
   J["chain_spacing_over_H"] = H > 0 ? sp_mean / H : nan;
@@ -536,6 +818,19 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   J["farfield_arrivals"] = arr_t.size();
   J["farfield_match_rate"] = nff > 0 ? match_rate(ev_t, arr_t, travel, tol) : nan;
   J["farfield_match_window_s"] = {-tol, travel + tol};
+  // Chance level: the same events shifted in time as a block (spacing kept).
+  auto chance_json = [](const ChanceLevel& c, const char* how) {
+    nlohmann::ordered_json o;
+    o["mean"] = c.mean;
+    o["p95"] = c.p95;
+    o["shifts"] = c.n;
+    o["method"] = how;
+    return o;
+  };
+  if (nff > 0)
+    J["farfield_match_rate_chance"] = chance_json(
+        match_rate_chance(ev_t, arr_t, travel, tol, t.front(), t.back() + dt, p.chance_shifts),
+        "dipole event times shifted together by offsets spread over the record");
   if (nff > 0 && nt > 8) {
     const int max_lag = int(std::max(20.0, 3 * travel / dt));
     const XCorr x = cross_correlation(Dmax, a, max_lag);
@@ -546,6 +841,13 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
     }
     J["xcorr_D_farfield_best_lag_s"] = x.best_lag * dt;
     J["xcorr_D_farfield_best"] = x.best;
+    // Each shifted copy costs nt (2 max_lag + 1) products: at most ~1e9 in all.
+    const double per = double(nt) * double(2 * max_lag + 1);
+    const std::size_t nsh = std::min<std::size_t>(
+        p.chance_shifts, std::max<std::size_t>(10, std::size_t(1e9 / std::max(1.0, per))));
+    J["xcorr_D_farfield_chance"] =
+        chance_json(xcorr_chance(Dmax, a, max_lag, nsh),
+                    "best correlation with the far field circularly shifted beyond the lags");
   }
   if (frame_t.size() >= 4) {
     // Chain failures (drops in the spanning-chain count between frames) against
@@ -570,17 +872,41 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
     J["xcorr_chains_D_best"] = x.best;
     J["xcorr_chains_farfield_best_lag_frames"] = nff > 0 ? double(y.best_lag) : nan;
     J["xcorr_chains_farfield_best"] = nff > 0 ? y.best : nan;
+    const char* how = "best correlation with the signal circularly shifted beyond the lags";
+    J["xcorr_chains_D_chance"] = chance_json(xcorr_chance(fail, dm, 3, p.chance_shifts), how);
+    if (nff > 0)
+      J["xcorr_chains_farfield_chance"] =
+          chance_json(xcorr_chance(fail, am, 3, p.chance_shifts), how);
   }
   J["ae_source"] = ae_source;
   J["ae_events"] = Mae.size();
-  J["b_value"] = bv.b;
-  J["b_value_sigma"] = bv.sigma;
+  // A b-value means something only over enough events spanning enough
+  // magnitudes; otherwise the numbers say why there is none.
+  auto bjson = [&](const char* key, const std::vector<double>& Ms, const BValue& b) {
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (double m : Ms)
+      if (std::isfinite(m)) {
+        lo = std::min(lo, m);
+        hi = std::max(hi, m);
+      }
+    const double span = hi >= lo ? hi - lo : 0.0;
+    const bool ok = b.n >= p.b_min_events && span >= p.b_min_span && std::isfinite(b.b);
+    const std::string k(key);
+    J[k] = ok ? nlohmann::ordered_json(b.b) : nlohmann::ordered_json(nullptr);
+    J[k + "_sigma"] = ok ? nlohmann::ordered_json(b.sigma) : nlohmann::ordered_json(nullptr);
+    J[k + "_n"] = b.n;
+    J[k + "_span_decades"] = span;
+    J[k + "_reliable"] = ok;
+    char msg[200];
+    std::snprintf(msg, sizeof msg,
+                  "not enough events: %zu events spanning %.2f decades of magnitude (needs >= %zu "
+                  "spanning >= %.2g)",
+                  b.n, span, p.b_min_events, p.b_min_span);
+    J[k + "_status"] = ok ? std::string("ok") : std::string(msg);
+  };
+  bjson("b_value", Mae, bv);
   J["b_value_mc"] = bv.m_c;
-  J["b_value_n"] = bv.n;
-  J["b_value_reliable"] = bv.reliable;
-  J["b_value_dipole"] = bd.b;
-  J["b_value_dipole_sigma"] = bd.sigma;
-  J["b_value_dipole_reliable"] = bd.reliable;
+  bjson("b_value_dipole", Mdip, bd);
 
   // ---- 6. dimensionless ----------------------------------------------------------
   J["V0"] = info.V0;

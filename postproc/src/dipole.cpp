@@ -155,7 +155,7 @@ std::vector<DipoleEvent> find_events(const DipoleField& f, const EventParams& p,
   std::vector<int32_t> remap(ev.size(), -1);
   std::vector<DipoleEvent> out;
   for (std::size_t q = 0; q < ev.size(); ++q) {
-    if (ev[q].points < p.min_points) continue;
+    if (ev[q].points < p.min_points || ev[q].t1 - ev[q].t0 + 1 < p.min_rows) continue;
     ev[q].centre_n = wn[q] / wsum[q];
     remap[q] = int32_t(out.size());
     out.push_back(ev[q]);
@@ -204,9 +204,13 @@ Tether tether_separation(const SensorGrid& g, const DipoleField& f, const Dipole
   lo -= p.margin * s;
   hi += p.margin * s;
   // d_X^*(n) = sum over the window of (V - baseline) dt, for the sensors of
-  // each side whose x (at the peak row) falls inside the extent.
-  auto side = [&](const std::vector<double>& V, const std::vector<double>& X, double& centroid,
-                  double& sum, double& opposite) {
+  // each side whose x (at the peak row) falls inside the extent; positions
+  // are kept relative to x_centre, in spacings, for the cross-correlation.
+  struct Side {
+    std::vector<double> u, d; ///< position (x - x_centre) / s, displacement [m]
+  } sT, sB;
+  auto side = [&](const std::vector<double>& V, const std::vector<double>& X, Side& sd,
+                  double& centroid, double& sum, double& opposite, std::size_t& used) {
     std::vector<double> xs, ds;
     for (std::size_t n = 0; n < ns; ++n) {
       const double rel = min_image(X[tp * ns + n] - r.x_centre, L);
@@ -222,7 +226,10 @@ Tether tether_separation(const SensorGrid& g, const DipoleField& f, const Dipole
       }
       xs.push_back(r.x_centre + rel);
       ds.push_back(d);
+      sd.u.push_back(rel / s);
+      sd.d.push_back(d);
     }
+    used = ds.size();
     sum = 0;
     double a = 0;
     for (double d : ds) {
@@ -244,10 +251,60 @@ Tether tether_separation(const SensorGrid& g, const DipoleField& f, const Dipole
     centroid = (circular_mean(xk, wk, L, r.x_centre) - r.x_centre) / s;
   };
   double cT, cB;
-  side(g.top_vx, g.top_x, cT, r.dT, r.opposite_T);
-  side(g.bot_vx, g.bot_x, cB, r.dB, r.opposite_B);
+  side(g.top_vx, g.top_x, sT, cT, r.dT, r.opposite_T, r.used_T);
+  side(g.bot_vx, g.bot_x, sB, cB, r.dB, r.opposite_B, r.used_B);
   r.n_T = cT;
   r.n_B = cB;
+  // Estimator-free check: slide -d^B along x over d^T and take the best
+  // overlap. It assumes nothing about signs or centroids, so it is computed
+  // for every event, valid or not.
+  {
+    const int K = p.xc_max_shift > 0 ? p.xc_max_shift : std::max(1, p.margin);
+    std::vector<std::size_t> ord(sB.u.size());
+    std::iota(ord.begin(), ord.end(), std::size_t(0));
+    std::sort(ord.begin(), ord.end(),
+              [&](std::size_t a, std::size_t b) { return sB.u[a] < sB.u[b]; });
+    std::vector<double> bu, bd;
+    for (std::size_t i : ord) {
+      bu.push_back(sB.u[i]);
+      bd.push_back(-sB.d[i]);
+    }
+    auto minus_dB = [&](double u) {
+      if (bu.empty() || u < bu.front() || u > bu.back()) return 0.0;
+      const auto it = std::upper_bound(bu.begin(), bu.end(), u);
+      if (it == bu.end()) return bd.back();
+      const std::size_t j = std::size_t(it - bu.begin());
+      if (j == 0) return bd.front();
+      const double w = (u - bu[j - 1]) / (bu[j] - bu[j - 1]);
+      return bd[j - 1] + w * (bd[j] - bd[j - 1]);
+    };
+    double nT = 0, nB = 0;
+    for (double d : sT.d)
+      nT += d * d;
+    for (double d : sB.d)
+      nB += d * d;
+    const double norm = std::sqrt(nT * nB);
+    r.xc_dn = r.xc_peak = nan;
+    if (norm > 0) {
+      r.xc_curve.assign(std::size_t(2 * K + 1), 0.0);
+      std::size_t best = 0;
+      for (int k = -K; k <= K; ++k) {
+        double c = 0;
+        for (std::size_t i = 0; i < sT.u.size(); ++i)
+          c += sT.d[i] * minus_dB(sT.u[i] + k);
+        r.xc_curve[std::size_t(k + K)] = c / norm;
+        if (r.xc_curve[std::size_t(k + K)] > r.xc_curve[best]) best = std::size_t(k + K);
+      }
+      double off = 0;
+      if (best > 0 && best + 1 < r.xc_curve.size()) {
+        const double a = r.xc_curve[best - 1], b = r.xc_curve[best], c = r.xc_curve[best + 1];
+        const double den = a - 2 * b + c;
+        if (den < 0) off = 0.5 * (a - c) / den;
+      }
+      r.xc_dn = double(best) - K + off;
+      r.xc_peak = r.xc_curve[best];
+    }
+  }
   if (r.dT == 0 || r.dB == 0 || !std::isfinite(cT) || !std::isfinite(cB)) {
     r.reason = "no displacement on one side";
     return r;

@@ -315,6 +315,11 @@ void validate_gouge(Reader& r) {
                ") m is not inside a block; allowed 0 <= x <= " + num(g.layer_length) + " and " +
                num(ymin) + " < |y| < " + num(ymax) + " m");
   }
+  // output.sensor_interval = 0: half the grain shear-wave transit time, the
+  // time a shear wave takes to cross a mean grain, as the run sees it.
+  if (s.output.sensor_interval == 0)
+    s.output.sensor_interval = 0.5 * 0.5 * (s.grains.d_small + s.grains.d_large) /
+                               wave_speeds(s.grain, s.run.mass_scaling).cs;
   if (s.output.frame_interval < s.output.sensor_interval)
     fail(where("output.frame_interval"), "frames cannot be sampled more often than sensors");
 }
@@ -324,6 +329,7 @@ const std::vector<std::string> rect_only = {"origin", "size", "cells"};
 
 void validate_bodies(Reader& r, const std::vector<Where>& bw, const std::vector<Where>& lw) {
   Scene& s = r.s;
+  if (s.output.sensor_interval == 0) s.output.sensor_interval = 1e-5; // no grains: no transit time
   for (auto& [key, w] : r.set_keys) {
     auto* f = scene_table().find(key);
     if (f && f->info.kinds == "gouge") fail(w, "applies only to kind = \"gouge\" scenes");

@@ -592,8 +592,10 @@ const Table<Scene>& scene_table() {
     mark(G);
 
     // output ------------------------------------------------------------------
-    t.real("output.sensor_interval", "s", 1e-5, 0, true, inf, true,
-           "simulated time between sensor samples (sensors.h5)",
+    t.real("output.sensor_interval", "s", 0, 0, false, inf, true,
+           "simulated time between sensor samples (sensors.h5); 0 = half the grain shear-wave "
+           "transit time d/c_s (d the mean grain diameter, c_s with run.mass_scaling), so that "
+           "events resolve a grain's transit; bodies scenes: 0 = 1e-5 s",
            [](Scene& s) -> double& { return s.output.sensor_interval; });
     mark(GB);
     t.real("output.frame_interval", "s", 1e-3, 0, true, inf, true,

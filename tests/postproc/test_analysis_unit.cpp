@@ -358,3 +358,94 @@ TEST_CASE("common: circular mean and minimum image", "[postproc]") {
   CHECK(circular_mean({0.95, 0.05}, {1, 1}, 1.0, 0.9) == Approx(1.0));
   CHECK(circular_mean({0.2, 0.4}, {1, 3}, 0.0, 0.0) == Approx(0.35));
 }
+
+namespace {
+// The same grid with every sensor at its first recorded x on both sides:
+// nearest-x pairing then pairs by index (the paper's eq. 2).
+SensorGrid by_index(SensorGrid g) {
+  for (std::size_t t = 0; t < g.nt; ++t)
+    for (std::size_t n = 0; n < g.ns; ++n)
+      g.top_x[t * g.ns + n] = g.bot_x[t * g.ns + n] = g.top_x[n];
+  return g;
+}
+} // namespace
+
+TEST_CASE("dipole: a known tether separation under both pairings, and the cross-correlation check",
+          "[postproc][dipole]") {
+  // The lower block has moved 5 spacings against the upper one (B sensor j
+  // under T sensor j - 5): index pairing adds those 5 spacings to Delta n.
+  const double s = 0.24e-3, H = 10 * s, V0 = 5e-4, x0 = 1e-3;
+  SensorGrid g = plant({{100, 30, x0 + 30 * s, 4.0, false}}, 5, 0.0, s, V0);
+  SensorGrid gi = by_index(g);
+  DipoleField fx = dipole_field(g, {}), fi = dipole_field(gi, {});
+  CHECK(fi.unpaired == 0);
+  CHECK(fi.pair[10 * 80 + 20] == 20); // index pairing: sensor n with sensor n
+  EventParams ep;
+  ep.threshold = 5 * V0;
+  auto ex = find_events(fx, ep), ei = find_events(fi, ep);
+  REQUIRE(ex.size() == 1);
+  // By index the T and B spikes are 9 sensors apart: two clusters of D. The
+  // domain around the T one (sensor 30) reaches the B one.
+  REQUIRE(ei.size() == 2);
+  const DipoleEvent& et = ei[0].n0 <= 30 && ei[0].n1 >= 30 ? ei[0] : ei[1];
+  REQUIRE(et.n0 <= 30);
+  REQUIRE(et.n1 >= 30);
+  TetherParams tp;
+  tp.layer_thickness = H;
+  tp.margin = 12;
+  const Tether a = tether_separation(g, fx, ex[0], tp), b = tether_separation(gi, fi, et, tp);
+  REQUIRE(a.valid);
+  REQUIRE(b.valid);
+  CHECK(a.dn == Approx(4.0).margin(0.05));
+  CHECK(b.dn == Approx(9.0).margin(0.05));
+  // Estimator-free: the best shift of -d^B onto d^T gives the same separations.
+  CHECK(a.xc_dn == Approx(4.0).margin(0.1));
+  CHECK(b.xc_dn == Approx(9.0).margin(0.1));
+  CHECK(a.xc_peak > 0.95);
+  REQUIRE(a.xc_curve.size() == 25);
+  CHECK(a.xc_curve[12 + 4] == Approx(a.xc_peak).margin(0.02));
+}
+
+TEST_CASE("dipole: a paper-sized separation (21 spacings) needs a domain wider than the event",
+          "[postproc][dipole]") {
+  // T pulse around sensor 25, B pulse 21 spacings further on: the clusters
+  // of D are two one-sided events. The T-side event with the old +-3
+  // spacings sees only the tail of B; a domain of H / s = 42 spacings
+  // recovers 21, and widening it further changes nothing.
+  const double s = 0.24e-3, H = 42 * s, V0 = 5e-4, x0 = 1e-3;
+  SensorGrid g = plant({{100, 30, x0 + 25 * s, 21.0, false}}, 0, 0.0, s, V0);
+  DipoleField f = dipole_field(g, {});
+  EventParams ep;
+  ep.threshold = 5 * V0;
+  auto ev = find_events(f, ep);
+  REQUIRE(ev.size() == 2); // the T spike and the B spike
+  const DipoleEvent& e = ev[0].n0 < ev[1].n0 ? ev[0] : ev[1];
+  TetherParams narrow, wide, wider;
+  narrow.layer_thickness = wide.layer_thickness = wider.layer_thickness = H;
+  narrow.margin = 3;
+  wide.margin = 42;
+  wider.margin = 63;
+  const Tether tn = tether_separation(g, f, e, narrow), tw = tether_separation(g, f, e, wide),
+               tww = tether_separation(g, f, e, wider);
+  REQUIRE(tw.valid);
+  REQUIRE(tww.valid);
+  CHECK(tw.dn == Approx(21.0).margin(0.1));
+  CHECK(tww.dn == Approx(tw.dn).margin(1e-6));
+  CHECK(tw.r_F == Approx(0.5).margin(0.005));
+  CHECK(tw.xc_dn == Approx(21.0).margin(0.2));
+  CHECK(!(tn.valid && std::fabs(tn.dn - 21.0) < 3)); // the old domain cannot see it
+}
+
+TEST_CASE("dipole: events shorter than min_rows are dropped", "[postproc][dipole]") {
+  const double s = 0.24e-3, V0 = 5e-4, x0 = 1e-3;
+  SensorGrid g =
+      plant({{100, 2, x0 + 30 * s, 3.0, false}, {200, 20, x0 + 50 * s, 3.0, false}}, 0, 0.0, s, V0);
+  DipoleField f = dipole_field(g, {});
+  EventParams ep;
+  ep.threshold = 5 * V0;
+  CHECK(find_events(f, ep).size() == 2);
+  ep.min_rows = 4;
+  auto ev = find_events(f, ep);
+  REQUIRE(ev.size() == 1);
+  CHECK(ev[0].t0 >= 200);
+}

@@ -52,13 +52,22 @@ std::string make_run(const std::string& name, std::size_t ns = 80) {
   S.nff = 1;
   S.scene_toml = kScene;
   const Planted ev[3] = {{800, 6e-3, 4.0}, {1600, 12e-3, 6.0}, {2400, 18e-3, -2.0}};
+  // Stress drops of 3 % between the dipole events, so that the events are
+  // small ones (no drop of mu inside their windows).
+  const std::size_t drop_rows[3] = {600, 1400, 2200};
+  // Sensor noise of 1e-3 V0 (uniform, deterministic) gives D a measurable noise.
+  uint32_t lcg = 12345;
+  auto noise = [&] {
+    lcg = lcg * 1664525u + 1013904223u;
+    return 2e-3 * V0 * (double(lcg >> 8) / double(1u << 24) - 0.5);
+  };
   double mu = 0.4;
   for (std::size_t t = 0; t < nt; ++t) {
     S.time.push_back(double(t) * dt);
     S.stage.push_back(t < warm ? 0 : 1);
     mu += 1e-5;
-    for (const auto& e : ev)
-      if (t >= e.row && t < e.row + 10) mu -= 0.03 * 0.4 / 10;
+    for (std::size_t r : drop_rows)
+      if (t >= r && t < r + 10) mu -= 0.03 * 0.4 / 10;
     S.friction.push_back(mu);
     double ff = 1e-7 * std::sin(0.3 * double(t));
     for (const auto& e : ev)
@@ -76,8 +85,8 @@ std::string make_run(const std::string& name, std::size_t ns = 80) {
           vt += a * std::exp(-xt * xt / 8);
           vb -= a * std::exp(-xb * xb / 8);
         }
-      S.top_vx.push_back(vt);
-      S.bot_vx.push_back(vb);
+      S.top_vx.push_back(vt + noise());
+      S.bot_vx.push_back(vb + noise());
       S.top_vy.push_back(0);
       S.bot_vy.push_back(0);
       S.top_x.push_back(x);
@@ -117,12 +126,36 @@ TEST_CASE("analyze: planted answers come out in summary.json and the tables",
   CHECK(J["stick_slip_events"] == 3);
   CHECK(J["max_drop_rel"].get<double>() == Approx(0.03).margin(0.002));
   CHECK(J["dipole_events"] == 3);
+  CHECK(J["small_events"] == 3);
   CHECK(J["tether_events"] == 3);
-  // r_F = s dn / H = 0.1 dn: 0.4, 0.6, -0.2.
+  // The noise of D: (uniform 1e-3 V0 on each side) / 2 ... a robust sd near 4e-4 V0.
+  CHECK(J["D_noise_over_V0"].get<double>() == Approx(0.41e-3).epsilon(0.2));
+  CHECK(J["event_threshold_over_V0"].get<double>() ==
+        Approx(5 * J["D_noise_over_V0"].get<double>()));
+  // r_F = s dn / H = 0.1 dn: 0.4, 0.6, -0.2, under both pairings (the
+  // sensors do not drift here), by the estimator and by the cross-correlation.
   CHECK(J["r_F_mean"].get<double>() == Approx((0.4 + 0.6 - 0.2) / 3).margin(0.01));
   CHECK(J["r_F_positive_share"].get<double>() == Approx(2.0 / 3));
-  CHECK(J["isolated_chains"] == 3); // one per frame
+  for (const char* m : {"drift_corrected", "index"}) {
+    INFO(m);
+    const auto& o = J["r_F"][m];
+    CHECK(o["tether_events"] == 3);
+    CHECK(o["r_F_mean"].get<double>() == Approx((0.4 + 0.6 - 0.2) / 3).margin(0.01));
+    CHECK(o["r_F_mean_widened"].get<double>() == Approx(o["r_F_mean"].get<double>()).margin(0.01));
+    CHECK(o["xcorr_r_F_mean"].get<double>() == Approx((0.4 + 0.6 - 0.2) / 3).margin(0.02));
+    CHECK(o["domain_margin_spacings"] == 10); // H / s
+  }
+  // One chain seen in 3 frames is one distinct chain.
+  CHECK(J["isolated_chains"] == 1);
+  CHECK(J["isolated_chain_observations"] == 3);
+  CHECK(J["chain_frames_seen_median"].get<double>() == 3);
+  CHECK(J["chain_lifetime_median_s"].get<double>() == Approx(0.02));
   CHECK(J["r_G_mean"].get<double>() == Approx(-0.5).margin(1e-9));
+  CHECK(J["b_value"].is_null());
+  CHECK(J["b_value_status"].get<std::string>().rfind("not enough events: 3 events", 0) == 0);
+  CHECK(J["farfield_match_rate_chance"]["p95"].get<double>() < 0.5);
+  CHECK(J["run_in_end_s"].get<double>() ==
+        Approx(1e-3).margin(1e-9)); // no run-in: mu starts at its level
   CHECK(J["chains_per_length"].get<double>() ==
         Approx(2 / 24e-3)); // 2 strands at mid-height in 24 mm
   CHECK(J["farfield_match_rate"].get<double>() == Approx(1.0));
@@ -130,10 +163,26 @@ TEST_CASE("analyze: planted answers come out in summary.json and the tables",
   CHECK(J["ae_events"] == 3);
   CHECK_FALSE(J["b_value_reliable"].get<bool>());
   CHECK(J["vbar_top_over_V0"].get<double>() == Approx(0.5).margin(0.2));
-  for (const char* f : {"friction.csv", "stick_slip.csv", "loading.csv", "dipole_spectrum.csv",
-                        "dipole.h5", "events.csv", "rF_pdf.csv", "chains.csv", "chains_frames.csv",
-                        "chain_elements.csv", "sigma_spectrum.csv", "rG_pdf.csv",
-                        "ae_catalogue.csv", "gr.csv", "xcorr_D_farfield.csv", "summary.json"})
+  for (const char* f : {"friction.csv",
+                        "stick_slip.csv",
+                        "loading.csv",
+                        "dipole_spectrum.csv",
+                        "dipole.h5",
+                        "events.csv",
+                        "rF_pdf.csv",
+                        "chains.csv",
+                        "chains_frames.csv",
+                        "chain_elements.csv",
+                        "sigma_spectrum.csv",
+                        "rG_pdf.csv",
+                        "ae_catalogue.csv",
+                        "gr.csv",
+                        "xcorr_D_farfield.csv",
+                        "summary.json",
+                        "events_index.csv",
+                        "rF_index_pdf.csv",
+                        "rF_xcorr.csv",
+                        "chain_tracks.csv"})
     CHECK(fs::exists(fs::path(d) / "analysis" / f));
   std::ifstream ev(fs::path(d) / "analysis" / "events.csv");
   std::string header;
@@ -165,13 +214,13 @@ TEST_CASE("analyze: bad run directories give clear errors", "[postproc][pipeline
   const std::string m = make_run("bad_count", 40);
   CHECK_THROWS_WITH(analyze_run(m),
                     Catch::Contains("sensor count mismatch") && Catch::Contains("declares 80"));
-  // A run killed mid-way: /friction is 700 samples short of the sensor rows,
+  // A run killed mid-way: /friction is 900 samples short of the sensor rows,
   // and the last frame was cut short. The analysis uses what is complete.
   const std::string killed = make_run("killed");
   // Keep the real friction series but shorten it: read, cut, rewrite.
   {
     SensorData S = read_sensors(killed + "/sensors.h5");
-    S.friction.resize(2300);
+    S.friction.resize(2100);
     write_sensors_h5(killed + "/sensors.h5", S);
     synth::replace_dataset(killed + "/frames.h5",
                            gouge::layout::in_frame(2, gouge::layout::frames::velocity), 3, 0);
@@ -179,8 +228,8 @@ TEST_CASE("analyze: bad run directories give clear errors", "[postproc][pipeline
     q.plots = false;
     q.renders = false;
     const auto K = nlohmann::json::parse(analyze_run(killed, q).summary_json);
-    CHECK(K["samples"] == 2300);
-    CHECK(K["stick_slip_events"] == 2); // the third drop (row 2400) is past the cut
+    CHECK(K["samples"] == 2100);
+    CHECK(K["stick_slip_events"] == 2); // the third drop (row 2200) is past the cut
     CHECK(K["dipole_events"] == 2);
     CHECK(K["chain_frames"] == 2);
     CHECK(K["warnings"].dump().find("interrupted") != std::string::npos);

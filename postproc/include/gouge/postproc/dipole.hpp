@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace gouge::postproc {
@@ -50,6 +51,9 @@ struct EventParams {
   double threshold = 0; ///< [m/s]; must be > 0
   int gap_t = 1, gap_n = 1;
   std::size_t min_points = 2; ///< smaller clusters are dropped as noise
+  /// Clusters spanning fewer time rows (t1 - t0 + 1) are dropped: a blip of
+  /// one or two samples is shorter than a grain can rearrange.
+  std::size_t min_rows = 1;
 };
 
 struct DipoleEvent {
@@ -78,6 +82,9 @@ struct TetherParams {
   double max_opposite = 0.2;    ///< largest share of sum|d| against the sign of sum d (per side)
   std::size_t max_sensors = 40; ///< "small, simple": at most this many T sensors ...
   double max_duration = 0;      ///< ... and at most this long [s] (0 = no limit)
+  /// Shifts searched by the estimator-free check: -xc_max_shift .. +xc_max_shift
+  /// spacings (0 = margin).
+  int xc_max_shift = 0;
 };
 
 struct Tether {
@@ -89,6 +96,15 @@ struct Tether {
   double r_F = 0;          ///< s Delta n / H
   double dT = 0, dB = 0;   ///< sum of d_X^T and d_X^B over the sensors used [m]
   double opposite_T = 0, opposite_B = 0; ///< shares of |d| against the sign of the sum
+  std::size_t used_T = 0, used_B = 0;    ///< sensors inside the domain on each side
+  /// Estimator-free check: the shift k (in spacings, parabolic refinement of
+  /// the best integer shift) that maximises C(k) = sum_n d^T(x_n) (-d^B)(x_n + k s)
+  /// over the domain, -d^B linearly interpolated between B sensors; NaN when
+  /// either side has no displacement. xc_curve holds C(k) / (|d^T| |d^B|) for
+  /// k = -K .. K (K = xc_max_shift or margin), xc_peak its maximum.
+  double xc_dn = std::numeric_limits<double>::quiet_NaN();
+  double xc_peak = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> xc_curve;
 };
 
 Tether tether_separation(const SensorGrid& g, const DipoleField& f, const DipoleEvent& e,

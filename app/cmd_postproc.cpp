@@ -59,7 +59,7 @@ void print_headline(const std::string& summary_json) {
   row("mean friction mu: plateau, run-in",
       num("mean_mu", "%.3f") + ", " + num("mean_mu_run_in", "%.3f"), "-");
   row("mu noise per sample / mu (plateau)", num("mu_noise_rel", "%.2g"), "-");
-  row("stick-slip drops (Delta mu/mu >= threshold): plateau, run-in",
+  row("drops >= threshold: plateau, run-in",
       num("stick_slip_events", "%.0f") + ", " + num("stick_slip_events_run_in", "%.0f"),
       "many; largest ~0.2");
   row("largest Delta mu/mu (plateau)", num("max_drop_rel", "%.3f"), "~0.2 (Fig. 3b)");
@@ -83,9 +83,12 @@ void print_headline(const std::string& summary_json) {
             sub("r_F", m, "%.0f", "tether_events") + ")",
         "mean ~0.5, both signs (Fig. 5)");
     const std::string t2 = std::string("  xcorr check: mean, stack; widened; bound");
+    const bool interior = J.contains("r_F") && J["r_F"].contains(m) &&
+                          J["r_F"][m].value("xcorr_stack_interior", false);
     row(t2.c_str(),
         sub("r_F", m, "%.2f", "xcorr_r_F_mean") + ", " + sub("r_F", m, "%.2f", "xcorr_stack_r_F") +
-            "; " + sub("r_F", m, "%.2f", "r_F_mean_widened") + "; " +
+            (interior ? "" : " (edge: no peak)") + "; " +
+            sub("r_F", m, "%.2f", "r_F_mean_widened") + "; " +
             sub("r_F", m, "%.2f", "r_F_resolvable"),
         "-");
   }
@@ -99,7 +102,7 @@ void print_headline(const std::string& summary_json) {
       num("chain_threshold_pa", "%.3g") + " (" + num("chain_threshold_over_N", "%.3g") + ")",
       "0.4 MPa (~14 N)");
   row("chains per metre (mid-layer strands)", num("chains_per_length", "%.1f"), "-");
-  row("far-field arrivals, match rate (chance mean, p95)",
+  row("far-field arrivals, match rate (chance, p95)",
       num("farfield_arrivals", "%.0f") + ", " + num("farfield_match_rate", "%.2f") + " (" +
           sub("farfield_match_rate_chance", "mean", "%.2f") + ", " +
           sub("farfield_match_rate_chance", "p95", "%.2f") + ")",

@@ -361,6 +361,7 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   if (!(tp.period > 0)) tp.period = L;
   const double s_sp = D.spacing > 0 ? D.spacing : 1.0;
   tp.margin = p.rF_margin > 0 ? p.rF_margin : int(std::ceil(tp.layer_thickness / s_sp - 1e-9));
+  tp.noise_k = p.rF_noise_k;
   TetherParams tpw = tp;
   tpw.margin = int(std::ceil(p.rF_widen * tp.margin));
   tpw.xc_max_shift = tp.margin; // the same shifts, for comparable curves
@@ -525,6 +526,9 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
     o["xcorr_r_F_positive_share"] = share_pos(M.rF_xc);
     o["xcorr_stack_r_F"] = M.rF_xc.empty() ? nan : (double(best) - K) * s_sp / tp.layer_thickness;
     o["xcorr_stack_peak"] = M.rF_xc.empty() ? nan : M.stack[best] / double(M.rF_xc.size());
+    // A best shift on the edge of the search is no peak: the curve still
+    // rises there (or is flat), and the shift says only where the search stopped.
+    o["xcorr_stack_interior"] = !M.rF_xc.empty() && best > 0 && best + 1 < M.stack.size();
     o["index_offset_mean_r"] = M.offset.empty()
                                    ? nan
                                    : std::accumulate(M.offset.begin(), M.offset.end(), 0.0) /

@@ -230,6 +230,22 @@ Tether tether_separation(const SensorGrid& g, const DipoleField& f, const Dipole
       sd.d.push_back(d);
     }
     used = ds.size();
+    if (p.noise_k > 0 && ds.size() >= 4) {
+      std::vector<double> dev(ds);
+      const double m = median(dev);
+      for (double& v : dev)
+        v = std::fabs(v - m);
+      const double cut = p.noise_k * 1.4826 * median(dev);
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < ds.size(); ++i)
+        if (std::fabs(ds[i]) >= cut) {
+          ds[k] = ds[i];
+          xs[k] = xs[i];
+          ++k;
+        }
+      ds.resize(k);
+      xs.resize(k);
+    }
     sum = 0;
     double a = 0;
     for (double d : ds) {
@@ -306,7 +322,8 @@ Tether tether_separation(const SensorGrid& g, const DipoleField& f, const Dipole
     }
   }
   if (r.dT == 0 || r.dB == 0 || !std::isfinite(cT) || !std::isfinite(cB)) {
-    r.reason = "no displacement on one side";
+    r.reason = p.noise_k > 0 ? "no displacement above the noise on one side"
+                             : "no displacement on one side";
     return r;
   }
   if (r.opposite_T > p.max_opposite || r.opposite_B > p.max_opposite) {

@@ -127,9 +127,8 @@ ChanceLevel xcorr_chance(const std::vector<double>& a, const std::vector<double>
     const std::size_t off = lo + (k * span) / m;
     for (std::size_t i = 0; i < len; ++i)
       sb[i] = b[(i + off) % len];
-    v.push_back(cross_correlation(std::vector<double>(a.begin(), a.begin() + long(len)), sb,
-                                  max_lag)
-                    .best);
+    v.push_back(
+        cross_correlation(std::vector<double>(a.begin(), a.begin() + long(len)), sb, max_lag).best);
   }
   return summarise(v);
 }

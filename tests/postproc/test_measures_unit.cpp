@@ -82,8 +82,7 @@ TEST_CASE("measures: chance levels of a match rate and of a cross-correlation", 
   CHECK(cx.mean < cx.p95);
 }
 
-TEST_CASE("measures: chains that persist across frames are one chain each",
-          "[postproc][chains]") {
+TEST_CASE("measures: chains that persist across frames are one chain each", "[postproc][chains]") {
   // Chain A: elements 100..119 in frames 0..5, creeping by one element per
   // frame. Chain B: 300..309 in frames 1, 2 and (after missing frame 3) 4.
   // Chain C: 500..509 in frame 2 only.

@@ -34,8 +34,11 @@ struct AnalyzeParams {
   /// Event domain for r_F: the event's x extent +- this many spacings; 0 =
   /// H / s rounded up (resolves |r_F| up to 1 beyond the event's half extent)
   int rF_margin = 0;
-  double rF_widen = 1.5;    ///< the check: r_F again with the domain widened by this factor [-]
-  TrackParams chain_tracks; ///< isolated chains followed across frames
+  double rF_widen = 1.5; ///< the check: r_F again with the domain widened by this factor [-]
+  /// Displacements below this x their robust sd over the domain are noise,
+  /// left out of the r_F estimator (TetherParams::noise_k) [-]
+  double rF_noise_k = 3;
+  TrackParams chain_tracks;          ///< isolated chains followed across frames
   std::size_t chance_shifts = 200;   ///< time-shifted copies for each chance level
   std::size_t b_min_events = 50;     ///< b-value only with this many events ...
   double b_min_span = 1;             ///< ... spanning at least this many decades of magnitude

@@ -85,6 +85,12 @@ struct TetherParams {
   /// Shifts searched by the estimator-free check: -xc_max_shift .. +xc_max_shift
   /// spacings (0 = margin).
   int xc_max_shift = 0;
+  /// > 0: on each side, entries with |d| below noise_k x the robust sd of d
+  /// over the domain (1.4826 MAD; the quiet sensors' noise when the event
+  /// covers a minority of the domain) are left out of the sums, the sign
+  /// guard and the centroid. A domain wide enough not to bound Delta n holds
+  /// many quiet sensors whose noise would otherwise trip the sign guard.
+  double noise_k = 0;
 };
 
 struct Tether {

@@ -32,7 +32,8 @@ struct Plateau {
   bool reached = false;
   std::size_t i_start = 0; ///< first sample of the plateau
   double t_start = 0;      ///< [s]
-  double level = std::numeric_limits<double>::quiet_NaN(); ///< median of the last half's block means
+  double level =
+      std::numeric_limits<double>::quiet_NaN(); ///< median of the last half's block means
   double noise = std::numeric_limits<double>::quiet_NaN(); ///< sigma above
   double trend = std::numeric_limits<double>::quiet_NaN(); ///< fitted change over the last half
 };
@@ -52,8 +53,8 @@ struct ChanceLevel {
 /// record [t0, t1) (T = t1 - t0, g = travel + 2 tolerance, so that no shift
 /// keeps the true alignment): events keep their spacing, lose their timing.
 ChanceLevel match_rate_chance(const std::vector<double>& t_event,
-                              const std::vector<double>& t_arrival, double travel,
-                              double tolerance, double t0, double t1, std::size_t n = 200);
+                              const std::vector<double>& t_arrival, double travel, double tolerance,
+                              double t0, double t1, std::size_t n = 200);
 
 /// The best normalised cross-correlation over lags -max_lag .. max_lag
 /// (cross_correlation, ae.hpp) of a against b circularly shifted by offsets

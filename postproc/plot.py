@@ -143,8 +143,8 @@ if os.path.exists(dip):
         fig, ax = plt.subplots(1, 4, figsize=(14, 3.8))
         sel = (fr["t"] >= t[r0]) & (fr["t"] <= t[r1 - 1])
         ax[0].plot(fr["t"][sel], fr["mu"][sel], "k-")
-        ax[0].set_title("mu, small event %d (dmu/mu = %.2g, %d sensors, %.3g ms)" % (
-            k, ev["dmu_rel"][k], ev["sensors"][k], 1e3 * ev["duration"][k]), fontsize=9)
+        ax[0].set_title("small event %d: dmu/mu %.2g, %d sensors, %.3g ms" % (
+            k, ev["dmu_rel"][k], ev["sensors"][k], 1e3 * ev["duration"][k]), fontsize=8)
         ax[0].set_xlabel("time [s]")
         ext = [t[r0], t[r1 - 1], -0.5, D.shape[1] - 0.5]
         lim = np.nanmax(np.abs(D[r0:r1])) / V0
@@ -158,6 +158,8 @@ if os.path.exists(dip):
         for a in ax[1:]:
             a.set_xlabel("time [s]")
             a.set_ylabel("sensor n")
+        for a in ax:
+            a.locator_params(axis="x", nbins=3)
         save(fig, "fig4_event.png")
 
 # ---- Fig. 5: PDFs of r_F (both pairings) and r_G (over distinct chains) ------------

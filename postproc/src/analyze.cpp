@@ -430,7 +430,14 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
       const double dur = t[e.t1] - t[e.t0] + dt;
       const std::size_t w0 = e.t0 > tp.pad ? e.t0 - tp.pad : 0;
       const double dmu = drop_in_window(mu, w0, std::min(nt - 1, e.t1 + tp.pad));
-      const char* cls = dmu >= p.large_drop                                    ? "large"
+      // Large: a drop of mu of the large class inside the window, or the
+      // window inside a catalogued stick-slip drop of that size (an event
+      // during the slow part of a large drop is part of it, not a small one).
+      const std::size_t w1 = std::min(nt - 1, e.t1 + tp.pad);
+      bool in_large = dmu >= p.large_drop;
+      for (const auto& d : Fall.events)
+        if (d.drop_rel >= p.large_drop && d.i_start <= w1 && d.i_end >= w0) in_large = true;
+      const char* cls = in_large                                               ? "large"
                         : e.sensors >= min_sens && e.sensors <= tp.max_sensors ? "small"
                                                                                : "other";
       // How far the B block has moved past the T block at the peak, in

@@ -583,7 +583,7 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   const std::vector<double>& Mdip = M0.M;
 
   // ---- 4. stress chains ---------------------------------------------------------
-  std::vector<double> rG, iso_per_frame, per_length, spacing, frame_t, spanning_per_frame;
+  std::vector<double> rG, iso_per_frame, per_length, spacing, frame_t, spanning_per_frame, gc_count, gc_sliding;
   std::vector<ChainObservation> obs; // isolated chains, frame by frame
   std::vector<ChainTrack> tracks;
   double chain_threshold = nan;
@@ -617,6 +617,7 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
            "spacing_over_H,threshold");
     // chains.csv rows wait for the tracking, which gives each isolated chain its track.
     std::vector<std::pair<std::vector<double>, long>> chain_rows;
+    // grain contacts (frames.h5 grain_contacts/): count and sliding fraction per frame
     std::vector<double> s_all;
     std::size_t best = 0, best_iso = 0;
     bool have_best = false;
@@ -656,6 +657,13 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
       }
       frame_t.push_back(fr.time);
       iso_per_frame.push_back(double(ca.isolated));
+      if (!fr.grain_fn.empty()) {
+        double sl = 0;
+        for (uint8_t q : fr.grain_sliding)
+          sl += q;
+        gc_count.push_back(double(fr.grain_fn.size()));
+        gc_sliding.push_back(sl / double(fr.grain_fn.size()));
+      }
       spanning_per_frame.push_back(double(ca.spanning));
       per_length.push_back(double(ca.strands_mid) / Lx);
       spacing.push_back(ca.mean_spacing);
@@ -757,6 +765,16 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
       "distinct chains: isolated chains followed across frames by element-set overlap";
   J["isolated_chain_observations"] = rG.size();
   J["isolated_chains_per_frame"] = iso_mean;
+  {
+    double gm, gs, fm, fs_;
+    mean_sd(gc_count, gm, gs);
+    mean_sd(gc_sliding, fm, fs_);
+    J["grain_contacts_per_frame"] = gc_count.empty() ? nan : gm;
+    J["grain_contact_sliding_fraction"] = gc_sliding.empty() ? nan : fm;
+    J["grain_contact_sliding_method"] =
+        "share of the contacts of each shear-stage frame at the Coulomb limit (grain_contacts/: "
+        "grain contacts for contact.law grain, triangle pairs for pair), mean over the frames";
+  }
   J["r_G_mean"] = rG_mean;
   J["r_G_sd"] = rG_sd;
   J["r_G_frames_mean"] = rGf_mean;

@@ -10,12 +10,14 @@
 #include "gouge/mesh/provenance.hpp"
 #include "gouge/mesh/shape.hpp"
 #include "gouge/scene/scene.hpp"
+#include "gouge/solver/checkpoint.hpp"
 #include "gouge/solver/solver.hpp"
 
 #include <omp.h>
 
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -50,7 +52,7 @@ void add_run(CLI::App& app, Action& action) {
   static long steps = -1;
   static double until = -1;
   static int threads = 0;
-  static bool quiet = false, keep_mesh = false;
+  static bool quiet = false, keep_mesh = false, resume = false;
   cmd->add_option("scene", scene_path, "scene file (TOML)")->required();
   cmd->add_option("-o,--out", dir,
                   "output directory (its mesh.msh is reused when it was built from this "
@@ -65,11 +67,33 @@ void add_run(CLI::App& app, Action& action) {
   cmd->add_option("--threads", threads, "OpenMP threads (0 = scene run.threads, else all cores)")
       ->check(CLI::Range(0, 4096));
   cmd->add_flag("-q,--quiet", quiet, "no progress bar");
+  cmd->add_flag("--resume", resume,
+                "continue the run in DIR from DIR/checkpoint.h5: its sensors.h5 and frames.h5 "
+                "are cut back to the checkpoint and extended (the same bits as a run never "
+                "stopped); refused with exit 2 for another scene, mesh or build");
   cmd->callback([&action] {
     action = [] {
       scene::Scene s = scene::load(scene_path);
       namespace fs = std::filesystem;
       const std::string msh = dir + "/mesh.msh";
+      const std::string ckpt_path = dir + "/" + solver::kCheckpointFile;
+      // A resume changes nothing before everything it needs has been read
+      // and checked: the checkpoint, the mesh it was run on, the identity.
+      solver::Checkpoint ck;
+      if (resume) {
+        if (!fs::exists(ckpt_path))
+          throw std::invalid_argument(
+              "--resume: " + ckpt_path +
+              " does not exist: there is no checkpoint to continue from (the run ended before "
+              "its first one, or never ran in this directory); run without --resume to start "
+              "it anew");
+        if (!fs::exists(msh))
+          throw std::invalid_argument("--resume: " + msh +
+                                      " is missing: the checkpoint's mesh is gone; run without "
+                                      "--resume to start anew");
+        ck = solver::read_checkpoint(ckpt_path); // CheckpointDamaged: exit 1
+        keep_mesh = true; // the checkpoint's mesh or nothing
+      }
       mesh::Mesh m;
       bool build = !fs::exists(msh);
       if (!build) {
@@ -106,6 +130,18 @@ void add_run(CLI::App& app, Action& action) {
           threads > 0 ? threads : (s.run.threads > 0 ? s.run.threads : omp_get_num_procs());
       omp_set_num_threads(nt);
       solver::Solver sv(m, s);
+      if (resume) {
+        const std::string why = solver::identity_mismatch(ck.id, solver::identity_of(sv));
+        if (!why.empty())
+          throw solver::CheckpointMismatch(
+              "--resume: " + ckpt_path + " belongs to another run: " + why +
+              "; nothing was changed. Resume with the scene and the gouge that wrote it, or run "
+              "without --resume to start anew");
+        sv.restore_state(ck.state);
+        std::fprintf(stderr, "gouge run: resuming from %s at step %ld, t = %.6g s (%s)\n",
+                     ckpt_path.c_str(), ck.state.nstep, ck.state.t,
+                     ck.state.stage == 0 && sv.model().gouge_kind ? "consolidation" : "shear");
+      }
       // The step loop goes parallel only above solver.parallel_min elements
       // (below it the barriers cost more than they save; docs/performance.md).
       const bool serial = sv.model().ne <= std::size_t(s.solver.parallel_min);
@@ -126,6 +162,11 @@ void add_run(CLI::App& app, Action& action) {
       o.max_steps = steps;
       o.until = until;
       o.progress = !quiet;
+      o.checkpoint = true;
+      o.checkpoint_interval = s.output.checkpoint_interval;
+      o.resume = resume ? &ck.out : nullptr;
+      // Test-only fault hook (tests/cli/resume.sh): SIGKILL before step N.
+      if (const char* k = std::getenv("GOUGE_TEST_KILL_AT_STEP")) o.kill_at_step = std::atol(k);
       const SignalGuard signals;
       o.interrupt = &g_signal;
       solver::RunSummary r;

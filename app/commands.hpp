@@ -43,5 +43,6 @@ void add_bench(CLI::App& app, Action& action);   // solver/ issue (cmd_bench.cpp
 void add_analyze(CLI::App& app, Action& action); // postproc/ (cmd_postproc.cpp)
 void add_export(CLI::App& app, Action& action);  // postproc/ (cmd_postproc.cpp)
 void add_render(CLI::App& app, Action& action);  // postproc/ (cmd_postproc.cpp)
+void add_status(CLI::App& app, Action& action);  // run directory (cmd_status.cpp)
 
 } // namespace gouge::app

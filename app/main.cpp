@@ -30,6 +30,7 @@ int run_cli(int argc, char** argv) {
   add_check(app, action);
   add_mesh(app, action);
   add_run(app, action);
+  add_status(app, action);
   add_bench(app, action);
   add_analyze(app, action);
   add_export(app, action);

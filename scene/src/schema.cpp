@@ -604,6 +604,16 @@ const Table<Scene>& scene_table() {
            "wall-clock seconds between HDF5 flushes",
            [](Scene& s) -> double& { return s.output.flush_interval; });
     mark(GB);
+    // A step count, not a time: a checkpoint and a step both cost in
+    // proportion to the mesh, so a fixed count keeps the checkpoints' share
+    // of the run time the same at every size (docs/performance.md).
+    t.integer(
+        "output.checkpoint_interval", "steps", 20000, 0, int64_t(1) << 40,
+        "steps between checkpoints (DIR/checkpoint.h5, for gouge run --resume); one is also "
+        "written at SIGINT/SIGTERM and when the run ends; 0 = only then",
+        [](Scene& s, int64_t v) { s.output.checkpoint_interval = long(v); },
+        [](Scene& s) { return int64_t(s.output.checkpoint_interval); });
+    mark(GB);
 
     // run -------------------------------------------------------------------
     t.real("run.duration", "s", 0.1, 0, true, 1e6, false,

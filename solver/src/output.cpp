@@ -38,6 +38,16 @@ hid_t dcpl_plain() {
 bool string_attr(hid_t obj, const char* name, const std::string& value) {
   return layout::write_string_attr(obj, name, value);
 }
+// FNV-1a 64 over bytes, continued from h (the series' content hash).
+uint64_t fnv_add(uint64_t h, const void* p, std::size_t n) {
+  const unsigned char* c = static_cast<const unsigned char*>(p);
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= c[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+constexpr uint64_t kFnvBasis = 14695981039346656037ull;
 } // namespace
 
 void H5File::check(bool ok, const std::string& what) const {
@@ -61,6 +71,87 @@ H5File::H5File(const std::string& path) : path_(path) {
   if (file_ < 0)
     throw std::runtime_error("cannot create HDF5 file '" + path +
                              "' (does the directory exist and is it writable?)");
+}
+
+namespace {
+// Checks that every series of `marks` in the open file has at least its
+// rows and that their bytes hash to its hash; returns the widths. Throws a
+// runtime_error naming the first that does not.
+std::vector<std::size_t> verify_marks(hid_t file, const std::vector<SeriesMark>& marks) {
+  std::vector<std::size_t> widths;
+  for (const SeriesMark& m : marks) {
+    hid_t d = H5Dopen2(file, m.path.c_str(), H5P_DEFAULT);
+    if (d < 0) throw std::runtime_error("it has no dataset " + m.path);
+    hid_t sp = H5Dget_space(d);
+    const int rank = H5Sget_simple_extent_ndims(sp);
+    hsize_t dims[2] = {0, 1};
+    if (rank == 1 || rank == 2) H5Sget_simple_extent_dims(sp, dims, nullptr);
+    H5Sclose(sp);
+    const std::size_t cols = rank == 2 ? dims[1] : 1;
+    if ((rank != 1 && rank != 2) || dims[0] < m.rows) {
+      H5Dclose(d);
+      throw std::runtime_error(m.path + " has " + std::to_string(dims[0]) +
+                               " rows, the checkpoint " + std::to_string(m.rows));
+    }
+    std::vector<double> v(m.rows * cols);
+    bool ok = true;
+    if (m.rows) {
+      hid_t fs = H5Dget_space(d);
+      hsize_t start[2] = {0, 0}, count[2] = {m.rows, cols};
+      H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr);
+      hid_t ms = H5Screate_simple(rank, count, nullptr);
+      ok = H5Dread(d, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, v.data()) >= 0;
+      H5Sclose(ms);
+      H5Sclose(fs);
+    }
+    H5Dclose(d);
+    if (!ok || fnv_add(kFnvBasis, v.data(), v.size() * sizeof(double)) != m.hash)
+      throw std::runtime_error("the first " + std::to_string(m.rows) + " rows of " + m.path +
+                               " are not the ones the checkpoint recorded (damaged)");
+    widths.push_back(cols);
+  }
+  return widths;
+}
+} // namespace
+
+void H5File::verify(const std::string& path, const std::vector<SeriesMark>& marks) {
+  H5Quiet quiet;
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0)
+    throw std::runtime_error("cannot resume '" + path +
+                             "': it does not open (missing, or left unreadable by the kill)");
+  try {
+    verify_marks(f, marks);
+  } catch (const std::runtime_error& e) {
+    H5Fclose(f);
+    throw std::runtime_error("cannot resume '" + path + "': " + e.what());
+  }
+  H5Fclose(f);
+}
+
+H5File::H5File(const std::string& path, const std::vector<SeriesMark>& marks) : path_(path) {
+  H5Quiet quiet;
+  file_ = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (file_ < 0)
+    throw std::runtime_error("cannot reopen '" + path +
+                             "' to resume (missing, or left unreadable by the kill)");
+  try {
+    const std::vector<std::size_t> cols = verify_marks(file_, marks);
+    for (std::size_t i = 0; i < marks.size(); ++i) {
+      const SeriesMark& m = marks[i];
+      hid_t d = H5Dopen2(file_, m.path.c_str(), H5P_DEFAULT);
+      hsize_t newd[2] = {m.rows, cols[i]};
+      if (d < 0 || H5Dset_extent(d, newd) < 0) {
+        if (d >= 0) H5Dclose(d);
+        throw std::runtime_error("cannot cut " + m.path + " back to " + std::to_string(m.rows) +
+                                 " rows");
+      }
+      series_.emplace(m.path, Series{d, cols[i], std::size_t(m.rows), m.hash});
+    }
+  } catch (const std::runtime_error& e) {
+    close();
+    throw std::runtime_error("cannot resume '" + path + "': " + e.what());
+  }
 }
 
 H5File::~H5File() {
@@ -90,6 +181,29 @@ void H5File::flush() {
   if (file_ >= 0) check(H5Fflush(file_, H5F_SCOPE_GLOBAL) >= 0, "flush");
 }
 
+void H5File::sync() {
+  flush();
+  H5Quiet quiet;
+  void* handle = nullptr;
+  // The default (sec2) driver's handle is the file descriptor.
+  check(H5Fget_vfd_handle(file_, H5P_DEFAULT, &handle) >= 0 && handle &&
+            fsync(*static_cast<int*>(handle)) == 0,
+        "fsync");
+}
+
+void H5File::remove_attr(const std::string& name) {
+  H5Quiet quiet;
+  if (H5Aexists(file_, name.c_str()) > 0)
+    check(H5Adelete(file_, name.c_str()) >= 0, "remove attribute " + name);
+}
+
+std::vector<SeriesMark> H5File::marks() const {
+  std::vector<SeriesMark> m;
+  for (const auto& [name, s] : series_)
+    m.push_back({name, s.rows, s.hash});
+  return m;
+}
+
 void H5File::append(const layout::Dataset& ds, const double* v, std::size_t n, bool row) {
   H5Quiet quiet;
   const std::string name = ds.path;
@@ -107,7 +221,7 @@ void H5File::append(const layout::Dataset& ds, const double* v, std::size_t n, b
     H5Pclose(p);
     H5Sclose(sp);
     check(d >= 0, "create dataset " + name);
-    it = series_.emplace(name, Series{d, n, 0}).first;
+    it = series_.emplace(name, Series{d, n, 0, kFnvBasis}).first;
     describe(d, ds);
   }
   Series& s = it->second;
@@ -123,6 +237,7 @@ void H5File::append(const layout::Dataset& ds, const double* v, std::size_t n, b
   H5Sclose(fs);
   check(e >= 0, "write " + name);
   ++s.rows;
+  s.hash = fnv_add(s.hash, v, n * sizeof(double));
 }
 
 namespace {
@@ -275,6 +390,67 @@ RunOutput::RunOutput(const std::string& dir, const RunMeta& meta, const MeshOut&
     abandon();
     throw;
   }
+}
+
+RunOutput::RunOutput(const std::string& dir, const RunMeta& meta, const OutputMark& mk)
+    : sens_path_(dir + "/" + layout::kSensorsFile), frames_path_(dir + "/" + layout::kFramesFile),
+      frame_no_(mk.frames), shear_start_(mk.shear_start) {
+  namespace A = layout::attr;
+  // Both files are checked before either changes: a refused resume leaves
+  // them as the kill left them.
+  H5File::verify(sens_path_, mk.sensors);
+  H5File::verify(frames_path_, mk.frames_series);
+  try {
+    sens_ = std::make_unique<H5File>(sens_path_, mk.sensors);
+    sens_->attr_i32(A::complete, 0);
+    frames_ = std::make_unique<H5File>(frames_path_, mk.frames_series);
+    frames_->attr_i32(A::complete, 0);
+    // The frame groups after the checkpoint's (the kill may have left one
+    // half written) go; the groups before it must all be there.
+    {
+      H5Quiet quiet;
+      const hid_t f = frames_->id();
+      if (mk.frames > 0 &&
+          H5Lexists(f, layout::frames::frame_group(mk.frames - 1).c_str(), H5P_DEFAULT) <= 0)
+        throw std::runtime_error("cannot resume '" + frames_path_ + "': it has no " +
+                                 layout::frames::frame_group(mk.frames - 1));
+      for (long k = mk.frames;; ++k) {
+        const std::string g = layout::frames::frame_group(k);
+        if (H5Lexists(f, g.c_str(), H5P_DEFAULT) <= 0) break;
+        if (H5Ldelete(f, g.c_str(), H5P_DEFAULT) < 0)
+          throw std::runtime_error("cannot remove " + g + " from '" + frames_path_ + "'");
+      }
+    }
+    // The root attributes of a fresh run, in its order of values (a resumed
+    // run may have a longer run.duration: its scene is the one written).
+    for (H5File* f : {sens_.get(), frames_.get()}) {
+      for (const char* a : {A::scene, A::dt, A::dt_stable, A::solver, A::shear_start_time})
+        f->remove_attr(a);
+      f->attr(A::scene, meta.scene_toml);
+      f->attr(A::dt, meta.dt);
+      f->attr(A::dt_stable, meta.dt_stable);
+      f->attr(A::solver, meta.solver);
+    }
+    sens_->flush();
+    frames_->flush();
+  } catch (...) {
+    // Closed, never removed: the files are the user's record of the run.
+    sens_.reset();
+    frames_.reset();
+    finished_ = true;
+    throw;
+  }
+}
+
+OutputMark RunOutput::sync() {
+  OutputMark m;
+  sens_->sync();
+  frames_->sync();
+  m.frames = frame_no_;
+  m.shear_start = shear_start_;
+  m.sensors = sens_->marks();
+  m.frames_series = frames_->marks();
+  return m;
 }
 
 RunOutput::~RunOutput() {

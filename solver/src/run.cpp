@@ -1,11 +1,13 @@
 // The run driver: stages, sampling on a simulated-time grid, HDF5 output,
 // progress, the interrupt flag and the blow-up checks. The files' layout is
 // docs/output-format.md; writing them is RunOutput's (output.cpp).
+#include "gouge/solver/checkpoint.hpp"
 #include "gouge/solver/output.hpp"
 #include "gouge/solver/solver.hpp"
 
 #include <unistd.h>
 
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -30,6 +32,7 @@ static_assert(int(Role::grain) == int(layout::BodyRole::grain) &&
 RunSummary Solver::run(const RunOptions& o) {
   RunSummary sum;
   const double w0 = wall();
+  if (st_.stage == 1 && st_.shear_t0 >= 0) sum.t_shear_start = st_.shear_t0; // resumed in shear
   // The parts under the names the driver uses (read-only but for the schedule).
   const Model& M = model_;
   State& S = st_;
@@ -60,14 +63,29 @@ RunSummary Solver::run(const RunOptions& o) {
     for (Role r : M.body_roles)
       mo.body_roles.push_back(layout::BodyRole(int(r)));
     mo.body_names = M.body_names;
-    files = std::make_unique<RunOutput>(o.out_dir,
-                                        RunMeta{M.scene_toml,
-                                                "gouge FDEM: " + std::string(ElementLaw::name) +
-                                                    " element law (CST), " + M.contact.law +
-                                                    " contact law, leapfrog",
-                                                M.dt, M.dt_stable},
-                                        mo);
+    const RunMeta meta{M.scene_toml,
+                       "gouge FDEM: " + std::string(ElementLaw::name) + " element law (CST), " +
+                           M.contact.law + " contact law, leapfrog",
+                       M.dt, M.dt_stable};
+    if (o.resume) {
+      files = std::make_unique<RunOutput>(o.out_dir, meta, *o.resume);
+    } else {
+      // A fresh run's files never sit beside another run's checkpoint.
+      if (o.checkpoint) std::remove((o.out_dir + "/" + kCheckpointFile).c_str());
+      files = std::make_unique<RunOutput>(o.out_dir, meta, mo);
+    }
   }
+  // Checkpoints (checkpoint.hpp): the files are flushed and fsynced first,
+  // so that every row the checkpoint counts is on the disk before it is.
+  const bool ckpt = o.checkpoint && files;
+  const Identity ident = ckpt ? identity_of(*this) : Identity{};
+  const std::string ckpt_path = o.out_dir + "/" + kCheckpointFile;
+  auto checkpoint = [&]() {
+    const double ti = wall();
+    const OutputMark mark = files->sync();
+    write_checkpoint(ckpt_path, ident, st_, mark);
+    timing_.io += wall() - ti;
+  };
   const double L = period > 0 ? period : M.layer_length;
   const double H = M.layer_thickness;
   Schedule& sch = S.schedule;
@@ -338,10 +356,18 @@ RunSummary Solver::run(const RunOptions& o) {
       if (o.max_steps >= 0 && nstep - steps0 >= o.max_steps) break;
       if (o.interrupt && *o.interrupt) {
         const int s = int(*o.interrupt);
+        if (ckpt) checkpoint();
         if (files) files->abandon();
         throw SolverError("interrupted by signal " + std::to_string(s) + " at t = " +
-                          std::to_string(t) + " s; the HDF5 files hold every sample so far");
+                          std::to_string(t) + " s; the HDF5 files hold every sample so far" +
+                          (ckpt ? "; " + ckpt_path + " continues it (gouge run --resume)" : ""));
       }
+      if (nstep == o.kill_at_step) std::raise(SIGKILL); // test-only fault hook
+      // At absolute step counts, so that a resumed run checkpoints where the
+      // uninterrupted one does; not at the step it resumed from.
+      if (ckpt && o.checkpoint_interval > 0 && nstep > steps0 &&
+          nstep % o.checkpoint_interval == 0)
+        checkpoint();
       step();
       pairs_acc += double(C.size());
       if ((nstep & 15) == 0) { // touching pairs, sampled every 16th step (cheap)
@@ -361,6 +387,10 @@ RunSummary Solver::run(const RunOptions& o) {
         last_prog = wall();
       }
     }
+    // The last checkpoint is the loop's state at the end, before the final
+    // sample: a resume with a later end (--until, run.duration) goes on
+    // from here as if the run had never stopped.
+    if (ckpt) checkpoint();
     if (files) sample();
     progress(true);
     if (files) files->finish();

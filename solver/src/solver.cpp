@@ -221,6 +221,17 @@ void Solver::rebuild_contacts() {
   C.ds.assign(n, 0);
   C.w.assign(6 * n, 0);
   C.force.assign(12 * n, 0);
+  index_contacts();
+  S.skin_acc = 0;
+  ++S.rebuilds;
+}
+
+// The caches derived from the contact list: the law's per-pair constants
+// and the element -> (pair, side) adjacency the element loop gathers from.
+void Solver::index_contacts() {
+  const Model& M = model_;
+  const ContactList& C = st_.contacts;
+  const std::size_t n = C.size();
   law_->set_params(M, C);
   const std::size_t ne = M.ne;
   cadj_start_.assign(ne + 1, 0);
@@ -237,8 +248,6 @@ void Solver::rebuild_contacts() {
     cadj_[fill[C.b[k]]++] = int32_t(2 * k + 1);
   }
   assert(cadj_start_[ne] == int32_t(2 * n)); // each pair gathered once per side
-  S.skin_acc = 0;
-  ++S.rebuilds;
 }
 
 void Solver::apply_loads() {

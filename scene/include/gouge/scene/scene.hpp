@@ -96,6 +96,7 @@ struct Output {
   double sensor_interval{}; ///< [s]
   double frame_interval{};  ///< [s]
   double flush_interval{};  ///< wall seconds between HDF5 flushes
+  long checkpoint_interval{}; ///< steps between checkpoints; 0 = at a signal and the end only
 };
 
 struct Run {

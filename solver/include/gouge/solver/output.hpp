@@ -20,6 +20,21 @@
 
 namespace gouge::solver {
 
+/// One extendible dataset of an output file: its rows and the FNV-1a 64 of
+/// their bytes, as a checkpoint records them (a resumed run checks both
+/// before it appends, so a file damaged below the checkpoint is refused).
+struct SeriesMark {
+  std::string path;
+  uint64_t rows = 0, hash = 0;
+};
+
+/// Where the run's files stood at a checkpoint.
+struct OutputMark {
+  long frames = 0;         ///< frame groups written
+  double shear_start = -1; ///< sensors.h5 shear_start_time [s]
+  std::vector<SeriesMark> sensors, frames_series;
+};
+
 /// True when `path` opens as an HDF5 file (read-only probe, errors silenced).
 bool h5_readable(const std::string& path);
 
@@ -29,6 +44,12 @@ bool h5_readable(const std::string& path);
 class H5File {
 public:
   explicit H5File(const std::string& path);
+  /// Reopens an existing file to append to it: each series of `marks` is
+  /// checked (at least its rows, their hash) and cut back to its rows.
+  H5File(const std::string& path, const std::vector<SeriesMark>& marks);
+  /// The checks of the reopening constructor on a read-only open: throws
+  /// when `path` does not open or a series lacks its rows or its hash.
+  static void verify(const std::string& path, const std::vector<SeriesMark>& marks);
   ~H5File();
   H5File(const H5File&) = delete;
   H5File& operator=(const H5File&) = delete;
@@ -56,14 +77,22 @@ public:
   void attr(const std::string& name, double value);
   /// Integer attribute on the root group, overwritten when it exists.
   void attr_i32(const std::string& name, int32_t value);
+  /// Removes a root attribute when present (a resumed file rewrites them).
+  void remove_attr(const std::string& name);
   void flush();
+  /// flush(), then fsync: what was written is on the disk.
+  void sync();
   void close();
   const std::string& path() const { return path_; }
+  /// Rows and content hash of every extendible dataset, by path.
+  std::vector<SeriesMark> marks() const;
+  int64_t id() const { return file_; }
 
 private:
   struct Series {
     int64_t id;
     std::size_t cols, rows;
+    uint64_t hash; ///< FNV-1a 64 of every row's bytes so far
   };
   int64_t file_ = -1;
   std::string path_;
@@ -126,6 +155,12 @@ struct FrameOut {
 class RunOutput {
 public:
   RunOutput(const std::string& dir, const RunMeta& meta, const MeshOut& mesh);
+  /// Continues the files of a run at a checkpoint's mark: both are reopened,
+  /// checked against the mark (throws std::runtime_error naming what is
+  /// wrong when a file does not open or lacks rows the mark says it has),
+  /// cut back to it (series to its rows, frame groups to its count) and
+  /// marked complete = 0 again, with `meta` as their root attributes.
+  RunOutput(const std::string& dir, const RunMeta& meta, const OutputMark& resume);
   ~RunOutput();
   RunOutput(const RunOutput&) = delete;
   RunOutput& operator=(const RunOutput&) = delete;
@@ -133,6 +168,9 @@ public:
   void sample(const SampleOut& s);
   void frame(const FrameOut& f);
   void flush();
+  /// Flushes both files and fsyncs them, and returns where they stand: what
+  /// a checkpoint records.
+  OutputMark sync();
   /// Root attribute shear_start_time of sensors.h5 (-1: never began).
   void set_shear_start(double t) { shear_start_ = t; }
   /// A run that ended well: writes shear_start_time, flushes every sample,

@@ -43,6 +43,8 @@ struct Energies {
   }
 };
 
+struct OutputMark; // output.hpp
+
 struct RunOptions {
   std::string out_dir;        ///< where sensors.h5 / frames.h5 go; empty = no files
   long max_steps = -1;        ///< stop after this many steps (-1 = no limit)
@@ -55,6 +57,16 @@ struct RunOptions {
   /// a SolverError after flushing and closing the files. The library installs
   /// no signal handler; the application sets this from its own.
   const volatile std::sig_atomic_t* interrupt = nullptr;
+  /// Write out_dir/checkpoint.h5 (checkpoint.hpp) at a signal, when the run
+  /// ends, and every checkpoint_interval steps (0: only those two).
+  bool checkpoint = false;
+  long checkpoint_interval = 0;
+  /// Continue the files of out_dir from this mark (a checkpoint's) instead
+  /// of starting them anew; the State must already be restored.
+  const OutputMark* resume = nullptr;
+  /// Test-only fault hook: SIGKILL this process just before step
+  /// `kill_at_step` (absolute step count; -1 = never).
+  long kill_at_step = -1;
 };
 
 struct Timings {
@@ -106,6 +118,11 @@ public:
   /// New positions for every node: the contact list is rebuilt at them, its
   /// tangential history carried by element pair; the energy book restarts.
   void set_positions(const std::vector<double>& x, const std::vector<double>& y);
+  /// Replaces the whole State by `s` (a checkpoint's, checkpoint.hpp) and
+  /// rebuilds the caches derived from Model + State, so that the run goes on
+  /// to the same bits as the one that saved it. Throws std::invalid_argument
+  /// when its array sizes do not fit this Model.
+  void restore_state(const State& s);
   /// Parallel threshold (benchmarks time every size on the threads they ask for).
   void set_parallel_min(long n) { model_.prm.parallel_min = n; }
   void reset_timings() { timing_ = Timings{}; }
@@ -131,6 +148,7 @@ private:
   void restart_book();
   void dissipation_work();
   void rebuild_contacts();
+  void index_contacts();
   void apply_loads();
   [[noreturn]] void fail_element(int32_t e, const std::string& what) const;
   [[noreturn]] void fail_node(int32_t n, const std::string& what) const;

@@ -153,7 +153,16 @@ std::string read_str(hid_t obj, const char* name) {
   hid_t t = H5Aget_type(a);
   std::string v;
   bool ok = a >= 0 && H5Tget_class(t) == H5T_STRING;
-  if (ok) {
+  if (ok && H5Tis_variable_str(t) > 0) { // as h5py writes a str
+    char* p = nullptr;
+    hid_t mt = H5Tcopy(H5T_C_S1);
+    H5Tset_size(mt, H5T_VARIABLE);
+    H5Tset_cset(mt, H5Tget_cset(t));
+    ok = H5Aread(a, mt, &p) >= 0 && p;
+    if (ok) v = p;
+    if (p) H5free_memory(p);
+    H5Tclose(mt);
+  } else if (ok) {
     std::vector<char> buf(H5Tget_size(t) + 1, 0);
     ok = H5Aread(a, t, buf.data()) >= 0;
     v = buf.data();

@@ -54,3 +54,12 @@ add_test(NAME cli.rerun
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rerun.sh ${GOUGE_BIN} ${CMAKE_SOURCE_DIR}
           ${CLI_OUT}/rerun)
 set_tests_properties(cli.rerun PROPERTIES LABELS unit TIMEOUT 300)
+
+# Checkpoint and resume (resume.sh): SIGKILL at deterministic points (steps,
+# the middle of an HDF5 write, the middle of a checkpoint) and at a random
+# moment, then --resume, gives files bitwise identical to an uninterrupted
+# run; refusals of another scene, build or a damaged checkpoint; gouge status.
+add_test(NAME cli.resume
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${GOUGE_BIN} $<TARGET_FILE:gouge_fault_write>
+          ${CMAKE_CURRENT_SOURCE_DIR}/resume.toml ${GOUGE_PYTHON} ${CLI_OUT}/resume)
+set_tests_properties(cli.resume PROPERTIES LABELS unit TIMEOUT 300)

@@ -12,11 +12,18 @@
  * through the PLT) and fwrite (libpng, under VTK's PNG writer: glibc's stdio
  * reaches the kernel through its internal __write, which is not seen, so
  * FILE* writes are cut at fwrite, which then returns a short count).
+ *
+ * Kill mode, for the checkpoint tests (resume.sh): with GOUGE_FAULT_KILL=1
+ * the process SIGKILLs itself instead, right after the write that spends
+ * the budget has put its allowed prefix on the file: a kill in the middle
+ * of a write, at the same byte on every run. GOUGE_FAULT_FILE=NAME counts
+ * only the files of that name (e.g. sensors.h5, checkpoint.h5.tmp).
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
 #include <errno.h>
 #include <limits.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -27,6 +34,9 @@
 static long long budget = -1; /* bytes still allowed; -1: not set up yet */
 static char dir[PATH_MAX];
 static size_t dir_len;
+static int kill_mode;          /* GOUGE_FAULT_KILL=1: SIGKILL instead of ENOSPC */
+static const char* only_file;  /* GOUGE_FAULT_FILE: count only files of this name */
+static int die_after;          /* the budget is spent: die after this write */
 
 static void setup(void) {
   if (budget != -1) return;
@@ -38,6 +48,9 @@ static void setup(void) {
   }
   dir_len = strlen(dir);
   budget = atoll(b);
+  const char* k = getenv("GOUGE_FAULT_KILL");
+  kill_mode = k && strcmp(k, "1") == 0;
+  only_file = getenv("GOUGE_FAULT_FILE");
 }
 
 /* True when fd is a file under the fault directory. */
@@ -47,6 +60,10 @@ static int watched(int fd) {
   ssize_t n = readlink(link, path, sizeof path - 1);
   if (n <= 0) return 0;
   path[n] = 0;
+  if (only_file) {
+    const char* base = strrchr(path, '/');
+    if (!base || strcmp(base + 1, only_file) != 0) return 0;
+  }
   return strncmp(path, dir, dir_len) == 0 && (path[dir_len] == '/' || path[dir_len] == 0);
 }
 
@@ -60,7 +77,14 @@ static long long allow(int fd, size_t count) {
   }
   long long k = (long long)count < budget ? (long long)count : budget;
   budget -= k;
+  if (kill_mode && budget == 0) die_after = 1;
   return k;
+}
+
+/* The result of a write; in kill mode, the last write before the kill. */
+static ssize_t done(ssize_t r) {
+  if (die_after) kill(getpid(), SIGKILL);
+  return r;
 }
 
 typedef ssize_t (*write_fn)(int, const void*, size_t);
@@ -80,21 +104,21 @@ ssize_t write(int fd, const void* buf, size_t count) {
   LOAD(write);
   long long k = allow(fd, count);
   if (k < 0) return -1;
-  return real_write(fd, buf, (size_t)k);
+  return done(real_write(fd, buf, (size_t)k));
 }
 
 ssize_t pwrite(int fd, const void* buf, size_t count, off_t off) {
   LOAD(pwrite);
   long long k = allow(fd, count);
   if (k < 0) return -1;
-  return real_pwrite(fd, buf, (size_t)k, off);
+  return done(real_pwrite(fd, buf, (size_t)k, off));
 }
 
 ssize_t pwrite64(int fd, const void* buf, size_t count, off_t off) {
   LOAD(pwrite64);
   long long k = allow(fd, count);
   if (k < 0) return -1;
-  return real_pwrite64(fd, buf, (size_t)k, off);
+  return done(real_pwrite64(fd, buf, (size_t)k, off));
 }
 
 /* Vectored writes: the allowed prefix is written as one plain write. */
@@ -105,7 +129,7 @@ static ssize_t vec(int fd, const struct iovec* iov, int n, off_t off, int positi
   long long k = allow(fd, total);
   if (k < 0) return -1;
   if ((size_t)k == total)
-    return positioned ? real_pwritev(fd, iov, n, off) : real_writev(fd, iov, n);
+    return done(positioned ? real_pwritev(fd, iov, n, off) : real_writev(fd, iov, n));
   /* Short: only the first k bytes, the first buffers in order. */
   int m = 0;
   size_t left = (size_t)k;
@@ -116,7 +140,7 @@ static ssize_t vec(int fd, const struct iovec* iov, int n, off_t off, int positi
     left -= cut[m].iov_len;
     ++m;
   }
-  return positioned ? real_pwritev(fd, cut, m, off) : real_writev(fd, cut, m);
+  return done(positioned ? real_pwritev(fd, cut, m, off) : real_writev(fd, cut, m));
 }
 
 ssize_t writev(int fd, const struct iovec* iov, int n) {
@@ -136,5 +160,10 @@ size_t fwrite(const void* buf, size_t size, size_t n, FILE* stream) {
   if (size == 0 || n == 0) return 0;
   long long k = allow(fileno(stream), size * n);
   if (k < 0) return 0;
-  return real_fwrite(buf, size, (size_t)k / size, stream);
+  size_t r = real_fwrite(buf, size, (size_t)k / size, stream);
+  if (die_after) {
+    fflush(stream);
+    kill(getpid(), SIGKILL);
+  }
+  return r;
 }

@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -96,7 +97,31 @@ TEST_CASE("checkpoint: the whole State is saved and restored byte for byte, and 
   b.run(more);
   INFO(solver::state_difference(a.state(), b.state()));
   CHECK(solver::state_difference(a.state(), b.state()) == "");
+  // The book read through energies() (not through visit_state): a field the
+  // list forgot would show here as a different accumulated term.
+  const solver::Energies ea = a.energies(), eb = b.energies();
+  CHECK(std::memcmp(&ea, &eb, sizeof ea) == 0);
   CHECK(a.nstep() == 10000);
+}
+
+TEST_CASE("checkpoint: visit_state lists every field of State (sizes add up to sizeof(State) "
+          "less padding)",
+          "[checkpoint]") {
+  // A field missing from visit_state would be neither saved nor compared.
+  // The sizes of the visited members (ContactList, the book and the schedule
+  // are visited member by member) add up to sizeof(State) less padding, and
+  // padding is at most 7 bytes after each member narrower than 8 bytes: a
+  // forgotten double, long or vector breaks the bound.
+  solver::State s;
+  std::size_t visited = 0, narrow = 0;
+  solver::visit_state(s, [&](const char*, const auto& v) {
+    visited += sizeof(v);
+    narrow += sizeof(v) < 8;
+  });
+  INFO("sizeof(State) " << sizeof(solver::State) << ", visited " << visited << ", narrow fields "
+                        << narrow);
+  CHECK(visited <= sizeof(solver::State));
+  CHECK(sizeof(solver::State) - visited <= 7 * narrow);
 }
 
 TEST_CASE("checkpoint: a damaged file is refused as damaged; another scene or mesh is named",

@@ -190,6 +190,9 @@ void add_run(CLI::App& app, Action& action) {
           E.initial + E.boundary_work != 0 ? 100 * E.residual() / (E.initial + E.boundary_work)
                                            : 0.0);
       std::printf("contact pairs per step %.1f, rebuilds %ld\n", r.mean_pairs, r.rebuilds);
+      std::printf("checkpoints %ld (%s/%s), %.3f s = %.2f %% of the wall time\n", r.checkpoints,
+                  dir.c_str(), solver::kCheckpointFile, r.checkpoint_s,
+                  r.wall_s > 0 ? 100 * r.checkpoint_s / r.wall_s : 0.0);
       std::printf("wrote %s/sensors.h5, %s/frames.h5\n", dir.c_str(), dir.c_str());
       return int(ok);
     };

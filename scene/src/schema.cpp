@@ -608,7 +608,7 @@ const Table<Scene>& scene_table() {
     // proportion to the mesh, so a fixed count keeps the checkpoints' share
     // of the run time the same at every size (docs/performance.md).
     t.integer(
-        "output.checkpoint_interval", "steps", 20000, 0, int64_t(1) << 40,
+        "output.checkpoint_interval", "steps", 100000, 0, int64_t(1) << 40,
         "steps between checkpoints (DIR/checkpoint.h5, for gouge run --resume); one is also "
         "written at SIGINT/SIGTERM and when the run ends; 0 = only then",
         [](Scene& s, int64_t v) { s.output.checkpoint_interval = long(v); },

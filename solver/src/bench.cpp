@@ -98,11 +98,18 @@ mesh::Mesh tile(const Solver& sv, int k, std::vector<double> state[4]) {
 }
 
 void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, long steps,
-                 const std::vector<int>& scales, const std::vector<int>& threads, double max_cons) {
-  std::printf("%ld timed shear steps after an untimed consolidation (criterion or t = %.3g s)\n",
-              steps, max_cons);
+                 const std::vector<int>& scales, const std::vector<int>& threads, double max_cons,
+                 const State* from) {
   Solver base(m, s);
-  consolidate(base, max_cons);
+  if (from) {
+    base.restore_state(*from);
+    std::printf("%ld timed shear steps from a checkpoint at t = %.4g s (step %ld, stage %d)\n",
+                steps, base.t(), base.nstep(), base.state().stage);
+  } else {
+    std::printf("%ld timed shear steps after an untimed consolidation (criterion or t = %.3g s)\n",
+                steps, max_cons);
+  }
+  if (base.state().stage == 0) consolidate(base, max_cons);
   std::printf("consolidated 1x cell to t = %.4g s (stage %d), dt = %.4g s\n", base.t(),
               base.state().stage, base.dt());
   std::printf("%-6s %-8s %-7s %-7s %-12s %-12s %-9s %-9s %-34s %s\n", "scale", "elements", "disks",

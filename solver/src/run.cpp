@@ -85,6 +85,8 @@ RunSummary Solver::run(const RunOptions& o) {
     const OutputMark mark = files->sync();
     write_checkpoint(ckpt_path, ident, st_, mark);
     timing_.io += wall() - ti;
+    ++sum.checkpoints;
+    sum.checkpoint_s += wall() - ti;
   };
   const double L = period > 0 ? period : M.layer_length;
   const double H = M.layer_thickness;

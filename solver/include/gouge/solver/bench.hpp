@@ -42,8 +42,11 @@ std::size_t peak_rss_bytes();
 /// scene's mesh `m` (with `disks` grains; the caller builds it, so the solver
 /// does not link the mesher), consolidates it (untimed, up to max_cons [s]),
 /// tiles it by each scale and prints one table row per (scale, thread count)
-/// to stdout, then the peak memory.
+/// to stdout, then the peak memory. With `from` (a checkpoint's State of
+/// this scene and mesh) it starts there instead of at t = 0, and consolidates
+/// further only if that State is still in consolidation.
 void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, long steps,
-                 const std::vector<int>& scales, const std::vector<int>& threads, double max_cons);
+                 const std::vector<int>& scales, const std::vector<int>& threads, double max_cons,
+                 const State* from = nullptr);
 
 } // namespace gouge::solver

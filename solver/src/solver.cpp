@@ -120,8 +120,10 @@ void Solver::init_state(const scene::Scene& scene) {
 }
 
 // The book starts over at the current state: its initial energy is the
-// kinetic energy, the normal-law energy of the overlapping pairs and the
-// tangential history's stored energy; work and dissipation are 0.
+// kinetic energy, the elastic energy of a deformed configuration (a state
+// set from outside, e.g. a consolidated pack), the normal-law energy of the
+// overlapping pairs and the tangential history's stored energy; work and
+// dissipation are 0.
 void Solver::restart_book() {
   const Model& M = model_;
   State& S = st_;
@@ -130,6 +132,15 @@ void Solver::restart_book() {
   B = EnergyAccumulators{};
   for (std::size_t i = 0; i < M.nn; ++i)
     B.initial += 0.5 * M.mass[i] * (S.vx[i] * S.vx[i] + S.vy[i] * S.vy[i]);
+  // At the reference positions (t = 0) the strain energy is zero and is not
+  // summed, so that the book of a fresh run keeps its bits.
+  if (S.x != M.x0 || S.y != M.y0)
+    for (std::size_t e = 0; e < M.ne; ++e) {
+      const int32_t* tn = &M.tri[3 * e];
+      const double X[3] = {S.x[tn[0]], S.x[tn[1]], S.x[tn[2]]},
+                   Y[3] = {S.y[tn[0]], S.y[tn[1]], S.y[tn[2]]};
+      B.initial += ElementLaw::energy(X, Y, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]});
+    }
   for (std::size_t k = 0; k < C.size(); ++k) {
     double cx[3], cy[3], tx[3], ty[3];
     pair_coords(M, S, k, cx, cy, tx, ty);

@@ -92,7 +92,7 @@ void add_run(CLI::App& app, Action& action) {
                                       " is missing: the checkpoint's mesh is gone; run without "
                                       "--resume to start anew");
         ck = solver::read_checkpoint(ckpt_path); // CheckpointDamaged: exit 1
-        keep_mesh = true; // the checkpoint's mesh or nothing
+        keep_mesh = true;                        // the checkpoint's mesh or nothing
       }
       mesh::Mesh m;
       bool build = !fs::exists(msh);

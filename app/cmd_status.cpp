@@ -32,8 +32,7 @@ void add_status(CLI::App& app, Action& action) {
         std::printf("incomplete (complete = %d)", r.complete);
       else
         std::printf("no readable sensors.h5");
-      if (r.sensors)
-        std::printf(", %ld samples up to t = %.6g s", r.samples, r.last_time);
+      if (r.sensors) std::printf(", %ld samples up to t = %.6g s", r.samples, r.last_time);
       if (r.frames) std::printf(", %ld frames", r.frame_count);
       if (r.shear_start >= 0) std::printf(", shear from t = %.6g s", r.shear_start);
       std::printf("\n");
@@ -47,8 +46,9 @@ void add_status(CLI::App& app, Action& action) {
         return int(ok);
       }
       std::printf("checkpoint: step %ld, t = %.6g s, %s, %ld samples, %ld frames; scene hash %s\n",
-                  r.ck_step, r.ck_time, r.ck_stage == 0 ? "stage 0 (consolidation)" : "stage 1 (shear)",
-                  r.ck_samples, r.ck_frames, r.ck_scene_hash.c_str());
+                  r.ck_step, r.ck_time,
+                  r.ck_stage == 0 ? "stage 0 (consolidation)" : "stage 1 (shear)", r.ck_samples,
+                  r.ck_frames, r.ck_scene_hash.c_str());
       std::printf("checkpoint build: %s\n", r.ck_build.c_str());
       if (!r.build_matches)
         std::printf("not resumable by this gouge: it was written by another build (this one: "

@@ -51,21 +51,11 @@ template <> struct H5Type<uint8_t> {
 // A State field as a flat array of one storage type: vectors as they are,
 // scalars as one value (long as int64, bool as uint8).
 template <class T> struct Field;
-template <class E> struct Field<std::vector<E>> {
-  using Elem = E;
-};
-template <> struct Field<double> {
-  using Elem = double;
-};
-template <> struct Field<long> {
-  using Elem = int64_t;
-};
-template <> struct Field<int> {
-  using Elem = int32_t;
-};
-template <> struct Field<bool> {
-  using Elem = uint8_t;
-};
+template <class E> struct Field<std::vector<E>> { using Elem = E; };
+template <> struct Field<double> { using Elem = double; };
+template <> struct Field<long> { using Elem = int64_t; };
+template <> struct Field<int> { using Elem = int32_t; };
+template <> struct Field<bool> { using Elem = uint8_t; };
 
 template <class E> std::vector<E> as_array(const std::vector<E>& v) {
   return v;
@@ -105,8 +95,7 @@ void ensure_parents(hid_t file, const std::string& name) {
   }
 }
 
-template <class E>
-bool write_array(hid_t file, const std::string& name, const std::vector<E>& v) {
+template <class E> bool write_array(hid_t file, const std::string& name, const std::vector<E>& v) {
   ensure_parents(file, name);
   hsize_t n = v.size();
   hid_t sp = H5Screate_simple(1, &n, nullptr);
@@ -116,7 +105,8 @@ bool write_array(hid_t file, const std::string& name, const std::vector<E>& v) {
   H5Pclose(p);
   H5Sclose(sp);
   if (d < 0) return false;
-  const bool ok = n == 0 || H5Dwrite(d, H5Type<E>::mem(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0;
+  const bool ok =
+      n == 0 || H5Dwrite(d, H5Type<E>::mem(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0;
   return H5Dclose(d) >= 0 && ok;
 }
 
@@ -138,7 +128,8 @@ template <class E> std::vector<E> read_array(hid_t file, const std::string& name
     throw CheckpointDamaged("dataset " + name + " has another shape or type than a checkpoint's");
   }
   std::vector<E> v(n);
-  const bool ok = n == 0 || H5Dread(d, H5Type<E>::mem(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0;
+  const bool ok =
+      n == 0 || H5Dread(d, H5Type<E>::mem(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0;
   H5Dclose(d);
   if (!ok) throw CheckpointDamaged("dataset " + name + " does not read");
   return v;
@@ -148,7 +139,8 @@ bool write_str(hid_t obj, const char* name, const std::string& v) {
   return layout::write_string_attr(obj, name, v);
 }
 std::string read_str(hid_t obj, const char* name) {
-  if (H5Aexists(obj, name) <= 0) throw CheckpointDamaged(std::string("it has no attribute ") + name);
+  if (H5Aexists(obj, name) <= 0)
+    throw CheckpointDamaged(std::string("it has no attribute ") + name);
   hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
   hid_t t = H5Aget_type(a);
   std::string v;
@@ -313,8 +305,8 @@ std::string trajectory_scene(const std::string& resolved) {
       bool drop = false;
       if (eq != std::string::npos)
         for (const auto& s : skip)
-          drop = drop || (section == s[0] && line.compare(0, eq, s[1]) == 0 &&
-                          std::strlen(s[1]) == eq);
+          drop = drop ||
+                 (section == s[0] && line.compare(0, eq, s[1]) == 0 && std::strlen(s[1]) == eq);
       if (drop) continue;
     }
     out += line + "\n";
@@ -405,9 +397,9 @@ void Solver::restore_state(const State& s) {
   need(C.history_size == law_->history_size(),
        "the contact history has " + std::to_string(C.history_size) + " values per pair, the law " +
            std::to_string(law_->history_size()));
-  for (std::size_t w : {C.b.size(), C.shift.size(), C.fn.size(), C.ft.size(), C.nx.size(),
-                        C.ny.size(), C.fd.size(), C.vn.size(), C.vt.size(), C.ds.size(),
-                        C.touch.size(), C.slide.size()})
+  for (std::size_t w :
+       {C.b.size(), C.shift.size(), C.fn.size(), C.ft.size(), C.nx.size(), C.ny.size(), C.fd.size(),
+        C.vn.size(), C.vt.size(), C.ds.size(), C.touch.size(), C.slide.size()})
     need(w == n, "the contact arrays do not all have one value per pair");
   need(C.hist.size() == std::size_t(C.history_size) * n && C.w.size() == 6 * n &&
            C.force.size() == 12 * n,

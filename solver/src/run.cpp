@@ -7,9 +7,9 @@
 
 #include <unistd.h>
 
-#include <csignal>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <memory>
 
@@ -367,8 +367,7 @@ RunSummary Solver::run(const RunOptions& o) {
       if (nstep == o.kill_at_step) std::raise(SIGKILL); // test-only fault hook
       // At absolute step counts, so that a resumed run checkpoints where the
       // uninterrupted one does; not at the step it resumed from.
-      if (ckpt && o.checkpoint_interval > 0 && nstep > steps0 &&
-          nstep % o.checkpoint_interval == 0)
+      if (ckpt && o.checkpoint_interval > 0 && nstep > steps0 && nstep % o.checkpoint_interval == 0)
         checkpoint();
       step();
       pairs_acc += double(C.size());

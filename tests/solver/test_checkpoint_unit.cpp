@@ -162,8 +162,7 @@ TEST_CASE("checkpoint: a damaged file is refused as damaged; another scene or me
     out << bytes.substr(0, bytes.size() / 2);
   }
   CHECK_THROWS_AS(solver::read_checkpoint(bad_path), solver::CheckpointDamaged);
-  CHECK_THROWS_AS(solver::read_checkpoint((dir / "absent.h5").string()),
-                  solver::CheckpointDamaged);
+  CHECK_THROWS_AS(solver::read_checkpoint((dir / "absent.h5").string()), solver::CheckpointDamaged);
 
   // Identity: a trajectory key is named, a key that does not shape the
   // trajectory (run.duration, output.checkpoint_interval) is not part of it.

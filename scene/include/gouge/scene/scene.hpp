@@ -93,9 +93,9 @@ struct Sensors {
 };
 
 struct Output {
-  double sensor_interval{}; ///< [s]
-  double frame_interval{};  ///< [s]
-  double flush_interval{};  ///< wall seconds between HDF5 flushes
+  double sensor_interval{};   ///< [s]
+  double frame_interval{};    ///< [s]
+  double flush_interval{};    ///< wall seconds between HDF5 flushes
   long checkpoint_interval{}; ///< steps between checkpoints; 0 = at a signal and the end only
 };
 

@@ -160,9 +160,9 @@ struct RunStatus {
   bool sensors = false, frames = false; ///< present and readable
   int complete = -1;                    ///< sensors.h5 root attribute; -1 = absent
   long samples = 0, frame_count = 0;
-  double last_time = -1;   ///< last sample's time [s]
-  double shear_start = -1; ///< sensors.h5 shear_start_time [s]; -1 = absent or never
-  bool checkpoint = false; ///< checkpoint.h5 present
+  double last_time = -1;        ///< last sample's time [s]
+  double shear_start = -1;      ///< sensors.h5 shear_start_time [s]; -1 = absent or never
+  bool checkpoint = false;      ///< checkpoint.h5 present
   std::string checkpoint_error; ///< why it does not read ("" = it reads)
   long ck_step = 0, ck_samples = 0, ck_frames = 0;
   double ck_time = 0;

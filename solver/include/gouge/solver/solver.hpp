@@ -80,8 +80,8 @@ struct RunSummary {
   Timings time;
   double mean_pairs = 0, mean_touching = 0; ///< candidate / touching pairs per step
   long rebuilds = 0;
-  long checkpoints = 0;     ///< checkpoints written
-  double checkpoint_s = 0;  ///< wall time spent writing them (incl. the files' fsync) [s]
+  long checkpoints = 0;    ///< checkpoints written
+  double checkpoint_s = 0; ///< wall time spent writing them (incl. the files' fsync) [s]
 };
 
 class Solver {

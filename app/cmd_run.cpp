@@ -102,6 +102,11 @@ void add_run(CLI::App& app, Action& action) {
         m = mesh::read_msh(msh);
         const std::string why = mesh::mismatch(m.provenance, mesh::provenance(s));
         if (!why.empty()) {
+          if (resume)
+            throw solver::CheckpointMismatch(
+                "--resume: " + msh + " does not match this scene: " + why +
+                "; nothing was changed. Resume with the scene the run was started with, or run "
+                "without --resume to start anew");
           if (keep_mesh)
             throw std::invalid_argument(
                 msh + " does not match this scene: " + why +
@@ -130,6 +135,11 @@ void add_run(CLI::App& app, Action& action) {
           threads > 0 ? threads : (s.run.threads > 0 ? s.run.threads : omp_get_num_procs());
       omp_set_num_threads(nt);
       solver::Solver sv(m, s);
+      if (!resume && fs::exists(ckpt_path))
+        std::fprintf(stderr,
+                     "gouge run: starting anew: %s of the earlier run in %s goes with its files "
+                     "(--resume continues a run instead)\n",
+                     ckpt_path.c_str(), dir.c_str());
       if (resume) {
         const std::string why = solver::identity_mismatch(ck.id, solver::identity_of(sv));
         if (!why.empty())

@@ -123,6 +123,15 @@ grep -q "drive.velocity changed: 0.0005 -> 0.001" "$OUT/other.log" || { cat "$OU
 [ "$(sums "$d")" = "$before" ] || fail "a refused resume (another scene) changed the files"
 echo "ok: another scene: exit 2 naming drive.velocity, nothing changed"
 
+sed 's/^seed = 3$/seed = 4/' "$SCENE" > "$OUT/seed4.toml"
+cmp -s "$SCENE" "$OUT/seed4.toml" && fail "could not change grains.seed of resume.toml"
+mesh_before=$(md5sum < "$d/mesh.msh")
+run seed4 run "$OUT/seed4.toml" -o "$d" -q --resume
+[ $rc = 2 ] || { cat "$OUT/seed4.log"; fail "--resume with another mesh (grains.seed) exited $rc, not 2"; }
+grep -q "mesh.msh does not match this scene: grains.seed changed: 3 -> 4" "$OUT/seed4.log" || { cat "$OUT/seed4.log"; fail "the refusal does not name grains.seed"; }
+[ "$(sums "$d")" = "$before" ] && [ "$(md5sum < "$d/mesh.msh")" = "$mesh_before" ] || fail "a refused resume (another mesh) changed the files or rebuilt the mesh"
+echo "ok: another mesh (grains.seed): exit 2 naming it, the mesh is not rebuilt, nothing changed"
+
 cp "$d/checkpoint.h5" "$OUT/ck.keep"
 "$PY" - "$d/checkpoint.h5" << 'EOF'
 import sys, h5py

@@ -124,7 +124,7 @@ TEST_CASE("checkpoint: visit_state lists every field of State (sizes add up to s
   CHECK(sizeof(solver::State) - visited <= 7 * narrow);
 }
 
-TEST_CASE("checkpoint: a damaged file is refused as damaged; another scene or mesh is named",
+TEST_CASE("checkpoint: a damaged file is refused as damaged, another scene or mesh is named",
           "[checkpoint]") {
   Tiny T;
   const fs::path dir = fs::path(GOUGE_BINARY_DIR) / "test_out" / "checkpoint_damage";

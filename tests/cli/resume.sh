@@ -5,7 +5,9 @@
 #      in the middle of writing a checkpoint), then `gouge run --resume`, give
 #      sensors.h5 and frames.h5 bitwise identical, dataset by dataset and
 #      attribute by attribute, to an uninterrupted run (h5_same.py);
-#   2. a SIGKILL at a random wall-clock moment, then --resume, the same;
+#   2. a SIGKILL at a random wall-clock moment after the first checkpoint, and
+#      a SIGTERM (which writes a checkpoint where the run stops), then
+#      --resume, the same;
 #   3. a run stopped at --until and resumed without it equals the whole run
 #      (a longer experiment goes on from a checkpoint);
 #   4. refusals: no checkpoint (exit 2), another scene or build (exit 2,
@@ -70,27 +72,44 @@ kill_case checkpoint-write 0 LD_PRELOAD="$FAULT" GOUGE_FAULT_KILL=1 GOUGE_FAULT_
 grep -q "checkpoint: step 4000," "$OUT/checkpoint-write-status.log" || { cat "$OUT/checkpoint-write-status.log"; fail "the kill inside the third checkpoint did not leave the second (step 4000)"; }
 
 # --- 2. a kill at a random moment -----------------------------------------------
+# At a random moment after the first checkpoint appeared (so that the kill
+# lands anywhere in the run's middle on a loaded machine as on an idle one).
 for i in 1 2; do
   d=$OUT/random$i
   fresh "$d"
-  wait_ms=$((500 + RANDOM % 1000))
+  wait_ms=$((RANDOM % 800))
   "$GOUGE" run "$SCENE" -o "$d" -q > "$OUT/random$i.log" 2>&1 &
   pid=$!
+  for _ in $(seq 200); do [ -f "$d/checkpoint.h5" ] && break; sleep 0.05; done
   sleep "$(awk "BEGIN { print $wait_ms / 1000 }")"
   kill -9 $pid 2> /dev/null
   wait $pid 2> /dev/null; rc=$?
-  if [ -f "$d/checkpoint.h5" ]; then
-    if [ $rc = 137 ]; then what="killed after $wait_ms ms"; else what="ended (exit $rc) before the kill at $wait_ms ms"; fi
-    run "random$i-resume" run "$SCENE" -o "$d" -q --resume
-    [ $rc = 0 ] || { cat "$OUT/random$i-resume.log"; fail "random kill $i ($what): --resume exited $rc"; }
-    same "$d" "random kill $i"
-    echo "ok: random kill $i: $what, resumed bitwise identical"
-  else
-    run "random$i-resume" run "$SCENE" -o "$d" -q --resume
-    [ $rc = 2 ] || { cat "$OUT/random$i-resume.log"; fail "random kill $i before any checkpoint: --resume exited $rc, not 2"; }
-    echo "ok: random kill $i after $wait_ms ms, before the first checkpoint: --resume says so (exit 2)"
-  fi
+  [ -f "$d/checkpoint.h5" ] || { cat "$OUT/random$i.log"; fail "random kill $i: no checkpoint appeared within 10 s"; }
+  if [ $rc = 137 ]; then what="killed $wait_ms ms after the first checkpoint"; else what="ended (exit $rc) before the kill"; fi
+  run "random$i-resume" run "$SCENE" -o "$d" -q --resume
+  [ $rc = 0 ] || { cat "$OUT/random$i-resume.log"; fail "random kill $i ($what): --resume exited $rc"; }
+  same "$d" "random kill $i"
+  echo "ok: random kill $i: $what, resumed bitwise identical"
 done
+
+# SIGTERM: the run stops with exit 1 after writing a checkpoint where it stopped.
+d=$OUT/sigterm
+fresh "$d"
+"$GOUGE" run "$SCENE" -o "$d" -q > "$OUT/sigterm.log" 2>&1 &
+pid=$!
+sleep 0.8
+kill -TERM $pid 2> /dev/null
+wait $pid 2> /dev/null; rc=$?
+if [ $rc = 1 ]; then
+  grep -q "interrupted by signal 15 .*checkpoint.h5 continues it (gouge run --resume)" "$OUT/sigterm.log" || { cat "$OUT/sigterm.log"; fail "SIGTERM: the message does not point at the checkpoint"; }
+  run sigterm-resume run "$SCENE" -o "$d" -q --resume
+  [ $rc = 0 ] || { cat "$OUT/sigterm-resume.log"; fail "SIGTERM: --resume exited $rc"; }
+  same "$d" "SIGTERM then --resume"
+  echo "ok: SIGTERM writes a checkpoint where the run stopped; --resume gives the same files"
+else
+  [ $rc = 0 ] || { cat "$OUT/sigterm.log"; fail "SIGTERM: exit $rc, not 1"; }
+  echo "ok: SIGTERM came after the run had ended (exit 0); nothing to check"
+fi
 
 # --- 3. a longer run from a checkpoint --------------------------------------------
 d=$OUT/extend

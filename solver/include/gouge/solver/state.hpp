@@ -84,6 +84,7 @@ struct Schedule {
   long nsamples = 0;
   double last_fn = 0; ///< normal force on the blocks at the last sample [N/m]
   bool started = false;
+  long sampled_step = -1; ///< step of the last sample (the end sample is not written twice)
 };
 
 struct State {

@@ -21,7 +21,8 @@ for law in grain pair; do
     for seed in "${seeds[@]}"; do
       name="$law-$lump-$seed"
       variants+=("$name")
-      # tiny.toml at the demo's drive: 10 mm/s for 20 ms (0.2 mm of slip)
+      # tiny.toml driven at 50 mm/s for 20 ms: 1 mm of slip, 0.7 grain
+      # diameters (inertial number V0/H d sqrt(rho/N) = 5e-3)
       /usr/bin/python3 - "$name" "$law" "$lump" "$seed" "$out/$name.toml" <<'PY'
 import sys, re
 name, law, lump, seed, path = sys.argv[1:]
@@ -30,7 +31,7 @@ s = s.replace('name = "tiny"', 'name = "%s"' % name)
 s = re.sub(r"^seed = \d+", "seed = %s\nmass_lumping = \"%s\"" % (seed, lump), s, count=1, flags=re.M)
 s = s.replace("[run]\n", "[run]\n")
 s = re.sub(r"^duration = .*$", "duration = 0.02", s, count=1, flags=re.M)
-s += '\n[contact]\nlaw = "%s"\n\n[drive]\nvelocity = 10.0e-3\nramp_time = 1.0e-3\n\n[output]\nframe_interval = 2.5e-4\n' % law
+s += '\n[contact]\nlaw = "%s"\n\n[drive]\nvelocity = 50.0e-3\nramp_time = 1.0e-3\n\n[output]\nframe_interval = 2.5e-4\n' % law
 open(path, "w").write(s)
 PY
     done

@@ -68,6 +68,56 @@ void print_resolved(const scene::Scene& s) {
   }
 }
 
+// What a truncated block stands for (geometry.block_thickness_equivalent;
+// solver/include/gouge/solver/boundary.hpp has the model). The gouge's shear
+// stiffness in stick is estimated as 200 N / H: the stick loading slope
+// d mu / d(delta / H) of 120 measured on the demo cell with 1.6e9 Pa/m blocks
+// (docs/solver-notes.md, "Block compliance") leaves 6e8 Pa/m = 214 N / H for
+// the gouge; a frictional granular layer's stiffness scales with its
+// pressure. `gouge analyze` measures a run's own loading slope.
+void print_truncation(const scene::Scene& s) {
+  const auto& g = s.geometry;
+  const double hb = g.block_thickness, hf = g.block_thickness_equivalent;
+  if (hf == 0 || hf == hb) {
+    std::printf("  truncated blocks          off (rigid drive and load edges)\n");
+    return;
+  }
+  const double hr = hf - hb;
+  std::printf("  truncated blocks          h_b = %.4g m stands for H_full = %.4g m (removed H_r = "
+              "%.4g m as edge springs + dashpots)\n",
+              hb, hf, hr);
+  double c_blocks = 0; // series shear compliance of the two blocks [m/Pa]
+  double cu = 0, cl = 0;
+  for (const scene::Material* m : {&s.upper, &s.lower}) {
+    const double E = m->youngs_modulus, nu = m->poisson_ratio;
+    const double G = E / (2 * (1 + nu)), lam = E * nu / ((1 + nu) * (1 - 2 * nu));
+    const auto w = scene::wave_speeds(*m, s.run.mass_scaling);
+    std::printf("    %-16s edge springs G/H_r = %.3g Pa/m (shear), (lambda+2mu)/H_r = %.3g Pa/m "
+                "(normal); block + edge G/H_full = %.3g Pa/m\n",
+                m->name.c_str(), G / hr, (lam + 2 * G) / hr, G / hf);
+    std::printf("    %-16s absorbs (|R| <= 5 %%) above 1.6 c/H_r: %.4g Hz (S), %.4g Hz (P); the "
+                "removed block's own echoes (after 2 H_r/c_s = %.3g s) are not modelled\n",
+                "", 1.6 * w.cs / hr, 1.6 * w.cp / hr, 2 * hr / w.cs);
+    (m == &s.upper ? cu : cl) = hf / G;
+    c_blocks += hf / G;
+  }
+  const double kg = 200 * s.drive.normal_stress / g.layer_thickness;
+  const double cg = 1 / kg, ct = c_blocks + cg;
+  std::printf("    gouge shear stiffness     ~%.3g Pa/m (estimate 200 N/H, measured on the demo "
+              "cell; a run's loading slope measures it)\n",
+              kg);
+  std::printf("    block / gouge stiffness   upper %.3g, lower %.3g %s\n", (1 / cu) / kg,
+              (1 / cl) / kg,
+              (1 / cu) < kg && (1 / cl) < kg
+                  ? "(blocks softer: they take up the drive in stick, faces near V0/2)"
+                  : "(WARNING: a block is stiffer than the gouge; the gouge takes up the drive "
+                    "and the faces read near V0 and 0, not V0/2)");
+  std::printf("    stick-phase estimate      V_T/V0 ~ %.2f, V_B/V0 ~ %.2f (series springs)\n",
+              1 - cu / ct, cl / ct);
+  if (!g.periodic)
+    std::printf("    lateral edges             free (as the paper's blocks)\n");
+}
+
 } // namespace
 
 void print_derived(const scene::Scene& s) {
@@ -106,6 +156,7 @@ void print_derived(const scene::Scene& s) {
       std::printf("  farfield %zu at (%.4g, %.4g) m: h ~ %.3g m, cutoff ~ %.4g Hz\n", i, x, y, h,
                   w.cs / (10 * h));
     }
+    print_truncation(s);
   } else {
     std::printf("  bodies                    %zu\n", s.bodies.size());
     for (auto& [n, m] : s.materials) {

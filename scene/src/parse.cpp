@@ -225,6 +225,12 @@ void validate_gouge(Reader& r) {
              " m after roughness peaks of " + num(peak) +
              " m) is thinner than the largest grain (" + num(gr.d_large) +
              " m); make H larger than d_large + 2 x peak");
+  if (g.block_thickness_equivalent != 0 && g.block_thickness_equivalent < g.block_thickness)
+    fail(where("geometry.block_thickness_equivalent"),
+         "the equivalent thickness (" + num(g.block_thickness_equivalent) +
+             " m) is the full block the mesh stands for and cannot be thinner than "
+             "geometry.block_thickness (" +
+             num(g.block_thickness) + " m); use 0 (or equal) for rigid edges");
   if (g.block_thickness <= 2 * peak)
     fail(where("geometry.block_thickness"),
          "the block must be thicker than twice the roughness peak (" + num(2 * peak) + " m)");
@@ -320,7 +326,8 @@ void validate_gouge(Reader& r) {
 }
 
 const std::vector<std::string> disk_only = {"center", "radius", "triangles", "pattern", "rotation"};
-const std::vector<std::string> rect_only = {"origin", "size", "cells"};
+const std::vector<std::string> rect_only = {"origin", "size", "cells", "absorbing_edge",
+                                             "absorbing_thickness"};
 
 void validate_bodies(Reader& r, const std::vector<Where>& bw, const std::vector<Where>& lw) {
   Scene& s = r.s;
@@ -359,6 +366,11 @@ void validate_bodies(Reader& r, const std::vector<Where>& bw, const std::vector<
       if (!msg.empty()) fail(w, msg);
     } else {
       if (!(b.size[0] > 0 && b.size[1] > 0)) fail(w, "rectangle size must be positive");
+      if (b.absorbing_edge != "none" && !(b.absorbing_thickness > 0))
+        fail(w, "absorbing_edge = \"" + b.absorbing_edge +
+                    "\" needs absorbing_thickness > 0 (the removed thickness behind it)");
+      if (b.absorbing_edge != "none" && b.fixed)
+        fail(w, "a fixed body cannot have an absorbing edge (its nodes are all held)");
     }
   }
   static const std::set<std::string> sets = {"left", "right", "top", "bottom", "all", "center"};

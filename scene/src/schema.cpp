@@ -451,6 +451,13 @@ const Table<Scene>& scene_table() {
            "T, thickness of each formation block",
            [](Scene& s) -> double& { return s.geometry.block_thickness; });
     mark(G);
+    t.real("geometry.block_thickness_equivalent", "m", 0, 0, false, 100, false,
+           "H_full, the block thickness the meshed T stands for: the outer (drive and load) "
+           "edges get the removed H_full - T as springs (its static compliance) and "
+           "Lysmer-Kuhlemeyer dashpots (absorbing above ~1.6 c / (H_full - T)); 0 or equal "
+           "to block_thickness = off (rigid edges)",
+           [](Scene& s) -> double& { return s.geometry.block_thickness_equivalent; });
+    mark(G);
     t.boolean("geometry.periodic", true,
               "periodic along x: nodes at x=0 and x=L match and the packing wraps",
               [](Scene& s) -> bool& { return s.geometry.periodic; });
@@ -713,6 +720,13 @@ const Table<BodySpec>& body_table() {
            [](BodySpec& b) -> double& { return b.angular_velocity; });
     t.boolean("fixed", false, "every node held still (a kinematic constraint, not stiffness)",
               [](BodySpec& b) -> bool& { return b.fixed; });
+    t.choice("absorbing_edge", "none", {"none", "left", "right", "bottom", "top"},
+             "rectangle: the edge that stands for more of the same material behind it "
+             "(springs + Lysmer-Kuhlemeyer dashpots to a fixed anchor)",
+             [](BodySpec& b) -> std::string& { return b.absorbing_edge; });
+    t.real("absorbing_thickness", "m", 0, 0, false, 100, false,
+           "rectangle: removed thickness H_r behind absorbing_edge (> 0 when it is set)",
+           [](BodySpec& b) -> double& { return b.absorbing_thickness; });
     return t;
   }();
   return t;

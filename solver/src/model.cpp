@@ -298,6 +298,7 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
       rmin = 4 * hmin;
     }
   }
+  build_absorbing(mesh, scene, *this); // truncated-block edges (boundary.hpp)
   for (std::size_t i = 0; i < nn; ++i)
     if (fix[i]) constrained.push_back(int32_t(i));
   // advance() divides by the lumped mass of every node that is not a periodic
@@ -329,7 +330,8 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
     const double X[3] = {x0[t[0]], x0[t[1]], x0[t[2]]}, Y[3] = {y0[t[0]], y0[t[1]], y0[t[2]]};
     const double nu = elam[e] / (2 * (elam[e] + emu[e]));
     const double we = cst_omega_max(X, Y, erho[e], eE[e], nu);
-    double w2 = we * we, xi = exi[e];
+    // The edge springs add at most max k / m (boundary.hpp) to any mode's omega^2.
+    double w2 = we * we + absorbing.omega2, xi = exi[e];
     if (is_c[e]) {
       const double hc = p.contact_dt_min_altitude ? eh[e] : hbnd[e];
       const double wc = 2.0 / hc * std::sqrt(alpha * eE[e] / erho[e]);

@@ -128,6 +128,8 @@ void Solver::restart_book() {
   const ContactList& C = S.contacts;
   EnergyAccumulators& B = S.book;
   B = EnergyAccumulators{};
+  S.absorbing.radiated = 0;
+  B.initial += absorbing_energy(M, S); // edge springs (0 without truncated edges)
   for (std::size_t i = 0; i < M.nn; ++i)
     B.initial += 0.5 * M.mass[i] * (S.vx[i] * S.vx[i] + S.vy[i] * S.vy[i]);
   for (std::size_t k = 0; k < C.size(); ++k) {
@@ -418,8 +420,9 @@ void Solver::advance() {
   const double t3 = now();
   const double gx = M.gx, gy = M.gy, dt = M.dt;
   const std::size_t nn = M.nn;
-  // load edge: one rigid body in y (Newton with N L and the block reaction)
-  if (M.gouge_kind) {
+  // load edge: one rigid body in y (Newton with N L and the block reaction);
+  // with truncated edges it is the load anchor, advanced with them below
+  if (M.gouge_kind && !M.absorbing.on()) {
     double F = M.load_force, Mt = M.load_mass_extra;
     for (int32_t i : M.load_nodes) {
       F += S.fy[i] + M.mass[i] * gy;
@@ -452,6 +455,8 @@ void Solver::advance() {
   scratch_[7].assign(nbp, 0);
   scratch_[8].assign(nbe, 0);
   const double h = dt, cm = S.mass_damping, al = S.local_damping;
+  // truncated-block edge nodes (fix bit 8) and their anchors, before the rest
+  const double vmax_edges = M.absorbing.on() ? advance_absorbing(M, S, B, cm, al) : 0.0;
   const double* mass = M.mass.data();
   const uint8_t* fix = M.fix.data();
   const int32_t* slave_of = M.slave_of.data();
@@ -465,7 +470,7 @@ void Solver::advance() {
       double sw = 0, swa = 0, vm = 0, smd = 0;
       const std::size_t i1 = std::min(nn, (blk + 1) * kReduceBlock);
       for (std::size_t i = blk * kReduceBlock; i < i1; ++i) {
-        if (slave_of[i] >= 0) continue;
+        if (slave_of[i] >= 0 || (fix[i] & 8)) continue;
         const double m = mass[i];
         const double ox = vx[i], oy = vy[i];
         double ftx = fx[i] + m * gx - cm * m * ox, fty = fy[i] + m * gy - cm * m * oy;
@@ -525,7 +530,7 @@ void Solver::advance() {
       y[i] += h * vy[i];
     }
   } // omp parallel
-  double vmax = 0;
+  double vmax = vmax_edges;
   for (std::size_t b = 0; b < nbn; ++b) {
     B.boundary += part_w[b];
     B.boundary_abs += part_wa[b];
@@ -668,6 +673,8 @@ Energies Solver::energies() const {
   E.initial = S.book.initial;
   E.damping = S.book.damping;
   E.friction = S.book.friction;
+  E.edge_springs = absorbing_energy(M, S);
+  E.radiated = S.absorbing.radiated;
   return E;
 }
 

@@ -51,6 +51,9 @@ struct Geometry {
   double layer_length{};    ///< L [m]
   double layer_thickness{}; ///< H [m]
   double block_thickness{}; ///< T [m], each block
+  /// H_full [m]: the thickness each meshed block stands for; its outer edge
+  /// gets the removed H_full - T as springs and dashpots (0 or T = off)
+  double block_thickness_equivalent{};
   bool periodic{};
   Roughness roughness;
   double interface_size{}; ///< [m]; 0 = sensor spacing
@@ -136,6 +139,8 @@ struct BodySpec {
   std::array<double, 2> velocity{}; ///< initial [m/s]
   double angular_velocity{};        ///< initial, about the centroid [rad/s]
   bool fixed{};                     ///< all nodes held (rigid, kinematic)
+  std::string absorbing_edge{};     ///< rectangle: none | left | right | bottom | top
+  double absorbing_thickness{};     ///< rectangle: removed thickness H_r behind that edge [m]
 };
 
 /// A prescribed velocity or force on a named node set.

@@ -10,6 +10,7 @@
 
 #include "gouge/mesh/mesh.hpp"
 #include "gouge/scene/scene.hpp"
+#include "gouge/solver/boundary.hpp"
 #include "gouge/solver/cst.hpp"
 #include "gouge/solver/laws/element_neo_hookean.hpp"
 
@@ -124,7 +125,9 @@ struct Model {
 
   // ---- nodes -------------------------------------------------------------
   std::vector<double> mass;         ///< lumped [kg/m] (0 on periodic slaves)
-  std::vector<uint8_t> fix;         ///< bit 1: vx prescribed, 2: vy, 4: vy is the load body
+  /// bit 1: vx prescribed, 2: vy, 4: vy is the load body, 8: on an absorbing
+  /// edge (advanced by advance_absorbing, boundary.hpp)
+  std::vector<uint8_t> fix;
   std::vector<int32_t> constrained; ///< nodes with any fix bit, ascending
   double skin = 0;                  ///< Verlet skin [m]
   double gx = 0, gy = 0;            ///< gravity [m/s^2]
@@ -135,6 +138,10 @@ struct Model {
   double load_force = 0;      ///< N L [N/m]
   double drive_velocity = 0, ramp_time = 0, consolidation_time = 0, consolidation_ke = 0;
   double normal_stress = 0, layer_length = 0, layer_thickness = 0;
+
+  /// Truncated-block (viscous-spring) edges; empty unless the scene asks
+  /// (geometry.block_thickness_equivalent, body[].absorbing_edge).
+  AbsorbingBoundary absorbing;
 
   // ---- bodies scenes -----------------------------------------------------
   std::vector<LoadSpec> loads;

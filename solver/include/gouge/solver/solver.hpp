@@ -37,9 +37,13 @@ struct SolverError : std::runtime_error {
 struct Energies {
   double kinetic = 0, elastic = 0, contact = 0, boundary_work = 0, damping = 0, friction = 0;
   double initial = 0; ///< mechanical energy at t = 0 (initial velocities)
+  /// Truncated-block edges (boundary.hpp): stored in their springs now, and
+  /// taken out by their dashpots (radiated into the removed block) so far.
+  double edge_springs = 0, radiated = 0;
   /// initial + work - (stored + dissipated); 0 for an exact balance.
   double residual() const {
-    return initial + boundary_work - (kinetic + elastic + contact + damping + friction);
+    return initial + boundary_work -
+           (kinetic + elastic + contact + edge_springs + damping + friction + radiated);
   }
 };
 

@@ -8,6 +8,8 @@
 // it.
 #pragma once
 
+#include "gouge/solver/boundary.hpp"
+
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -74,6 +76,9 @@ struct State {
   double local_damping = 0; ///< local damping alpha now [-]
   double drive_v = 0;       ///< drive-edge velocity now [m/s]
   double shear_t0 = -1;     ///< time the shear stage began [s]
+  /// Anchors of the truncated-block edges and their radiated energy
+  /// (boundary.hpp); all 0 when the scene has none.
+  AbsorbingState absorbing;
   // ---- contacts ---------------------------------------------------------------
   ContactList contacts;
   long rebuilds = 0;

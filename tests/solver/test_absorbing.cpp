@@ -74,6 +74,12 @@ Strip make_strip(int nx, int ny, double h, double hr, bool fix_top = false, doub
   st.y0 = y0;
   st.S = test::bodies_scene(test::material(kE, kNu, kRho));
   st.S.run.threads = 1;
+  // one body: no contact can occur, so a small penalty keeps the boundary
+  // rows' contact frequency out of the time step (the elements' alone)
+  st.S.contact.penalty_factor = 1e-2;
+  // a quarter of the stable step: the leapfrog's energy error (O(dt^2)) and
+  // its dispersion at 15 cells per wavelength stay below the tolerances
+  st.S.run.dt_safety = 0.25;
   test::add_rect(st.M, st.S, "b", 0, y0, nx * h, ny * h, nx, ny);
   st.M.periodic_x = true;
   st.M.period = nx * h;
@@ -225,7 +231,7 @@ Refl plane_reflection(double xi, double omega, double kx, double ky, double cx, 
 void oblique_incidence(double theta_deg, int nx) {
   const double h = 1e-3, th = theta_deg * M_PI / 180;
   const double W = nx * h, xi = 2 * M_PI / W, k0 = xi / std::sin(th), eta0 = k0 * std::cos(th);
-  const double deta = eta0 / 4, s = 2 / deta; // envelope exp(-((y - yc) / s)^2)
+  const double deta = eta0 / 3, s = 2 / deta; // envelope exp(-((y - yc) / s)^2)
   const double hr = 10 * (2 * M_PI / k0);     // springs matter little: f_c ~ f / 6
   const int ny = int(std::ceil((6.5 * s + 40 * h) / h));
   Strip st = make_strip(nx, ny, h, hr);
@@ -235,8 +241,8 @@ void oblique_incidence(double theta_deg, int nx) {
   const int nj = 41;
   std::vector<double> eta(nj), w(nj);
   for (int j = 0; j < nj; ++j) {
-    eta[j] = eta0 + deta * 3 * (2.0 * j / (nj - 1) - 1);
-    w[j] = std::exp(-std::pow((eta[j] - eta0) / deta, 2)) * (6 * deta / (nj - 1));
+    eta[j] = eta0 + deta * 2.5 * (2.0 * j / (nj - 1) - 1);
+    w[j] = std::exp(-std::pow((eta[j] - eta0) / deta, 2)) * (5 * deta / (nj - 1));
   }
   std::vector<double> x = sv.state().x, y = sv.state().y, vx(x.size(), 0), vy(x.size(), 0);
   double Eref = 0, Epp = 0, Eps = 0;
@@ -303,12 +309,13 @@ void oblique_incidence(double theta_deg, int nx) {
   }
   const double rpp = EP / E0, rps = ES / E0;
   char what[160];
-  // tolerance: 10 % of the reflected energy plus 0.2 % of the incident (the
-  // mesh's own scattering and the packet's spread of angles)
+  // tolerance: 10 % of the reflected energy plus 0.1 % of the incident (the
+  // mesh's own scattering, about that size, dominates at 30 degrees, where
+  // the dashpots reflect almost nothing)
   std::snprintf(what, sizeof what, "P at %.0f deg: reflected P energy / incident", theta_deg);
-  CHECK(report(what, rpp, Epp, std::fabs(rpp - Epp) / (Epp + 0.02), 0.10));
+  CHECK(report(what, rpp, Epp, std::fabs(rpp - Epp) / (Epp + 0.01), 0.10));
   std::snprintf(what, sizeof what, "P at %.0f deg: reflected S energy / incident", theta_deg);
-  CHECK(report(what, rps, Eps, std::fabs(rps - Eps) / (Eps + 0.02), 0.10));
+  CHECK(report(what, rps, Eps, std::fabs(rps - Eps) / (Eps + 0.01), 0.10));
   const solver::Energies E = sv.energies();
   std::snprintf(what, sizeof what, "P at %.0f deg: radiated energy / incident", theta_deg);
   CHECK(report(what, E.radiated / E0, 1 - Epp - Eps,
@@ -412,23 +419,36 @@ TEST_CASE("absorbing edge: quasi-static loads on a truncated block against the f
   }
   SECTION("sinusoidal shear, wavelengths W and W/2") {
     // The Winkler springs stand for the removed layer as G / H_r at every
-    // wavelength; it is about G k coth(k H_r) stiff at wavenumber k. The
-    // error is reported, and it must fall as the block deepens (h_b / lambda
-    // from 1/2 to 1 at the same H_full).
+    // wavelength; it is about G k coth(k H_r) stiff at wavenumber k, so the
+    // truncated block is too soft for modes that reach its outer edge. The
+    // error is reported for h_b / lambda = 1/4, 1/2 and 1 and must fall as
+    // the block deepens, and stay under 5 % from h_b = lambda / 2 (the rule
+    // in docs/verification.md).
+    double last = 1;
+    std::vector<double> tx[3], full[3];
     for (int m : {1, 2}) {
-      std::vector<double> tx(nx);
+      tx[m].resize(nx);
       for (int i = 0; i < nx; ++i)
-        tx[i] = tau * std::cos(2 * M_PI * m * i / nx);
-      run(true, tx, zero, ux, uy);
-      run(false, tx, zero, fx, fy);
-      const double mt = mode(ux, m), mf = mode(fx, m);
-      char what[160];
+        tx[m][i] = tau * std::cos(2 * M_PI * m * i / nx);
+      Strip fu = make_strip(nx, nfull, h, 0, true);
+      relax(fu, tx[m], zero, hfull, full[m], fy);
+    }
+    for (auto [m, nt] : {std::pair{1, 4}, std::pair{1, 8}, std::pair{2, 4}, std::pair{2, 8}}) {
+      Strip tr = make_strip(nx, nt, h, hfull - nt * h);
+      relax(tr, tx[m], zero, hfull, ux, uy);
+      const double mt = mode(ux, m), mf = mode(full[m], m), rel = nt * h * m / (nx * h);
+      const double err = std::fabs(mt - mf) / std::fabs(mf);
+      char what[200];
       std::snprintf(what, sizeof what,
-                    "sinusoidal shear, wavelength W/%d (h_b = %.2g wavelengths): interface "
+                    "sinusoidal shear, wavelength W/%d, h_b = %.2g wavelengths: interface "
                     "displacement amplitude [m], truncated vs full",
-                    m, hb * m / (nx * h));
+                    m, rel);
       figure(what, mt, mf);
-      CHECK(std::fabs(mt - mf) / std::fabs(mf) < 0.05); // the h_b >= lambda/2 rule, docs
+      if (rel >= 0.5) CHECK(err < 0.05);
+      if (m == 1) {
+        CHECK(err < last); // deeper block, smaller error
+        last = err;
+      }
     }
   }
 }
@@ -437,8 +457,9 @@ TEST_CASE("absorbing edge: a sheared gouge cell with truncated blocks closes its
           "[absorbing][verification]") {
   scene::Scene s = scene::load(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
   s.geometry.block_thickness_equivalent = 10 * s.geometry.block_thickness;
-  s.drive.ramp_time = 0.5e-3;
-  s.run.duration = 2e-3;
+  s.drive.consolidation_time = 1e-3;
+  s.drive.ramp_time = 0.3e-3;
+  s.run.duration = 1e-3;
   s.run.threads = 1;
   mesh::Built b = mesh::build_mesh(s);
   solver::Solver sv(b.mesh, s);
@@ -449,6 +470,8 @@ TEST_CASE("absorbing edge: a sheared gouge cell with truncated blocks closes its
   REQUIRE(r.t_shear_start > 0);
   const solver::Energies& E = r.energy;
   const double W = E.boundary_work + E.initial;
+  std::printf("[absorbing] gouge cell: %ld steps, shear from %.4g s to %.4g s\n", r.steps,
+              r.t_shear_start, r.t_end);
   std::printf("[absorbing] gouge cell: work %.6g J/m = kinetic %.4g + elastic %.4g + contact %.4g "
               "+ edge springs %.4g + damping %.4g + friction %.4g + radiated %.4g J/m\n",
               W, E.kinetic, E.elastic, E.contact, E.edge_springs, E.damping, E.friction,

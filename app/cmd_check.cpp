@@ -114,8 +114,7 @@ void print_truncation(const scene::Scene& s) {
                     "and the faces read near V0 and 0, not V0/2)");
   std::printf("    stick-phase estimate      V_T/V0 ~ %.2f, V_B/V0 ~ %.2f (series springs)\n",
               1 - cu / ct, cl / ct);
-  if (!g.periodic)
-    std::printf("    lateral edges             free (as the paper's blocks)\n");
+  if (!g.periodic) std::printf("    lateral edges             free (as the paper's blocks)\n");
 }
 
 } // namespace

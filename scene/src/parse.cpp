@@ -327,7 +327,7 @@ void validate_gouge(Reader& r) {
 
 const std::vector<std::string> disk_only = {"center", "radius", "triangles", "pattern", "rotation"};
 const std::vector<std::string> rect_only = {"origin", "size", "cells", "absorbing_edge",
-                                             "absorbing_thickness"};
+                                            "absorbing_thickness"};
 
 void validate_bodies(Reader& r, const std::vector<Where>& bw, const std::vector<Where>& lw) {
   Scene& s = r.s;

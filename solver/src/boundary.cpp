@@ -96,8 +96,8 @@ void build_absorbing(const mesh::Mesh& mesh, const scene::Scene& s, Model& M) {
       return it->second;
     };
     // drive edge: the upper block's top; load edge: the lower block's bottom.
-    A.edges.push_back(make_edge("drive_edge", set("drive_edge"), true, Anchor::drive, hr, s.upper,
-                                ms, M));
+    A.edges.push_back(
+        make_edge("drive_edge", set("drive_edge"), true, Anchor::drive, hr, s.upper, ms, M));
     A.edges.push_back(
         make_edge("load_edge", set("load_edge"), true, Anchor::load, hr, s.lower, ms, M));
     // The edges replace the kinematic drive and load: their nodes are free,
@@ -109,11 +109,11 @@ void build_absorbing(const mesh::Mesh& mesh, const scene::Scene& s, Model& M) {
     for (const auto& b : s.bodies) {
       if (b.absorbing_edge.empty() || b.absorbing_edge == "none") continue;
       const std::string key = "body " + b.name + ": absorbing_edge = \"" + b.absorbing_edge + "\"";
-      if (b.shape != "rectangle")
-        throw std::invalid_argument(key + " applies only to rectangles");
+      if (b.shape != "rectangle") throw std::invalid_argument(key + " applies only to rectangles");
       if (!(b.absorbing_thickness > 0))
-        throw std::invalid_argument(key + " needs absorbing_thickness > 0 (the removed "
-                                          "thickness H_r), got " +
+        throw std::invalid_argument(key +
+                                    " needs absorbing_thickness > 0 (the removed "
+                                    "thickness H_r), got " +
                                     num(b.absorbing_thickness) + " m");
       const std::string n = b.name + "." + b.absorbing_edge;
       auto it = mesh.node_sets.find(n);

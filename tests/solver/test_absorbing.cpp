@@ -122,8 +122,8 @@ cplx dft(const std::vector<double>& t, const std::vector<double>& x, double f) {
 // reflection's tail (time constant 2 H_r / c) has decayed by e^-6.
 void normal_incidence(bool p_wave) {
   const double h = 1e-3, c = p_wave ? kCp : kCs;
-  const double hr = 48 * h;                        // f_c = 1.6 c / H_r at 30 cells per wavelength
-  const double fc = 1.6 * c / hr;                  // |R(f_c)| = 0.0497
+  const double hr = 48 * h;       // f_c = 1.6 c / H_r at 30 cells per wavelength
+  const double fc = 1.6 * c / hr; // |R(f_c)| = 0.0497
   const double sig = std::sqrt(2.0) * c / (2 * M_PI * fc); // pulse spectrum peaks at f_c
   const int ny = 360, jr = ny - 5;
   Strip st = make_strip(2, ny, h, hr);
@@ -156,10 +156,9 @@ void normal_incidence(bool p_wave) {
   std::vector<double> ua, ub;
   vh.push_back(comp(sv.state().vx, sv.state().vy, nr));
   while (sv.t() < t_end) {
-    const double e =
-        (comp(sv.state().x, sv.state().y, na) - comp(st.M.x, st.M.y, na) -
-         (comp(sv.state().x, sv.state().y, nb) - comp(st.M.x, st.M.y, nb))) /
-        (2 * h);
+    const double e = (comp(sv.state().x, sv.state().y, na) - comp(st.M.x, st.M.y, na) -
+                      (comp(sv.state().x, sv.state().y, nb) - comp(st.M.x, st.M.y, nb))) /
+                     (2 * h);
     const double t = sv.t();
     sv.step();
     vh.push_back(comp(sv.state().vx, sv.state().vy, nr));
@@ -182,8 +181,8 @@ void normal_incidence(bool p_wave) {
   // the energy book: the dashpots took what the pulse lost
   const solver::Energies E = sv.energies();
   const double e0 = E0.initial + E0.elastic;
-  std::printf("[absorbing] %s pulse: energy %.6g J/m, radiated %.6g J/m, left %.6g J/m\n", wave,
-              e0, E.radiated, E.kinetic + E.elastic + E.edge_springs);
+  std::printf("[absorbing] %s pulse: energy %.6g J/m, radiated %.6g J/m, left %.6g J/m\n", wave, e0,
+              E.radiated, E.kinetic + E.elastic + E.edge_springs);
   CHECK(report(std::string(wave) + " normal incidence: change of the energy book's residual / "
                                    "pulse energy",
                E.residual() - E0.residual(), 0, std::fabs(E.residual() - E0.residual()) / e0,
@@ -376,14 +375,22 @@ double mode(const std::vector<double>& u, int m) {
 } // namespace
 
 TEST_CASE("absorbing edge: plane S and P pulses at normal incidence", "[absorbing][verification]") {
-  SECTION("S") { normal_incidence(false); }
-  SECTION("P") { normal_incidence(true); }
+  SECTION("S") {
+    normal_incidence(false);
+  }
+  SECTION("P") {
+    normal_incidence(true);
+  }
 }
 
 TEST_CASE("absorbing edge: P at 30 and 60 degrees against the plane-wave coefficients",
           "[absorbing][verification]") {
-  SECTION("30 deg") { oblique_incidence(30, 40); }
-  SECTION("60 deg") { oblique_incidence(60, 24); }
+  SECTION("30 deg") {
+    oblique_incidence(30, 40);
+  }
+  SECTION("60 deg") {
+    oblique_incidence(60, 24);
+  }
 }
 
 TEST_CASE("absorbing edge: quasi-static loads on a truncated block against the full block",

@@ -61,17 +61,17 @@ enum class Anchor : uint8_t { ground = 0, drive = 1, load = 2 };
 
 /// One truncated edge: its nodes (masters, ascending) and their constants.
 struct AbsorbingEdge {
-  std::string name;            ///< node set it came from, for messages
+  std::string name; ///< node set it came from, for messages
   Anchor anchor = Anchor::ground;
-  bool normal_is_y = true;     ///< edge along x (top/bottom) or along y (left/right)
-  double removed = 0;          ///< H_r [m]
-  double length = 0;           ///< sum of the tributary lengths [m]
-  double G = 0, M = 0;         ///< shear and P-wave (lambda + 2 mu) moduli [Pa]
+  bool normal_is_y = true;        ///< edge along x (top/bottom) or along y (left/right)
+  double removed = 0;             ///< H_r [m]
+  double length = 0;              ///< sum of the tributary lengths [m]
+  double G = 0, M = 0;            ///< shear and P-wave (lambda + 2 mu) moduli [Pa]
   double rho = 0, cs = 0, cp = 0; ///< run density [kg/m^3] and wave speeds [m/s]
-  std::vector<int32_t> nodes;  ///< masters of the edge's nodes, ascending
-  std::vector<double> len;     ///< tributary length L_i [m]
-  std::vector<double> kx, ky;  ///< springs [N/m per m]
-  std::vector<double> cx, cy;  ///< dashpots [N s/m per m]
+  std::vector<int32_t> nodes;     ///< masters of the edge's nodes, ascending
+  std::vector<double> len;        ///< tributary length L_i [m]
+  std::vector<double> kx, ky;     ///< springs [N/m per m]
+  std::vector<double> cx, cy;     ///< dashpots [N s/m per m]
 };
 
 /// The Model side: every truncated edge of a scene (empty: none).
@@ -83,8 +83,8 @@ struct AbsorbingBoundary {
 
 /// The State side: the anchors' displacements and the radiated energy.
 struct AbsorbingState {
-  double drive_x = 0; ///< drive anchor's x displacement from t = 0 [m]
-  double load_y = 0;  ///< load anchor's (the load body's) y displacement from t = 0 [m]
+  double drive_x = 0;  ///< drive anchor's x displacement from t = 0 [m]
+  double load_y = 0;   ///< load anchor's (the load body's) y displacement from t = 0 [m]
   double radiated = 0; ///< energy the dashpots have taken out since the book began [J/m]
 };
 

@@ -124,7 +124,7 @@ struct Model {
   double e_scale = 0; ///< sum E A [J/m], the scale of the energy checks
 
   // ---- nodes -------------------------------------------------------------
-  std::vector<double> mass;         ///< lumped [kg/m] (0 on periodic slaves)
+  std::vector<double> mass; ///< lumped [kg/m] (0 on periodic slaves)
   /// bit 1: vx prescribed, 2: vy, 4: vy is the load body, 8: on an absorbing
   /// edge (advanced by advance_absorbing, boundary.hpp)
   std::vector<uint8_t> fix;

@@ -492,3 +492,31 @@ TEST_CASE("absorbing edge: a sheared gouge cell with truncated blocks closes its
   const double ex = s.drive.velocity * (r.t_end - r.t_shear_start - 0.5 * s.drive.ramp_time);
   CHECK(report("drive anchor displacement [m]", ad, ex, std::fabs(ad - ex) / ex, 0.01));
 }
+
+TEST_CASE("absorbing edge: bad input is refused with the key named", "[absorbing][verification]") {
+  auto msg = [](const std::string& toml) {
+    try {
+      (void)scene::parse(toml, "t.toml");
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string thin = msg("[geometry]\nblock_thickness = 0.02\n"
+                               "block_thickness_equivalent = 0.01\n");
+  CHECK(thin.find("geometry.block_thickness_equivalent") != std::string::npos);
+  const std::string no_hr =
+      msg("kind = \"bodies\"\n[materials.m]\n[[body]]\nname = \"b\"\nshape = \"rectangle\"\n"
+          "material = \"m\"\nabsorbing_edge = \"top\"\n");
+  CHECK(no_hr.find("absorbing_thickness") != std::string::npos);
+  const std::string disk =
+      msg("kind = \"bodies\"\n[materials.m]\n[[body]]\nname = \"b\"\nshape = \"disk\"\n"
+          "material = \"m\"\nabsorbing_edge = \"top\"\n");
+  CHECK(disk.find("does not apply to a disk") != std::string::npos);
+  // equal thickness is off: rigid edges, nothing built
+  scene::Scene s = scene::load(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  s.geometry.block_thickness_equivalent = s.geometry.block_thickness;
+  mesh::Built b = mesh::build_mesh(s);
+  solver::Solver sv(b.mesh, s);
+  CHECK_FALSE(sv.model().absorbing.on());
+}

@@ -427,6 +427,7 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
       rmin = 4 * hmin;
     }
   }
+  build_absorbing(mesh, scene, *this); // truncated-block edges (boundary.hpp)
   for (std::size_t i = 0; i < nn; ++i)
     if (fix[i]) constrained.push_back(int32_t(i));
   // advance() divides by the lumped mass of every node that is not a periodic
@@ -467,7 +468,8 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
       const double sc[3] = {lump_scale[t[0]], lump_scale[t[1]], lump_scale[t[2]]};
       const bool scaled = pass == 0 && (sc[0] != 1 || sc[1] != 1 || sc[2] != 1);
       const double we = cst_omega_max(X, Y, erho[e], eE[e], nu, scaled ? sc : nullptr);
-      double w2 = we * we, xi = exi[e];
+      // The edge springs add at most max k / m (boundary.hpp) to any mode's omega^2.
+      double w2 = we * we + absorbing.omega2, xi = exi[e];
       if (is_c[e]) {
         const double hc = p.contact_dt_min_altitude ? eh[e] : hbnd[e];
         double wc2 = 4.0 / (hc * hc) * alpha * eE[e] / erho[e];

@@ -89,6 +89,10 @@ template <class S, class F> void visit_state(S& s, F&& f) {
   f("grains/capped", s.grains.capped);
   f("contacts/rebuilds", s.rebuilds);
   f("contacts/skin_acc", s.skin_acc);
+  // truncated-block edges (boundary.hpp): the anchors and the radiated energy
+  f("absorbing/drive_x", s.absorbing.drive_x);
+  f("absorbing/load_y", s.absorbing.load_y);
+  f("absorbing/radiated", s.absorbing.radiated);
   // energy book
   f("book/boundary", s.book.boundary);
   f("book/boundary_abs", s.book.boundary_abs);

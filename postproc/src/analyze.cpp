@@ -583,7 +583,8 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   const std::vector<double>& Mdip = M0.M;
 
   // ---- 4. stress chains ---------------------------------------------------------
-  std::vector<double> rG, iso_per_frame, per_length, spacing, frame_t, spanning_per_frame, gc_count, gc_sliding;
+  std::vector<double> rG, iso_per_frame, per_length, spacing, frame_t, spanning_per_frame, gc_count,
+      gc_sliding;
   std::vector<ChainObservation> obs; // isolated chains, frame by frame
   std::vector<ChainTrack> tracks;
   double chain_threshold = nan;

@@ -141,9 +141,8 @@ void normal_incidence(bool p_wave) {
   }
   sv.set_positions(x, y);
   sv.set_velocities(vx, vy);
-  // the book restarts with the kinetic energy as its initial energy and the
-  // strain energy of the set positions in its stored terms: its residual at
-  // t = 0 is minus that strain energy, and what must stay is that value
+  // the book restarts at the set state: its initial energy holds the kinetic
+  // and the strain energy of the set positions, its residual starts at 0
   const solver::Energies E0 = sv.energies();
   const double tau = 2 * hr / c;
   const double t_end = (4 * sig + 10 * h) / c + 6 * tau;
@@ -180,7 +179,7 @@ void normal_incidence(bool p_wave) {
   }
   // the energy book: the dashpots took what the pulse lost
   const solver::Energies E = sv.energies();
-  const double e0 = E0.initial + E0.elastic;
+  const double e0 = E0.initial;
   std::printf("[absorbing] %s pulse: energy %.6g J/m, radiated %.6g J/m, left %.6g J/m\n", wave, e0,
               E.radiated, E.kinetic + E.elastic + E.edge_springs);
   CHECK(report(std::string(wave) + " normal incidence: change of the energy book's residual / "
@@ -274,7 +273,7 @@ void oblique_incidence(double theta_deg, int nx) {
   sv.set_positions(x, y);
   sv.set_velocities(vx, vy);
   const solver::Energies Eb = sv.energies();
-  const double E0 = Eb.initial + Eb.elastic; // the book's initial is the kinetic part only
+  const double E0 = Eb.initial; // kinetic + strain energy of the set packet
   // the packet's tail (2.6 s below the edge) has reached it and the packet's
   // reflected P front (2 x 2.6 s long) is still above the bottom
   const double t_end = (5.2 * s) / (kCp * std::cos(th)) + 20 * h / kCs;

@@ -127,16 +127,8 @@ void GrainKernel::pair_pass(const Model& m, State& s, double* part_fric) {
         tx[q] = x[tb[q]] + sh;
         ty[q] = y[tb[q]];
       }
-      const double ax0 = std::min(cx[0], std::min(cx[1], cx[2])),
-                   ax1 = std::max(cx[0], std::max(cx[1], cx[2]));
-      const double bx0 = std::min(tx[0], std::min(tx[1], tx[2])),
-                   bx1 = std::max(tx[0], std::max(tx[1], tx[2]));
-      const double ay0 = std::min(cy[0], std::min(cy[1], cy[2])),
-                   ay1 = std::max(cy[0], std::max(cy[1], cy[2]));
-      const double by0 = std::min(ty[0], std::min(ty[1], ty[2])),
-                   by1 = std::max(ty[0], std::max(ty[1], ty[2]));
       double* f = &C.force[12 * k];
-      bool touch = !(ax0 > bx1 || bx0 > ax1 || ay0 > by1 || by0 > ay1);
+      bool touch = boxes_overlap(cx, cy, tx, ty);
       double px = 0, py = 0, kn = 0;
       if (touch) touch = Normal::force_k(cx, cy, tx, ty, prm_[k], f, px, py, kn);
       double Fx = 0, Fy = 0;

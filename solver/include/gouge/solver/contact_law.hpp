@@ -36,6 +36,21 @@ inline void barycentric(const double x[3], const double y[3], double px, double 
   l[2] = 1.0 - l[0] - l[1];
 }
 
+/// Whether the bounding boxes of two triangles overlap (the pair loops'
+/// quick reject before the exact test).
+inline bool boxes_overlap(const double cx[3], const double cy[3], const double tx[3],
+                          const double ty[3]) {
+  const double ax0 = std::min(cx[0], std::min(cx[1], cx[2])),
+               ax1 = std::max(cx[0], std::max(cx[1], cx[2]));
+  const double bx0 = std::min(tx[0], std::min(tx[1], tx[2])),
+               bx1 = std::max(tx[0], std::max(tx[1], tx[2]));
+  const double ay0 = std::min(cy[0], std::min(cy[1], cy[2])),
+               ay1 = std::max(cy[0], std::max(cy[1], cy[2]));
+  const double by0 = std::min(ty[0], std::min(ty[1], ty[2])),
+               by1 = std::max(ty[0], std::max(ty[1], ty[2]));
+  return !(ax0 > bx1 || bx0 > ax1 || ay0 > by1 || by0 > ay1);
+}
+
 /// Coordinates of pair k's two triangles, b's shifted into a's periodic image.
 inline void pair_coords(const Model& m, const State& s, std::size_t k, double cx[3], double cy[3],
                         double tx[3], double ty[3]) {
@@ -232,19 +247,10 @@ public:
           tvx[q] = vx[tb[q]];
           tvy[q] = vy[tb[q]];
         }
-        // quick reject on boxes before the exact test
-        const double ax0 = std::min(cx[0], std::min(cx[1], cx[2])),
-                     ax1 = std::max(cx[0], std::max(cx[1], cx[2]));
-        const double bx0 = std::min(tx[0], std::min(tx[1], tx[2])),
-                     bx1 = std::max(tx[0], std::max(tx[1], tx[2]));
-        const double ay0 = std::min(cy[0], std::min(cy[1], cy[2])),
-                     ay1 = std::max(cy[0], std::max(cy[1], cy[2]));
-        const double by0 = std::min(ty[0], std::min(ty[1], ty[2])),
-                     by1 = std::max(ty[0], std::max(ty[1], ty[2]));
         double* f = &C.force[12 * k];
         double* h = &C.hist[std::size_t(H) * k];
         const typename Law::Params& P = prm_[k];
-        if (ax0 > bx1 || bx0 > ax1 || ay0 > by1 || by0 > ay1) {
+        if (!boxes_overlap(cx, cy, tx, ty)) { // quick reject before the exact test
           bool held = C.touch[k] != 0;
           for (int q = 0; q < H; ++q)
             held |= h[q] != 0;

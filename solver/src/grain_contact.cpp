@@ -101,9 +101,9 @@ private:
   // triangles' nodes (0 for a node held by kinematic constraints) [m/kg]
   std::vector<double> mob_;
   // clustering scratch
-  std::vector<int32_t> touching_, parent_, root_pairs_;
+  std::vector<int32_t> touching_, parent_;
   GrainContacts old_;
-  std::vector<double> fsum_, ft_in_, e_in_, fnp_;
+  std::vector<double> fsum_, ft_in_, e_in_;
   std::vector<int32_t> nsucc_, npred_, claimed_;
   std::vector<uint8_t> active_;
 };
@@ -225,7 +225,6 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
     g0 = g1;
   }
   // canonical order: contacts by their lowest pair index, pairs ascending
-  // (root_pairs_ holds (lowest pair of the root's cluster, pair) per member)
   std::vector<int32_t> low(nt, INT32_MAX);
   for (std::size_t i = 0; i < nt; ++i) {
     const int32_t r = find(int32_t(i));
@@ -250,7 +249,6 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
   G.part_b.assign(nc, 0);
   G.slide.assign(nc, 0);
   G.capped.assign(nc, 0);
-  fnp_.assign(nc, 0);
   active_.assign(nc, 0);
   // ---- normal, damping, point, velocity per contact ------------------------------
   for (std::size_t c = 0; c < nc; ++c) {
@@ -268,7 +266,6 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
     G.shift[c] = C.shift[k0];
     G.kn[c] = kn;
     const double F = std::hypot(Fx, Fy);
-    fnp_[c] = F;
     if (!(F > 0)) continue; // pair forces that cancel: no normal, no damping, no friction
     active_[c] = 1;
     const double nx = Fx / F, ny = Fy / F;

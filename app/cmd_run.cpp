@@ -192,11 +192,16 @@ void add_run(CLI::App& app, Action& action) {
       std::printf("steps %ld, t = %.6g s (shear from %.6g s), wall %.2f s, %.3g element-steps/s\n",
                   r.steps, r.t_end, r.t_shear_start, r.wall_s,
                   r.wall_s > 0 ? double(r.steps) * double(sv.model().ne) / r.wall_s : 0);
+      // the truncated-block edges' terms only where the scene has such edges
+      char edges[160] = "";
+      if (E.edge_springs != 0 || E.radiated != 0)
+        std::snprintf(edges, sizeof edges, " + edge springs %.6g + radiated %.6g", E.edge_springs,
+                      E.radiated);
       std::printf(
           "energy [J/m]: work %.6g = kinetic %.6g + elastic %.6g + contact %.6g + damping %.6g + "
-          "friction %.6g; residual %.3g (%.3g %% of work)\n",
+          "friction %.6g%s; residual %.3g (%.3g %% of work)\n",
           E.initial + E.boundary_work, E.kinetic, E.elastic, E.contact, E.damping, E.friction,
-          E.residual(),
+          edges, E.residual(),
           E.initial + E.boundary_work != 0 ? 100 * E.residual() / (E.initial + E.boundary_work)
                                            : 0.0);
       std::printf("contact pairs per step %.1f, rebuilds %ld\n", r.mean_pairs, r.rebuilds);

@@ -671,6 +671,13 @@ std::size_t Solver::bytes() const {
   b += vbytes(C.a) + vbytes(C.b) + vbytes(C.shift) + vbytes(C.hist) + vbytes(C.fn) + vbytes(C.ft) +
        vbytes(C.nx) + vbytes(C.ny) + vbytes(C.fd) + vbytes(C.vn) + vbytes(C.vt) + vbytes(C.ds) +
        vbytes(C.w) + vbytes(C.touch) + vbytes(C.slide) + vbytes(C.force);
+  const GrainContacts& G = S.grains;
+  b += vbytes(G.part_a) + vbytes(G.part_b) + vbytes(G.shift) + vbytes(G.ft) + vbytes(G.kt) +
+       vbytes(G.px) + vbytes(G.py) + vbytes(G.start) + vbytes(G.pairs) + vbytes(G.fn) +
+       vbytes(G.fd) + vbytes(G.nx) + vbytes(G.ny) + vbytes(G.kn) + vbytes(G.vn) + vbytes(G.vt) +
+       vbytes(G.slide) + vbytes(G.capped);
+  b += vbytes(M.lump_scale) + vbytes(M.bnode) + vbytes(M.part) + vbytes(M.part_body) +
+       vbytes(M.part_particle) + vbytes(M.part_mass);
   b += vbytes(cadj_start_) + vbytes(cadj_) + vbytes(ef_) + vbytes(esv_) + vbytes(bp_.cell_start) +
        vbytes(bp_.cell_items) + vbytes(bp_.bx0) + vbytes(bp_.by0) + vbytes(bp_.bx1) +
        vbytes(bp_.by1);

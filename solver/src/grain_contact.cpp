@@ -57,6 +57,7 @@ public:
     V_.assign(2 * n, 0);
     kp_.assign(n, 0);
     mob_.assign(n, 0);
+    share_.assign(n, 0);
   }
   // The pairs hold no energy of their own: the springs are the contacts'.
   double stored(std::size_t, const double*) const override { return 0; }
@@ -100,8 +101,11 @@ private:
   // per pair: mobility of its contact point, Sum_i w_i^2 / m_i over both
   // triangles' nodes (0 for a node held by kinematic constraints) [m/kg]
   std::vector<double> mob_;
+  // per touching pair, this step: its share of its contact's force
+  std::vector<double> share_;
   // clustering scratch
-  std::vector<int32_t> touching_, parent_;
+  std::vector<int32_t> touching_, parent_, low_;
+  std::vector<std::pair<int32_t, int32_t>> mem_, links_;
   GrainContacts old_;
   std::vector<double> fsum_, ft_in_, e_in_;
   std::vector<int32_t> nsucc_, npred_, claimed_;
@@ -225,12 +229,14 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
     g0 = g1;
   }
   // canonical order: contacts by their lowest pair index, pairs ascending
-  std::vector<int32_t> low(nt, INT32_MAX);
+  std::vector<int32_t>& low = low_;
+  low.assign(nt, INT32_MAX);
   for (std::size_t i = 0; i < nt; ++i) {
     const int32_t r = find(int32_t(i));
     low[r] = std::min(low[r], T[i]);
   }
-  std::vector<std::pair<int32_t, int32_t>> mem(nt);
+  std::vector<std::pair<int32_t, int32_t>>& mem = mem_;
+  mem.resize(nt);
   for (std::size_t i = 0; i < nt; ++i)
     mem[i] = {low[find(int32_t(i))], T[i]};
   std::sort(mem.begin(), mem.end());
@@ -266,6 +272,8 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
     G.shift[c] = C.shift[k0];
     G.kn[c] = kn;
     const double F = std::hypot(Fx, Fy);
+    for (int32_t q = 0; q < np; ++q)
+      share_[pk[q]] = 0;
     if (!(F > 0)) continue; // pair forces that cancel: no normal, no damping, no friction
     active_[c] = 1;
     const double nx = Fx / F, ny = Fy / F;
@@ -276,6 +284,7 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
     for (int32_t q = 0; q < np; ++q) {
       const int32_t k = pk[q];
       const double sk = std::max(0.0, F_[2 * k] * nx + F_[2 * k + 1] * ny) / ssum;
+      share_[k] = sk;
       vx += sk * V_[2 * k];
       vy += sk * V_[2 * k + 1];
       px += sk * P_[2 * k];
@@ -313,7 +322,8 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
   e_in_.assign(nc, 0);
   npred_.assign(nc, 0);
   // links (old i -> new c), each once: the pairs of c name their old contacts
-  std::vector<std::pair<int32_t, int32_t>> links;
+  std::vector<std::pair<int32_t, int32_t>>& links = links_;
+  links.clear();
   for (std::size_t c = 0; c < nc; ++c) {
     const std::size_t l0 = links.size();
     for (int32_t q = G.start[c]; q < G.start[c + 1]; ++q) {
@@ -396,13 +406,10 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
     G.kt[c] = kt;
     G.slide[c] = sliding;
     const double nx = G.nx[c], ny = G.ny[c];
-    double ssum = 0;
-    for (int32_t q = 0; q < np; ++q)
-      ssum += std::max(0.0, F_[2 * pk[q]] * nx + F_[2 * pk[q] + 1] * ny);
     for (int32_t q = 0; q < np; ++q) {
       const int32_t k = pk[q];
       const double fk = F_[2 * k] * nx + F_[2 * k + 1] * ny;
-      const double sk = active_[c] ? std::max(0.0, fk) / ssum : 0.0;
+      const double sk = share_[k]; // 0 in an inactive contact
       const double fdk = sk * G.fd[c], ftk = sk * ft;
       C.nx[k] = nx;
       C.ny[k] = ny;

@@ -326,7 +326,32 @@ void print_cost(const scene::Scene& s) {
   std::printf("  dt                        %.4g s = %.2f x stable estimate %.4g s\n", sv.dt(),
               s.run.dt_safety, sv.model().dt_stable);
   std::printf("  dt of the elements alone  %.4g s (critical element %d)\n", sv.model().dt_element,
-              int(sv.model().dt_critical_element));
+              int(sv.model().dt_bound.element_critical));
+  {
+    // The bound's parts (solver/include/gouge/solver/timestep.hpp).
+    const auto& B = sv.model().dt_bound;
+    const auto dt_of = [](double lam) { return lam > 0 ? 2 / std::sqrt(lam) : 0.0; };
+    std::printf("  time-step bound           dt_stable = 2/omega (sqrt(1 + xi^2) - xi), xi = %.3g, "
+                "omega^2 <= %.4g 1/s^2\n",
+                B.xi, B.lambda);
+    std::printf("    elements at contact     A_c   = %.4g 1/s^2 (alone: 2/omega = %.4g s)\n",
+                B.lambda_elem_c, dt_of(B.lambda_elem_c));
+    std::printf("    contact (Gershgorin)    B     = %.4g 1/s^2 (normal %.4g + stick %.4g; alone: "
+                "2/omega = %.4g s)\n",
+                B.lambda_contact, B.lambda_normal, B.lambda_tangential, dt_of(B.lambda_contact));
+    std::printf("    elements elsewhere      A_far = %.4g 1/s^2 (alone: 2/omega = %.4g s)\n",
+                B.lambda_far, dt_of(B.lambda_far));
+    if (B.lambda_edges > 0)
+      std::printf("    truncated-block edges   %.4g 1/s^2 (added to both)\n", B.lambda_edges);
+    const int32_t ce = B.critical_element;
+    const std::string body = ce >= 0 ? sv.model().body_names[sv.model().body[ce]] : "-";
+    if (B.critical == "contact")
+      std::printf("    binds                   contact: A_c + B (mass share beta = %.3f), critical "
+                  "node %d on element %d of body '%s'\n",
+                  B.beta, int(B.critical_node), int(ce), body.c_str());
+    else
+      std::printf("    binds                   element %d of body '%s'\n", int(ce), body.c_str());
+  }
   {
     std::size_t ni = 0;
     for (uint8_t q : sv.model().body_inertia_lumped)

@@ -637,8 +637,10 @@ const Table<Scene>& scene_table() {
            "simulated time of the shear stage (gouge) or of the whole run (bodies)",
            [](Scene& s) -> double& { return s.run.duration; });
     mark(GB);
-    t.real("run.dt_safety", "-", 0.5, 0, true, 1, false,
-           "time step as a fraction of the estimated stability limit",
+    t.real("run.dt_safety", "-", 0.8, 0, true, 1, false,
+           "time step as a fraction of the static stability bound (the bound was measured 1.06-16x "
+           "below the exact limit, docs/verification.md; 0.8 keeps a 1.3x margin at the worst "
+           "measured state)",
            [](Scene& s) -> double& { return s.run.dt_safety; });
     mark(GB);
     t.real("run.mass_scaling", "-", 1, 1, false, 1e12, false,

@@ -1,6 +1,7 @@
 // The Model: the scene and mesh resolved once (model.hpp). Everything here
 // runs before the first step; the step reads only what this leaves behind.
 #include "gouge/solver/model.hpp"
+#include "gouge/solver/timestep.hpp"
 
 #include "gouge/mesh/check.hpp"
 #include "gouge/solver/cst.hpp"
@@ -447,50 +448,17 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
     assert(ref[e].area > 0 && eh[e] > 0 && erho[e] > 0);
 #endif
   skin = scene.contact.buffer * rmin;
-  // ---- time step: each element's own highest frequency --------------------
-  std::vector<uint8_t> is_c(ne, 0);
-  for (int32_t e : celems)
-    is_c[e] = 1;
-  const double alpha = contact.penalty_factor, xin = contact.normal_damping;
-  dt_stable = 1e300;
-  dt_element = 1e300;
-  bool any_inertia = false;
-  for (uint8_t q : body_inertia_lumped)
-    any_inertia |= q != 0;
-  // pass 0: the lumping in use; pass 1 (only when some body keeps its polar
-  // moment): the standard lumping, for the report of what that choice costs
-  for (int pass = 0; pass < (any_inertia ? 2 : 1); ++pass) {
-    double dts = 1e300;
-    for (std::size_t e = 0; e < ne; ++e) {
-      const int32_t* t = &tri[3 * e];
-      const double X[3] = {x0[t[0]], x0[t[1]], x0[t[2]]}, Y[3] = {y0[t[0]], y0[t[1]], y0[t[2]]};
-      const double nu = elam[e] / (2 * (elam[e] + emu[e]));
-      const double sc[3] = {lump_scale[t[0]], lump_scale[t[1]], lump_scale[t[2]]};
-      const bool scaled = pass == 0 && (sc[0] != 1 || sc[1] != 1 || sc[2] != 1);
-      const double we = cst_omega_max(X, Y, erho[e], eE[e], nu, scaled ? sc : nullptr);
-      // The edge springs add at most max k / m (boundary.hpp) to any mode's omega^2.
-      double w2 = we * we + absorbing.omega2, xi = exi[e];
-      if (is_c[e]) {
-        const double hc = p.contact_dt_min_altitude ? eh[e] : hbnd[e];
-        double wc2 = 4.0 / (hc * hc) * alpha * eE[e] / erho[e];
-        if (scaled) wc2 /= std::min(sc[0], std::min(sc[1], sc[2])); // the lightest node
-        w2 += wc2 * std::max(1.0, contact.tangential_ratio);
-        xi = std::max(xi, xin);
-      }
-      const double d = 2.0 / std::sqrt(w2) * (std::sqrt(1 + xi * xi) - xi);
-      if (pass == 1) {
-        dts = std::min(dts, d);
-        continue;
-      }
-      dt_element = std::min(dt_element, 2.0 / we);
-      if (d < dt_stable) {
-        dt_stable = d;
-        dt_critical_element = int32_t(e);
-      }
-    }
-    if (pass == 1) dt_stable_standard = dts;
+  // ---- time step: the static bound (timestep.hpp) -------------------------
+  {
+    bool any_inertia = false;
+    for (uint8_t q : body_inertia_lumped)
+      any_inertia |= q != 0;
+    dt_bound = time_step_bound(*this);
+    dt_stable = dt_bound.dt_stable;
+    dt_element = dt_bound.dt_element;
+    dt_critical_element = dt_bound.critical_element;
+    dt_stable_standard = any_inertia ? time_step_bound(*this, true).dt_stable : dt_stable;
   }
-  if (!any_inertia) dt_stable_standard = dt_stable;
   if (!(p.dt_override > 0) && !(scene.run.dt_safety > 0 && scene.run.dt_safety <= 1))
     throw std::runtime_error("run.dt_safety must lie in (0, 1], got " +
                              fmt("%g", scene.run.dt_safety));

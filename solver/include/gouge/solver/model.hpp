@@ -13,6 +13,7 @@
 #include "gouge/solver/boundary.hpp"
 #include "gouge/solver/cst.hpp"
 #include "gouge/solver/laws/element_neo_hookean.hpp"
+#include "gouge/solver/timestep.hpp"
 
 #include <array>
 #include <cstdint>
@@ -174,6 +175,8 @@ struct Model {
   /// [s] dt_stable with every body lumped the standard way (= dt_stable
   /// unless some body keeps its polar moment), for gouge check's report.
   double dt_stable_standard = 0;
+  /// The bound and its parts (timestep.hpp), for gouge check's report.
+  TimeStepBound dt_bound;
 
   /// Resolves `s` on `m`. Throws std::runtime_error (std::invalid_argument
   /// for a scene that cannot run) naming what is wrong.

@@ -337,9 +337,10 @@ void print_cost(const scene::Scene& s) {
     std::printf("    elements at contact     A_c   = %.4g 1/s^2 (alone: 2/omega = %.4g s)\n",
                 B.lambda_elem_c, dt_of(B.lambda_elem_c));
     if (B.lambda_contact > 0)
-      std::printf("    contact (Gershgorin)    B     = %.4g 1/s^2 (normal %.4g + stick %.4g; alone: "
-                  "2/omega = %.4g s)\n",
-                  B.lambda_contact, B.lambda_normal, B.lambda_tangential, dt_of(B.lambda_contact));
+      std::printf(
+          "    contact (Gershgorin)    B     = %.4g 1/s^2 (normal %.4g + stick %.4g; alone: "
+          "2/omega = %.4g s)\n",
+          B.lambda_contact, B.lambda_normal, B.lambda_tangential, dt_of(B.lambda_contact));
     else
       std::printf("    contact (Gershgorin)    B     = 0 (no two contact groups that can touch)\n");
     std::printf("    elements elsewhere      A_far = %.4g 1/s^2 (alone: 2/omega = %.4g s)\n",

@@ -57,9 +57,7 @@ struct Pressed {
       m.y[i] += 40 * R * moved[i];
     return m;
   }
-  explicit Pressed(const System& a) : far(apart(a)), s(far, a.S) {
-    s.set_positions(a.M.x, a.M.y);
-  }
+  explicit Pressed(const System& a) : far(apart(a)), s(far, a.S) { s.set_positions(a.M.x, a.M.y); }
 };
 
 System base(double alpha, bool stick) {
@@ -261,7 +259,8 @@ int main(int argc, char** argv) {
   const bool quick = argc > 1 && !std::strcmp(argv[1], "--quick");
   std::printf("| case | alpha | stick | depth/h | method | exact dt [s] | bound dt [s] | "
               "exact / bound | |\n|---|---|---|---|---|---|---|---|---|\n");
-  const std::vector<double> alphas = quick ? std::vector<double>{100} : std::vector<double>{10, 100, 1000};
+  const std::vector<double> alphas =
+      quick ? std::vector<double>{100} : std::vector<double>{10, 100, 1000};
   const double fd = 1e-10; // [m] position step of the finite differences
   for (double alpha : alphas)
     for (bool stick : {false, true})
@@ -308,7 +307,7 @@ int main(int argc, char** argv) {
           if (!quick) {
             System b = lattice(alpha, stick, 6, 0.6e-3, 0.8e-3, depth);
             Pressed p_sb(b);
-          const solver::Solver& sb = p_sb.s;
+            const solver::Solver& sb = p_sb.s;
             row("lattice 6x6 bidisperse", alpha, stick, depth, sb, power_lambda(sb, fd, 60),
                 "power");
           }

@@ -638,9 +638,8 @@ const Table<Scene>& scene_table() {
            [](Scene& s) -> double& { return s.run.duration; });
     mark(GB);
     t.real("run.dt_safety", "-", 0.8, 0, true, 1, false,
-           "time step as a fraction of the static stability bound (the bound was measured 1.06-16x "
-           "below the exact limit, docs/verification.md; 0.8 keeps a 1.3x margin at the worst "
-           "measured state)",
+           "time step as a fraction of the static stability bound (measured 1.3-15x below the "
+           "exact limit, docs/verification.md; 0.8 keeps a margin of 1.6x or more)",
            [](Scene& s) -> double& { return s.run.dt_safety; });
     mark(GB);
     t.real("run.mass_scaling", "-", 1, 1, false, 1e12, false,

@@ -77,21 +77,25 @@ bool seg_integrals(const double la[3], const double lb[3], double& I, double& Is
 
 // Edges of triangle `e` (owner) against the potential of triangle `o`. Forces go
 // to fe (owner's 3 nodes, 6 doubles) and fo (other's). l[v][k]: barycentric
-// coordinate k of owner vertex v in `o`. ksum (when not null) receives the
-// tangent normal stiffness of the segments: moving an owner edge by d along
-// its inward normal raises phi_o along the part inside o by
-// 3 |grad lambda_k . n| d (lambda_k the smallest coordinate there), so
-// dF/dd = 3 p |grad lambda_k . n| times the length inside (Leibniz: phi_o
-// is 0 where the edge enters o, so the moving ends add nothing).
+// coordinate k of owner vertex v in `o`. K (when not null, 4 doubles, row
+// major) receives the segments' tangent stiffness tensor: moving `o` by u
+// relative to the owner changes phi_o along the part inside o by
+// 3 grad lambda_k . u (lambda_k the smallest coordinate there), so the
+// segment's force -p n Int phi changes by 3 p (s1 - s0) n (grad lambda_k . u)
+// (Leibniz: phi_o is 0 where the edge enters o, so the moving ends add
+// nothing). K = sum 3 p (s1 - s0) n (x) grad lambda_k; the contact's normal
+// stiffness is n_hat . K n_hat. Signed, so that the two sides of an interior
+// edge (each triangle's edge inside the same target, opposite normals)
+// cancel as their forces do.
 void edges_against(const double ex[3], const double ey[3], const double l[3][3], double p,
-                   double* fe, double* fo, double& wsum, double& pxs, double& pys, double* ksum) {
+                   double* fe, double* fo, double& wsum, double& pxs, double& pys, double* K) {
   const double a2o = (ex[1] - ex[0]) * (ey[2] - ey[0]) - (ex[2] - ex[0]) * (ey[1] - ey[0]);
   for (int i = 0; i < 3; ++i) {
     const int a = (i + 1) % 3, b = (i + 2) % 3;
     double I, Is, Ik[3], s0, s1;
     if (!seg_integrals(l[a], l[b], I, Is, Ik, s0, s1)) continue;
     const double nx = ey[b] - ey[a], ny = -(ex[b] - ex[a]);
-    if (ksum) {
+    if (K) {
       // lambda_k of `o` is affine: its gradient from its values at the owner's
       // vertices and the owner's shape-function gradients.
       const double sm = 0.5 * (s0 + s1);
@@ -110,8 +114,11 @@ void edges_against(const double ex[3], const double ey[3], const double l[3][3],
         gx += l[v][km] * (ey[v1] - ey[v2]) / a2o;
         gy += l[v][km] * (ex[v2] - ex[v1]) / a2o;
       }
-      // |grad . n_hat| len (s1 - s0) with n = (nx, ny) of length len
-      *ksum += 3 * p * std::fabs(gx * nx + gy * ny) * (s1 - s0);
+      const double c = 3 * p * (s1 - s0); // n = (nx, ny) has the edge's length
+      K[0] += c * nx * gx;
+      K[1] += c * nx * gy;
+      K[2] += c * ny * gx;
+      K[3] += c * ny * gy;
     }
     const double gx = p * nx, gy = p * ny;
     fe[2 * a] -= gx * (I - Is);
@@ -199,7 +206,7 @@ double poly_phi(const double* px, const double* py, int n, const double x[3], co
 } // namespace
 
 bool potential_force(const double cx[3], const double cy[3], const double tx[3], const double ty[3],
-                     double p, double f[12], double* px, double* py, double* kn) {
+                     double p, double f[12], double* px, double* py, double* K) {
   const double ac = area2(cx, cy), at = area2(tx, ty);
   double lc[3][3], lt[3][3]; // lc[v]: vertex v of c in t; lt[v]: vertex v of t in c
   for (int v = 0; v < 3; ++v)
@@ -213,9 +220,11 @@ bool potential_force(const double cx[3], const double cy[3], const double tx[3],
   for (int i = 0; i < 12; ++i)
     f[i] = 0;
   double w = 0, sx = 0, sy = 0;
-  if (kn) *kn = 0;
-  edges_against(cx, cy, lc, p, f, f + 6, w, sx, sy, kn);
-  edges_against(tx, ty, lt, p, f + 6, f, w, sx, sy, kn);
+  if (K)
+    for (int i = 0; i < 4; ++i)
+      K[i] = 0;
+  edges_against(cx, cy, lc, p, f, f + 6, w, sx, sy, K);
+  edges_against(tx, ty, lt, p, f + 6, f, w, sx, sy, K);
   if (!(w > 0)) return false;
 #ifndef NDEBUG
   {

@@ -55,7 +55,7 @@ public:
     F_.assign(2 * n, 0);
     P_.assign(2 * n, 0);
     V_.assign(2 * n, 0);
-    kp_.assign(n, 0);
+    kp_.assign(4 * n, 0);
     mob_.assign(n, 0);
     share_.assign(n, 0);
   }
@@ -133,8 +133,8 @@ void GrainKernel::pair_pass(const Model& m, State& s, double* part_fric) {
       }
       double* f = &C.force[12 * k];
       bool touch = boxes_overlap(cx, cy, tx, ty);
-      double px = 0, py = 0, kn = 0;
-      if (touch) touch = Normal::force_k(cx, cy, tx, ty, prm_[k], f, px, py, kn);
+      double px = 0, py = 0, K[4] = {0, 0, 0, 0};
+      if (touch) touch = Normal::force_k(cx, cy, tx, ty, prm_[k], f, px, py, K);
       double Fx = 0, Fy = 0;
       if (touch) {
         Fx = f[0] + f[2] + f[4];
@@ -170,7 +170,8 @@ void GrainKernel::pair_pass(const Model& m, State& s, double* part_fric) {
       P_[2 * k + 1] = py;
       V_[2 * k] = rx;
       V_[2 * k + 1] = ry;
-      kp_[k] = kn;
+      for (int q = 0; q < 4; ++q)
+        kp_[4 * k + q] = K[q];
       mob_[k] = mob;
       C.touch[k] = 1;
     }
@@ -260,23 +261,30 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
   for (std::size_t c = 0; c < nc; ++c) {
     const int32_t* pk = &G.pairs[G.start[c]];
     const int32_t np = G.start[c + 1] - G.start[c];
-    double Fx = 0, Fy = 0, kn = 0;
+    double Fx = 0, Fy = 0, K[4] = {0, 0, 0, 0};
     for (int32_t q = 0; q < np; ++q) {
       Fx += F_[2 * pk[q]];
       Fy += F_[2 * pk[q] + 1];
-      kn += kp_[pk[q]];
+      for (int i = 0; i < 4; ++i)
+        K[i] += kp_[4 * pk[q] + i];
     }
     const int32_t k0 = pk[0];
     G.part_a[c] = m.part[C.a[k0]];
     G.part_b[c] = m.part[C.b[k0]];
     G.shift[c] = C.shift[k0];
-    G.kn[c] = kn;
+    G.kn[c] = 0;
     const double F = std::hypot(Fx, Fy);
     for (int32_t q = 0; q < np; ++q)
       share_[pk[q]] = 0;
     if (!(F > 0)) continue; // pair forces that cancel: no normal, no damping, no friction
     active_[c] = 1;
     const double nx = Fx / F, ny = Fy / F;
+    // The contact's normal stiffness n . K n from the pairs' tangent tensors
+    // (contact.hpp): interior edges inside the partner cancel, as their forces
+    // do; >= 0 (a negative value, from a partner's force reversing past its
+    // centroid, gives no dashpot and no spring).
+    const double kn = std::max(0.0, nx * (K[0] * nx + K[1] * ny) + ny * (K[2] * nx + K[3] * ny));
+    G.kn[c] = kn;
     double ssum = 0;
     for (int32_t q = 0; q < np; ++q)
       ssum += std::max(0.0, F_[2 * pk[q]] * nx + F_[2 * pk[q] + 1] * ny);

@@ -161,12 +161,8 @@ TimeStepBound time_step_bound(const Model& M, bool standard_lumping) {
     const double kp = kappa_partner(E.e), ko = kappa_own(E.e), kk = (kp + ko) * E.len;
     // The edge's own nodes: hat weights (1 - s, s), integral L / 2 each, for
     // both the edge in the partner's potential and the partner's edge in e's.
-    for (int32_t i : {master(E.a), master(E.b)}) {
+    for (int32_t i : {master(E.a), master(E.b)})
       N[i] += 0.5 * kk;
-      // One grain contact spans at most the two edges at a node (timestep.hpp):
-      // k_t = ratio k_n with k_n <= the sum of kk over them, at weight <= 1.
-      if (stick && grain_law) T[i] += rho_t * kk;
-    }
     // The opposite vertex: barycentric weight <= f on the partner's edge
     // inside e (the fan's centre at a penetration of f of the altitude).
     const int32_t* t = &M.tri[3 * E.e];
@@ -174,16 +170,19 @@ TimeStepBound time_step_bound(const Model& M, bool standard_lumping) {
       if (t[q] == E.a || t[q] == E.b) continue;
       const int32_t i = master(t[q]);
       N[i] += f * ko * E.len;
-      // each boundary edge in at most two contacts' springs, weight <= f
-      if (stick && grain_law) T[i] += 2 * f * rho_t * kk;
     }
   }
+  if (stick && grain_law)
+    // The grain contact's stick spring k_t = ratio k_n, spread by the pairs'
+    // shares: with shares that follow the pairs' stiffness (uniform
+    // penetration) it adds ratio times the normal rows (timestep.hpp).
+    for (std::size_t i = 0; i < nn; ++i)
+      T[i] = rho_t * N[i];
   if (stick && !grain_law)
     // Per-pair springs k_t = ratio p at weight <= 1 (f at an interior node);
     // at most two partner triangles per own contact element.
     for (std::size_t i = 0; i < nn; ++i)
-      if (ncel[i])
-        T[i] += (M.bnode[i] ? 1.0 : f) * 2 * ncel[i] * rho_t * pmax[i];
+      if (ncel[i]) T[i] += (M.bnode[i] ? 1.0 : f) * 2 * ncel[i] * rho_t * pmax[i];
 
   double lambda_c = 0;
   int32_t crit_node = -1;

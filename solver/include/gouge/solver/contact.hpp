@@ -42,12 +42,14 @@ struct PairOut {
 /// Potential force only (no damping, no friction): fills f[12]; returns false
 /// when the triangles do not overlap. Coordinates of t must already be shifted
 /// into c's periodic image. (px, py): the contact point (force-weighted mean
-/// of the segments' points). kn: the pair's tangent normal stiffness [Pa],
-/// 3 p Sum_segments |grad phi_other . n| length inside (flat edge on flat
-/// edge: 3 p L (1/h_c + 1/h_t)).
+/// of the segments' points). K (4 doubles, row major): the pair's tangent
+/// stiffness tensor [Pa], Sum_segments 3 p (length inside) n (x) grad phi_other
+/// / 3 with n the edge's unit outward normal; n_hat . K n_hat is the pair's
+/// normal stiffness along the contact normal n_hat (flat edge on flat edge:
+/// 3 p L (1/h_c + 1/h_t)). Signed: the two sides of an interior edge cancel.
 bool potential_force(const double cx[3], const double cy[3], const double tx[3], const double ty[3],
                      double p, double f[12], double* px = nullptr, double* py = nullptr,
-                     double* kn = nullptr);
+                     double* K = nullptr);
 
 /// The shipped contact law "munjiza" (laws::Munjiza: potential force, normal
 /// damping and the friction spring) on one pair, with its constants given

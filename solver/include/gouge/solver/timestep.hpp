@@ -9,8 +9,9 @@
 // - contact K_c: Gershgorin's theorem on D^-1 M^-1/2 K_c M^-1/2 D for a
 //   positive diagonal D (the same eigenvalues), bounded row by row with the
 //   worst admissible partner of every boundary edge: the stiffest
-//   (p = alpha min(E_a, E_b) over the partner's altitude) and the lightest;
-//   the tangential (stick) spring included;
+//   (p = alpha min(E_a, E_b) over the partner's altitude) and the lightest
+//   (in a gouge scene the two formation blocks are not each other's
+//   partners); the tangential (stick) spring included;
 // - truncated-block edge springs K_a: max k / m (boundary.hpp), added by
 //   Weyl's inequality;
 // - the elements and the contact share the nodes' masses: a fraction beta of
@@ -30,8 +31,10 @@
 // vertex's; solver.contact_dt_min_altitude uses the smallest altitude instead,
 // which holds at any depth); a penetration stays within
 // kPenetrationFraction of the target's altitude; a partner's boundary inside
-// a triangle is no longer than the triangle's boundary edge; one grain
-// contact spans at most the two boundary edges at a node on either side.
+// a triangle is no longer than the triangle's boundary edge; a grain
+// contact's stick spring is spread by shares that follow its pairs'
+// stiffness (exact for uniform penetration; the measured states, deep and
+// perturbed ones included, stay within it).
 // The tightness of the bound against exact eigenvalues is measured by
 // bench/bench_dt_bound.cpp.
 #pragma once
@@ -49,16 +52,16 @@ struct Model;
 inline constexpr double kPenetrationFraction = 0.25;
 
 struct TimeStepBound {
-  double dt_stable = 0;     ///< [s] the bound's step, before the safety factor
-  double lambda_far = 0;    ///< [1/s^2] largest element omega^2 away from contact
-  double lambda_elem_c = 0; ///< [1/s^2] largest element omega^2 at contact nodes
+  double dt_stable = 0;      ///< [s] the bound's step, before the safety factor
+  double lambda_far = 0;     ///< [1/s^2] largest element omega^2 away from contact
+  double lambda_elem_c = 0;  ///< [1/s^2] largest element omega^2 at contact nodes
   double lambda_contact = 0; ///< [1/s^2] contact Gershgorin bound B (at beta = 1)
-  double lambda_edges = 0;  ///< [1/s^2] truncated-block edge springs
-  double lambda = 0;        ///< [1/s^2] the bound on omega_max^2 (no damping)
-  double beta = 0;          ///< the contact's share of the contact nodes' masses
-  double xi = 0;            ///< damping fraction the step was reduced for
-  double dt_element = 0;    ///< [s] 2 / omega of the stiffest element alone (no contact, no damping)
-  int32_t element_critical = -1; ///< that element
+  double lambda_edges = 0;   ///< [1/s^2] truncated-block edge springs
+  double lambda = 0;         ///< [1/s^2] the bound on omega_max^2 (no damping)
+  double beta = 0;           ///< the contact's share of the contact nodes' masses
+  double xi = 0;             ///< damping fraction the step was reduced for
+  double dt_element = 0; ///< [s] 2 / omega of the stiffest element alone (no contact, no damping)
+  int32_t element_critical = -1;                   ///< that element
   double lambda_normal = 0, lambda_tangential = 0; ///< B's parts at its critical node
   /// What binds: "contact" (critical node and element), "element" (critical element).
   std::string critical;

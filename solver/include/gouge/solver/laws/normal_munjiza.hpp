@@ -26,11 +26,11 @@ struct MunjizaPotential {
                     const Params& P, double f[12], double& px, double& py) {
     return potential_force(cx, cy, tx, ty, P.p, f, &px, &py);
   }
-  /// The same, with the pair's tangent normal stiffness kn [Pa] (contact.hpp).
+  /// The same, with the pair's tangent stiffness tensor K [Pa] (contact.hpp).
   static bool force_k(const double cx[3], const double cy[3], const double tx[3],
                       const double ty[3], const Params& P, double f[12], double& px, double& py,
-                      double& kn) {
-    return potential_force(cx, cy, tx, ty, P.p, f, &px, &py, &kn);
+                      double K[4]) {
+    return potential_force(cx, cy, tx, ty, P.p, f, &px, &py, K);
   }
   /// Stored energy [J/m]; minus its gradient is `force`.
   static double energy(const double cx[3], const double cy[3], const double tx[3],

@@ -203,9 +203,15 @@ TimeStepBound time_step_bound(const Model& M, bool standard_lumping) {
   }
 
   // ---- elements ------------------------------------------------------------
-  double lam_all = 0, xi_c = M.celems.empty() ? 0 : M.contact.normal_damping;
-  double dt_far = 1e300;
-  int32_t crit_far = -1;
+  // Kelvin-Voigt viscosity sigma_v = k_s D (cst.hpp) is bounded by the
+  // stiffness: v' C_e v = k_s A D:D <= k_s / (2 mu) v' K_e v, since C - 2 mu
+  // diag(1, 1, 1/2) = lambda (1 1 0)'(1 1 0) is positive semi-definite (Voigt
+  // form, engineering shear). With K_e <= omega_e^2 M_e per element, a mode of
+  // frequency omega has the damping fraction xi <= Gamma / (2 omega),
+  // Gamma = max_e k_s omega_e^2 / (2 mu) (several times the material's
+  // damping at the element's highest mode, for which k_s = 2 h xi sqrt(E rho)
+  // is sized only roughly).
+  double lam_all = 0, Gamma = 0;
   for (std::size_t e = 0; e < ne; ++e) {
     const int32_t* t = &M.tri[3 * e];
     const double X[3] = {M.x0[t[0]], M.x0[t[1]], M.x0[t[2]]},
@@ -219,38 +225,36 @@ TimeStepBound time_step_bound(const Model& M, bool standard_lumping) {
       lam_all = w2;
       B.element_critical = int32_t(e);
     }
+    Gamma = std::max(Gamma, M.eks[e] / (2 * M.emu[e]) * w2);
     const bool at_contact = support[t[0]] || support[t[1]] || support[t[2]];
     if (at_contact) {
       B.lambda_elem_c = std::max(B.lambda_elem_c, w2);
-      xi_c = std::max(xi_c, M.exi[e]);
-    } else {
-      B.lambda_far = std::max(B.lambda_far, w2);
-      const double d = damped_dt(w2 + M.absorbing.omega2, M.exi[e]);
-      if (d < dt_far) {
-        dt_far = d;
-        crit_far = int32_t(e);
-      }
+    } else if (w2 > B.lambda_far) {
+      B.lambda_far = w2;
+      B.critical_far = int32_t(e);
     }
   }
   B.dt_element = lam_all > 0 ? 2 / std::sqrt(lam_all) : 1e300;
   B.lambda_contact = lambda_c;
   B.lambda_edges = M.absorbing.omega2;
-  const double lam_c = B.lambda_elem_c + lambda_c + M.absorbing.omega2;
-  const double dt_c = damped_dt(lam_c, xi_c);
+  // omega^2 <= max(A_far, A_c + B) (the mass split), plus the edge springs.
+  const double lam_c = B.lambda_elem_c + lambda_c;
+  B.lambda = std::max(B.lambda_far, lam_c) + M.absorbing.omega2;
   B.beta = lambda_c > 0 ? lambda_c / (B.lambda_elem_c + lambda_c) : 0;
-  if (dt_c <= dt_far) {
-    B.dt_stable = dt_c;
-    B.lambda = lam_c;
-    B.xi = xi_c;
-    B.critical = lambda_c > 0 ? "contact" : "element";
+  // Damping: the elements' viscosity at the highest frequency, plus the
+  // contact dashpots' fraction of critical where any contact can happen.
+  // (2/omega)(sqrt(1 + xi^2) - xi) with xi = Gamma / (2 omega) + xi_n
+  // decreases with omega, so omega_max is the worst mode.
+  const double omega = std::sqrt(B.lambda);
+  B.xi = (omega > 0 ? Gamma / (2 * omega) : 0) + (lambda_c > 0 ? M.contact.normal_damping : 0);
+  B.dt_stable = damped_dt(B.lambda, B.xi);
+  if (lam_c >= B.lambda_far && lambda_c > 0) {
+    B.critical = "contact";
     B.critical_node = crit_node;
-    B.critical_element = crit_node >= 0 ? crit_e[crit_node] : B.element_critical;
+    B.critical_element = crit_e[crit_node];
   } else {
-    B.dt_stable = dt_far;
-    B.lambda = B.lambda_far + M.absorbing.omega2;
-    B.xi = crit_far >= 0 ? M.exi[crit_far] : 0;
     B.critical = "element";
-    B.critical_element = crit_far;
+    B.critical_element = lam_c >= B.lambda_far ? B.element_critical : B.critical_far;
   }
   return B;
 }

@@ -21,7 +21,9 @@
 //   best beta = B / (A_c + B); elements away from contact keep their own
 //   value A_far.
 // dt_stable = 2 / omega (sqrt(1 + xi^2) - xi), the central-difference limit
-// of an oscillator damped at the fraction xi of critical.
+// of an oscillator damped at the fraction xi of critical, at omega_max with
+// xi the elements' Kelvin-Voigt viscosity at that frequency (bounded through
+// the stiffness) plus the contact dashpots' fraction.
 //
 // Assumptions (what "bound" means here): the bound is on the linearised,
 // positive part of Munjiza's contact Hessian, which is neither constant nor
@@ -66,6 +68,7 @@ struct TimeStepBound {
   /// What binds: "contact" (critical node and element), "element" (critical element).
   std::string critical;
   int32_t critical_element = -1, critical_node = -1;
+  int32_t critical_far = -1; ///< the stiffest element away from contact
 };
 
 /// The bound for `m` (its masses, elements, contact elements and settings).

@@ -700,6 +700,26 @@ const Table<Scene>& scene_table() {
         [](Scene& s, int64_t v) { s.solver.flush_samples = v; },
         [](Scene& s) { return s.solver.flush_samples; });
     mark(GB);
+    // Run guards (solver/src/guards.cpp, docs/verification.md "Run guards"):
+    // each stops the run with exit 1 and the files marked incomplete.
+    t.real("solver.guard_dissipation", "-", 0.01, 0, false, inf, true,
+           "the run stops when the cumulative friction or damping dissipation falls below its "
+           "running maximum by more than this factor x omega dt x (initial energy + sum of "
+           "|work|), omega = 2 / dt_stable; checked after every step; 0 = off",
+           [](Scene& s) -> double& { return s.solver.guard_dissipation; });
+    mark(GB);
+    t.real("solver.guard_residual", "-", 0.25, 0, false, inf, true,
+           "the run stops when the energy book's |residual| at a sensor sample exceeds this factor "
+           "x omega dt x (initial energy + sum of |work|), omega = 2 / dt_stable; 0 = off",
+           [](Scene& s) -> double& { return s.solver.guard_residual; });
+    mark(GB);
+    t.real("solver.guard_penetration", "-", 0.25, 0, false, 1.0 / 3.0, true,
+           "the run stops when a vertex of a touching triangle lies deeper inside its partner than "
+           "this fraction of the partner's altitude over its boundary edge (Munjiza's force stops "
+           "pushing it out past 1/3, the centroid); checked every solver.check_interval steps; "
+           "0 = off",
+           [](Scene& s) -> double& { return s.solver.guard_penetration; });
+    mark(GB);
     return t;
   }();
   return t;

@@ -150,7 +150,7 @@ SolverParams::SolverParams(const scene::Scene& s)
       consolidation_local_damping(s.solver.consolidation_local_damping),
       shear_damping(s.solver.shear_damping), parallel_min(long(s.solver.parallel_min)),
       contact_dt_min_altitude(s.solver.contact_dt_min_altitude),
-      flush_samples(long(s.solver.flush_samples)) {}
+      flush_samples(long(s.solver.flush_samples)), guards(s) {}
 
 Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverParams& p) : prm(p) {
   nn = mesh.num_nodes();

@@ -2,6 +2,7 @@
 // progress, the interrupt flag and the blow-up checks. The files' layout is
 // docs/output-format.md; writing them is RunOutput's (output.cpp).
 #include "gouge/solver/checkpoint.hpp"
+#include "gouge/solver/guards.hpp"
 #include "gouge/solver/output.hpp"
 #include "gouge/solver/solver.hpp"
 
@@ -142,10 +143,14 @@ RunSummary Solver::run(const RunOptions& o) {
   };
   double pairs_acc = 0, touch_acc = 0;
   long steps0 = nstep;
+  // The run guards (guards.hpp): dissipation after every step, the book at
+  // every sample, penetration and forces every check_interval steps.
+  Guards guards(M, S);
 
   auto sample = [&]() {
     const double ti = wall();
     const Energies E = energies();
+    guards.at_sample(M, S, E); // before the growth check: its causes are the more specific
     const double mech = E.kinetic + E.elastic + E.contact;
     if (mech >
         M.prm.energy_growth_factor * (S.book.initial + S.book.boundary_abs) + 1e-12 * M.e_scale)
@@ -424,6 +429,8 @@ RunSummary Solver::run(const RunOptions& o) {
       if (ckpt && o.checkpoint_interval > 0 && nstep > steps0 && nstep % o.checkpoint_interval == 0)
         checkpoint();
       step();
+      guards.after_step(M, S);
+      if (M.prm.check_interval > 0 && nstep % M.prm.check_interval == 0) guards.scan(M, S);
       pairs_acc += double(C.size());
       if ((nstep & 15) == 0) { // touching pairs, sampled every 16th step (cheap)
         std::size_t c = 0;
@@ -447,7 +454,10 @@ RunSummary Solver::run(const RunOptions& o) {
     // from here as if the run had never stopped. The final sample is the
     // state the run ends in, unless the loop's last sample was of it.
     if (ckpt) checkpoint();
-    if (files && nstep != sch.sampled_step) sample();
+    if (files && nstep != sch.sampled_step)
+      sample();
+    else
+      guards.at_sample(M, S, energies());
     progress(true);
     if (files) files->finish();
   } catch (...) {
@@ -463,6 +473,7 @@ RunSummary Solver::run(const RunOptions& o) {
   sum.mean_pairs = sum.steps ? pairs_acc / double(sum.steps) : 0;
   sum.mean_touching = sum.steps ? touch_acc / double(sum.steps) : 0;
   sum.rebuilds = S.rebuilds;
+  sum.guards = guards.report();
   return sum;
 }
 

@@ -143,8 +143,8 @@ TEST_CASE("stability 2: alpha = 1e4, flat edge on flat edge: stops with the ener
   const std::string msg = run_to_end(sv);
   std::printf("[stability 2 alpha 1e4 edge-edge] run(): %s\n",
               msg.empty() ? "completed" : msg.c_str());
-  CHECK_THAT(msg,
-             Catch::Contains("energy grew without work input") && Catch::Contains("time step"));
+  // undamped and frictionless: the residual guard (guards.hpp) sees it first
+  CHECK_THAT(msg, Catch::Contains("energy book does not close") && Catch::Contains("time step"));
 }
 
 // ---- 3 ------------------------------------------------------------------------
@@ -229,8 +229,7 @@ TEST_CASE("stability 3: two-disk collisions at 0.95 and 1.05 x dt_stable", "[sta
     char tag[64];
     std::snprintf(tag, sizeof tag, "3 collision edge-edge %.2f dt_stable", f);
     std::printf("[stability %s] run(): %s\n", tag, msg.empty() ? "completed" : msg.c_str());
-    CHECK_THAT(msg,
-               Catch::Contains("energy grew without work input") && Catch::Contains("time step"));
+    CHECK_THAT(msg, Catch::Contains("energy book does not close") && Catch::Contains("time step"));
   }
 }
 
@@ -389,7 +388,8 @@ TEST_CASE("stability 7: tiny.toml consolidated under 10 x its normal stress: sta
 // ---- finding 1 -------------------------------------------------------------------
 // docs/verification.md finding 1: edge on edge at alpha = 100 and the default
 // dt_safety 0.5 the impact triples the energy. The general growth factor (10)
-// let it finish silently; undriven scenes now use 1.5, so run() stops.
+// let it finish silently; undriven scenes now use 1.5, and the residual
+// guard (guards.hpp) stops it before that.
 TEST_CASE("stability finding 1: edge on edge at alpha = 100 through run() stops with a clear error",
           "[stability][finding1]") {
   TwoFans T(100, M_PI / 24);
@@ -397,11 +397,20 @@ TEST_CASE("stability finding 1: edge on edge at alpha = 100 through run() stops 
   Energies E;
   const std::string msg = run_to_end(sv, &E);
   std::printf("[stability finding 1] run(): %s\n", msg.empty() ? "completed" : msg.c_str());
-  CHECK_THAT(msg, Catch::Contains("energy grew without work input") && Catch::Contains("1.5") &&
-                      Catch::Contains("time step"));
+  CHECK_THAT(msg, Catch::Contains("energy book does not close") && Catch::Contains("time step"));
+  // with the guards off, the growth check of undriven scenes stops it
+  SolverParams q(T.S);
+  q.guards = GuardParams{};
+  Solver sv1(T.M, T.S, q);
+  const std::string msg1 = run_to_end(sv1, &E);
+  std::printf("[stability finding 1] guards off, run(): %s\n",
+              msg1.empty() ? "completed" : msg1.c_str());
+  CHECK_THAT(msg1, Catch::Contains("energy grew without work input") && Catch::Contains("1.5") &&
+                       Catch::Contains("time step"));
   // the same run with the general factor completes with about 3 E0: the
   // figure that was silent garbage
   SolverParams p(T.S);
+  p.guards = GuardParams{};
   p.undriven_growth_factor = 1e30;
   Solver sv2(T.M, T.S, p);
   const std::string msg2 = run_to_end(sv2, &E);

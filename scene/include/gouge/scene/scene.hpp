@@ -122,6 +122,9 @@ struct SolverSettings {
   int64_t parallel_min{};               ///< [elements] smaller scenes run on one thread
   bool contact_dt_min_altitude{};       ///< contact frequency from the smallest altitude
   int64_t flush_samples{};              ///< [samples] deterministic HDF5 flush period; 0 = off
+  double guard_dissipation{};           ///< [-] C_d of the dissipation guard; 0 = off
+  double guard_residual{};              ///< [-] C of the energy-residual guard; 0 = off
+  double guard_penetration{};           ///< [-] penetration limit, fraction of an altitude; 0 = off
 };
 
 // ---- kind = "bodies" ------------------------------------------------------

@@ -12,6 +12,7 @@
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/boundary.hpp"
 #include "gouge/solver/cst.hpp"
+#include "gouge/solver/guards.hpp"
 #include "gouge/solver/laws/element_neo_hookean.hpp"
 
 #include <array>
@@ -43,6 +44,7 @@ struct SolverParams {
   bool contact_dt_min_altitude;
   long flush_samples;     ///< HDF5 flush every this many sensor samples (0 = off)
   double dt_override = 0; ///< [s] > 0 replaces the estimate (tests only)
+  GuardParams guards;     ///< the run guards' settings (solver.guard_*, guards.hpp)
   /// Undriven scenes (kind "bodies" without loads and gravity: nothing does
   /// work, so the stored energy can only fall) use min(energy_growth_factor,
   /// this) for the energy-growth blow-up check. Not a scene key.

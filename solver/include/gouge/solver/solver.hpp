@@ -14,6 +14,7 @@
 #include "gouge/mesh/mesh.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/contact_law.hpp"
+#include "gouge/solver/guards.hpp"
 #include "gouge/solver/model.hpp"
 #include "gouge/solver/state.hpp"
 
@@ -86,6 +87,7 @@ struct RunSummary {
   long rebuilds = 0;
   long checkpoints = 0;    ///< checkpoints written
   double checkpoint_s = 0; ///< wall time spent writing them (incl. the files' fsync) [s]
+  GuardReport guards;      ///< the largest figure each run guard saw (guards.hpp)
 };
 
 class Solver {

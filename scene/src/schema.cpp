@@ -704,13 +704,14 @@ const Table<Scene>& scene_table() {
     // each stops the run with exit 1 and the files marked incomplete.
     t.real("solver.guard_dissipation", "-", 0.01, 0, false, inf, true,
            "the run stops when the cumulative friction or damping dissipation falls below its "
-           "running maximum by more than this factor x omega dt x (initial energy + sum of "
-           "|work|), omega = 2 / dt_stable; checked after every step; 0 = off",
+           "running maximum by more than this factor x omega dt x (initial energy + absolute work "
+           "summed per step), omega = 2 / dt_stable; checked after every step; 0 = off",
            [](Scene& s) -> double& { return s.solver.guard_dissipation; });
     mark(GB);
     t.real("solver.guard_residual", "-", 0.25, 0, false, inf, true,
-           "the run stops when the energy book's |residual| at a sensor sample exceeds this factor "
-           "x omega dt x (initial energy + sum of |work|), omega = 2 / dt_stable; 0 = off",
+           "the run stops when the energy book's absolute residual at a sensor sample exceeds this "
+           "factor x omega dt x (initial energy + absolute work summed per step), omega = 2 / "
+           "dt_stable; 0 = off",
            [](Scene& s) -> double& { return s.solver.guard_residual; });
     mark(GB);
     t.real("solver.guard_penetration", "-", 0.25, 0, false, 1.0 / 3.0, true,

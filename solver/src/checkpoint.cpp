@@ -290,11 +290,15 @@ std::string build_identity() {
 
 std::string trajectory_scene(const std::string& resolved) {
   // Keys whose value does not change a single bit of the trajectory or of
-  // the samples written before the run ends.
+  // the samples written before the run ends (the run guards only read the
+  // state: a run stopped by one may be resumed with it relaxed).
   static const char* const skip[][2] = {{"output", "flush_interval"},
                                         {"output", "checkpoint_interval"},
                                         {"run", "threads"},
-                                        {"run", "duration"}};
+                                        {"run", "duration"},
+                                        {"solver", "guard_dissipation"},
+                                        {"solver", "guard_residual"},
+                                        {"solver", "guard_penetration"}};
   std::istringstream in(resolved);
   std::string line, section, out;
   while (std::getline(in, line)) {

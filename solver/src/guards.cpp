@@ -34,7 +34,8 @@ std::string when(const State& S) {
 
 std::string step_advice(const Model& M) {
   return "the time step (dt = " + num(M.dt, "%.3g") + " s, stable estimate " +
-         num(M.dt_stable, "%.3g") + " s) is too large for the stiffest contact: lower run.dt_safety";
+         num(M.dt_stable, "%.3g") +
+         " s) is too large for the stiffest contact: lower run.dt_safety";
 }
 
 [[noreturn]] void fail(const std::string& what) {
@@ -182,10 +183,10 @@ void Guards::after_step(const Model& M, const State& S) {
     if (!(drop > tol)) continue;
     const char* name = which ? "friction" : "damping";
     fail(std::string("energy created by ") + name + ": the cumulative " + name +
-         " dissipation fell from " + num(top) + " J/m (its maximum so far) to " +
-         num(top - drop) + " J/m, by " + num(drop) + " J/m, more than the tolerance " + num(tol) +
-         " J/m (solver.guard_dissipation " + num(p_.dissipation) + " x omega dt " +
-         num(wdt_) + " x energy scale " + num(energy_scale(S)) + " J/m) " + when(S) + "; " +
+         " dissipation fell from " + num(top) + " J/m (its maximum so far) to " + num(top - drop) +
+         " J/m, by " + num(drop) + " J/m, more than the tolerance " + num(tol) +
+         " J/m (solver.guard_dissipation " + num(p_.dissipation) + " x omega dt " + num(wdt_) +
+         " x energy scale " + num(energy_scale(S)) + " J/m) " + when(S) + "; " +
          worst_pair(M, S, which) + "; a stable step can only dissipate: " + step_advice(M) +
          (which ? "" : ", or lower contact.normal_damping"));
   }
@@ -193,9 +194,11 @@ void Guards::after_step(const Model& M, const State& S) {
 
 void Guards::at_sample(const Model& M, const State& S, const Energies& E) {
   const std::pair<const char*, double> terms[] = {
-      {"kinetic", E.kinetic},         {"elastic", E.elastic},   {"contact", E.contact},
-      {"boundary work", E.boundary_work}, {"damping", E.damping}, {"friction", E.friction},
-      {"edge-spring", E.edge_springs}, {"radiated", E.radiated}, {"initial", E.initial}};
+      {"kinetic", E.kinetic},          {"elastic", E.elastic},
+      {"contact", E.contact},          {"boundary work", E.boundary_work},
+      {"damping", E.damping},          {"friction", E.friction},
+      {"edge-spring", E.edge_springs}, {"radiated", E.radiated},
+      {"initial", E.initial}};
   for (const auto& [name, v] : terms) {
     if (std::isfinite(v)) continue;
     std::string where;
@@ -208,8 +211,7 @@ void Guards::at_sample(const Model& M, const State& S, const Energies& E) {
         const int32_t* tn = &M.tri[3 * e];
         const double X[3] = {S.x[tn[0]], S.x[tn[1]], S.x[tn[2]]},
                      Y[3] = {S.y[tn[0]], S.y[tn[1]], S.y[tn[2]]};
-        if (!std::isfinite(
-                ElementLaw::energy(X, Y, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]})))
+        if (!std::isfinite(ElementLaw::energy(X, Y, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]})))
           where = "; " + element_name(M, int32_t(e)) + " has a non-finite strain energy";
       }
     } else if (std::string(name) == "boundary work") {
@@ -254,12 +256,12 @@ void Guards::at_sample(const Model& M, const State& S, const Energies& E) {
        " + work " + num(E.boundary_work) + " - kinetic " + num(E.kinetic) + " - elastic " +
        num(E.elastic) + " - contact " + num(E.contact) + " - damping " + num(E.damping) +
        " - friction " + num(E.friction) +
-       (M.absorbing.on() ? " - edge springs " + num(E.edge_springs) + " - radiated " +
-                               num(E.radiated)
-                         : std::string()) +
+       (M.absorbing.on()
+            ? " - edge springs " + num(E.edge_springs) + " - radiated " + num(E.radiated)
+            : std::string()) +
        ") exceeds the tolerance " + num(tol) + " J/m (solver.guard_residual " + num(p_.residual) +
-       " x omega dt " + num(wdt_) + " x energy scale " + num(energy_scale(S)) + " J/m) " +
-       when(S) + "; " + step_advice(M) + " or raise contact.penalty_factor");
+       " x omega dt " + num(wdt_) + " x energy scale " + num(energy_scale(S)) + " J/m) " + when(S) +
+       "; " + step_advice(M) + " or raise contact.penalty_factor");
 }
 
 void Guards::scan(const Model& M, const State& S) {
@@ -282,8 +284,9 @@ void Guards::scan(const Model& M, const State& S) {
        element_name(M, P.partner) + " below its boundary edge (limit " +
        num(p_.penetration, "%.3g") +
        ", solver.guard_penetration; past 1/3 Munjiza's contact force no longer pushes it out) " +
-       when(S) + "; the contact is too soft for the load or the step too large: raise "
-                 "contact.penalty_factor or lower run.dt_safety");
+       when(S) +
+       "; the contact is too soft for the load or the step too large: raise "
+       "contact.penalty_factor or lower run.dt_safety");
 }
 
 } // namespace gouge::solver

@@ -63,3 +63,10 @@ add_test(NAME cli.resume
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${GOUGE_BIN} $<TARGET_FILE:gouge_fault_write>
           ${CMAKE_CURRENT_SOURCE_DIR}/resume.toml ${GOUGE_PYTHON} ${CLI_OUT}/resume)
 set_tests_properties(cli.resume PROPERTIES LABELS unit TIMEOUT 300)
+
+# A run stopped by a run guard exits 1 and leaves valid files marked
+# complete = 0 (guard_run.sh, scene data/stability/guard_penetration.toml).
+add_test(NAME cli.guard_run
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/guard_run.sh ${GOUGE_BIN}
+          ${CMAKE_SOURCE_DIR}/data/stability/guard_penetration.toml ${CLI_OUT}/guard ${GOUGE_PYTHON})
+set_tests_properties(cli.guard_run PROPERTIES LABELS "unit;stability")

@@ -20,6 +20,7 @@ namespace {
 // scene's own sensor interval).
 void measure(const std::string& label, scene::Scene s, double until = -1, int samples = 2000) {
   s.run.threads = 1;
+  s.solver.check_interval = 1; // the penetration scan every step: an impact lasts a few dozen
   const double T = until > 0 ? until : s.run.duration;
   if (samples > 0) s.output.sensor_interval = T / samples; // else the scene's own
   const mesh::Built b = mesh::build_mesh(s);
@@ -39,13 +40,14 @@ void measure(const std::string& label, scene::Scene s, double until = -1, int sa
     err = e.what();
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("[guards %s] %s dt/dt_stable %.3g omega dt %.3g: residual %.3g (t %.3g s), friction drop "
-              "%.3g, damping drop %.3g (x omega dt E_scale), penetration %.3g; %ld steps, "
-              "%.1f s%s%s\n",
-              label.c_str(), s.name.c_str(), sv.dt() / sv.model().dt_stable,
-              2 * sv.dt() / sv.model().dt_stable, r.guards.residual, r.guards.residual_t,
-              r.guards.friction_drop, r.guards.damping_drop, r.guards.penetration, r.steps, wall,
-              err.empty() ? "" : " ERROR: ", err.substr(0, 200).c_str());
+  std::printf(
+      "[guards %s] %s dt/dt_stable %.3g omega dt %.3g: residual %.3g (t %.3g s), friction drop "
+      "%.3g, damping drop %.3g (x omega dt E_scale), penetration %.3g; %ld steps, "
+      "%.1f s%s%s\n",
+      label.c_str(), s.name.c_str(), sv.dt() / sv.model().dt_stable,
+      2 * sv.dt() / sv.model().dt_stable, r.guards.residual, r.guards.residual_t,
+      r.guards.friction_drop, r.guards.damping_drop, r.guards.penetration, r.steps, wall,
+      err.empty() ? "" : " ERROR: ", err.substr(0, 200).c_str());
   std::fflush(stdout);
 }
 
@@ -56,8 +58,8 @@ scene::Scene load(const std::string& dir, const std::string& name) {
 } // namespace
 
 TEST_CASE("diag: run guards' figures on the verification scenes", "[.diag][guards_diag]") {
-  for (const char* n : {"brazilian", "collision", "collision_damped", "hertz", "incline",
-                        "penalty", "rolling", "waves_p", "waves_s"})
+  for (const char* n : {"brazilian", "collision", "collision_damped", "hertz", "incline", "penalty",
+                        "rolling", "waves_p", "waves_s"})
     measure("verification", load("verification", n));
   // the collision test's variants: alpha 10, 100, 1000, vertex on vertex and
   // (alpha 10, within its tolerance) edge on edge; the damped restitutions

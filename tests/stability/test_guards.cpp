@@ -165,7 +165,8 @@ TEST_CASE("guards: penetration depth is the fraction of the partner's altitude; 
     } else {
       std::printf("[guards penetration, crafted] %s\n", m.c_str());
       CHECK_THAT(m, Catch::Contains("penetration too deep") && Catch::Contains("body a") &&
-                        Catch::Contains("body b") && Catch::Contains("raise contact.penalty_factor"));
+                        Catch::Contains("body b") &&
+                        Catch::Contains("raise contact.penalty_factor"));
     }
   }
 }

@@ -26,10 +26,10 @@ constexpr double kSafe = 0.2;
 struct Result {
   bool stopped = false;
   std::string msg;
-  double resid = 0; ///< max |residual| / (initial + sum |work|) over the samples
-  double t_resid = 0; ///< when
+  double resid = 0;     ///< max |residual| / (initial + sum |work|) over the samples
+  double t_resid = 0;   ///< when
   double resid_end = 0; ///< |residual| / E_scale when the run ends
-  double diss_min = 0; ///< most negative friction or damping total seen at a sample [J/m]
+  double diss_min = 0;  ///< most negative friction or damping total seen at a sample [J/m]
   long steps = 0;
   double dt_ratio = 0; ///< dt / dt_stable
 };
@@ -70,9 +70,12 @@ Result run_case(const mesh::Mesh& M, const scene::Scene& S) {
 /// with the time and the step.
 bool named_stop(const Result& r) {
   if (!r.stopped) return false;
-  const char* causes[] = {"energy created by",     "energy book does not close",
-                          "penetration too deep",  "not finite",
-                          "non-finite",            "energy grew without work input",
+  const char* causes[] = {"energy created by",
+                          "energy book does not close",
+                          "penetration too deep",
+                          "not finite",
+                          "non-finite",
+                          "energy grew without work input",
                           "inverted"};
   bool cause = false;
   for (const char* c : causes)

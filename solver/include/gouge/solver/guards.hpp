@@ -58,11 +58,11 @@ struct GuardReport {
 
 /// The deepest vertex of a touching pair inside its partner.
 struct Penetration {
-  double depth = 0;       ///< fraction of the partner's altitude over its nearest boundary edge
-  int32_t element = -1;   ///< the element whose vertex it is
-  int32_t partner = -1;   ///< the element it lies in
-  int32_t node = -1;      ///< the vertex
-  std::size_t pair = 0;   ///< index in State::contacts
+  double depth = 0;     ///< fraction of the partner's altitude over its nearest boundary edge
+  int32_t element = -1; ///< the element whose vertex it is
+  int32_t partner = -1; ///< the element it lies in
+  int32_t node = -1;    ///< the vertex
+  std::size_t pair = 0; ///< index in State::contacts
 };
 
 /// Per element, bit k set when edge k (tri[3e+k], tri[3e+(k+1)%3]) lies on a
@@ -70,8 +70,7 @@ struct Penetration {
 std::vector<uint8_t> boundary_edges(const Model& M);
 
 /// The deepest penetration among the touching pairs of the current state.
-Penetration deepest_penetration(const Model& M, const State& S,
-                                const std::vector<uint8_t>& bedges);
+Penetration deepest_penetration(const Model& M, const State& S, const std::vector<uint8_t>& bedges);
 
 /// The guards of one Solver::run(); holds only what it compares against.
 class Guards {

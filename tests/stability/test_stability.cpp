@@ -131,8 +131,8 @@ TEST_CASE("stability 2: alpha = 1e4, vertex on vertex: stable, energy within 1 %
 }
 
 // Edge on edge the contact is stiffer than the dt estimate assumes (finding 1):
-// at alpha = 1e4 the impact gains energy, and run() stops on the energy check.
-TEST_CASE("stability 2: alpha = 1e4, flat edge on flat edge: stops with the energy-growth error",
+// at alpha = 1e4 the impact gains energy, and run() stops on the residual guard.
+TEST_CASE("stability 2: alpha = 1e4, flat edge on flat edge: stops with the residual guard's error",
           "[stability][penalty]") {
   auto s = load("stiff_penalty");
   const double r = s.bodies[0].radius, rot = M_PI / 24;
@@ -204,7 +204,7 @@ TEST_CASE("stability 3: a single undamped element at 0.95 x dt_stable stays boun
 
 // Vertex on vertex the contact estimate is conservative: bounded at 0.95 and
 // 1.05 x. Edge on edge it is not (finding 1): the impact gains energy even at
-// 0.95 x, and run() stops on the energy check of undriven scenes.
+// 0.95 x, and run() stops on the residual guard (guards.hpp).
 TEST_CASE("stability 3: two-disk collisions at 0.95 and 1.05 x dt_stable", "[stability][dt]") {
   for (double f : {0.95, 1.05}) {
     TwoFans T(100, 0);

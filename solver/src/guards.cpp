@@ -162,10 +162,12 @@ void Guards::after_step(const Model& M, const State& S) {
   // Each step's friction term is the trapezoidal work of the spring force
   // less the change of the spring's energy, and each damping term the
   // trapezoidal work of a force evaluated at v(t - dt/2): both differ from
-  // the exact dissipation by O(dt^2) per step, of either sign, bounded in
-  // a stable run (an oscillating error, like leapfrog's energy error). A
-  // fall below the running maximum by more than C_d omega dt E_scale is
-  // therefore energy that the step created, not that the physics returned.
+  // the exact dissipation by O(dt^2) per step, of either sign. In a stable
+  // run these errors oscillate with the contact and add up over at most half
+  // its period, about 1 / (omega dt) steps: an amplitude of order omega dt
+  // times the energy involved. A fall below the running maximum by more than
+  // C_d omega dt E_scale is therefore energy that the step created, not that
+  // the physics returned (measured: docs/verification.md, "Run guards").
   fric_max_ = std::max(fric_max_, B.friction);
   damp_max_ = std::max(damp_max_, B.damping);
   const double scale = wdt_ * energy_scale(S);

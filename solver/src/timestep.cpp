@@ -52,7 +52,10 @@ TimeStepBound time_step_bound(const Model& M, bool standard_lumping) {
   const double alpha = M.contact.penalty_factor, rho_t = M.contact.tangential_ratio;
   const bool stick = rho_t > 0 && (M.contact.friction_grain > 0 || M.contact.friction_block > 0);
   const bool grain_law = M.contact.law != "pair";
-  const double f = kPenetrationFraction;
+  // The deepest penetration the run admits, as a fraction of the target's
+  // altitude: the penetration guard's (guards.hpp), or 1/3 (where Munjiza's
+  // force stops pushing a vertex out) when it is off.
+  const double f = M.prm.guards.penetration > 0 ? M.prm.guards.penetration : 1.0 / 3.0;
 
   // ---- boundary edges of the contact elements ------------------------------
   // (an edge of exactly one triangle, as Model finds its contact elements)

@@ -31,8 +31,10 @@
 // 3 p |grad lambda . n| uses the altitude over the partner's boundary edge
 // (the smallest barycentric coordinate near a boundary edge is the opposite
 // vertex's; solver.contact_dt_min_altitude uses the smallest altitude instead,
-// which holds at any depth); a penetration stays within
-// kPenetrationFraction of the target's altitude; a partner's boundary inside
+// which holds at any depth); a penetration stays within the penetration
+// guard's fraction of the target's altitude (solver.guard_penetration; 1/3
+// when the guard is off), which bounds the weight a contact point gives the
+// vertex opposite a boundary edge; a partner's boundary inside
 // a triangle is no longer than the triangle's boundary edge; a grain
 // contact's stick spring is spread by shares that follow its pairs'
 // stiffness (exact for uniform penetration; the measured states, deep and
@@ -47,11 +49,6 @@
 namespace gouge::solver {
 
 struct Model;
-
-/// The penetration depth, as a fraction of the target element's altitude,
-/// that the bound assumes (the largest barycentric weight a contact point
-/// gives the vertex opposite a boundary edge).
-inline constexpr double kPenetrationFraction = 0.25;
 
 struct TimeStepBound {
   double dt_stable = 0;      ///< [s] the bound's step, before the safety factor

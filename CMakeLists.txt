@@ -55,7 +55,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CGAL REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 set(HDF5_PREFER_PARALLEL FALSE)
-find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(HDF5 REQUIRED COMPONENTS C HL) # HL: dimension scales (H5DS) on sensors.h5
 find_package(VTK REQUIRED COMPONENTS
   CommonCore CommonDataModel IOXML IOImage RenderingCore RenderingOpenGL2
   RenderingAnnotation RenderingFreeType InteractionStyle)

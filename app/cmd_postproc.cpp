@@ -9,6 +9,7 @@
 #include "gouge/postproc/export.hpp"
 #include "gouge/postproc/render.hpp"
 #include "gouge/postproc/run.hpp"
+#include "gouge/postproc/xdmf.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -178,10 +179,15 @@ void add_analyze(CLI::App& app, Action& action) {
 }
 
 void add_export(CLI::App& app, Action& action) {
-  auto* cmd =
-      app.add_subcommand("export", "write DIR/vtu/frame_NNNNN.vtu and DIR/fields.pvd for ParaView");
+  auto* cmd = app.add_subcommand(
+      "export", "write DIR/vtu/frame_NNNNN.vtu, contacts_NNNNNN.vtu, fields.pvd and contacts.pvd "
+                "for ParaView (--xdmf: DIR/frames.xmf and contacts.xmf instead)");
   static std::string dir;
   static postproc::ExportParams p;
+  static bool xdmf = false;
+  cmd->add_flag("--xdmf", xdmf,
+                "write DIR/frames.xmf and DIR/contacts.xmf over frames.h5 instead of VTU files; "
+                "what a run of an older gouge lacks goes into DIR/xdmf.h5");
   cmd->add_option("dir", dir, "run directory (holds frames.h5)")->required();
   cmd->add_option("--every", p.every, "export every K-th frame")
       ->capture_default_str()
@@ -193,11 +199,29 @@ void add_export(CLI::App& app, Action& action) {
   cmd->callback([&action] {
     action = [] {
       need_dir(dir);
+      if (xdmf) {
+        postproc::XdmfParams xp;
+        xp.copy_missing = true;
+        const postproc::XdmfSummary x = postproc::write_xdmf(dir, xp);
+        for (const auto& w : x.warnings)
+          std::fprintf(stderr, "gouge export: warning: %s\n", w.c_str());
+        std::printf("wrote %s/%s and %s/%s: %zu frames", dir.c_str(), layout::kFramesXdmf,
+                    dir.c_str(), layout::kContactsXdmf, x.frames);
+        if (x.chain_frames) std::printf(", stress chains of %zu", x.chain_frames);
+        if (x.copied_frames)
+          std::printf("; copied into %s/%s (frames.h5 lacks them): displacement, velocity as "
+                      "3-vectors and the contact network of %zu frames, %.3g MB\n",
+                      dir.c_str(), layout::kXdmfSideFile, x.copied_frames,
+                      double(x.copied_bytes) / 1e6);
+        else
+          std::printf("; nothing copied (every dataset is referenced in frames.h5)\n");
+        return int(ok);
+      }
       const postproc::ExportSummary s = postproc::export_run(dir, p);
       for (const auto& w : s.warnings)
         std::fprintf(stderr, "gouge export: warning: %s\n", w.c_str());
-      std::printf("wrote %zu frames to %s/vtu/ and %s/fields.pvd\n", s.frames, dir.c_str(),
-                  dir.c_str());
+      std::printf("wrote %zu frames to %s/vtu/, %s/fields.pvd and %s/contacts.pvd\n", s.frames,
+                  dir.c_str(), dir.c_str(), dir.c_str());
       return int(ok);
     };
   });
@@ -212,9 +236,11 @@ void add_render(CLI::App& app, Action& action) {
   static std::size_t movie_every = 0;
   cmd->add_option("dir", dir, "run directory (holds frames.h5)")->required();
   cmd->add_option("--frame", frame, "frame number in frames.h5 (default: the last complete one)");
-  cmd->add_option("--field", p.field, "sigma1 | chains | particles | velocity")
+  cmd->add_option("--field", p.field,
+                  "sigma1 | chains | particles | velocity | contacts (the contact network, line "
+                  "width proportional to |F_n| / the frame's median |F_n|)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"sigma1", "chains", "particles", "velocity"}));
+      ->check(CLI::IsMember({"sigma1", "chains", "particles", "velocity", "contacts"}));
   cmd->add_option("-o,--out", out,
                   "PNG file (default DIR/figures/FIELD_NNNNN.png); with --movie, a directory");
   cmd->add_option("--window", window, "zoom on x0,x1 [m]");

@@ -9,6 +9,7 @@
 #include "gouge/mesh/outputs.hpp"
 #include "gouge/mesh/provenance.hpp"
 #include "gouge/mesh/shape.hpp"
+#include "gouge/postproc/xdmf.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/checkpoint.hpp"
 #include "gouge/solver/solver.hpp"
@@ -180,14 +181,33 @@ void add_run(CLI::App& app, Action& action) {
       const SignalGuard signals;
       o.interrupt = &g_signal;
       solver::RunSummary r;
+      // frames.xmf / contacts.xmf describe frames.h5 as the run left it: the
+      // previous run's go first, the new ones are written (temporary name,
+      // rename) once frames.h5 is closed, with its `complete` value. A run
+      // killed outright leaves none; `gouge export --xdmf DIR` writes them.
+      for (const char* x : {layout::kFramesXdmf, layout::kContactsXdmf, layout::kXdmfSideFile})
+        std::filesystem::remove(std::filesystem::path(dir) / x);
+      auto xdmf = [&]() {
+        try {
+          const postproc::XdmfSummary xs = postproc::write_xdmf(dir);
+          for (const auto& w : xs.warnings)
+            std::cerr << "gouge run: xdmf: " << w << "\n";
+          return true;
+        } catch (const std::exception& e) {
+          std::cerr << "gouge run: no " << layout::kFramesXdmf << ": " << e.what() << "\n";
+          return false;
+        }
+      };
       try {
         r = sv.run(o);
       } catch (const solver::SolverError& e) {
         std::cerr << "gouge run: error: " << e.what() << "\n";
         std::cerr << "gouge run: " << dir << "/sensors.h5 and " << dir
                   << "/frames.h5 hold the samples so far, marked complete = 0\n";
+        xdmf();
         return int(failure);
       }
+      const bool wrote_xdmf = xdmf();
       const auto& E = r.energy;
       std::printf("steps %ld, t = %.6g s (shear from %.6g s), wall %.2f s, %.3g element-steps/s\n",
                   r.steps, r.t_end, r.t_shear_start, r.wall_s,
@@ -208,7 +228,11 @@ void add_run(CLI::App& app, Action& action) {
       std::printf("checkpoints %ld (%s/%s), %.3f s = %.2f %% of the wall time\n", r.checkpoints,
                   dir.c_str(), solver::kCheckpointFile, r.checkpoint_s,
                   r.wall_s > 0 ? 100 * r.checkpoint_s / r.wall_s : 0.0);
-      std::printf("wrote %s/sensors.h5, %s/frames.h5\n", dir.c_str(), dir.c_str());
+      std::printf("wrote %s/sensors.h5, %s/frames.h5%s\n", dir.c_str(), dir.c_str(),
+                  wrote_xdmf ? (", " + dir + "/" + layout::kFramesXdmf + ", " + dir + "/" +
+                                layout::kContactsXdmf)
+                                   .c_str()
+                             : "");
       return int(ok);
     };
   });

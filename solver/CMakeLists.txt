@@ -5,6 +5,6 @@ target_include_directories(gouge_solver PUBLIC include PRIVATE ${HDF5_INCLUDE_DI
 # code that registers a law) is an orphaned `omp for`, which must be compiled
 # with OpenMP wherever it is instantiated, or each thread would run all of it.
 target_link_libraries(gouge_solver PUBLIC gouge_mesh_core gouge_scene gouge_layout OpenMP::OpenMP_CXX
-  PRIVATE Eigen3::Eigen ${HDF5_C_LIBRARIES})
+  PRIVATE Eigen3::Eigen ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
 # The build's identity in a checkpoint (checkpoint.cpp) names the version.
 target_compile_definitions(gouge_solver PRIVATE GOUGE_VERSION="${PROJECT_VERSION}")

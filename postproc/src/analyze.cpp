@@ -1,5 +1,6 @@
 // The analysis pipeline of `gouge analyze` (analyze.hpp; layouts in README).
 #include "gouge/postproc/analyze.hpp"
+#include "gouge/postproc/xdmf.hpp"
 #include "gouge/layout/layout.hpp"
 #include "gouge/postproc/ae.hpp"
 #include "gouge/postproc/common.hpp"
@@ -623,10 +624,25 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
     std::size_t best = 0, best_iso = 0;
     bool have_best = false;
     const std::size_t every = std::max<std::size_t>(1, p.frame_every);
+    // The chains of each analysed frame, per triangle and per line of the
+    // contact network, for frames.xmf / contacts.xmf (layout::chains_h5).
+    H5Out ch5((A / fs::path(layout::chains_h5::kFile).filename()).string());
     for (std::size_t i = 0; i < ff.size(); i += every) {
       if (S.shear_start_time >= 0 && ff.time(i) < S.shear_start_time) continue;
       const Frame fr = ff.read(i);
       const ChainAnalysis ca = find_chains(chain_input(ff.mesh(), side, fr), cp);
+      {
+        namespace LC = layout::chains_h5;
+        const long k = ff.number(i);
+        std::vector<uint8_t> iso(ca.chain_of.size(), 0);
+        for (std::size_t e = 0; e < iso.size(); ++e)
+          iso[e] = ca.chain_of[e] >= 0 && ca.chains[std::size_t(ca.chain_of[e])].isolated;
+        const layout::Network net = frame_network(ff.mesh(), fr, cp.period);
+        ch5.i32(layout::in_frame(k, LC::chain), LC::chain, ca.chain_of);
+        ch5.u8(layout::in_frame(k, LC::isolated), LC::isolated, iso);
+        ch5.i32(layout::in_frame(k, LC::network_chain), LC::network_chain,
+                network_chains(ff.mesh(), net, fr, ca));
+      }
       for (std::size_t e = 0; e < ff.mesh().ne; ++e)
         if (ff.mesh().particle[e] >= 0) s_all.push_back(-fr.sigma2[e]);
       cf << double(ff.number(i)) << fr.time << double(ca.chains.size()) << double(ca.spanning)
@@ -674,6 +690,7 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
         have_best = true;
       }
     }
+    ch5.close();
     tracks = track_chains(obs, p.chain_tracks);
     {
       std::vector<long> track_of(obs.size(), -1);
@@ -960,6 +977,15 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   fs::remove_all(A_final);
   fs::rename(A, A_final);
   staging.published = true;
+  // frames.xmf / contacts.xmf, where the run wrote them, now name the chains
+  // of analysis/chains.h5 for the frames analysed.
+  if (fs::exists(fs::path(dir) / layout::kFramesXdmf)) {
+    try {
+      write_xdmf(dir);
+    } catch (const std::exception& e) {
+      warn(std::string("frames.xmf not updated with the chains: ") + e.what());
+    }
+  }
 
   // ---- figures ---------------------------------------------------------------
   if (p.plots) {

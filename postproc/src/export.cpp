@@ -2,6 +2,7 @@
 #include "gouge/postproc/export.hpp"
 #include "gouge/layout/layout.hpp"
 #include "gouge/postproc/run.hpp"
+#include "gouge/postproc/xdmf.hpp"
 
 #include "gouge/mesh/io.hpp"
 #include "gouge/mesh/vtu.hpp"
@@ -83,6 +84,41 @@ void write_frame_vtu(const FrameMesh& m, const Frame& f, const std::vector<int32
   mesh::write_vtu_grid(g, path); // atomic, and safe on a full disk
 }
 
+void write_contacts_vtu(const layout::Network& n, const std::vector<int32_t>& chain,
+                        const std::string& path) {
+  vtkNew<vtkPoints> pts;
+  pts->SetDataTypeToDouble();
+  pts->SetNumberOfPoints(vtkIdType(n.points()));
+  for (std::size_t i = 0; i < n.points(); ++i)
+    pts->SetPoint(vtkIdType(i), n.point[3 * i], n.point[3 * i + 1], n.point[3 * i + 2]);
+  vtkNew<vtkUnstructuredGrid> g;
+  g->SetPoints(pts);
+  g->Allocate(vtkIdType(n.lines()));
+  for (std::size_t l = 0; l < n.lines(); ++l) {
+    vtkIdType ids[2] = {n.line[2 * l], n.line[2 * l + 1]};
+    g->InsertNextCell(3 /* VTK_LINE */, 2, ids);
+  }
+  vtkNew<vtkDoubleArray> fn, ft;
+  fn->SetName("normal_force");
+  ft->SetName("tangential_force");
+  vtkNew<vtkIntArray> sl, ct, ch;
+  sl->SetName("sliding");
+  ct->SetName("contact");
+  ch->SetName("chain");
+  for (vtkDataArray* a : std::initializer_list<vtkDataArray*>{fn, ft, sl, ct, ch})
+    a->SetNumberOfTuples(vtkIdType(n.lines()));
+  for (std::size_t l = 0; l < n.lines(); ++l) {
+    fn->SetValue(vtkIdType(l), n.fn[l]);
+    ft->SetValue(vtkIdType(l), n.ft[l]);
+    sl->SetValue(vtkIdType(l), n.sliding[l]);
+    ct->SetValue(vtkIdType(l), n.contact[l]);
+    ch->SetValue(vtkIdType(l), l < chain.size() ? chain[l] : -1);
+  }
+  for (vtkDataArray* a : std::initializer_list<vtkDataArray*>{fn, ft, sl, ct, ch})
+    g->GetCellData()->AddArray(a);
+  mesh::write_vtu_grid(g, path);
+}
+
 void write_pvd(const std::string& path,
                const std::vector<std::pair<double, std::string>>& entries) {
   std::ostringstream o;
@@ -114,7 +150,7 @@ ExportSummary export_run(const std::string& dir, const ExportParams& p) {
   const std::vector<int8_t> side = block_side(ff.mesh());
   if (::mkdir((dir + "/vtu").c_str(), 0777) != 0 && errno != EEXIST)
     throw std::runtime_error("cannot create directory '" + dir + "/vtu': " + std::strerror(errno));
-  std::vector<std::pair<double, std::string>> entries;
+  std::vector<std::pair<double, std::string>> entries, contacts;
   const std::size_t every = p.every ? p.every : 1;
   for (std::size_t i = 0; i < ff.size(); i += every) {
     Frame f = ff.read(i);
@@ -123,9 +159,14 @@ ExportSummary export_run(const std::string& dir, const ExportParams& p) {
     std::snprintf(name, sizeof name, "vtu/frame_%05ld.vtu", ff.number(i));
     write_frame_vtu(ff.mesh(), f, ca.chain_of, dir + "/" + name);
     entries.emplace_back(f.time, name);
+    const layout::Network n = frame_network(ff.mesh(), f, cp.period);
+    std::snprintf(name, sizeof name, "vtu/contacts_%06ld.vtu", ff.number(i));
+    write_contacts_vtu(n, network_chains(ff.mesh(), n, f, ca), dir + "/" + name);
+    contacts.emplace_back(f.time, name);
     ++s.frames;
   }
   write_pvd(dir + "/fields.pvd", entries);
+  write_pvd(dir + "/contacts.pvd", contacts);
   return s;
 }
 

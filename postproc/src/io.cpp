@@ -569,6 +569,13 @@ Frame FramesFile::read(std::size_t i) const {
                      std::to_string(fr.grain_fn.size()) + " contacts, " +
                      std::to_string(fr.grain_particles.size()) + " particle ids and " +
                      std::to_string(fr.grain_sliding.size()) + " sliding flags in '" + path_ + "'");
+  read_ds(f, L::in_frame(k, LF::grain_point), fr.grain_point, r, c, 2);
+  read_ds(f, L::in_frame(k, LF::grain_tangential_force), fr.grain_ft, r, c);
+  if ((!fr.grain_point.empty() && fr.grain_point.size() != 2 * fr.grain_fn.size()) ||
+      (!fr.grain_ft.empty() && fr.grain_ft.size() != fr.grain_fn.size()))
+    throw InputError(L::in_frame(k, LF::grain_point) + ": grain_contacts/ point and "
+                     "tangential_force do not hold one row per contact (" +
+                     std::to_string(fr.grain_fn.size()) + ") in '" + path_ + "'");
   for (const auto& [d, size] : {std::pair{&LF::contact_tangential_force, fr.contact_ft.size()},
                                 {&LF::contact_normal, fr.contact_nx.size()},
                                 {&LF::contact_sliding, fr.contact_sliding.size()}})
@@ -760,6 +767,8 @@ void write_frames_h5(const std::string& path, const FrameMesh& m, const std::vec
         put(LF::grain_normal_force, fr.grain_fn);
         w.ds(L::in_frame(k, LF::grain_sliding), H5T_STD_U8LE, H5T_NATIVE_UINT8,
              fr.grain_sliding.data(), fr.grain_sliding.size(), 0, &LF::grain_sliding);
+        if (!fr.grain_point.empty()) put(LF::grain_point, fr.grain_point, 2);
+        if (!fr.grain_ft.empty()) put(LF::grain_tangential_force, fr.grain_ft);
       }
     }
     if (!scene_toml.empty()) w.attr(L::attr::scene, scene_toml);
@@ -786,6 +795,38 @@ void write_arrays_h5(const std::string& path, const std::vector<H5Array>& arrays
     throw;
   }
   close_checked(w.f, path);
+}
+
+H5Out::H5Out(const std::string& path) : path_(path) {
+  H5Quiet quiet;
+  f_ = create(path);
+}
+H5Out::~H5Out() {
+  if (f_ >= 0) H5Fclose(hid_t(f_));
+}
+void H5Out::f64(const std::string& path, const layout::Dataset& d, const std::vector<double>& v,
+                std::size_t cols) {
+  H5Quiet quiet;
+  W{hid_t(f_)}.f64(path, v, cols, &d);
+}
+void H5Out::i32(const std::string& path, const layout::Dataset& d, const std::vector<int32_t>& v,
+                std::size_t cols) {
+  H5Quiet quiet;
+  W{hid_t(f_)}.i32(path, v, cols, &d);
+}
+void H5Out::u8(const std::string& path, const layout::Dataset& d, const std::vector<uint8_t>& v) {
+  H5Quiet quiet;
+  W{hid_t(f_)}.ds(path, H5T_STD_U8LE, H5T_NATIVE_UINT8, v.data(), v.size(), 0, &d);
+}
+void H5Out::attr_i32(const char* name, int32_t value) {
+  H5Quiet quiet;
+  W{hid_t(f_)}.attr_i32(name, value);
+}
+void H5Out::close() {
+  H5Quiet quiet;
+  const hid_t f = hid_t(f_);
+  f_ = -1;
+  close_checked(f, path_);
 }
 
 } // namespace gouge::postproc

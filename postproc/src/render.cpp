@@ -1,6 +1,7 @@
 // Headless VTK rendering of a frame, and the private Xvfb (render.hpp).
 #include "gouge/postproc/render.hpp"
 #include "gouge/postproc/run.hpp"
+#include "gouge/postproc/xdmf.hpp"
 
 #include <vtkActor.h>
 #include <vtkActor2D.h>
@@ -325,7 +326,7 @@ void render_here(const FrameMesh& m, const Frame& f, const RenderParams& p,
         else {
           rgb[0] = rgb[1] = rgb[2] = 225;
         } // block
-        if (chain[e] >= 0) {
+        if (!chain.empty() && chain[e] >= 0) {
           if (iso[std::size_t(chain[e])]) {
             rgb[0] = 214;
             rgb[1] = 39;
@@ -346,6 +347,86 @@ void render_here(const FrameMesh& m, const Frame& f, const RenderParams& p,
   actor->SetMapper(mapper);
   ren->AddActor(actor);
   ren->SetBackground(1, 1, 1);
+
+  // The contact network over the pale grains: each line a quad whose width
+  // is proportional to |F_n| over the frame's median |F_n| (2 px at the
+  // median, capped at 12 x the median so that one outlier does not cover
+  // the picture), dark, or orange where the contact slides. Each line is
+  // moved into the cell [0, L) by its grain end and drawn again one period
+  // over where it sticks out, as the elements are.
+  vtkNew<vtkPolyData> net_poly;
+  vtkNew<vtkPolyDataMapper> net_mapper;
+  vtkNew<vtkActor> net_actor;
+  vtkNew<vtkTextActor> net_label;
+  if (field == "contacts") {
+    const layout::Network n = frame_network(m, f, L);
+    std::vector<double> a;
+    for (double v : n.fn)
+      if (std::fabs(v) > 0) a.push_back(std::fabs(v));
+    double med = 0;
+    if (!a.empty()) {
+      std::nth_element(a.begin(), a.begin() + long(a.size() / 2), a.end());
+      med = a[a.size() / 2];
+    }
+    const double px = view_w / double(p.width);
+    vtkNew<vtkPoints> lp;
+    vtkNew<vtkCellArray> lc;
+    vtkNew<vtkUnsignedCharArray> col;
+    col->SetNumberOfComponents(3);
+    std::size_t drawn = 0;
+    for (std::size_t l = 0; l < n.lines() && med > 0; ++l) {
+      const double r = std::min(12.0, std::fabs(n.fn[l]) / med);
+      if (!(r > 0)) continue;
+      const int32_t ia = n.line[2 * l], ib = n.line[2 * l + 1];
+      double ax = n.point[3 * ia], ay = n.point[3 * ia + 1];
+      double bx = n.point[3 * ib], by = n.point[3 * ib + 1];
+      if (L > 0) {
+        const double sh = wrap(ax, L) - ax;
+        ax += sh;
+        bx += sh;
+      }
+      const double dx = bx - ax, dy = by - ay, len = std::hypot(dx, dy);
+      if (!(len > 0)) continue;
+      const double hw = 0.5 * 2.0 * px * r; // half width [m]
+      const double nx = -dy / len * hw, ny = dx / len * hw;
+      std::vector<double> shifts{0.0};
+      if (L > 0 && std::max(ax, bx) > L) shifts.push_back(-L);
+      if (L > 0 && std::min(ax, bx) < 0) shifts.push_back(L);
+      const unsigned char rgb[3] = {
+          (unsigned char)(n.sliding[l] ? 235 : 25), (unsigned char)(n.sliding[l] ? 120 : 25),
+          (unsigned char)(n.sliding[l] ? 0 : 25)};
+      for (double s : shifts) {
+        vtkIdType q[4];
+        q[0] = lp->InsertNextPoint(ax + s + nx, ay + ny, 0.005);
+        q[1] = lp->InsertNextPoint(bx + s + nx, by + ny, 0.005);
+        q[2] = lp->InsertNextPoint(bx + s - nx, by - ny, 0.005);
+        q[3] = lp->InsertNextPoint(ax + s - nx, ay - ny, 0.005);
+        lc->InsertNextCell(4, q);
+        col->InsertNextTypedTuple(rgb);
+      }
+      ++drawn;
+    }
+    net_poly->SetPoints(lp);
+    net_poly->SetPolys(lc);
+    net_poly->GetCellData()->SetScalars(col);
+    net_mapper->SetInputData(net_poly);
+    net_mapper->SetColorModeToDirectScalars();
+    net_mapper->SetScalarModeToUseCellData();
+    net_actor->SetMapper(net_mapper);
+    net_actor->GetProperty()->LightingOff();
+    ren->AddActor(net_actor);
+    char label[160];
+    std::snprintf(label, sizeof label,
+                  "%zu contact lines; width ~ |F_n| / median |F_n| (median %.3g N/m); orange: "
+                  "sliding",
+                  drawn, med);
+    net_label->SetInput(label);
+    net_label->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    net_label->GetPositionCoordinate()->SetValue(0.45, 0.04);
+    net_label->GetTextProperty()->SetColor(0, 0, 0);
+    net_label->GetTextProperty()->SetFontSize(14);
+    ren->AddActor2D(net_label);
+  }
 
   if (with_bar) {
     bar->SetLookupTable(lut);
@@ -438,9 +519,10 @@ void render_here(const FrameMesh& m, const Frame& f, const RenderParams& p,
 void render_frame(const FrameMesh& m, const Frame& f, const RenderParams& p,
                   const std::string& png) {
   const std::string field = p.field;
-  if (field != "sigma1" && field != "chains" && field != "particles" && field != "velocity")
+  if (field != "sigma1" && field != "chains" && field != "particles" && field != "velocity" &&
+      field != "contacts")
     throw InputError("unknown field '" + field +
-                     "' (choose sigma1, chains, particles or velocity)");
+                     "' (choose sigma1, chains, particles, velocity or contacts)");
   const std::string tmp = png + ".tmp";
   std::string why;
   for (int attempt = 0; attempt < 3; ++attempt) {

@@ -1,14 +1,17 @@
 // HDF5 writers of a run directory (output.hpp; layout in
 // gouge/layout/layout.hpp and docs/output-format.md).
 #include "gouge/solver/output.hpp"
+#include "gouge/layout/network.hpp"
 
 #include "gouge/layout/h5.hpp"
 
 #include <hdf5.h>
+#include <hdf5_hl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 namespace gouge::solver {
@@ -394,7 +397,7 @@ RunOutput::RunOutput(const std::string& dir, const RunMeta& meta, const MeshOut&
 
 RunOutput::RunOutput(const std::string& dir, const RunMeta& meta, const OutputMark& mk)
     : sens_path_(dir + "/" + layout::kSensorsFile), frames_path_(dir + "/" + layout::kFramesFile),
-      frame_no_(mk.frames), shear_start_(mk.shear_start) {
+      frame_no_(mk.frames), shear_start_(mk.shear_start), scaled_(true) {
   namespace A = layout::attr;
   // Both files are checked before either changes: a refused resume leaves
   // them as the kill left them.
@@ -498,6 +501,53 @@ void RunOutput::sample(const SampleOut& s) {
     f.append(S::body_vx, s.body_vx, s.n_bodies, true);
     f.append(S::body_vy, s.body_vy, s.n_bodies, true);
   }
+  if (!scaled_) {
+    // Once every series exists (after its first row): /time labels the
+    // first axis of each, the index scales the second axis of the tables.
+    // A resumed run's files have them from before its checkpoint.
+    scaled_ = true;
+    H5Quiet quiet;
+    const hid_t fid = f.id();
+    auto index = [&](const layout::Dataset& d, std::size_t n) {
+      std::vector<int32_t> v(n);
+      for (std::size_t i = 0; i < n; ++i)
+        v[i] = int32_t(i);
+      f.write_i32(d.path, d, v.data(), n);
+    };
+    if (s.gouge && (s.n_top || s.n_bottom)) index(S::sensor_index, std::max(s.n_top, s.n_bottom));
+    if (s.gouge && s.n_farfield) index(S::farfield_index, s.n_farfield);
+    if (!s.gouge && s.n_bodies) index(S::body_index, s.n_bodies);
+    auto set_scale = [&](const char* path) {
+      hid_t d = H5Dopen2(fid, path, H5P_DEFAULT);
+      const char* name = std::strrchr(path, '/') + 1;
+      const bool ok = d >= 0 && H5DSset_scale(d, name) >= 0;
+      if (d >= 0) H5Dclose(d);
+      if (!ok) throw std::runtime_error("cannot make " + std::string(path) + " a dimension scale");
+    };
+    set_scale(S::time.path);
+    for (const layout::Dataset* sc : S::scales)
+      if (H5Lexists(fid, sc->path, H5P_DEFAULT) > 0) set_scale(sc->path);
+    for (const layout::Dataset* d : S::all) {
+      if (d == &S::time || H5Lexists(fid, d->path + 1, H5P_DEFAULT) <= 0) continue;
+      const std::string sh = d->shape;
+      const layout::Dataset* second = sh == "(samples, sensors)"    ? &S::sensor_index
+                                      : sh == "(samples, farfield)" ? &S::farfield_index
+                                      : sh == "(samples, bodies)"   ? &S::body_index
+                                                                    : nullptr;
+      hid_t ds = H5Dopen2(fid, d->path, H5P_DEFAULT);
+      hid_t t = H5Dopen2(fid, S::time.path, H5P_DEFAULT);
+      bool ok = ds >= 0 && t >= 0 && H5DSattach_scale(ds, t, 0) >= 0;
+      if (ok && second) {
+        hid_t q = H5Dopen2(fid, second->path, H5P_DEFAULT);
+        ok = q >= 0 && H5DSattach_scale(ds, q, 1) >= 0;
+        if (q >= 0) H5Dclose(q);
+      }
+      if (t >= 0) H5Dclose(t);
+      if (ds >= 0) H5Dclose(ds);
+      if (!ok) throw std::runtime_error("cannot attach the dimension scales to " +
+                                        std::string(d->path) + " in '" + sens_path_ + "'");
+    }
+  }
 }
 
 void RunOutput::frame(const FrameOut& fr) {
@@ -536,6 +586,33 @@ void RunOutput::frame(const FrameOut& fr) {
               fr.gc);
   f.write_u8(layout::in_frame(k, F::grain_sliding), F::grain_sliding, fr.g_sliding, fr.gc);
   f.write_i32(layout::in_frame(k, F::grain_pairs), F::grain_pairs, fr.g_pairs, fr.gc);
+  // The XDMF datasets (layout.hpp): node vectors with z = 0, the network.
+  if (fr.x0 && fr.tri) {
+    auto xyz = [&](const double* a, const double* b, const double* a0, const double* b0) {
+      buf_.resize(3 * fr.nn);
+      for (std::size_t i = 0; i < fr.nn; ++i) {
+        buf_[3 * i] = a[i] - (a0 ? a0[i] : 0.0);
+        buf_[3 * i + 1] = b[i] - (b0 ? b0[i] : 0.0);
+        buf_[3 * i + 2] = 0.0;
+      }
+      return buf_.data();
+    };
+    f.write_f64(layout::in_frame(k, F::displacement3), F::displacement3,
+                xyz(fr.x, fr.y, fr.x0, fr.y0), fr.nn, 3);
+    f.write_f64(layout::in_frame(k, F::velocity3), F::velocity3,
+                xyz(fr.vx, fr.vy, nullptr, nullptr), fr.nn, 3);
+    const layout::Network n =
+        layout::build_network(fr.nn, fr.x, fr.y, fr.ne, fr.tri, fr.particle, fr.period, fr.gc,
+                              fr.g_particles, fr.g_point, fr.g_fn, fr.g_ft, fr.g_sliding);
+    f.write_f64(layout::in_frame(k, F::net_point), F::net_point, n.point.data(), n.points(), 3);
+    f.write_i32(layout::in_frame(k, F::net_line), F::net_line, n.line.data(), n.lines(), 2);
+    f.write_i32(layout::in_frame(k, F::net_contact), F::net_contact, n.contact.data(), n.lines());
+    f.write_f64(layout::in_frame(k, F::net_normal_force), F::net_normal_force, n.fn.data(),
+                n.lines());
+    f.write_f64(layout::in_frame(k, F::net_tangential_force), F::net_tangential_force,
+                n.ft.data(), n.lines());
+    f.write_u8(layout::in_frame(k, F::net_sliding), F::net_sliding, n.sliding.data(), n.lines());
+  }
 }
 
 void RunOutput::flush() {

@@ -351,6 +351,11 @@ RunSummary Solver::run(const RunOptions& o) {
     fo.ft = ft.data();
     fo.normal = nrm.data();
     fo.sliding = sl.data();
+    fo.x0 = M.x0.data();
+    fo.y0 = M.y0.data();
+    fo.tri = tri.data();
+    fo.particle = M.particle.data();
+    fo.period = period;
     files->frame(fo);
     timing_.io += wall() - ti;
   };

@@ -63,3 +63,27 @@ add_test(NAME cli.resume
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${GOUGE_BIN} $<TARGET_FILE:gouge_fault_write>
           ${CMAKE_CURRENT_SOURCE_DIR}/resume.toml ${GOUGE_PYTHON} ${CLI_OUT}/resume)
 set_tests_properties(cli.resume PROPERTIES LABELS unit TIMEOUT 300)
+
+# ParaView-native output (xdmf.sh): frames.xmf / contacts.xmf of a short run
+# read by meshio's TimeSeriesReader and compared with frames.h5, the contact
+# VTU files, `gouge render --field contacts`, `gouge export --xdmf` on a run
+# without the XDMF datasets, a killed run. sensors.h5 through xarray and
+# postproc/paraview/chains.py under pvpython are skipped (exit 77, with the
+# reason) where python3-xarray or paraview is not installed.
+add_test(NAME cli.xdmf_run
+  COMMAND bash -c "rm -rf '${CLI_OUT}/xdmf-run' && ${GOUGE_BIN} run ${CMAKE_CURRENT_SOURCE_DIR}/xdmf.toml -o '${CLI_OUT}/xdmf-run' --until 3e-3 -q > /dev/null")
+set_tests_properties(cli.xdmf_run PROPERTIES LABELS unit FIXTURES_SETUP xdmf_run)
+add_test(NAME cli.xdmf
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/xdmf.sh ${GOUGE_BIN} ${CLI_OUT}/xdmf-run
+          ${CLI_OUT}/xdmf ${GOUGE_PYTHON})
+set_tests_properties(cli.xdmf PROPERTIES LABELS unit FIXTURES_REQUIRED xdmf_run
+  RESOURCE_LOCK xvfb TIMEOUT 300)
+add_test(NAME cli.sensors_xarray
+  COMMAND ${GOUGE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/sensors_xarray.py ${CLI_OUT}/xdmf-run)
+set_tests_properties(cli.sensors_xarray PROPERTIES LABELS unit FIXTURES_REQUIRED xdmf_run
+  SKIP_RETURN_CODE 77)
+add_test(NAME cli.paraview_chains
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paraview_chains.sh ${CMAKE_SOURCE_DIR}/postproc/paraview/chains.py
+          ${CLI_OUT}/xdmf-run ${CLI_OUT}/paraview ${GOUGE_PYTHON})
+set_tests_properties(cli.paraview_chains PROPERTIES LABELS unit FIXTURES_REQUIRED xdmf_run
+  SKIP_RETURN_CODE 77 RESOURCE_LOCK xvfb TIMEOUT 300)

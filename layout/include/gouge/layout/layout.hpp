@@ -141,6 +141,25 @@ inline constexpr Dataset body_vx{"/bodies/vx", "m/s", "x velocity of each body's
 inline constexpr Dataset body_vy{"/bodies/vy", "m/s", "y velocity of each body's centre of mass",
                                  "(samples, bodies)"};
 
+// Dimension scales (HDF5 H5DS) of the sensor tables' second axis; /time is
+// the scale of every series' first axis. Written once, after the first
+// sample, with the NAME attribute set to the dataset's name, so that xarray
+// (h5netcdf, netCDF4) and HDFView label the axes time, sensor, ...
+inline constexpr Dataset sensor_index{
+    "/sensor", "index",
+    "index n of each top / bottom sensor pair: the scale of the (samples, sensors) tables",
+    "(sensors,)"};
+inline constexpr Dataset farfield_index{
+    "/farfield_point", "index",
+    "index of each far-field sensor node, scene order: the scale of the (samples, farfield) tables",
+    "(farfield,)"};
+inline constexpr Dataset body_index{
+    "/body", "index",
+    "index of each body (a row of /mesh/body_name in frames.h5): the scale of the (samples, "
+    "bodies) tables",
+    "(bodies,)"};
+inline constexpr const Dataset* scales[] = {&sensor_index, &farfield_index, &body_index};
+
 inline constexpr const Dataset* all[] = {&time,
                                          &stage,
                                          &kinetic,
@@ -261,6 +280,41 @@ inline constexpr Dataset grain_pairs{"grain_contacts/pairs", "1",
                                      "number of touching triangle pairs in each contact",
                                      "(grain_contacts,)"};
 
+// Additive per-frame datasets for XDMF readers (ParaView, meshio), which
+// need a plain array per attribute: the node vectors as 3-vectors with z = 0,
+// and the contact network as points and line cells. The network's points are
+// the particle centroids (rows 0 .. particles-1, in particle order), then one
+// point per grain-block contact (the contact point, at the image nearest the
+// grain) and two per contact whose grains are apart by a period (each half
+// ends half way to the other grain's nearest image); every line copies its
+// contact's values, because XDMF has no indexed attribute.
+inline constexpr Dataset displacement3{
+    "displacement3", "m",
+    "displacement (ux, uy, 0) of each node from its reference position, a 3-vector for XDMF",
+    "(nodes, 3)"};
+inline constexpr Dataset velocity3{"velocity3", "m/s",
+                                   "velocity (vx, vy, 0) of each node, a 3-vector for XDMF",
+                                   "(nodes, 3)"};
+inline constexpr Dataset net_point{
+    "network/point", "m",
+    "points (x, y, 0) of the contact network: the particle centroids (rows 0 .. particles-1), "
+    "then the block ends and split ends of its lines",
+    "(network_points, 3)"};
+inline constexpr Dataset net_line{"network/line", "index",
+                                  "the two points of each line, the first a particle centroid",
+                                  "(lines, 2)"};
+inline constexpr Dataset net_contact{"network/contact", "index",
+                                     "row of grain_contacts/ that each line draws", "(lines,)"};
+inline constexpr Dataset net_normal_force{
+    "network/normal_force", "N/m", "normal force of the line's contact, per unit thickness",
+    "(lines,)"};
+inline constexpr Dataset net_tangential_force{
+    "network/tangential_force", "N/m",
+    "tangential (friction) force of the line's contact, per unit thickness", "(lines,)"};
+inline constexpr Dataset net_sliding{"network/sliding", "1",
+                                     "1 if the line's contact is at the Coulomb limit, else 0",
+                                     "(lines,)"};
+
 inline constexpr const Dataset* mesh_all[] = {
     &tri, &body, &particle, &reference_position, &body_name, &body_role, &frame_time};
 inline constexpr const Dataset* frame_all[] = {&position,
@@ -280,8 +334,48 @@ inline constexpr const Dataset* frame_all[] = {&position,
                                                &grain_normal_force,
                                                &grain_tangential_force,
                                                &grain_sliding,
-                                               &grain_pairs};
+                                               &grain_pairs,
+                                               &displacement3,
+                                               &velocity3,
+                                               &net_point,
+                                               &net_line,
+                                               &net_contact,
+                                               &net_normal_force,
+                                               &net_tangential_force,
+                                               &net_sliding};
+/// The datasets above that XDMF needs and layout-2 files written before
+/// them lack (`gouge export --xdmf` writes them into kXdmfSideFile).
+inline constexpr const Dataset* xdmf_all[] = {
+    &displacement3,    &velocity3,           &net_point,  &net_line, &net_contact,
+    &net_normal_force, &net_tangential_force, &net_sliding};
 } // namespace frames
+
+/// The XDMF files beside frames.h5 (ParaView, meshio's TimeSeriesReader), and
+/// the HDF5 file `gouge export --xdmf` writes for a run whose frames.h5 lacks
+/// the XDMF datasets (frames::xdmf_all).
+inline constexpr const char* kFramesXdmf = "frames.xmf";
+inline constexpr const char* kContactsXdmf = "contacts.xmf";
+inline constexpr const char* kXdmfSideFile = "xdmf.h5";
+
+/// DIR/analysis/chains.h5, written by `gouge analyze` beside its tables: per
+/// analysed frame k, group /frames/NNNNNN (as in frames.h5) with the stress
+/// chains of that frame, for frames.xmf and contacts.xmf to show.
+namespace chains_h5 {
+inline constexpr const char* kFile = "analysis/chains.h5";
+inline constexpr Dataset chain{
+    "chain", "index",
+    "stress chain of each triangle (largest first), -1 below the threshold or not a grain",
+    "(elements,)"};
+inline constexpr Dataset isolated{
+    "isolated", "1", "1 if the triangle's chain is isolated (spans the layer in one strand), else 0",
+    "(elements,)"};
+inline constexpr Dataset network_chain{
+    "network_chain", "index",
+    "stress chain each line of network/ belongs to (both its grains hold triangles of it; a "
+    "grain-block line: a block-touching chain of its grain), -1 for none",
+    "(lines,)"};
+inline constexpr const Dataset* all[] = {&chain, &isolated, &network_chain};
+} // namespace chains_h5
 
 /// Path of a per-frame dataset in frame k.
 inline std::string in_frame(long k, const Dataset& d) {

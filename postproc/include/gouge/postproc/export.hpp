@@ -4,6 +4,7 @@
 #pragma once
 
 #include "gouge/postproc/chains.hpp"
+#include "gouge/layout/network.hpp"
 #include "gouge/postproc/io.hpp"
 
 #include <string>
@@ -20,6 +21,13 @@ namespace gouge::postproc {
 void write_frame_vtu(const FrameMesh& m, const Frame& f, const std::vector<int32_t>& chain_id,
                      const std::string& path);
 
+/// The contact network of a frame (layout/network.hpp) as line cells: points
+/// (x, y, 0) [m]; cell data normal_force, tangential_force [N/m], sliding
+/// (0/1), contact (row of grain_contacts/), chain (network_chains; empty =
+/// all -1). Written to PATH.tmp and renamed.
+void write_contacts_vtu(const layout::Network& n, const std::vector<int32_t>& chain,
+                        const std::string& path);
+
 /// A ParaView collection: (time, file relative to the .pvd) per entry.
 void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& entries);
 
@@ -34,7 +42,8 @@ struct ExportSummary {
 };
 
 /// DIR/frames.h5 -> DIR/vtu/frame_NNNNN.vtu (NNNNN = frame number in the file)
-/// and DIR/fields.pvd. Throws InputError when there is no frame to export.
+/// and DIR/fields.pvd, and the contact networks DIR/vtu/contacts_NNNNNN.vtu
+/// and DIR/contacts.pvd. Throws InputError when there is no frame to export.
 ExportSummary export_run(const std::string& dir, const ExportParams& p = {});
 
 /// What VTK's own XML reader (the one ParaView uses) sees in a .vtu file.

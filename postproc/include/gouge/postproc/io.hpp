@@ -6,6 +6,7 @@
 // layout, for synthetic tests.
 #pragma once
 
+#include "gouge/layout/layout.hpp"
 #include "gouge/postproc/common.hpp"
 
 #include <cstddef>
@@ -66,6 +67,9 @@ struct Frame {
   std::vector<int32_t> grain_particles;
   std::vector<double> grain_fn;
   std::vector<uint8_t> grain_sliding;
+  /// grain_contacts/point (2 per contact, x y) and tangential_force; empty
+  /// when absent (the contact network then has no block ends).
+  std::vector<double> grain_point, grain_ft;
 };
 
 /// DIR/frames.h5 opened for reading. The constructor lists the complete
@@ -120,5 +124,29 @@ struct H5Array {
   std::size_t cols = 0;
 };
 void write_arrays_h5(const std::string& path, const std::vector<H5Array>& arrays);
+
+/// A new HDF5 file written one dataset at a time (timestamps off, parent
+/// groups created, `units` and `description` from the layout entry `d`).
+/// Throws std::runtime_error naming the path on any failure; close() reports
+/// a failure of the final write. A file never closed is left as it is (the
+/// callers write to a temporary name and rename).
+class H5Out {
+public:
+  explicit H5Out(const std::string& path);
+  ~H5Out();
+  H5Out(const H5Out&) = delete;
+  H5Out& operator=(const H5Out&) = delete;
+  void f64(const std::string& path, const layout::Dataset& d, const std::vector<double>& v,
+           std::size_t cols = 0);
+  void i32(const std::string& path, const layout::Dataset& d, const std::vector<int32_t>& v,
+           std::size_t cols = 0);
+  void u8(const std::string& path, const layout::Dataset& d, const std::vector<uint8_t>& v);
+  void attr_i32(const char* name, int32_t value);
+  void close();
+
+private:
+  long f_ = -1;
+  std::string path_;
+};
 
 } // namespace gouge::postproc

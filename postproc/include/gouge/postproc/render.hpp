@@ -36,7 +36,7 @@ private:
 };
 
 struct RenderParams {
-  std::string field = "sigma1"; ///< sigma1 | chains | particles | velocity
+  std::string field = "sigma1"; ///< sigma1 | chains | particles | velocity | contacts
   int width = 1600, height = 0; ///< [px]; height 0 = from the view's aspect (200 to 1200 px)
   bool window = false;          ///< zoom on x in [x0, x1] [m]
   double x0 = 0, x1 = 0;

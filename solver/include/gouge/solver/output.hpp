@@ -151,6 +151,11 @@ struct FrameOut {
   const int32_t *g_bodies = nullptr, *g_particles = nullptr, *g_pairs = nullptr;
   const double *g_point = nullptr, *g_normal = nullptr, *g_fn = nullptr, *g_ft = nullptr;
   const uint8_t* g_sliding = nullptr;
+  // For the XDMF datasets (displacement3, velocity3, network/): the mesh
+  // (reference positions nn each, tri 3 ne, particle ne) and the period [m].
+  const double *x0 = nullptr, *y0 = nullptr;
+  const int32_t *tri = nullptr, *particle = nullptr;
+  double period = 0;
 };
 
 /// DIR/sensors.h5 and DIR/frames.h5 of one run. The constructor removes the
@@ -194,6 +199,7 @@ private:
   long frame_no_ = 0;
   double shear_start_ = -1;
   bool finished_ = false;   ///< finish() succeeded: nothing to abandon
+  bool scaled_ = false;     ///< sensors.h5's dimension scales written (after the first sample)
   std::vector<double> buf_; ///< interleaving scratch
 };
 

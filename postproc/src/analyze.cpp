@@ -1,12 +1,12 @@
 // The analysis pipeline of `gouge analyze` (analyze.hpp; layouts in README).
 #include "gouge/postproc/analyze.hpp"
-#include "gouge/postproc/xdmf.hpp"
 #include "gouge/layout/layout.hpp"
 #include "gouge/postproc/ae.hpp"
 #include "gouge/postproc/common.hpp"
 #include "gouge/postproc/io.hpp"
 #include "gouge/postproc/render.hpp"
 #include "gouge/postproc/run.hpp"
+#include "gouge/postproc/xdmf.hpp"
 
 #include <nlohmann/json.hpp>
 

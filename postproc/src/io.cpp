@@ -573,7 +573,8 @@ Frame FramesFile::read(std::size_t i) const {
   read_ds(f, L::in_frame(k, LF::grain_tangential_force), fr.grain_ft, r, c);
   if ((!fr.grain_point.empty() && fr.grain_point.size() != 2 * fr.grain_fn.size()) ||
       (!fr.grain_ft.empty() && fr.grain_ft.size() != fr.grain_fn.size()))
-    throw InputError(L::in_frame(k, LF::grain_point) + ": grain_contacts/ point and "
+    throw InputError(L::in_frame(k, LF::grain_point) +
+                     ": grain_contacts/ point and "
                      "tangential_force do not hold one row per contact (" +
                      std::to_string(fr.grain_fn.size()) + ") in '" + path_ + "'");
   for (const auto& [d, size] : {std::pair{&LF::contact_tangential_force, fr.contact_ft.size()},

@@ -349,7 +349,7 @@ void render_here(const FrameMesh& m, const Frame& f, const RenderParams& p,
   ren->SetBackground(1, 1, 1);
 
   // The contact network over the pale grains: each line a quad whose width
-  // is proportional to |F_n| over the frame's median |F_n| (2 px at the
+  // is proportional to |F_n| over the frame's median |F_n| (3 px at the
   // median, capped at 12 x the median so that one outlier does not cover
   // the picture), dark, or orange where the contact slides. Each line is
   // moved into the cell [0, L) by its grain end and drawn again one period
@@ -387,14 +387,14 @@ void render_here(const FrameMesh& m, const Frame& f, const RenderParams& p,
       }
       const double dx = bx - ax, dy = by - ay, len = std::hypot(dx, dy);
       if (!(len > 0)) continue;
-      const double hw = 0.5 * 2.0 * px * r; // half width [m]
+      const double hw = 0.5 * 3.0 * px * r; // half width [m]
       const double nx = -dy / len * hw, ny = dx / len * hw;
       std::vector<double> shifts{0.0};
       if (L > 0 && std::max(ax, bx) > L) shifts.push_back(-L);
       if (L > 0 && std::min(ax, bx) < 0) shifts.push_back(L);
-      const unsigned char rgb[3] = {
-          (unsigned char)(n.sliding[l] ? 235 : 25), (unsigned char)(n.sliding[l] ? 120 : 25),
-          (unsigned char)(n.sliding[l] ? 0 : 25)};
+      const unsigned char rgb[3] = {(unsigned char)(n.sliding[l] ? 235 : 25),
+                                    (unsigned char)(n.sliding[l] ? 120 : 25),
+                                    (unsigned char)(n.sliding[l] ? 0 : 25)};
       for (double s : shifts) {
         vtkIdType q[4];
         q[0] = lp->InsertNextPoint(ax + s + nx, ay + ny, 0.005);
@@ -417,12 +417,11 @@ void render_here(const FrameMesh& m, const Frame& f, const RenderParams& p,
     ren->AddActor(net_actor);
     char label[160];
     std::snprintf(label, sizeof label,
-                  "%zu contact lines; width ~ |F_n| / median |F_n| (median %.3g N/m); orange: "
-                  "sliding",
+                  "%zu contact lines, width ~ |F_n| (median %.3g N/m: 3 px), orange: sliding",
                   drawn, med);
     net_label->SetInput(label);
     net_label->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    net_label->GetPositionCoordinate()->SetValue(0.45, 0.04);
+    net_label->GetPositionCoordinate()->SetValue(0.01, 0.89);
     net_label->GetTextProperty()->SetColor(0, 0, 0);
     net_label->GetTextProperty()->SetFontSize(14);
     ren->AddActor2D(net_label);

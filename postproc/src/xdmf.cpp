@@ -34,8 +34,7 @@ using gouge::layout::H5Quiet;
 long rows_of(hid_t f, const std::string& path, long* cols = nullptr) {
   if (f < 0) return -1;
   // Every parent must exist for H5Lexists on a nested path.
-  for (std::size_t pos = path.find('/', 1); pos != std::string::npos;
-       pos = path.find('/', pos + 1))
+  for (std::size_t pos = path.find('/', 1); pos != std::string::npos; pos = path.find('/', pos + 1))
     if (H5Lexists(f, path.substr(0, pos).c_str(), H5P_DEFAULT) <= 0) return -1;
   if (H5Lexists(f, path.c_str(), H5P_DEFAULT) <= 0) return -1;
   hid_t d = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
@@ -129,9 +128,9 @@ layout::Network frame_network(const FrameMesh& m, const Frame& f, double period)
   }
   std::vector<uint8_t> sl = f.grain_sliding;
   sl.resize(gc, 0);
-  return layout::build_network(m.nn, f.x.data(), f.y.data(), m.ne, m.tri.data(),
-                               m.particle.data(), period, gc, parts.data(), pt.data(),
-                               f.grain_fn.data(), ft.data(), sl.data());
+  return layout::build_network(m.nn, f.x.data(), f.y.data(), m.ne, m.tri.data(), m.particle.data(),
+                               period, gc, parts.data(), pt.data(), f.grain_fn.data(), ft.data(),
+                               sl.data());
 }
 
 std::vector<int32_t> network_chains(const FrameMesh& m, const layout::Network& n, const Frame& f,
@@ -226,10 +225,13 @@ XdmfSummary write_xdmf(const std::string& dir, const XdmfParams& p) {
         std::remove(tmp.c_str());
         throw std::runtime_error("cannot rename '" + tmp + "' to '" + side_path + "'");
       }
+      X = H5Fopen(side_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+      if (X < 0) throw std::runtime_error("cannot reopen '" + side_path + "'");
     } else if (!missing.empty()) {
       if (fs::exists(side_path)) X = H5Fopen(side_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
       for (std::size_t i : missing)
-        if (X >= 0 && has_all(X, ff.number(i))) file_of[i] = L::kXdmfSideFile;
+        if (X >= 0 && has_all(X, ff.number(i)))
+          file_of[i] = L::kXdmfSideFile;
         else
           ++s.left_out;
       if (s.left_out)
@@ -280,8 +282,7 @@ XdmfSummary write_xdmf(const std::string& dir, const XdmfParams& p) {
                       {fr_file, L::in_frame(k, LF::stress), "Float8", ne, 3});
       fx << attribute("body", "Scalar", "Cell", {fr_file, LF::body.path, "Int4", ne, 0});
       fx << attribute("particle", "Scalar", "Cell", {fr_file, LF::particle.path, "Int4", ne, 0});
-      const bool chains = C >= 0 &&
-                          rows_of(C, L::in_frame(k, L::chains_h5::chain)) == ne &&
+      const bool chains = C >= 0 && rows_of(C, L::in_frame(k, L::chains_h5::chain)) == ne &&
                           rows_of(C, L::in_frame(k, L::chains_h5::isolated)) == ne;
       if (chains) {
         ++s.chain_frames;

@@ -544,8 +544,9 @@ void RunOutput::sample(const SampleOut& s) {
       }
       if (t >= 0) H5Dclose(t);
       if (ds >= 0) H5Dclose(ds);
-      if (!ok) throw std::runtime_error("cannot attach the dimension scales to " +
-                                        std::string(d->path) + " in '" + sens_path_ + "'");
+      if (!ok)
+        throw std::runtime_error("cannot attach the dimension scales to " + std::string(d->path) +
+                                 " in '" + sens_path_ + "'");
     }
   }
 }
@@ -609,8 +610,8 @@ void RunOutput::frame(const FrameOut& fr) {
     f.write_i32(layout::in_frame(k, F::net_contact), F::net_contact, n.contact.data(), n.lines());
     f.write_f64(layout::in_frame(k, F::net_normal_force), F::net_normal_force, n.fn.data(),
                 n.lines());
-    f.write_f64(layout::in_frame(k, F::net_tangential_force), F::net_tangential_force,
-                n.ft.data(), n.lines());
+    f.write_f64(layout::in_frame(k, F::net_tangential_force), F::net_tangential_force, n.ft.data(),
+                n.lines());
     f.write_u8(layout::in_frame(k, F::net_sliding), F::net_sliding, n.sliding.data(), n.lines());
   }
 }

@@ -3,7 +3,8 @@
 usage: h5_same.py DIR_A DIR_B [FILE ...]   (default: sensors.h5 frames.h5)
 
 Every group, dataset and attribute of each file must be in the other with
-the same dtype, shape and bytes (the file bytes themselves may differ: a
+the same dtype, shape and bytes, object references (dimension scales) with
+the same targets (the file bytes themselves may differ: a
 resumed file was cut back and extended, which leaves HDF5 free space). Exit
 0 when all match, 1 with the first differences listed.
 """
@@ -23,8 +24,24 @@ def walk(f):
     return out
 
 
-def same_value(a, b):
+def canon(v, f):
+    """A value with its object references replaced by the names they point at
+    (the dimension-scale attributes DIMENSION_LIST and REFERENCE_LIST hold
+    references, which compare by identity in h5py), else its bytes."""
+    if isinstance(v, h5py.Reference):
+        return ("ref", f[v].name if v else None)
+    if isinstance(v, np.void) and v.dtype.names:
+        return tuple(canon(v[n], f) for n in v.dtype.names)
+    a = np.asarray(v)
+    if a.dtype == object or a.dtype.names:
+        return ("arr", a.dtype.names, a.shape, [canon(x, f) for x in a.ravel()])
+    return (a.dtype.str, a.shape, a.tobytes())
+
+
+def same_value(a, b, fa=None, fb=None):
     a, b = np.asarray(a), np.asarray(b)
+    if fa is not None and (a.dtype == object or a.dtype.names):
+        return a.dtype == b.dtype and a.shape == b.shape and canon(a, fa) == canon(b, fb)
     return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
 
 
@@ -39,7 +56,7 @@ def compare(pa, pb):
             if set(x.attrs) != set(y.attrs):
                 errs.append("%s: attributes %s vs %s" % (n, sorted(x.attrs), sorted(y.attrs)))
             for k in sorted(set(x.attrs) & set(y.attrs)):
-                if not same_value(x.attrs[k], y.attrs[k]):
+                if not same_value(x.attrs[k], y.attrs[k], A, B):
                     errs.append("%s: attribute %s differs: %r vs %r" % (n, k, x.attrs[k], y.attrs[k]))
             if isinstance(x, h5py.Dataset) != isinstance(y, h5py.Dataset):
                 errs.append("%s: a dataset in one file only" % n)

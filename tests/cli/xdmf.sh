@@ -29,20 +29,26 @@ grep -q 'file="vtu/contacts_000000.vtu"' "$D/contacts.pvd" || fail "contacts.pvd
 last=$(ls "$D"/vtu/frame_*.vtu | tail -1 | sed 's/.*frame_0*\([0-9][0-9]*\)\.vtu/\1/')
 "$GOUGE" render "$D" --field contacts --width 640 -o "$OUT/contacts.png" > "$OUT/render.log" 2>&1 ||
   { cat "$OUT/render.log"; fail "gouge render --field contacts"; }
-"$GOUGE" render "$D" --field particles --width 640 -o "$OUT/particles.png" > /dev/null 2>&1 ||
-  fail "gouge render --field particles"
-"$PY" - "$OUT/contacts.png" "$OUT/particles.png" <<'PYEOF' || fail "the contacts image"
+# frame 0 has no contact yet: the same picture without lines
+"$GOUGE" render "$D" --field contacts --frame 0 --width 640 -o "$OUT/contacts0.png" > /dev/null 2>&1 ||
+  fail "gouge render --field contacts --frame 0"
+"$PY" - "$OUT/contacts.png" "$OUT/contacts0.png" <<'PYEOF' || fail "the contacts image"
 import sys
 import matplotlib.image as mpimg
 import numpy as np
-a = np.rint(mpimg.imread(sys.argv[1])[:, :, :3] * 255).astype(int)
-assert a.shape[1] == 640, a.shape
-dark = ((a < 64).all(axis=2)).mean()
-grain = ((a[:, :, 0] == 246) & (a[:, :, 1] == 241)).mean()
-orange = ((a[:, :, 0] > 200) & (a[:, :, 1] > 90) & (a[:, :, 1] < 150) & (a[:, :, 2] < 40)).mean()
-print(f"contacts.png: dark {dark:.4f}, pale grain {grain:.3f}, orange (sliding) {orange:.4f}")
-assert grain > 0.05, "no pale grains"
-assert dark > 0.002 or orange > 0.002, "no network lines"
+def stats(f):
+    a = np.rint(mpimg.imread(f)[:, :, :3] * 255).astype(int)
+    assert a.shape[1] == 640, a.shape
+    dark = ((a < 64).all(axis=2)).mean()
+    grain = ((a[:, :, 0] == 246) & (a[:, :, 1] == 241)).mean()
+    orange = ((a[:, :, 0] > 200) & (a[:, :, 1] > 90) & (a[:, :, 1] < 150) & (a[:, :, 2] < 40)).mean()
+    return dark, grain, orange
+d1, g1, o1 = stats(sys.argv[1])
+d0, g0, o0 = stats(sys.argv[2])
+print(f"contacts.png: dark {d1:.4f}, pale grain {g1:.3f}, orange (sliding) {o1:.4f}; "
+      f"frame 0 (no contacts): dark {d0:.4f}, orange {o0:.4f}")
+assert g1 > 0.05, "no pale grains"
+assert (d1 + o1) - (d0 + o0) > 0.002, "no network lines over the frame without contacts"
 PYEOF
 
 # An older run: the same files without the XDMF datasets and XDMF files.

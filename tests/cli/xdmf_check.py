@@ -145,7 +145,10 @@ for k in sorted({0, len(steps) // 2, len(steps) - 1}):
     total_lines += len(lines)
     split += int(halves.sum()) // 2
     block += int((~both).sum())
-    if exported:
+    if exported and len(lines) == 0:  # meshio 5 cannot read a VTU without cells
+        check(f"contacts_{names[k]}.vtu exists (no lines)",
+              os.path.isfile(os.path.join(d, "vtu", "contacts_%06d.vtu" % int(names[k]))))
+    elif exported:
         v = meshio.read(os.path.join(d, "vtu", "contacts_%06d.vtu" % int(names[k])))
         check(f"contacts_{names[k]}.vtu: the same lines and forces",
               len(v.cells_dict.get("line", [])) == len(lines)

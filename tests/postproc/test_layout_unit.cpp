@@ -189,6 +189,8 @@ TEST_CASE("layout: docs/output-format.md documents every dataset with its units 
   std::vector<std::pair<std::string, const L::Dataset*>> all;
   for (const L::Dataset* d : L::sensors::all)
     all.emplace_back(d->path, d);
+  for (const L::Dataset* d : L::sensors::scales)
+    all.emplace_back(d->path, d);
   for (const L::Dataset* d : L::frames::mesh_all)
     all.emplace_back(d->path, d);
   for (const L::Dataset* d : L::frames::frame_all)

@@ -50,9 +50,9 @@ TEST_CASE("network: centroids, a line split at the periodic wrap, a block end",
   const std::vector<double> pt{1.5, 0, 0.1, 0, 2.0, -0.6, 0, -1};
   const std::vector<double> fn{5, 7, 11, 13}, ft{1, 2, 3, 4};
   const std::vector<uint8_t> sl{0, 1, 0, 1};
-  const L::Network n = L::build_network(x.size(), x.data(), y.data(), particle.size(), tri.data(),
-                                        particle.data(), 10.0, 4, gp.data(), pt.data(), fn.data(),
-                                        ft.data(), sl.data());
+  const L::Network n =
+      L::build_network(x.size(), x.data(), y.data(), particle.size(), tri.data(), particle.data(),
+                       10.0, 4, gp.data(), pt.data(), fn.data(), ft.data(), sl.data());
   REQUIRE(n.particles == 3);
   REQUIRE(n.points() == 3 + 2 + 1);
   CHECK(n.point[0] == Approx(1.0));
@@ -73,9 +73,9 @@ TEST_CASE("network: centroids, a line split at the periodic wrap, a block end",
   CHECK(n.point[15] == Approx(2.0));
   CHECK(n.point[16] == Approx(-0.6));
   // Without a period the 0-1 contact is one long line.
-  const L::Network q = L::build_network(x.size(), x.data(), y.data(), particle.size(), tri.data(),
-                                        particle.data(), 0.0, 4, gp.data(), pt.data(), fn.data(),
-                                        ft.data(), sl.data());
+  const L::Network q =
+      L::build_network(x.size(), x.data(), y.data(), particle.size(), tri.data(), particle.data(),
+                       0.0, 4, gp.data(), pt.data(), fn.data(), ft.data(), sl.data());
   CHECK(q.lines() == 3);
   CHECK(q.points() == 4);
 }

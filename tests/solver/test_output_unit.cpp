@@ -79,6 +79,8 @@ herr_t counting(hid_t, void*) {
 const L::Dataset* entry(const std::string& path) {
   for (const L::Dataset* d : L::sensors::all)
     if (path == d->path) return d;
+  for (const L::Dataset* d : L::sensors::scales)
+    if (path == d->path) return d;
   for (const L::Dataset* d : L::frames::mesh_all)
     if (path == d->path) return d;
   for (const L::Dataset* d : L::frames::frame_all)

@@ -292,9 +292,8 @@ inline constexpr Dataset displacement3{
     "displacement3", "m",
     "displacement (ux, uy, 0) of each node from its reference position, a 3-vector for XDMF",
     "(nodes, 3)"};
-inline constexpr Dataset velocity3{"velocity3", "m/s",
-                                   "velocity (vx, vy, 0) of each node, a 3-vector for XDMF",
-                                   "(nodes, 3)"};
+inline constexpr Dataset velocity3{
+    "velocity3", "m/s", "velocity (vx, vy, 0) of each node, a 3-vector for XDMF", "(nodes, 3)"};
 inline constexpr Dataset net_point{
     "network/point", "m",
     "points (x, y, 0) of the contact network: the particle centroids (rows 0 .. particles-1), "
@@ -305,15 +304,14 @@ inline constexpr Dataset net_line{"network/line", "index",
                                   "(lines, 2)"};
 inline constexpr Dataset net_contact{"network/contact", "index",
                                      "row of grain_contacts/ that each line draws", "(lines,)"};
-inline constexpr Dataset net_normal_force{
-    "network/normal_force", "N/m", "normal force of the line's contact, per unit thickness",
-    "(lines,)"};
+inline constexpr Dataset net_normal_force{"network/normal_force", "N/m",
+                                          "normal force of the line's contact, per unit thickness",
+                                          "(lines,)"};
 inline constexpr Dataset net_tangential_force{
     "network/tangential_force", "N/m",
     "tangential (friction) force of the line's contact, per unit thickness", "(lines,)"};
-inline constexpr Dataset net_sliding{"network/sliding", "1",
-                                     "1 if the line's contact is at the Coulomb limit, else 0",
-                                     "(lines,)"};
+inline constexpr Dataset net_sliding{
+    "network/sliding", "1", "1 if the line's contact is at the Coulomb limit, else 0", "(lines,)"};
 
 inline constexpr const Dataset* mesh_all[] = {
     &tri, &body, &particle, &reference_position, &body_name, &body_role, &frame_time};
@@ -346,8 +344,8 @@ inline constexpr const Dataset* frame_all[] = {&position,
 /// The datasets above that XDMF needs and layout-2 files written before
 /// them lack (`gouge export --xdmf` writes them into kXdmfSideFile).
 inline constexpr const Dataset* xdmf_all[] = {
-    &displacement3,    &velocity3,           &net_point,  &net_line, &net_contact,
-    &net_normal_force, &net_tangential_force, &net_sliding};
+    &displacement3,        &velocity3,  &net_point, &net_line, &net_contact, &net_normal_force,
+    &net_tangential_force, &net_sliding};
 } // namespace frames
 
 /// The XDMF files beside frames.h5 (ParaView, meshio's TimeSeriesReader), and
@@ -367,8 +365,8 @@ inline constexpr Dataset chain{
     "stress chain of each triangle (largest first), -1 below the threshold or not a grain",
     "(elements,)"};
 inline constexpr Dataset isolated{
-    "isolated", "1", "1 if the triangle's chain is isolated (spans the layer in one strand), else 0",
-    "(elements,)"};
+    "isolated", "1",
+    "1 if the triangle's chain is isolated (spans the layer in one strand), else 0", "(elements,)"};
 inline constexpr Dataset network_chain{
     "network_chain", "index",
     "stress chain each line of network/ belongs to (both its grains hold triangles of it; a "

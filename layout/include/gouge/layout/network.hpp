@@ -41,9 +41,9 @@ struct Network {
 /// area-weighted mean of its triangles' centroids, each triangle taken at the
 /// image nearest the particle's first one.
 inline Network build_network(std::size_t nn, const double* x, const double* y, std::size_t ne,
-                             const int32_t* tri, const int32_t* particle, double L,
-                             std::size_t gc, const int32_t* g_particles, const double* g_point,
-                             const double* g_fn, const double* g_ft, const uint8_t* g_sliding) {
+                             const int32_t* tri, const int32_t* particle, double L, std::size_t gc,
+                             const int32_t* g_particles, const double* g_point, const double* g_fn,
+                             const double* g_ft, const uint8_t* g_sliding) {
   auto image = [L](double d) { return L > 0 ? d - L * std::nearbyint(d / L) : d; };
   Network n;
   int32_t np = 0;

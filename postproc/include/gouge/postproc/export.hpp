@@ -3,8 +3,8 @@
 // Debian's meshio reads exactly that) and a .pvd time series.
 #pragma once
 
-#include "gouge/postproc/chains.hpp"
 #include "gouge/layout/network.hpp"
+#include "gouge/postproc/chains.hpp"
 #include "gouge/postproc/io.hpp"
 
 #include <string>

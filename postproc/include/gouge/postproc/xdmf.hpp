@@ -48,7 +48,7 @@ XdmfSummary write_xdmf(const std::string& dir, const XdmfParams& p = {});
 layout::Network frame_network(const FrameMesh& m, const Frame& f, double period);
 
 /// Per line of `n`: the chain of ca it belongs to (layout::chains_h5::network_chain).
-std::vector<int32_t> network_chains(const FrameMesh& m, const layout::Network& n,
-                                    const Frame& f, const ChainAnalysis& ca);
+std::vector<int32_t> network_chains(const FrameMesh& m, const layout::Network& n, const Frame& f,
+                                    const ChainAnalysis& ca);
 
 } // namespace gouge::postproc

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # frames.xmf / contacts.xmf of a short run (xdmf.toml), read back against
 # frames.h5 (xdmf_check.py: meshio's TimeSeriesReader, h5py); the contact VTU
-# files of `gouge export`; `gouge render --field contacts`; `gouge export
+# files of `gouge export`; the chains of `gouge analyze` referenced;
+# `gouge render --field contacts`; `gouge export
 # --xdmf` on the same run stripped of the XDMF datasets (a run of an older
 # gouge: they are copied into xdmf.h5, and say so); a killed run leaves no
 # frames.xmf that looks complete.
@@ -22,6 +23,33 @@ nfr=$(ls "$D"/vtu/frame_*.vtu | wc -l)
 [ "$nvtu" = "$nfr" ] && [ "$nvtu" -ge 3 ] || fail "$nvtu contact VTU files for $nfr frames"
 grep -q 'file="vtu/contacts_000000.vtu"' "$D/contacts.pvd" || fail "contacts.pvd does not list contacts_000000.vtu"
 "$PY" "$HERE/xdmf_check.py" "$D" --exported || fail "xdmf_check.py on the run (and its exported contact VTU files)"
+
+# gouge analyze writes the chains beside its tables (analysis/chains.h5) and
+# points frames.xmf and contacts.xmf at them. A low threshold (1 kPa): this
+# short run has not reached the paper's 0.4 MPa.
+"$GOUGE" analyze "$D" --no-plots --no-render --chain-threshold 1e3 > "$OUT/analyze.log" 2>&1 ||
+  { tail -5 "$OUT/analyze.log"; fail "gouge analyze"; }
+"$PY" - "$D" <<'PYEOF' || fail "the chains of gouge analyze in frames.xmf / contacts.xmf"
+import sys
+import h5py
+import meshio
+import numpy as np
+d = sys.argv[1]
+C = h5py.File(d + "/analysis/chains.h5", "r")
+with meshio.xdmf.TimeSeriesReader(d + "/frames.xmf") as R:
+    R.read_points_cells()
+    k = R.num_steps - 1
+    t, p, c = R.read_data(k)
+    ch = C["frames/%06d/chain" % k][:]
+    assert np.array_equal(c["chain"][0], ch), "chain attribute differs from chains.h5"
+    assert (ch >= 0).any(), "no chain at 1 kPa"
+    assert np.array_equal(c["chain_isolated"][0], C["frames/%06d/isolated" % k][:])
+x = open(d + "/contacts.xmf").read()
+assert ("analysis/chains.h5:/frames/%06d/network_chain" % k) in x
+nc = C["frames/%06d/network_chain" % k][:]
+assert (nc >= 0).any(), "no line in a chain"
+print(f"analyze: step {k}: {(ch >= 0).sum()} chain triangles, {(nc >= 0).sum()} of {len(nc)} lines in chains")
+PYEOF
 
 # The network drawn: line widths from |F_n| / median; an image of the
 # requested size with more than the grains' and background's colours, and

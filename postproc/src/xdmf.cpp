@@ -108,9 +108,18 @@ std::size_t copy_frame(H5Out& out, long k, const FrameMesh& m, const Frame& f, d
          4 * (n.line.size() + n.contact.size()) + n.sliding.size();
 }
 
-bool has_all(hid_t f, long k) {
-  for (const L::Dataset* d : LF::xdmf_all)
-    if (rows_of(f, L::in_frame(k, *d)) < 0) return false;
+// Whether frame k's XDMF datasets are all in f with consistent shapes (a
+// frame cut short by a kill while they were written counts as missing).
+bool has_all(hid_t f, long k, long nn) {
+  long c = 0;
+  for (const L::Dataset* d : {&LF::displacement3, &LF::velocity3})
+    if (rows_of(f, L::in_frame(k, *d), &c) != nn || c != 3) return false;
+  if (rows_of(f, L::in_frame(k, LF::net_point), &c) < 0 || c != 3) return false;
+  const long nl = rows_of(f, L::in_frame(k, LF::net_line), &c);
+  if (nl < 0 || c != 2) return false;
+  for (const L::Dataset* d : {&LF::net_contact, &LF::net_normal_force, &LF::net_tangential_force,
+                              &LF::net_sliding})
+    if (rows_of(f, L::in_frame(k, *d), &c) != nl || c != 0) return false;
   return true;
 }
 } // namespace
@@ -204,7 +213,7 @@ XdmfSummary write_xdmf(const std::string& dir, const XdmfParams& p) {
   try {
     std::vector<std::size_t> missing;
     for (std::size_t i = 0; i < ff.size(); ++i)
-      if (has_all(F, ff.number(i)))
+      if (has_all(F, ff.number(i), long(m.nn)))
         file_of[i] = L::kFramesFile;
       else
         missing.push_back(i);
@@ -230,7 +239,7 @@ XdmfSummary write_xdmf(const std::string& dir, const XdmfParams& p) {
     } else if (!missing.empty()) {
       if (fs::exists(side_path)) X = H5Fopen(side_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
       for (std::size_t i : missing)
-        if (X >= 0 && has_all(X, ff.number(i)))
+        if (X >= 0 && has_all(X, ff.number(i), long(m.nn)))
           file_of[i] = L::kXdmfSideFile;
         else
           ++s.left_out;

@@ -97,7 +97,10 @@ d=$OUT/sigterm
 fresh "$d"
 "$GOUGE" run "$SCENE" -o "$d" -q > "$OUT/sigterm.log" 2>&1 &
 pid=$!
-sleep 0.8
+# The signal handler is installed before the files are created: wait for
+# sensors.h5 (start-up takes over 0.8 s on a loaded machine), then a moment.
+for _ in $(seq 200); do [ -f "$d/sensors.h5" ] && break; sleep 0.02; done
+sleep 0.3
 kill -TERM $pid 2> /dev/null
 wait $pid 2> /dev/null; rc=$?
 if [ $rc = 1 ]; then

@@ -117,8 +117,8 @@ bool has_all(hid_t f, long k, long nn) {
   if (rows_of(f, L::in_frame(k, LF::net_point), &c) < 0 || c != 3) return false;
   const long nl = rows_of(f, L::in_frame(k, LF::net_line), &c);
   if (nl < 0 || c != 2) return false;
-  for (const L::Dataset* d : {&LF::net_contact, &LF::net_normal_force, &LF::net_tangential_force,
-                              &LF::net_sliding})
+  for (const L::Dataset* d :
+       {&LF::net_contact, &LF::net_normal_force, &LF::net_tangential_force, &LF::net_sliding})
     if (rows_of(f, L::in_frame(k, *d), &c) != nl || c != 0) return false;
   return true;
 }

@@ -20,6 +20,10 @@ expect 2 "does not exist" -- "$gouge" analyze "$out/missing"
 expect 2 "sensors.h5" -- "$gouge" analyze "$out/empty"
 expect 2 "frames.h5" -- "$gouge" export "$out/empty"
 expect 2 "frames.h5" -- "$gouge" render "$out/empty"
+expect 2 "does not exist" -- "$gouge" export --xdmf "$out/missing"
+expect 2 "frames.h5" -- "$gouge" export --xdmf "$out/empty"
+[ ! -e "$out/empty/frames.xmf" ] && [ ! -e "$out/empty/contacts.xmf" ] || { echo "FAIL: export --xdmf wrote XDMF files on bad input"; fail=1; }
 expect 2 "field" -- "$gouge" render "$out/empty" --field nonsense
+expect 2 "contacts" -- "$gouge" render "$out/empty" --field nonsense
 expect 2 "window" -- "$gouge" render "$out/empty" --window 3,1
 exit $fail

@@ -44,8 +44,10 @@ add_test(NAME cli.catalogue
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/catalogue.sh ${GOUGE_BIN}
           $<TARGET_FILE:gouge_fault_write> ${CLI_OUT}/catalogue-base ${CLI_OUT}/catalogue
           ${CMAKE_SOURCE_DIR}/data/scenes/tiny.toml ${GOUGE_PYTHON})
+# 155-210 s alone on the shared 2-core machine at load 7-11; over 300 s in the
+# whole suite at -j2 there.
 set_tests_properties(cli.catalogue PROPERTIES LABELS unit FIXTURES_REQUIRED catalogue_run
-  RESOURCE_LOCK xvfb TIMEOUT 300)
+  RESOURCE_LOCK xvfb TIMEOUT 600)
 
 # `gouge run` into a directory that already holds a mesh: reuse when the mesh
 # values match, rebuild (or refuse under --keep-mesh) when they do not, and a

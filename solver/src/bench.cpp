@@ -1,9 +1,15 @@
 // Shear-stage benchmark (see bench.hpp).
 #include "gouge/solver/bench.hpp"
 
+#include <linux/perf_event.h>
 #include <omp.h>
+#include <sys/ioctl.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -17,6 +23,46 @@ std::size_t peak_rss_bytes() {
     if (line.rfind("VmHWM:", 0) == 0) return std::stoull(line.substr(6)) * 1024;
   return 0;
 }
+
+namespace {
+// Instructions retired in user space by the calling thread (perf_event_open);
+// -1 where the kernel refuses the counter (perf_event_paranoid > 2, no PMU).
+class InstructionCounter {
+public:
+  InstructionCounter() {
+    perf_event_attr a;
+    std::memset(&a, 0, sizeof a);
+    a.type = PERF_TYPE_HARDWARE;
+    a.size = sizeof a;
+    a.config = PERF_COUNT_HW_INSTRUCTIONS;
+    a.disabled = 1;
+    a.exclude_kernel = 1;
+    a.exclude_hv = 1;
+    fd_ = int(syscall(SYS_perf_event_open, &a, 0, -1, -1, 0));
+  }
+  ~InstructionCounter() {
+    if (fd_ >= 0) close(fd_);
+  }
+  InstructionCounter(const InstructionCounter&) = delete;
+  InstructionCounter& operator=(const InstructionCounter&) = delete;
+  void start() {
+    if (fd_ < 0) return;
+    ioctl(fd_, PERF_EVENT_IOC_RESET, 0);
+    ioctl(fd_, PERF_EVENT_IOC_ENABLE, 0);
+  }
+  /// Count since start(), or -1.
+  double stop() {
+    if (fd_ < 0) return -1;
+    ioctl(fd_, PERF_EVENT_IOC_DISABLE, 0);
+    uint64_t n = 0;
+    if (read(fd_, &n, sizeof n) != ssize_t(sizeof n)) return -1;
+    return double(n);
+  }
+
+private:
+  int fd_ = -1;
+};
+} // namespace
 
 void consolidate(Solver& sv, double max_time) {
   RunOptions o;
@@ -38,7 +84,10 @@ BenchResult bench_shear(const Solver& base, long steps, int threads) {
   o.progress = false;
   o.max_steps = steps;
   o.until = 1e300;
+  InstructionCounter ic;
+  ic.start();
   const RunSummary sum = sv.run(o);
+  const double instr = ic.stop();
   const Model& M = sv.model();
   BenchResult r;
   r.threads = threads;
@@ -55,6 +104,7 @@ BenchResult bench_shear(const Solver& base, long steps, int threads) {
   r.touching_per_step = sum.mean_touching;
   r.time = sum.time;
   r.bytes_per_element = double(sv.bytes()) / double(M.ne);
+  if (threads == 1 && instr > 0) r.instr_per_elem_step = instr / (double(sum.steps) * double(M.ne));
   return r;
 }
 
@@ -112,9 +162,9 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
   if (base.state().stage == 0) consolidate(base, max_cons);
   std::printf("consolidated 1x cell to t = %.4g s (stage %d), dt = %.4g s\n", base.t(),
               base.state().stage, base.dt());
-  std::printf("%-6s %-8s %-7s %-7s %-12s %-12s %-9s %-9s %-34s %s\n", "scale", "elements", "disks",
+  std::printf("%-6s %-8s %-7s %-7s %-12s %-12s %-9s %-9s %-34s %-6s %s\n", "scale", "elements", "disks",
               "threads", "elem-st/s", "grain-el/s", "pairs/st", "touch/st",
-              "elements/detect/contact/update %", "B/elem");
+              "elements/detect/contact/update %", "B/elem", "instr/el-st");
   for (int k : scales) {
     std::vector<double> st[4];
     const mesh::Mesh tm = tile(base, k, st);
@@ -131,11 +181,12 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
       const auto r = bench_shear(sv, steps, t);
       const double tot = r.time.elements + r.time.detection + r.time.contact + r.time.update;
       std::printf("%-6d %-8zu %-7zu %-7d %-12.3g %-12.3g %-9.0f %-9.0f %5.1f / %5.1f / %5.1f / "
-                  "%5.1f        %.0f\n",
+                  "%5.1f        %-6.0f %.1f\n",
                   k, r.elements, disks * std::size_t(k), t, r.elem_steps_per_s,
                   r.grain_elem_steps_per_s, r.pairs_per_step, r.touching_per_step,
                   100 * r.time.elements / tot, 100 * r.time.detection / tot,
-                  100 * r.time.contact / tot, 100 * r.time.update / tot, r.bytes_per_element);
+                  100 * r.time.contact / tot, 100 * r.time.update / tot, r.bytes_per_element,
+                  r.instr_per_elem_step);
       std::fflush(stdout);
     }
   }

@@ -83,15 +83,15 @@ public:
     }
     return e + state_energy(s);
   }
-  void pair_forces(const Model& m, State& s, double dt, double* part_fric,
+  void pair_forces(const Model& m, State& s, const double* box, double dt, double* part_fric,
                    double* released) override {
-    pair_pass(m, s, part_fric);
+    pair_pass(m, s, box, part_fric);
 #pragma omp single
     contacts(m, s, dt, released);
   }
 
 private:
-  void pair_pass(const Model& m, State& s, double* part_fric);
+  void pair_pass(const Model& m, State& s, const double* box, double* part_fric);
   void contacts(const Model& m, State& s, double dt, double* released);
 
   std::vector<Normal::Params> prm_; // per pair, derived at each rebuild
@@ -112,7 +112,7 @@ private:
   std::vector<uint8_t> active_;
 };
 
-void GrainKernel::pair_pass(const Model& m, State& s, double* part_fric) {
+void GrainKernel::pair_pass(const Model& m, State& s, const double* box, double* part_fric) {
   ContactList& C = s.contacts;
   const std::size_t np = C.size(), nbp = reduce_blocks(np);
   const int32_t* tri = m.tri.data();
@@ -125,16 +125,19 @@ void GrainKernel::pair_pass(const Model& m, State& s, double* part_fric) {
       const int32_t* tb = &tri[3 * C.b[k]];
       const double sh = C.shift[k];
       double cx[3], cy[3], tx[3], ty[3];
-      for (int q = 0; q < 3; ++q) {
-        cx[q] = x[ta[q]];
-        cy[q] = y[ta[q]];
-        tx[q] = x[tb[q]] + sh;
-        ty[q] = y[tb[q]];
-      }
       double* f = &C.force[12 * k];
-      bool touch = boxes_overlap(cx, cy, tx, ty);
+      // quick reject from the boxes before the nodes are gathered
+      bool touch = element_boxes_overlap(box, C.a[k], C.b[k], sh);
       double px = 0, py = 0, kn = 0;
-      if (touch) touch = Normal::force_k(cx, cy, tx, ty, prm_[k], f, px, py, kn);
+      if (touch) {
+        for (int q = 0; q < 3; ++q) {
+          cx[q] = x[ta[q]];
+          cy[q] = y[ta[q]];
+          tx[q] = x[tb[q]] + sh;
+          ty[q] = y[tb[q]];
+        }
+        touch = Normal::force_k(cx, cy, tx, ty, prm_[k], f, px, py, kn);
+      }
       double Fx = 0, Fy = 0;
       if (touch) {
         Fx = f[0] + f[2] + f[4];

@@ -33,13 +33,16 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
     : mesh_(&m), model_(m, s, p), law_(make_contact_law(s.contact.law)) {
   ef_.assign(6 * model_.ne, 0);
   esv_.assign(3 * model_.ne, 0);
+  box_.assign(4 * model_.ne, 0);
+  for (std::size_t i = 0; i < model_.nn; ++i)
+    if (model_.slave_of[i] >= 0) slaves_.push_back(int32_t(i));
   init_state(s);
 }
 
 Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
       cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_), part_bad_(o.part_bad_),
-      bp_(o.bp_) {
+      box_(o.box_), slaves_(o.slaves_), bp_(o.bp_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
 }
@@ -353,10 +356,20 @@ void Solver::forces() {
   const double *x = S.x.data(), *y = S.y.data(), *vx = S.vx.data(), *vy = S.vy.data();
   const double dt = M.dt;
   double t2 = 0, t3 = 0, released = 0;
+  const std::size_t nce = M.celems.size();
+  const int32_t* celems = M.celems.data();
+  double* box = box_.data();
+  const uint8_t* touch = C.touch.data();
 #pragma omp parallel if (ne > std::size_t(M.prm.parallel_min))
   {
+    // ---- contact elements' boxes, once per step (the pair loops' quick reject) --
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < nce; ++i) {
+      const std::size_t e = std::size_t(celems[i]);
+      element_box(&tri[3 * e], x, y, &box[4 * e]);
+    }
     // ---- contact forces: one pair at a time, fixed blocks (the law's loop) ---
-    law_->pair_forces(M, S, dt, part_df.data(), &released);
+    law_->pair_forces(M, S, box, dt, part_df.data(), &released);
 #pragma omp master
     t2 = now();
     // ---- element forces + contact gather --------------------------------------
@@ -368,8 +381,13 @@ void Solver::forces() {
       for (std::size_t e = blk * kReduceBlock; e < e1; ++e) {
         const int32_t* tn = &tri[3 * e];
         const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
-        const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]},
-                     VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
+        // the velocities enter only the viscous stress: gathered where k_s != 0
+        double VX[3] = {0, 0, 0}, VY[3] = {0, 0, 0};
+        if (M.eks[e] != 0)
+          for (int q = 0; q < 3; ++q) {
+            VX[q] = vx[tn[q]];
+            VY[q] = vy[tn[q]];
+          }
         CstOut o;
         ElementLaw::eval(X, Y, VX, VY, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]}, o);
         if (!(o.J > 0) && bad < 0) bad = int32_t(e);
@@ -383,8 +401,11 @@ void Solver::forces() {
           esv_[3 * e + 1] = o.sv[1];
           esv_[3 * e + 2] = o.sv[2];
         }
+        // A pair that does not touch holds +0 forces (the laws zero them when
+        // it stops touching): skipping it leaves the sums' bits as they were.
         if (have_c)
           for (int32_t q = cadj_start_[e]; q < cadj_start_[e + 1]; ++q) {
+            if (!touch[cadj_[q] >> 1]) continue;
             const double* cf = &C.force[12 * (cadj_[q] >> 1) + 6 * (cadj_[q] & 1)];
             for (int r = 0; r < 6; ++r)
               g[r] += cf[r];
@@ -424,14 +445,12 @@ void Solver::forces() {
                                        : "has a non-finite position");
     }
   }
-  if (M.period > 0)
-    for (std::size_t i = 0; i < nn; ++i)
-      if (M.slave_of[i] >= 0) {
-        S.fx[M.slave_of[i]] += S.fx[i];
-        S.fy[M.slave_of[i]] += S.fy[i];
-        S.fx[i] = 0;
-        S.fy[i] = 0;
-      }
+  for (int32_t i : slaves_) { // ascending, as a scan of every node would take them
+    S.fx[M.slave_of[i]] += S.fx[i];
+    S.fy[M.slave_of[i]] += S.fy[i];
+    S.fx[i] = 0;
+    S.fy[i] = 0;
+  }
   timing_.update += now() - t3;
 }
 
@@ -537,13 +556,15 @@ void Solver::advance() {
       part_vm[blk] = vm;
       part_md[blk] = smd;
     }
-    if (M.period > 0) {
+    const std::size_t nsl = slaves_.size();
+    const int32_t* sl = slaves_.data();
+    if (nsl) {
 #pragma omp for schedule(static)
-      for (std::size_t i = 0; i < nn; ++i)
-        if (slave_of[i] >= 0) {
-          vx[i] = vx[slave_of[i]];
-          vy[i] = vy[slave_of[i]];
-        }
+      for (std::size_t q = 0; q < nsl; ++q) {
+        const int32_t i = sl[q];
+        vx[i] = vx[slave_of[i]];
+        vy[i] = vy[slave_of[i]];
+      }
     }
     dissipation_work(); // orphaned worksharing: runs inside this region
 #pragma omp for schedule(static)
@@ -565,13 +586,11 @@ void Solver::advance() {
   }
   for (std::size_t b = 0; b < scratch_[8].size(); ++b)
     B.damping += scratch_[8][b];
-  if (M.period > 0)
-    for (std::size_t i = 0; i < nn; ++i)
-      if (slave_of[i] >= 0) {
-        const int32_t m = slave_of[i];
-        x[i] = x[m] + (M.x0[i] - M.x0[m]);
-        y[i] = y[m] + (M.y0[i] - M.y0[m]);
-      }
+  for (int32_t i : slaves_) {
+    const int32_t m = slave_of[i];
+    x[i] = x[m] + (M.x0[i] - M.x0[m]);
+    y[i] = y[m] + (M.y0[i] - M.y0[m]);
+  }
   S.t += dt;
   ++S.nstep;
   S.skin_acc += 2 * std::sqrt(2.0) * vmax * dt;
@@ -678,6 +697,7 @@ std::size_t Solver::bytes() const {
        vbytes(G.slide) + vbytes(G.capped);
   b += vbytes(M.lump_scale) + vbytes(M.bnode) + vbytes(M.part) + vbytes(M.part_body) +
        vbytes(M.part_particle) + vbytes(M.part_mass);
+  b += vbytes(box_) + vbytes(slaves_);
   b += vbytes(cadj_start_) + vbytes(cadj_) + vbytes(ef_) + vbytes(esv_) + vbytes(bp_.cell_start) +
        vbytes(bp_.cell_items) + vbytes(bp_.bx0) + vbytes(bp_.by0) + vbytes(bp_.bx1) +
        vbytes(bp_.by1);

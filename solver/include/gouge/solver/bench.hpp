@@ -21,6 +21,10 @@ struct BenchResult {
   Timings time;
   double consolidated_at = 0;   ///< simulated time of the switch to shear [s]
   double bytes_per_element = 0; ///< solver state + mesh, counted from the arrays
+  /// User-space instructions retired by the timed steps per element-step
+  /// (hardware counter of the calling thread, so 1-thread runs only; 0 where
+  /// the counter cannot be opened). Stable where wall times are not.
+  double instr_per_elem_step = 0;
 };
 
 /// Consolidates `sv` (untimed) until the scene's criterion settles it or

@@ -51,6 +51,26 @@ inline bool boxes_overlap(const double cx[3], const double cy[3], const double t
   return !(ax0 > bx1 || bx0 > ax1 || ay0 > by1 || by0 > ay1);
 }
 
+/// The quick reject of the pair loops from per-element boxes (box: 4 per
+/// element, x0 x1 y0 y1 of its current nodes, filled once per step for the
+/// contact elements): the same answer as boxes_overlap() on the gathered
+/// coordinates, bit for bit, because rounding is monotone
+/// (min_i(x_i + s) = min_i(x_i) + s in floating point), but 8 loads instead
+/// of 12 gathered coordinates and 16 comparisons.
+inline bool element_boxes_overlap(const double* box, int32_t a, int32_t b, double shift) {
+  const double* A = box + 4 * std::size_t(a);
+  const double* B = box + 4 * std::size_t(b);
+  return !(A[0] > B[1] + shift || B[0] + shift > A[1] || A[2] > B[3] || B[2] > A[3]);
+}
+
+/// Box of element e's current nodes (x0 x1 y0 y1) as boxes_overlap() forms it.
+inline void element_box(const int32_t* tn, const double* x, const double* y, double* b) {
+  b[0] = std::min(x[tn[0]], std::min(x[tn[1]], x[tn[2]]));
+  b[1] = std::max(x[tn[0]], std::max(x[tn[1]], x[tn[2]]));
+  b[2] = std::min(y[tn[0]], std::min(y[tn[1]], y[tn[2]]));
+  b[3] = std::max(y[tn[0]], std::max(y[tn[1]], y[tn[2]]));
+}
+
 /// Coordinates of pair k's two triangles, b's shifted into a's periodic image.
 inline void pair_coords(const Model& m, const State& s, std::size_t k, double cx[3], double cy[3],
                         double tx[3], double ty[3]) {
@@ -179,10 +199,11 @@ public:
   /// history updated; part_fric[blk] receives the friction energy released
   /// by pairs that parted in block blk, *released (written by one thread)
   /// the energy released by state beyond the pairs (grain contacts that
-  /// ended). Orphaned `omp for`: call it from inside a parallel region (or
+  /// ended). box: the contact elements' boxes this step (element_box(), 4 per
+  /// element). Orphaned `omp for`: call it from inside a parallel region (or
   /// serially).
-  virtual void pair_forces(const Model& m, State& s, double dt, double* part_fric,
-                           double* released) = 0;
+  virtual void pair_forces(const Model& m, State& s, const double* box, double dt,
+                           double* part_fric, double* released) = 0;
   /// Contact stored energy (normal law + history) of the touching pairs [J/m].
   virtual double energy(const Model& m, const State& s) const = 0;
   /// Energy held in contact state beyond the pairs' history (grain-level
@@ -219,7 +240,7 @@ public:
                    const double ty[3]) const override {
     return Law::Normal::energy(cx, cy, tx, ty, prm_[k].n);
   }
-  void pair_forces(const Model& m, State& s, double dt, double* part_fric,
+  void pair_forces(const Model& m, State& s, const double* box, double dt, double* part_fric,
                    double* released) override {
 #pragma omp single nowait
     *released = 0;
@@ -233,24 +254,12 @@ public:
       double sdf = 0;
       const std::size_t k1 = std::min(np, (blk + 1) * kReduceBlock);
       for (std::size_t k = blk * kReduceBlock; k < k1; ++k) {
-        const int32_t* ta = &tri[3 * C.a[k]];
-        const int32_t* tb = &tri[3 * C.b[k]];
         const double sh = C.shift[k];
-        double cx[3], cy[3], cvx[3], cvy[3], tx[3], ty[3], tvx[3], tvy[3];
-        for (int q = 0; q < 3; ++q) {
-          cx[q] = x[ta[q]];
-          cy[q] = y[ta[q]];
-          cvx[q] = vx[ta[q]];
-          cvy[q] = vy[ta[q]];
-          tx[q] = x[tb[q]] + sh;
-          ty[q] = y[tb[q]];
-          tvx[q] = vx[tb[q]];
-          tvy[q] = vy[tb[q]];
-        }
         double* f = &C.force[12 * k];
         double* h = &C.hist[std::size_t(H) * k];
         const typename Law::Params& P = prm_[k];
-        if (!boxes_overlap(cx, cy, tx, ty)) { // quick reject before the exact test
+        // quick reject before the nodes are gathered and the exact test
+        if (!element_boxes_overlap(box, C.a[k], C.b[k], sh)) {
           bool held = C.touch[k] != 0;
           for (int q = 0; q < H; ++q)
             held |= h[q] != 0;
@@ -267,6 +276,19 @@ public:
             C.fd[k] = 0;
           }
           continue;
+        }
+        const int32_t* ta = &tri[3 * C.a[k]];
+        const int32_t* tb = &tri[3 * C.b[k]];
+        double cx[3], cy[3], cvx[3], cvy[3], tx[3], ty[3], tvx[3], tvy[3];
+        for (int q = 0; q < 3; ++q) {
+          cx[q] = x[ta[q]];
+          cy[q] = y[ta[q]];
+          cvx[q] = vx[ta[q]];
+          cvy[q] = vy[ta[q]];
+          tx[q] = x[tb[q]] + sh;
+          ty[q] = y[tb[q]];
+          tvx[q] = vx[tb[q]];
+          tvy[q] = vy[tb[q]];
         }
         double h_old[H > 0 ? H : 1];
         for (int q = 0; q < H; ++q)

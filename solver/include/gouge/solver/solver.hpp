@@ -148,6 +148,8 @@ private:
   std::vector<double> esv_;                // viscous stress per element (3)
   std::vector<double> scratch_[9];         // per-block partial sums (fixed blocks)
   std::vector<int32_t> part_bad_;
+  std::vector<double> box_;     // contact elements' boxes this step, 4 per element
+  std::vector<int32_t> slaves_; // periodic slave nodes, ascending
   BroadPhase bp_;
 
   void init_state(const scene::Scene& s);

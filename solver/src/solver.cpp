@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <type_traits>
 
 namespace gouge::solver {
 namespace {
@@ -34,6 +35,10 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
   ef_.assign(6 * model_.ne, 0);
   esv_.assign(3 * model_.ne, 0);
   box_.assign(4 * model_.ne, 0);
+  dinv_.resize(4 * model_.ne);
+  for (std::size_t e = 0; e < model_.ne; ++e)
+    for (int q = 0; q < 4; ++q)
+      dinv_[4 * e + q] = model_.ref[e].dinv[q];
   for (std::size_t i = 0; i < model_.nn; ++i)
     if (model_.slave_of[i] >= 0) slaves_.push_back(int32_t(i));
   init_state(s);
@@ -42,7 +47,7 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
 Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
       cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_), part_bad_(o.part_bad_),
-      box_(o.box_), slaves_(o.slaves_), bp_(o.bp_) {
+      box_(o.box_), dinv_(o.dinv_), slaves_(o.slaves_), bp_(o.bp_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
 }
@@ -378,28 +383,35 @@ void Solver::forces() {
       double sv = 0;
       int32_t bad = -1;
       const std::size_t e1 = std::min(ne, (blk + 1) * kReduceBlock);
-      for (std::size_t e = blk * kReduceBlock; e < e1; ++e) {
-        const int32_t* tn = &tri[3 * e];
-        const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
-        // the velocities enter only the viscous stress: gathered where k_s != 0
-        double VX[3] = {0, 0, 0}, VY[3] = {0, 0, 0};
-        if (M.eks[e] != 0)
-          for (int q = 0; q < 3; ++q) {
-            VX[q] = vx[tn[q]];
-            VY[q] = vy[tn[q]];
-          }
-        CstOut o;
-        ElementLaw::eval(X, Y, VX, VY, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]}, o);
-        if (!(o.J > 0) && bad < 0) bad = int32_t(e);
+      const std::size_t e0 = blk * kReduceBlock;
+      static_assert(std::is_same_v<ElementLaw, laws::NeoHookeanKelvinVoigt>,
+                    "cst_elastic_block is the elastic path of this element law");
+      // elastic forces of the whole block at once (SIMD), then element by element:
+      // the cases it does not cover again through the law, and the contact gather
+      double Jb[kReduceBlock];
+      cst_elastic_block(e0, e1, tri, x, y, dinv_.data(), M.emu.data(), M.elam.data(), ef_.data(),
+                        Jb);
+      for (std::size_t e = e0; e < e1; ++e) {
         double* g = &ef_[6 * e];
-        for (int q = 0; q < 6; ++q)
-          g[q] = o.f[q];
-        sv += o.visc_power;
-        if (M.eks[e] != 0) {
-          // viscous part of the stress, kept for its work over the step
-          esv_[3 * e] = o.sv[0];
-          esv_[3 * e + 1] = o.sv[1];
-          esv_[3 * e + 2] = o.sv[2];
+        const double Je = Jb[e - e0];
+        if (!(Je > 0) && bad < 0) bad = int32_t(e);
+        if (M.eks[e] != 0 || !(Je > 0) || !cst_log_near(Je)) {
+          const int32_t* tn = &tri[3 * e];
+          const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]},
+                       Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
+          const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]},
+                       VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
+          CstOut o;
+          ElementLaw::eval(X, Y, VX, VY, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]}, o);
+          for (int q = 0; q < 6; ++q)
+            g[q] = o.f[q];
+          sv += o.visc_power; // the elements of the block path add +0
+          if (M.eks[e] != 0) {
+            // viscous part of the stress, kept for its work over the step
+            esv_[3 * e] = o.sv[0];
+            esv_[3 * e + 1] = o.sv[1];
+            esv_[3 * e + 2] = o.sv[2];
+          }
         }
         // A pair that does not touch holds +0 forces (the laws zero them when
         // it stops touching): skipping it leaves the sums' bits as they were.
@@ -697,7 +709,7 @@ std::size_t Solver::bytes() const {
        vbytes(G.slide) + vbytes(G.capped);
   b += vbytes(M.lump_scale) + vbytes(M.bnode) + vbytes(M.part) + vbytes(M.part_body) +
        vbytes(M.part_particle) + vbytes(M.part_mass);
-  b += vbytes(box_) + vbytes(slaves_);
+  b += vbytes(box_) + vbytes(dinv_) + vbytes(slaves_);
   b += vbytes(cadj_start_) + vbytes(cadj_) + vbytes(ef_) + vbytes(esv_) + vbytes(bp_.cell_start) +
        vbytes(bp_.cell_items) + vbytes(bp_.bx0) + vbytes(bp_.by0) + vbytes(bp_.bx1) +
        vbytes(bp_.by1);

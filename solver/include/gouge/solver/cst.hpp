@@ -11,6 +11,8 @@
 
 #include <cassert>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 
 namespace gouge::solver {
 
@@ -45,14 +47,20 @@ inline bool cst_reference(const double X[3], const double Y[3], CstRef& r) {
 /// has -ffp-contract=off), so every path that calls it gives the same bits
 /// on any IEEE-754 machine, at about a third of the libm call's
 /// instructions. Elsewhere: std::log.
-inline double cst_log(double J) {
-  const double s = J - 1.0;
-  if (!(std::fabs(s) <= 0.0625)) return std::log(J);
-  const double u = s / (J + 1.0), u2 = u * u;
+/// The series alone (valid where cst_log_near(J)): what the SIMD block
+/// kernel evaluates in every lane.
+inline double cst_log_series(double J) {
+  const double u = (J - 1.0) / (J + 1.0), u2 = u * u;
   const double p =
       1.0 +
       u2 * (1.0 / 3 + u2 * (1.0 / 5 + u2 * (1.0 / 7 + u2 * (1.0 / 9 + u2 * (1.0 / 11)))));
   return 2.0 * u * p;
+}
+inline bool cst_log_near(double J) {
+  return std::fabs(J - 1.0) <= 0.0625;
+}
+inline double cst_log(double J) {
+  return cst_log_near(J) ? cst_log_series(J) : std::log(J);
 }
 
 /// Result of one element evaluation.
@@ -124,6 +132,20 @@ inline void cst_eval(const double x[3], const double y[3], const double vx[3], c
   o.f[4] = -(o.f[0] + o.f[2]);
   o.f[5] = -(o.f[1] + o.f[3]);
 }
+
+/// cst_eval's nodal forces for the elements [e0, e1) with k_s = 0, written to
+/// f[6 e .. 6 e + 5] and J to Jb[e - e0]: the same operations in the same
+/// order, evaluated for several elements at once (SIMD; an AVX2 clone where
+/// the CPU has it, chosen at load time), with ln J by its series in every
+/// lane. Without FMA and with IEEE operations lane by lane, each element's
+/// bits are cst_eval's wherever the series is cst_log's choice and J > 0;
+/// the caller re-evaluates the others (cst_log_near false, J <= 0, k_s != 0)
+/// with cst_eval. tri: 3 nodes per element; dinv: CstRef::dinv, 4 per element
+/// (a flat array: the 5-double CstRef stride defeats the vectoriser); mu,
+/// lam per element.
+void cst_elastic_block(std::size_t e0, std::size_t e1, const int32_t* tri, const double* x,
+                       const double* y, const double* dinv, const double* mu, const double* lam,
+                       double* f, double* Jb);
 
 /// Strain energy of the element [J/m]: A0 (mu/2 (tr B - 2 - 2 ln J) + lam/2 ln^2 J).
 inline double cst_energy(const double x[3], const double y[3], const CstRef& r, double mu,

@@ -11,6 +11,8 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <cstring>
+#include <vector>
 
 using namespace gouge;
 using namespace gouge::solver;
@@ -261,4 +263,70 @@ TEST_CASE("a free mesh node that is no triangle's vertex is refused", "[robustne
   }
   INFO(msg);
   CHECK_THAT(msg, Catch::Contains("node 3") && Catch::Contains("vertex of no triangle"));
+}
+
+TEST_CASE("cst_log: within 3 ulp of ln J near J = 1, std::log beyond, exact at 1",
+          "[cst][unit]") {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-0.0625, 0.0625);
+  double worst = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const double J = 1 + u(rng) * std::pow(10.0, -double(i % 8));
+    REQUIRE(cst_log_near(J));
+    const double ref = std::log(J); // within 1 ulp of ln J itself (glibc)
+    const double ulp = std::nextafter(std::fabs(ref), 1e300) - std::fabs(ref);
+    worst = std::max(worst, std::fabs(cst_log(J) - ref) / ulp);
+  }
+  CHECK(worst <= 4.0); // 3 ulp from ln J + glibc's own error
+  CHECK(cst_log(1.0) == 0.0);
+  for (double J : {0.5, 0.9375 - 1e-12, 1.0625 + 1e-12, 2.0, 1e-3}) {
+    CHECK_FALSE(cst_log_near(J));
+    CHECK(cst_log(J) == std::log(J));
+  }
+}
+
+TEST_CASE("cst_elastic_block gives cst_eval's forces and J bit for bit", "[cst][unit]") {
+  // Random elements around a reference fan wedge: most near J = 1 (the block
+  // path's range), some stretched beyond it and some inverted (the caller's
+  // fall-back cases, where only J must agree).
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const std::size_t ne = 1000;
+  std::vector<double> x, y, dinv, mu(ne), lam(ne);
+  std::vector<int32_t> tri;
+  std::vector<CstRef> ref(ne);
+  for (std::size_t e = 0; e < ne; ++e) {
+    const double X[3] = {0, 1e-3, 0.3e-3}, Y[3] = {0, 0.1e-3, 0.9e-3};
+    REQUIRE(cst_reference(X, Y, ref[e]));
+    const double amp = e % 10 == 0 ? 0.3e-3 : e % 10 == 1 ? 1e-3 : 2e-6;
+    for (int k = 0; k < 3; ++k) {
+      tri.push_back(int32_t(x.size()));
+      x.push_back(X[k] + amp * u(rng) + 5e-3);
+      y.push_back(Y[k] + amp * u(rng) - 2e-3);
+    }
+    for (int q = 0; q < 4; ++q)
+      dinv.push_back(ref[e].dinv[q]);
+    mu[e] = 4e8 * (1 + 0.1 * u(rng));
+    lam[e] = 4e8 * (1 + 0.1 * u(rng));
+  }
+  std::vector<double> f(6 * ne), Jb(ne);
+  cst_elastic_block(0, ne, tri.data(), x.data(), y.data(), dinv.data(), mu.data(), lam.data(),
+                    f.data(), Jb.data());
+  int near = 0, far = 0;
+  for (std::size_t e = 0; e < ne; ++e) {
+    const double X[3] = {x[3 * e], x[3 * e + 1], x[3 * e + 2]},
+                 Y[3] = {y[3 * e], y[3 * e + 1], y[3 * e + 2]}, V[3] = {0, 0, 0};
+    CstOut o;
+    cst_eval(X, Y, V, V, ref[e], mu[e], lam[e], 0.0, o);
+    INFO("element " << e << ", J = " << o.J);
+    REQUIRE(std::memcmp(&Jb[e], &o.J, sizeof(double)) == 0);
+    if (!(o.J > 0) || !cst_log_near(o.J)) {
+      ++far;
+      continue;
+    }
+    ++near;
+    REQUIRE(std::memcmp(&f[6 * e], o.f, sizeof o.f) == 0);
+  }
+  CHECK(near > 800);
+  CHECK(far > 50); // the fall-back cases were exercised
 }

@@ -9,8 +9,8 @@
 
 #include <chrono>
 #include <cstdint>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <string>
 
@@ -162,9 +162,9 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
   if (base.state().stage == 0) consolidate(base, max_cons);
   std::printf("consolidated 1x cell to t = %.4g s (stage %d), dt = %.4g s\n", base.t(),
               base.state().stage, base.dt());
-  std::printf("%-6s %-8s %-7s %-7s %-12s %-12s %-9s %-9s %-34s %-6s %s\n", "scale", "elements", "disks",
-              "threads", "elem-st/s", "grain-el/s", "pairs/st", "touch/st",
-              "elements/detect/contact/update %", "B/elem", "instr/el-st");
+  std::printf("%-6s %-8s %-7s %-7s %-12s %-12s %-9s %-9s %-34s %-6s %-11s %s\n", "scale",
+              "elements", "disks", "threads", "elem-st/s", "grain-el/s", "pairs/st", "touch/st",
+              "elements/detect/contact/update %", "B/elem", "instr/el-st", "x 1 thread");
   for (int k : scales) {
     std::vector<double> st[4];
     const mesh::Mesh tm = tile(base, k, st);
@@ -177,16 +177,23 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
     sv.set_positions(st[0], st[1]);
     sv.set_velocities(st[2], st[3]);
     sv.set_stage(1);
+    double rate1 = 0; // this scale's 1-thread rate, for the ratio of the same run
     for (int t : threads) {
       const auto r = bench_shear(sv, steps, t);
+      if (t == 1) rate1 = r.elem_steps_per_s;
       const double tot = r.time.elements + r.time.detection + r.time.contact + r.time.update;
+      char instr[32] = "-", ratio[32] = "-";
+      if (r.instr_per_elem_step > 0)
+        std::snprintf(instr, sizeof instr, "%.1f", r.instr_per_elem_step);
+      if (t != 1 && rate1 > 0)
+        std::snprintf(ratio, sizeof ratio, "%.2f", r.elem_steps_per_s / rate1);
       std::printf("%-6d %-8zu %-7zu %-7d %-12.3g %-12.3g %-9.0f %-9.0f %5.1f / %5.1f / %5.1f / "
-                  "%5.1f        %-6.0f %.1f\n",
+                  "%5.1f        %-6.0f %-11s %s\n",
                   k, r.elements, disks * std::size_t(k), t, r.elem_steps_per_s,
                   r.grain_elem_steps_per_s, r.pairs_per_step, r.touching_per_step,
                   100 * r.time.elements / tot, 100 * r.time.detection / tot,
-                  100 * r.time.contact / tot, 100 * r.time.update / tot, r.bytes_per_element,
-                  r.instr_per_elem_step);
+                  100 * r.time.contact / tot, 100 * r.time.update / tot, r.bytes_per_element, instr,
+                  ratio);
       std::fflush(stdout);
     }
   }

@@ -397,8 +397,7 @@ void Solver::forces() {
         if (!(Je > 0) && bad < 0) bad = int32_t(e);
         if (M.eks[e] != 0 || !(Je > 0) || !cst_log_near(Je)) {
           const int32_t* tn = &tri[3 * e];
-          const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]},
-                       Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
+          const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
           const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]},
                        VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
           CstOut o;

@@ -8,10 +8,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <stdexcept>
 #include <string>
-#include <cstring>
 #include <vector>
 
 using namespace gouge;
@@ -265,8 +265,7 @@ TEST_CASE("a free mesh node that is no triangle's vertex is refused", "[robustne
   CHECK_THAT(msg, Catch::Contains("node 3") && Catch::Contains("vertex of no triangle"));
 }
 
-TEST_CASE("cst_log: within 3 ulp of ln J near J = 1, std::log beyond, exact at 1",
-          "[cst][unit]") {
+TEST_CASE("cst_log: within 3 ulp of ln J near J = 1, std::log beyond, exact at 1", "[cst][unit]") {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-0.0625, 0.0625);
   double worst = 0;

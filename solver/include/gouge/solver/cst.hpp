@@ -52,8 +52,7 @@ inline bool cst_reference(const double X[3], const double Y[3], CstRef& r) {
 inline double cst_log_series(double J) {
   const double u = (J - 1.0) / (J + 1.0), u2 = u * u;
   const double p =
-      1.0 +
-      u2 * (1.0 / 3 + u2 * (1.0 / 5 + u2 * (1.0 / 7 + u2 * (1.0 / 9 + u2 * (1.0 / 11)))));
+      1.0 + u2 * (1.0 / 3 + u2 * (1.0 / 5 + u2 * (1.0 / 7 + u2 * (1.0 / 9 + u2 * (1.0 / 11)))));
   return 2.0 * u * p;
 }
 inline bool cst_log_near(double J) {

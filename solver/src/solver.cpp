@@ -387,7 +387,7 @@ void Solver::forces() {
       static_assert(std::is_same_v<ElementLaw, laws::NeoHookeanKelvinVoigt>,
                     "cst_elastic_block is the elastic path of this element law");
       // elastic forces of the whole block at once (SIMD), then element by element:
-      // the cases it does not cover again through the law, and the contact gather
+      // the viscous and inverted ones again through the law, and the contact gather
       double Jb[kReduceBlock];
       cst_elastic_block(e0, e1, tri, x, y, dinv_.data(), M.emu.data(), M.elam.data(), ef_.data(),
                         Jb);
@@ -395,7 +395,7 @@ void Solver::forces() {
         double* g = &ef_[6 * e];
         const double Je = Jb[e - e0];
         if (!(Je > 0) && bad < 0) bad = int32_t(e);
-        if (M.eks[e] != 0 || !(Je > 0) || !cst_log_near(Je)) {
+        if (M.eks[e] != 0 || !(Je > 0)) {
           const int32_t* tn = &tri[3 * e];
           const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
           const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]},

@@ -265,29 +265,10 @@ TEST_CASE("a free mesh node that is no triangle's vertex is refused", "[robustne
   CHECK_THAT(msg, Catch::Contains("node 3") && Catch::Contains("vertex of no triangle"));
 }
 
-TEST_CASE("cst_log: within 3 ulp of ln J near J = 1, std::log beyond, exact at 1", "[cst][unit]") {
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-0.0625, 0.0625);
-  double worst = 0;
-  for (int i = 0; i < 100000; ++i) {
-    const double J = 1 + u(rng) * std::pow(10.0, -double(i % 8));
-    REQUIRE(cst_log_near(J));
-    const double ref = std::log(J); // within 1 ulp of ln J itself (glibc)
-    const double ulp = std::nextafter(std::fabs(ref), 1e300) - std::fabs(ref);
-    worst = std::max(worst, std::fabs(cst_log(J) - ref) / ulp);
-  }
-  CHECK(worst <= 4.0); // 3 ulp from ln J + glibc's own error
-  CHECK(cst_log(1.0) == 0.0);
-  for (double J : {0.5, 0.9375 - 1e-12, 1.0625 + 1e-12, 2.0, 1e-3}) {
-    CHECK_FALSE(cst_log_near(J));
-    CHECK(cst_log(J) == std::log(J));
-  }
-}
-
 TEST_CASE("cst_elastic_block gives cst_eval's forces and J bit for bit", "[cst][unit]") {
-  // Random elements around a reference fan wedge: most near J = 1 (the block
-  // path's range), some stretched beyond it and some inverted (the caller's
-  // fall-back cases, where only J must agree).
+  // Random elements around a reference fan wedge: most near J = 1, some
+  // stretched far from it and some inverted (the caller's fall-back case,
+  // where only J must agree).
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
   const std::size_t ne = 1000;
@@ -311,7 +292,7 @@ TEST_CASE("cst_elastic_block gives cst_eval's forces and J bit for bit", "[cst][
   std::vector<double> f(6 * ne), Jb(ne);
   cst_elastic_block(0, ne, tri.data(), x.data(), y.data(), dinv.data(), mu.data(), lam.data(),
                     f.data(), Jb.data());
-  int near = 0, far = 0;
+  int near = 0, far = 0; // J > 0 / inverted
   for (std::size_t e = 0; e < ne; ++e) {
     const double X[3] = {x[3 * e], x[3 * e + 1], x[3 * e + 2]},
                  Y[3] = {y[3 * e], y[3 * e + 1], y[3 * e + 2]}, V[3] = {0, 0, 0};
@@ -319,7 +300,7 @@ TEST_CASE("cst_elastic_block gives cst_eval's forces and J bit for bit", "[cst][
     cst_eval(X, Y, V, V, ref[e], mu[e], lam[e], 0.0, o);
     INFO("element " << e << ", J = " << o.J);
     REQUIRE(std::memcmp(&Jb[e], &o.J, sizeof(double)) == 0);
-    if (!(o.J > 0) || !cst_log_near(o.J)) {
+    if (!(o.J > 0)) {
       ++far;
       continue;
     }
@@ -327,5 +308,5 @@ TEST_CASE("cst_elastic_block gives cst_eval's forces and J bit for bit", "[cst][
     REQUIRE(std::memcmp(&f[6 * e], o.f, sizeof o.f) == 0);
   }
   CHECK(near > 800);
-  CHECK(far > 50); // the fall-back cases were exercised
+  CHECK(far > 5); // the fall-back case was exercised
 }

@@ -36,32 +36,6 @@ inline bool cst_reference(const double X[3], const double Y[3], CstRef& r) {
   return true;
 }
 
-/// ln J for the element law, the one used by the stress and the energy alike.
-/// Near J = 1 (|J - 1| <= 1/16, where the elements of a run spend their
-/// time) it is the series ln J = 2 atanh(u) = 2 u (1 + u^2/3 + u^4/5 + ...),
-/// u = (J - 1)/(J + 1), |u| <= 1/31, summed to u^10/11: the first term left
-/// out is below 2^-60 of the sum, so the result is within 3 ulp of ln J
-/// (J - 1 is exact there, Sterbenz; J + 1 and the quotient round; 2.8 ulp
-/// the largest error found over 2e5 random J). It is plain
-/// adds, multiplies and one divide in a fixed order, with no FMA (the build
-/// has -ffp-contract=off), so every path that calls it gives the same bits
-/// on any IEEE-754 machine, at about a third of the libm call's
-/// instructions. Elsewhere: std::log.
-/// The series alone (valid where cst_log_near(J)): what the SIMD block
-/// kernel evaluates in every lane.
-inline double cst_log_series(double J) {
-  const double u = (J - 1.0) / (J + 1.0), u2 = u * u;
-  const double p =
-      1.0 + u2 * (1.0 / 3 + u2 * (1.0 / 5 + u2 * (1.0 / 7 + u2 * (1.0 / 9 + u2 * (1.0 / 11)))));
-  return 2.0 * u * p;
-}
-inline bool cst_log_near(double J) {
-  return std::fabs(J - 1.0) <= 0.0625;
-}
-inline double cst_log(double J) {
-  return cst_log_near(J) ? cst_log_series(J) : std::log(J);
-}
-
 /// Result of one element evaluation.
 struct CstOut {
   double f[6];       ///< nodal forces (fx0, fy0, fx1, fy1, fx2, fy2) [N/m]
@@ -93,7 +67,7 @@ inline void cst_eval(const double x[3], const double y[3], const double vx[3], c
   }
   const double Bxx = F00 * F00 + F01 * F01, Byy = F10 * F10 + F11 * F11,
                Bxy = F00 * F10 + F01 * F11;
-  const double iJ = 1.0 / J, lnJ = cst_log(J);
+  const double iJ = 1.0 / J, lnJ = std::log(J);
   const double mJ = mu * iJ, vol = lam * lnJ * iJ;
   sxx = mJ * (Bxx - 1.0) + vol;
   syy = mJ * (Byy - 1.0) + vol;
@@ -135,13 +109,12 @@ inline void cst_eval(const double x[3], const double y[3], const double vx[3], c
 /// cst_eval's nodal forces for the elements [e0, e1) with k_s = 0, written to
 /// f[6 e .. 6 e + 5] and J to Jb[e - e0]: the same operations in the same
 /// order, evaluated for several elements at once (SIMD; an AVX2 clone where
-/// the CPU has it, chosen at load time), with ln J by its series in every
-/// lane. Without FMA and with IEEE operations lane by lane, each element's
-/// bits are cst_eval's wherever the series is cst_log's choice and J > 0;
-/// the caller re-evaluates the others (cst_log_near false, J <= 0, k_s != 0)
-/// with cst_eval. tri: 3 nodes per element; dinv: CstRef::dinv, 4 per element
-/// (a flat array: the 5-double CstRef stride defeats the vectoriser); mu,
-/// lam per element.
+/// the CPU has it, chosen at load time) around one scalar std::log per
+/// element. Without FMA and with IEEE operations lane by lane, each element
+/// with J > 0 gets cst_eval's bits; the caller re-evaluates the others (and
+/// those with k_s != 0) with cst_eval. tri: 3 nodes per element; dinv:
+/// CstRef::dinv, 4 per element (a flat array: the 5-double CstRef stride
+/// defeats the vectoriser); mu, lam per element.
 void cst_elastic_block(std::size_t e0, std::size_t e1, const int32_t* tri, const double* x,
                        const double* y, const double* dinv, const double* mu, const double* lam,
                        double* f, double* Jb);
@@ -156,7 +129,7 @@ inline double cst_energy(const double x[3], const double y[3], const CstRef& r, 
   const double J = F00 * F11 - F01 * F10;
   if (!(J > 0)) return 0;
   const double trB = F00 * F00 + F01 * F01 + F10 * F10 + F11 * F11;
-  const double lnJ = cst_log(J);
+  const double lnJ = std::log(J);
   return r.area * (0.5 * mu * (trB - 2.0 - 2.0 * lnJ) + 0.5 * lam * lnJ * lnJ);
 }
 

@@ -11,6 +11,8 @@
 
 #include <cassert>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 
 namespace gouge::solver {
 
@@ -103,6 +105,19 @@ inline void cst_eval(const double x[3], const double y[3], const double vx[3], c
   o.f[4] = -(o.f[0] + o.f[2]);
   o.f[5] = -(o.f[1] + o.f[3]);
 }
+
+/// cst_eval's nodal forces for the elements [e0, e1) with k_s = 0, written to
+/// f[6 e .. 6 e + 5] and J to Jb[e - e0]: the same operations in the same
+/// order, evaluated for several elements at once (SIMD; an AVX2 clone where
+/// the CPU has it, chosen at load time) around one scalar std::log per
+/// element. Without FMA and with IEEE operations lane by lane, each element
+/// with J > 0 gets cst_eval's bits; the caller re-evaluates the others (and
+/// those with k_s != 0) with cst_eval. tri: 3 nodes per element; dinv:
+/// CstRef::dinv, 4 per element (a flat array: the 5-double CstRef stride
+/// defeats the vectoriser); mu, lam per element.
+void cst_elastic_block(std::size_t e0, std::size_t e1, const int32_t* tri, const double* x,
+                       const double* y, const double* dinv, const double* mu, const double* lam,
+                       double* f, double* Jb);
 
 /// Strain energy of the element [J/m]: A0 (mu/2 (tr B - 2 - 2 ln J) + lam/2 ln^2 J).
 inline double cst_energy(const double x[3], const double y[3], const CstRef& r, double mu,

@@ -34,7 +34,7 @@ run ref run "$SCENE" -o "$OUT/ref" -q
 [ -f "$OUT/ref/checkpoint.h5" ] || fail "a finished run left no checkpoint.h5"
 steps=$(sed -n 's/^steps \([0-9]*\),.*/\1/p' "$OUT/ref.log")
 shear=$(sed -n 's/.*(shear from \([0-9.e+-]*\) s).*/\1/p' "$OUT/ref.log")
-[ -n "$steps" ] && [ "$steps" -gt 12000 ] || fail "the reference run took $steps steps; resume.toml should take ~13.6 k"
+[ -n "$steps" ] && [ "$steps" -gt 12000 ] || fail "the reference run took $steps steps; resume.toml should take ~14.4 k"
 echo "ok: reference run, $steps steps, shear from $shear s"
 
 # --- 1. deterministic kills -----------------------------------------------------
@@ -64,7 +64,7 @@ kill_case shear 1 GOUGE_TEST_KILL_AT_STEP=11500
 kill_case sensors-write 0 LD_PRELOAD="$FAULT" GOUGE_FAULT_KILL=1 GOUGE_FAULT_DIR="$OUT/sensors-write" \
   GOUGE_FAULT_FILE=sensors.h5 GOUGE_FAULT_WRITE_BYTES=400000
 kill_case frames-write 1 LD_PRELOAD="$FAULT" GOUGE_FAULT_KILL=1 GOUGE_FAULT_DIR="$OUT/frames-write" \
-  GOUGE_FAULT_FILE=frames.h5 GOUGE_FAULT_WRITE_BYTES=490000
+  GOUGE_FAULT_FILE=frames.h5 GOUGE_FAULT_WRITE_BYTES=340000
 # In the middle of the third checkpoint: the second one must be what resumes.
 ck=$(stat -c %s "$OUT/ref/checkpoint.h5")
 kill_case checkpoint-write 0 LD_PRELOAD="$FAULT" GOUGE_FAULT_KILL=1 GOUGE_FAULT_DIR="$OUT/checkpoint-write" \

@@ -216,22 +216,23 @@ TEST_CASE("guards: a soft penalty lets a grain sink in: the penetration guard st
                     Catch::Contains("body block") && Catch::Contains("step "));
 }
 
-// Undamped, frictionless flat-on-flat collision at dt = dt_stable: the
-// contact is unstable (the estimate is 2x too high for flat contact); with no
-// dissipation terms the book's residual is where it shows.
+// Undamped, frictionless flat-on-flat collision at 4 x dt_stable, beyond the
+// contact's exact limit (the static bound is 1.3-1.9x below it for two fans):
+// the contact is unstable; with no dissipation terms the book's residual is
+// where it shows.
 TEST_CASE("guards: an unstable undamped collision: the residual guard stops the run",
           "[stability][guards]") {
   Fans T(10e-6, 1, 100);
   Solver probe(T.M, T.S);
   SolverParams p(T.S);
-  p.dt_override = probe.model().dt_stable;
+  p.dt_override = 4 * probe.model().dt_stable;
   Solver sv(T.M, T.S, p);
   const std::string m = run_msg(sv);
   std::printf("[guards residual, run] %s\n", m.c_str());
   CHECK_THAT(m, Catch::Contains("energy book does not close") && Catch::Contains("step "));
 }
 
-// A damped flat-on-flat collision at dt = dt_stable with heavy damping: the
+// A damped flat-on-flat collision at 4 x dt_stable with heavy damping: the
 // dashpot, evaluated at v(t - dt/2), pumps energy in; its cumulative
 // dissipation falls and the dissipation guard stops the run.
 TEST_CASE("guards: an unstable damped collision: the dissipation guard stops the run",
@@ -240,7 +241,7 @@ TEST_CASE("guards: an unstable damped collision: the dissipation guard stops the
   T.S.contact.normal_damping = 0.5;
   Solver probe(T.M, T.S);
   SolverParams p(T.S);
-  p.dt_override = probe.model().dt_stable;
+  p.dt_override = 4 * probe.model().dt_stable;
   Solver sv(T.M, T.S, p);
   const std::string m = run_msg(sv);
   std::printf("[guards dissipation, run] %s\n", m.c_str());

@@ -243,7 +243,16 @@ TEST_CASE("matrix: high-speed impacts", "[stability][matrix][impact]") {
     S.bodies[0].velocity = {10, 0};
     S.bodies[1].velocity = {-10, 0};
     S.run.duration = 2e-5;
+    // At the default step (omega dt near 1.6 for this stiffest contact) the
+    // flat impact is stable but its onset and release cost energy (about 12 %
+    // here; docs/verification.md, case 4 and "Stability matrix"): a stated
+    // tolerance of 15 %, and 1 % at the small step.
     const Result res = run_case(M, S);
-    CHECK(closes_or_stops("impact fans edge on edge 20 m/s alpha 1000", res, 0.01));
+    CHECK(closes_or_stops("impact fans edge on edge 20 m/s alpha 1000", res, 0.15));
+    SolverParams p(S);
+    Solver probe(M, S);
+    p.dt_override = kSafe * probe.model().dt_stable;
+    const Result fine = run_case(M, S, p);
+    CHECK(closes("impact fans edge on edge 20 m/s alpha 1000, dt_safety 0.2", fine, 0.01));
   }
 }

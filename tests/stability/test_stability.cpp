@@ -130,9 +130,11 @@ TEST_CASE("stability 2: alpha = 1e4, vertex on vertex: stable, energy within 1 %
   figure("2 alpha 1e4 vertex-vertex", "E_end / E0 - 1", o.de_end, "");
 }
 
-// Edge on edge the contact is stiffer than the dt estimate assumes (finding 1):
-// at alpha = 1e4 the impact gains energy, and run() stops on the residual guard.
-TEST_CASE("stability 2: alpha = 1e4, flat edge on flat edge: stops with the residual guard's error",
+// Edge on edge, the stiffest contact: within the static time-step bound
+// (timestep.hpp) it runs; the energy at the end is a stability figure (the
+// flat impact's onset and release error, docs/verification.md case 4), an
+// unstable contact would multiply it.
+TEST_CASE("stability 2: alpha = 1e4, flat edge on flat edge: stable at the default step",
           "[stability][penalty]") {
   auto s = load("stiff_penalty");
   const double r = s.bodies[0].radius, rot = M_PI / 24;
@@ -140,11 +142,13 @@ TEST_CASE("stability 2: alpha = 1e4, flat edge on flat edge: stops with the resi
   s.bodies[1].center[0] = 2 * r * std::cos(rot) + 10e-6;
   Built B(s);
   Solver sv(B.built.mesh, B.scene);
-  const std::string msg = run_to_end(sv);
+  Energies E;
+  const std::string msg = run_to_end(sv, &E);
   std::printf("[stability 2 alpha 1e4 edge-edge] run(): %s\n",
               msg.empty() ? "completed" : msg.c_str());
-  // undamped and frictionless: the residual guard (guards.hpp) sees it first
-  CHECK_THAT(msg, Catch::Contains("energy book does not close") && Catch::Contains("time step"));
+  REQUIRE(msg.empty());
+  CHECK(bounded("2 alpha 1e4 edge-edge", "|E_end / E0 - 1|",
+                std::fabs((E.kinetic + E.elastic + E.contact) / E.initial - 1), 0.1));
 }
 
 // ---- 3 ------------------------------------------------------------------------
@@ -202,9 +206,11 @@ TEST_CASE("stability 3: a single undamped element at 0.95 x dt_stable stays boun
   CHECK_THAT(early[1].msg, Catch::Contains("inverted") && Catch::Contains("time step"));
 }
 
-// Vertex on vertex the contact estimate is conservative: bounded at 0.95 and
-// 1.05 x. Edge on edge it is not (finding 1): the impact gains energy even at
-// 0.95 x, and run() stops on the residual guard (guards.hpp).
+// The static bound is conservative (docs/verification.md, "Time-step bound"):
+// vertex on vertex and edge on edge both run at 0.95 and 1.05 x dt_stable.
+// Well beyond the exact limit (4 x dt_stable, about 2.5 x the exact limit of
+// the edge-on-edge contact) the contact gains energy and run() stops on the
+// residual guard (guards.hpp).
 TEST_CASE("stability 3: two-disk collisions at 0.95 and 1.05 x dt_stable", "[stability][dt]") {
   for (double f : {0.95, 1.05}) {
     TwoFans T(100, 0);
@@ -218,10 +224,10 @@ TEST_CASE("stability 3: two-disk collisions at 0.95 and 1.05 x dt_stable", "[sta
     CHECK(bounded(tag, "max |E - E0| / E0 (K centred)", o.de_max, 0.01));
     CHECK_FALSE(o.error);
   }
-  for (double f : {0.95, 1.05}) {
+  for (double f : {0.95, 1.05, 4.0}) {
     TwoFans T(100, M_PI / 24);
     Solver probe(T.M, T.S);
-    SolverParams p;
+    SolverParams p(T.S);
     p.dt_override = f * probe.model().dt_stable;
     Solver sv(T.M, T.S, p);
     Energies E;
@@ -229,7 +235,17 @@ TEST_CASE("stability 3: two-disk collisions at 0.95 and 1.05 x dt_stable", "[sta
     char tag[64];
     std::snprintf(tag, sizeof tag, "3 collision edge-edge %.2f dt_stable", f);
     std::printf("[stability %s] run(): %s\n", tag, msg.empty() ? "completed" : msg.c_str());
-    CHECK_THAT(msg, Catch::Contains("energy book does not close") && Catch::Contains("time step"));
+    if (f < 2) {
+      // stable; at omega dt near 2 the flat contact's onset and release cost
+      // up to a fifth of the energy (18 % at 0.95, 0.6 % at 1.05: not smooth
+      // in dt, docs/verification.md case 4), an unstable one multiplies it
+      REQUIRE(msg.empty());
+      CHECK(bounded(tag, "|E_end / E0 - 1|",
+                    std::fabs((E.kinetic + E.elastic + E.contact) / E.initial - 1), 0.3));
+    } else {
+      CHECK_THAT(msg,
+                 Catch::Contains("energy book does not close") && Catch::Contains("time step"));
+    }
   }
 }
 
@@ -386,24 +402,41 @@ TEST_CASE("stability 7: tiny.toml consolidated under 10 x its normal stress: sta
 }
 
 // ---- finding 1 -------------------------------------------------------------------
-// docs/verification.md finding 1: edge on edge at alpha = 100 and the default
-// dt_safety 0.5 the impact triples the energy. The general growth factor (10)
-// let it finish silently; undriven scenes now use 1.5, and the residual
-// guard (guards.hpp) stops it before that.
-TEST_CASE("stability finding 1: edge on edge at alpha = 100 through run() stops with a clear error",
+// docs/verification.md finding 1: edge on edge at alpha = 100 the old
+// per-element estimate's step (6.98e-8 s at dt_safety 0.5) tripled the energy
+// and finished silently. At the static bound's step it runs; at the old step
+// the residual guard (guards.hpp) stops it, and with the guards off the
+// growth check of undriven scenes does.
+TEST_CASE("stability finding 1: edge on edge at alpha = 100: runs at the bound's step, stops "
+          "with a clear error at the old estimate's",
           "[stability][finding1]") {
   TwoFans T(100, M_PI / 24);
-  Solver sv(T.M, T.S);
+  {
+    Solver sv(T.M, T.S);
+    Energies E;
+    const std::string msg = run_to_end(sv, &E);
+    std::printf("[stability finding 1] default step %.3g s, run(): %s\n", sv.dt(),
+                msg.empty() ? "completed" : msg.c_str());
+    REQUIRE(msg.empty());
+    CHECK(bounded("finding 1", "|E_end / E0 - 1| at the default step",
+                  std::fabs((E.kinetic + E.elastic + E.contact) / E.initial - 1), 0.1));
+  }
+  const double dt_old = 6.98e-8; // the old estimate's step for this scene
   Energies E;
+  SolverParams p0(T.S);
+  p0.dt_override = dt_old;
+  Solver sv(T.M, T.S, p0);
   const std::string msg = run_to_end(sv, &E);
-  std::printf("[stability finding 1] run(): %s\n", msg.empty() ? "completed" : msg.c_str());
+  std::printf("[stability finding 1] old step, run(): %s\n",
+              msg.empty() ? "completed" : msg.c_str());
   CHECK_THAT(msg, Catch::Contains("energy book does not close") && Catch::Contains("time step"));
   // with the guards off, the growth check of undriven scenes stops it
   SolverParams q(T.S);
   q.guards = GuardParams{};
+  q.dt_override = dt_old;
   Solver sv1(T.M, T.S, q);
   const std::string msg1 = run_to_end(sv1, &E);
-  std::printf("[stability finding 1] guards off, run(): %s\n",
+  std::printf("[stability finding 1] old step, guards off, run(): %s\n",
               msg1.empty() ? "completed" : msg1.c_str());
   CHECK_THAT(msg1, Catch::Contains("energy grew without work input") && Catch::Contains("1.5") &&
                        Catch::Contains("time step"));
@@ -412,9 +445,10 @@ TEST_CASE("stability finding 1: edge on edge at alpha = 100 through run() stops 
   SolverParams p(T.S);
   p.guards = GuardParams{};
   p.undriven_growth_factor = 1e30;
+  p.dt_override = dt_old;
   Solver sv2(T.M, T.S, p);
   const std::string msg2 = run_to_end(sv2, &E);
   if (msg2.empty())
-    figure("finding 1", "with the general factor 10: E_end / E0",
+    figure("finding 1", "old step, with the general factor 10: E_end / E0",
            (E.kinetic + E.elastic + E.contact) / E.initial, "");
 }

@@ -529,9 +529,11 @@ const Table<Scene>& scene_table() {
     mark(G);
 
     // contact ---------------------------------------------------------------
-    t.real("contact.penalty_factor", "-", 100, 0, true, 1e6, false,
-           "alpha; the normal penalty is p = alpha E (physics.md §3)",
-           [](Scene& s) -> double& { return s.contact.penalty_factor; });
+    t.real(
+        "contact.penalty_factor", "-", 100, 0, true, 1e6, false,
+        "alpha; the normal penalty is p = alpha min(E_a, E_b) of the two elements (Munjiza 2004, "
+        "sec. 2.4-2.6)",
+        [](Scene& s) -> double& { return s.contact.penalty_factor; });
     mark(GB);
     t.real("contact.friction_grain", "-", 0.3, 0, false, 10, false,
            "Coulomb friction coefficient between grains (and between verification bodies)",
@@ -690,10 +692,12 @@ const Table<Scene>& scene_table() {
         [](Scene& s, int64_t v) { s.solver.parallel_min = v; },
         [](Scene& s) { return s.solver.parallel_min; });
     mark(GB);
-    t.boolean("solver.contact_dt_min_altitude", false,
-              "contact frequency (2/h) sqrt(alpha E / rho) from each element's smallest altitude "
-              "(physics.md) instead of its altitude over the boundary edge",
-              [](Scene& s) -> bool& { return s.solver.contact_dt_min_altitude; });
+    t.boolean(
+        "solver.contact_dt_min_altitude", false,
+        "time-step bound: the contact stiffness 3 p / h per unit edge length from each "
+        "element's smallest altitude (holds at any penetration depth) instead of its altitude "
+        "over the boundary edge",
+        [](Scene& s) -> bool& { return s.solver.contact_dt_min_altitude; });
     mark(GB);
     t.integer(
         "solver.flush_samples", "samples", 200, 0, int64_t(1) << 40,

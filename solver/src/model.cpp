@@ -456,7 +456,6 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
     dt_bound = time_step_bound(*this);
     dt_stable = dt_bound.dt_stable;
     dt_element = dt_bound.dt_element;
-    dt_critical_element = dt_bound.critical_element;
     dt_stable_standard = any_inertia ? time_step_bound(*this, true).dt_stable : dt_stable;
   }
   if (!(p.dt_override > 0) && !(scene.run.dt_safety > 0 && scene.run.dt_safety <= 1))

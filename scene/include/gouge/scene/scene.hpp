@@ -120,11 +120,11 @@ struct SolverSettings {
   double energy_growth_factor{};        ///< [-] blow-up threshold on stored energy
   int check_interval{};                 ///< [steps] NaN / Inf scan period
   int64_t parallel_min{};               ///< [elements] smaller scenes run on one thread
-  bool contact_dt_min_altitude{};       ///< contact frequency from the smallest altitude
-  int64_t flush_samples{};              ///< [samples] deterministic HDF5 flush period; 0 = off
-  double guard_dissipation{};           ///< [-] C_d of the dissipation guard; 0 = off
-  double guard_residual{};              ///< [-] C of the energy-residual guard; 0 = off
-  double guard_penetration{};           ///< [-] penetration limit, fraction of an altitude; 0 = off
+  bool contact_dt_min_altitude{}; ///< time-step bound: contact stiffness from the smallest altitude
+  int64_t flush_samples{};        ///< [samples] deterministic HDF5 flush period; 0 = off
+  double guard_dissipation{};     ///< [-] C_d of the dissipation guard; 0 = off
+  double guard_residual{};        ///< [-] C of the energy-residual guard; 0 = off
+  double guard_penetration{};     ///< [-] penetration limit, fraction of an altitude; 0 = off
 };
 
 // ---- kind = "bodies" ------------------------------------------------------

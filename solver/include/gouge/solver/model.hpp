@@ -173,7 +173,6 @@ struct Model {
   double dt = 0;         ///< [s] in use
   double dt_stable = 0;  ///< [s] estimate before the safety factor
   double dt_element = 0; ///< [s] elements alone (no contact, no damping)
-  int32_t dt_critical_element = -1;
   /// [s] dt_stable with every body lumped the standard way (= dt_stable
   /// unless some body keeps its polar moment), for gouge check's report.
   double dt_stable_standard = 0;

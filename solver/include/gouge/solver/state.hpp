@@ -58,12 +58,13 @@ struct GrainContacts {
   std::vector<double> kt;              ///< tangential stiffness [Pa]; stored energy ft^2/(2 kt)
   std::vector<double> px, py;          ///< contact point [m]
   // ---- results of the last evaluation (outputs) -----------------------------
-  std::vector<int32_t> start;  ///< contact c's pairs are pairs[start[c] .. start[c+1])
-  std::vector<int32_t> pairs;  ///< pair indices, ascending within a contact
-  std::vector<double> fn;      ///< normal force (potential + damping) >= 0 [N/m]
-  std::vector<double> fd;      ///< normal damping force along n [N/m]
-  std::vector<double> nx, ny;  ///< unit normal from b's body towards a's
-  std::vector<double> kn;      ///< normal tangent stiffness, sum over its pairs [Pa]
+  std::vector<int32_t> start; ///< contact c's pairs are pairs[start[c] .. start[c+1])
+  std::vector<int32_t> pairs; ///< pair indices, ascending within a contact
+  std::vector<double> fn;     ///< normal force (potential + damping) >= 0 [N/m]
+  std::vector<double> fd;     ///< normal damping force along n [N/m]
+  std::vector<double> nx, ny; ///< unit normal from b's body towards a's
+  std::vector<double>
+      kn; ///< normal stiffness n . K n, K its pairs' tangent tensors (contact.hpp) [Pa]
   std::vector<double> vn, vt;  ///< relative velocity, pair velocities weighted by force share [m/s]
   std::vector<uint8_t> slide;  ///< at the Coulomb cap
   std::vector<uint8_t> capped; ///< dashpot held at its explicit stability limit

@@ -134,7 +134,8 @@ void print_derived(const scene::Scene& s) {
       auto w = scene::wave_speeds(*m, s.run.mass_scaling);
       std::printf("  %-16s c_p = %.5g m/s, c_s = %.5g m/s\n", m->name.c_str(), w.cp, w.cs);
     }
-    // Regime numbers (GDR MiDi 2004; physics.md §4).
+    // Regime numbers: inertial number I and stiffness number kappa (GDR MiDi 2004,
+    // Eur. Phys. J. E 14, 341; da Cruz et al. 2005, Phys. Rev. E 72, 021309).
     double d = 0.5 * (s.grains.d_small + s.grains.d_large);
     double gdot = s.drive.velocity / g.layer_thickness;
     double P = s.drive.normal_stress;

@@ -38,8 +38,8 @@ inline CLI::Validator positive_number() {
 
 void add_check(CLI::App& app, Action& action);
 void add_mesh(CLI::App& app, Action& action);
-void add_run(CLI::App& app, Action& action);     // solver/ issue (cmd_run.cpp)
-void add_bench(CLI::App& app, Action& action);   // solver/ issue (cmd_bench.cpp)
+void add_run(CLI::App& app, Action& action);     // solver/ (cmd_run.cpp)
+void add_bench(CLI::App& app, Action& action);   // solver/ (cmd_bench.cpp)
 void add_analyze(CLI::App& app, Action& action); // postproc/ (cmd_postproc.cpp)
 void add_export(CLI::App& app, Action& action);  // postproc/ (cmd_postproc.cpp)
 void add_render(CLI::App& app, Action& action);  // postproc/ (cmd_postproc.cpp)

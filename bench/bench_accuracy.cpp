@@ -1,4 +1,4 @@
-// bench_accuracy: speed against error (issue 4, docs/verification.md
+// bench_accuracy: speed against error (docs/verification.md
 // "Speed versus error"). For each verification case it sweeps the knobs a
 // user turns to go faster, runs each setting once, and records wall time and
 // error against the analytic answer, or, for the sheared gouge, against the

@@ -280,7 +280,7 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   J["vbar_top_over_V0"] = vT_mean / V0;
   J["vbar_bottom_over_V0"] = vB_mean / V0;
   // The load edge's control: the mean normal force over the shear stage
-  // against the target N L (solver issue: within 2 %).
+  // against the target N L (the load control's aim: within 2 %).
   if (S.normal_force.size() >= i0 + nt && info.normal_stress > 0 && info.L > 0) {
     double sn = 0;
     for (std::size_t k = 0; k < nt; ++k)

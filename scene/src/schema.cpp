@@ -404,12 +404,12 @@ const Table<Material>& material_table() {
 
 // Defaults of the three gouge materials differ; they are declared here, once,
 // as overrides of the generic material declaration above.
-// Sources (our assumptions; the paper's Table I is not available, physics.md §1):
+// Sources (our assumptions; the paper's Table I is not available to us):
 //  grain: glass-like density 2500 kg/m^3 and nu 0.25 with a softened E = 1 GPa
 //         (stiffness number kappa = E/N ~ 3.6e4 at N = 28 kPa, still in the
 //         rigid-grain regime of GDR MiDi 2004, and 8x fewer steps than glass);
 //  formation: rock-like density 2700 kg/m^3, nu 0.25, E = 1 GPa default; the
-//         scene files scale it with block thickness (physics.md §4).
+//         scene files scale it with block thickness (docs/solver-notes.md, "Truncated blocks").
 const std::map<std::string, Material>& gouge_material_defaults() {
   static std::map<std::string, Material> m = {
       {"grain", {"grain", 2500, 1e9, 0.25, 0.0}},

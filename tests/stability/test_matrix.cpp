@@ -164,7 +164,7 @@ TEST_CASE("matrix: the pressed pair of two 24-fans at the defaults closes its bo
   T.S.contact.normal_damping = scene::defaults().contact.normal_damping;
   T.S.contact.tangential_ratio = scene::defaults().contact.tangential_ratio;
   CHECK(closes_or_stops("pressed pair, defaults", run_case(T.M, T.S), 0.01));
-  // at the issue's dt_safety 0.2 it closes, and no guard fires
+  // at dt_safety 0.2 it closes, and no guard fires
   {
     scene::Scene s = T.S;
     s.run.dt_safety = kSafe;

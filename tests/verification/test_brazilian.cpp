@@ -1,6 +1,7 @@
 // Verification case 2: Brazilian disk (data/verification/brazilian.toml).
 // Reference: centre stresses sigma_xx = 2P/(pi D), sigma_yy = -6P/(pi D)
-// (physics.md §5). The centre stress of a mesh is the area-weighted mean of
+// (Timoshenko & Goodier, Theory of Elasticity, 1970, the disk under diametral
+// compression). The centre stress of a mesh is the area-weighted mean of
 // the element stresses of the triangles touching the centre node: for a ring
 // mesh these are the 6 innermost triangles, for a fan all of its wedges.
 #include "verif.hpp"
@@ -95,8 +96,8 @@ TEST_CASE("Brazilian disk: ring-mesh centre stresses converge to 2P/(pi D) and -
 TEST_CASE("Brazilian disk: the 24-triangle fan's centre stress, a measured figure",
           "[verification][brazilian]") {
   // Not a tolerance: every wedge of a fan touches the centre, so its centre
-  // stress is an average over the whole disk (physics.md §5). This case only
-  // prints the figure, and checks that the run produced a finite, loaded state.
+  // stress is an average over the whole disk (docs/verification.md, "Brazilian disk"). This case
+  // only prints the figure, and checks that the run produced a finite, loaded state.
   for (int n : {24, 96}) {
     const CentreStress r = run_disk(n, "fan");
     const std::string tag = "brazilian fan " + std::to_string(n);

@@ -1,7 +1,7 @@
 // Verification case 5: block on an incline (data/verification/incline.toml).
 // Gravity is turned by theta instead of the geometry. Reference:
 // a = g (sin theta - mu cos theta) when tan theta > mu, else the block sticks
-// (physics.md §5). The acceleration is the slope of a least-squares line
+// (Coulomb friction; any mechanics text). The acceleration is the slope of a least-squares line
 // through the block's mean x-velocity over 5..20 ms.
 #include "verif.hpp"
 

@@ -1,6 +1,7 @@
 // Verification case 6: penetration against the penalty factor
 // (data/verification/penalty.toml). Reference: d = sigma h / p, p = alpha E
-// (physics.md §3), so the penetration falls as 1/alpha.
+// (Munjiza 2004, The Combined Finite-Discrete Element Method, ch. 2), so the penetration falls as
+// 1/alpha.
 #include "verif.hpp"
 
 #include <catch2/catch.hpp>

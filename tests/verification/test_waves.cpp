@@ -2,7 +2,7 @@
 // A Ricker velocity pulse enters at the left edge; the arrival pick is the
 // time of the pulse peak at two receiver lines, so the source's own delay
 // cancels. Reference: plane-strain c_p = sqrt((lambda + 2 mu)/rho),
-// c_s = sqrt(mu/rho) (physics.md §5).
+// c_s = sqrt(mu/rho) (Achenbach 1973, Wave Propagation in Elastic Solids, ch. 4).
 #include "verif.hpp"
 
 #include <catch2/catch.hpp>
@@ -81,7 +81,7 @@ void wave_case(const std::string& name, int comp, const char* label) {
     return le;
   }());
   std::cout << "[" << name << "] fitted order " << order << " (expected about 2)" << std::endl;
-  // The issue asks for 1 % at 10 elements per wavelength. The pulse peak moves
+  // The target was 1 % at 10 elements per wavelength. The pulse peak moves
   // at the group velocity of the lumped-mass linear element, which lags c by
   // about (kh)^2/8 at the dominant frequency: measured 2.5 % at 10, 1.0-1.2 %
   // at 20 elements per wavelength (docs/verification.md). So 1 % is asserted

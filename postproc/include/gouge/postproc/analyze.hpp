@@ -1,4 +1,4 @@
-// `gouge analyze DIR`: every analysis of issue 5 on a run directory, written
+// `gouge analyze DIR`: every analysis of the paper's quantities on a run directory, written
 // as CSV tables (and dipole.h5 for the D field) under DIR/analysis/, the key
 // numbers in DIR/analysis/summary.json, and the figures drawn from those
 // tables by postproc/plot.py under DIR/figures/. File layouts: postproc/README.md.

@@ -1,7 +1,7 @@
 // The velocity dipole field D(t, n) = (V_X^T - V_X^B) / 2 (paper Fig. 3), its
 // events (space-time clusters of large |D|) and their tether separation
-// r_F = s Delta n / H (paper Figs. 4, 5). Definitions: shared/docs/physics.md
-// sec. 2; choices and signs: postproc/README.md.
+// r_F = s Delta n / H (paper Figs. 4, 5). Definitions, choices and
+// signs: postproc/README.md.
 //
 // Flat arrays: a (time x sensor) field is row-major, index t * ns + n.
 #pragma once

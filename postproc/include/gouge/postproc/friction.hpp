@@ -13,7 +13,7 @@ namespace gouge::postproc {
 /// mu climbs back by more than `rebound` x mu_p above that minimum. Only
 /// peaks with mu_p > 0 open a drop (Delta mu / mu means nothing near mu = 0).
 struct StickSlipParams {
-  double min_drop = 0.01; ///< [-] smallest Delta mu / mu reported (the 1 % of issue 5)
+  double min_drop = 0.01; ///< [-] smallest Delta mu / mu reported (a 1 % drop)
   double rebound =
       0.005; ///< [-] rise above the running minimum, relative to mu_p, that ends a drop
   /// [-] a drop counts only if mu_p >= this x the record's mean mu: relative

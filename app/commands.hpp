@@ -44,5 +44,6 @@ void add_analyze(CLI::App& app, Action& action); // postproc/ (cmd_postproc.cpp)
 void add_export(CLI::App& app, Action& action);  // postproc/ (cmd_postproc.cpp)
 void add_render(CLI::App& app, Action& action);  // postproc/ (cmd_postproc.cpp)
 void add_status(CLI::App& app, Action& action);  // run directory (cmd_status.cpp)
+void add_green(CLI::App& app, Action& action);   // far-field Green's function (cmd_green.cpp)
 
 } // namespace gouge::app

@@ -33,6 +33,7 @@ int run_cli(int argc, char** argv) {
   add_status(app, action);
   add_bench(app, action);
   add_analyze(app, action);
+  add_green(app, action);
   add_export(app, action);
   add_render(app, action);
   try {

@@ -3,6 +3,7 @@
 #include "gouge/layout/layout.hpp"
 #include "gouge/postproc/ae.hpp"
 #include "gouge/postproc/common.hpp"
+#include "gouge/postproc/farfield.hpp"
 #include "gouge/postproc/io.hpp"
 #include "gouge/postproc/render.hpp"
 #include "gouge/postproc/run.hpp"
@@ -954,6 +955,105 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   bjson("b_value", Mae, bv);
   J["b_value_mc"] = bv.m_c;
   bjson("b_value_dipole", Mdip, bd);
+
+  // ---- 5b. far-field prediction (farfield.hpp, docs/farfield.md) -------------
+  // The representation theorem through the blocks' own Green's function
+  // (DIR/green.h5 from `gouge green`): exact from the recorded face forces,
+  // from the recorded face motion, and from the dipole field D alone.
+  {
+    const char* keys[] = {"farfield_prediction_xcorr",
+                          "farfield_prediction_energy_error",
+                          "farfield_face_motion_xcorr",
+                          "farfield_face_motion_energy_error",
+                          "farfield_dipole_xcorr",
+                          "farfield_dipole_energy_fraction",
+                          "farfield_dipole_energy_ratio",
+                          "farfield_tangential_energy_fraction",
+                          "farfield_window_energy_fraction",
+                          "farfield_prediction_events",
+                          "farfield_kernel_tail"};
+    auto none = [&](const std::string& why) {
+      for (const char* k : keys)
+        J[k] = nullptr;
+      J["farfield_prediction_status"] = why;
+    };
+    const std::string gpath = dir + "/" + kGreenFile;
+    if (nff == 0) {
+      none("no far-field points");
+    } else if (!fs::exists(gpath)) {
+      none("no green.h5: run `gouge green DIR` before `gouge analyze DIR`");
+    } else {
+      try {
+        const FarfieldInput fin = read_farfield_input(dir + "/" + layout::kSensorsFile);
+        const GreenFile gf = read_green(gpath);
+        DipoleField Dd = D; // its steady background off, as for the events
+        for (double& v : Dd.D)
+          v -= M0.background;
+        const std::vector<double> tx0(S.top_x.begin(), S.top_x.begin() + long(ns)),
+            bx0(S.bot_x.begin(), S.bot_x.begin() + long(ns));
+        const std::size_t pad = std::max<std::size_t>(5, std::size_t(std::ceil(travel / dt)));
+        const FarfieldReport fr =
+            farfield_report(fin, gf, Dd, i0, ev, tx0, bx0, L, s_sp, pad, int(pad));
+        {
+          Csv c((A / "farfield_prediction.csv").string(), [&] {
+            std::string h = "t";
+            for (std::size_t r = 0; r < fin.nff; ++r)
+              for (const char* w : {"sim", "exact", "dipole"})
+                for (const char* q : {"vx", "vy"})
+                  h += std::string(",") + w + "_" + q + "_" + std::to_string(r);
+            return h;
+          }());
+          for (std::size_t k = i0; k < fin.nt; ++k) {
+            c << fin.time[k];
+            for (std::size_t r = 0; r < fin.nff; ++r) {
+              const std::size_t i = k * fin.nff + r;
+              c << fin.ff_vx[i] << fin.ff_vy[i] << fr.exact_p.vx[i] << fr.exact_p.vy[i]
+                << fr.dipole_p.vx[i] << fr.dipole_p.vy[i];
+            }
+            c.end();
+          }
+        }
+        std::vector<double> dx, df, dr, tf, wf;
+        {
+          Csv c((A / "farfield_events.csv").string(),
+                "id,t_start,t_end,exact_xcorr,exact_energy_fraction,motion_energy_fraction,"
+                "tangential_energy_fraction,window_energy_fraction,dipole_xcorr,dipole_xcorr_max,"
+                "dipole_lag_s,dipole_energy_fraction,dipole_energy_ratio,sim_energy");
+          for (const FarfieldEventRow& e : fr.events) {
+            c << double(e.id) << e.t_start << e.t_end << e.exact.xcorr << e.exact.energy_fraction
+              << e.motion.energy_fraction << e.tangential.energy_fraction
+              << e.window.energy_fraction << e.dipole.xcorr << e.dipole.xcorr_max
+              << e.dipole.lag * dt << e.dipole.energy_fraction << e.dipole.energy_ratio
+              << e.dipole.sim_energy;
+            c.end();
+            dx.push_back(e.dipole.xcorr);
+            df.push_back(e.dipole.energy_fraction);
+            dr.push_back(e.dipole.energy_ratio);
+            tf.push_back(e.tangential.energy_fraction);
+            wf.push_back(e.window.energy_fraction);
+          }
+        }
+        J["farfield_prediction_xcorr"] = fr.exact.xcorr;
+        J["farfield_prediction_energy_error"] = fr.exact.energy_error;
+        J["farfield_face_motion_xcorr"] = fr.motion.xcorr;
+        J["farfield_face_motion_energy_error"] = fr.motion.energy_error;
+        J["farfield_dipole_xcorr"] = median(dx);
+        J["farfield_dipole_energy_fraction"] = median(df);
+        J["farfield_dipole_energy_ratio"] = median(dr);
+        J["farfield_tangential_energy_fraction"] = median(tf);
+        J["farfield_window_energy_fraction"] = median(wf);
+        J["farfield_prediction_events"] = fr.events.size();
+        J["farfield_kernel_tail"] = fr.kernel_tail;
+        J["farfield_prediction_status"] = "ok";
+        if (fr.kernel_tail > 0.01)
+          warn("the far-field kernels keep " + std::to_string(fr.kernel_tail) +
+               " of their energy in their last 10 %: rerun gouge green with a longer --length");
+      } catch (const InputError& e) {
+        none(e.what());
+        warn(std::string("far-field prediction skipped: ") + e.what());
+      }
+    }
+  }
 
   // ---- 6. dimensionless ----------------------------------------------------------
   J["V0"] = info.V0;

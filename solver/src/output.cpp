@@ -495,6 +495,20 @@ void RunOutput::sample(const SampleOut& s) {
     f.append(S::layer_thickness, s.layer_thickness);
     f.append(S::load_displacement, s.load_displacement);
     f.append(S::load_velocity, s.load_velocity);
+    if (s.n_face_upper) {
+      f.append(S::face_upper_fx, s.fu_fx, s.n_face_upper, true);
+      f.append(S::face_upper_fy, s.fu_fy, s.n_face_upper, true);
+      f.append(S::face_upper_ux, s.fu_ux, s.n_face_upper, true);
+      f.append(S::face_upper_uy, s.fu_uy, s.n_face_upper, true);
+    }
+    if (s.n_face_lower) {
+      f.append(S::face_lower_fx, s.fl_fx, s.n_face_lower, true);
+      f.append(S::face_lower_fy, s.fl_fy, s.n_face_lower, true);
+      f.append(S::face_lower_ux, s.fl_ux, s.n_face_lower, true);
+      f.append(S::face_lower_uy, s.fl_uy, s.n_face_lower, true);
+    }
+    f.append(S::anchor_drive_x, s.drive_x);
+    f.append(S::anchor_load_y, s.load_y);
   } else if (s.n_bodies) {
     f.append(S::body_x, s.body_x, s.n_bodies, true);
     f.append(S::body_y, s.body_y, s.n_bodies, true);
@@ -517,6 +531,10 @@ void RunOutput::sample(const SampleOut& s) {
     if (s.gouge && (s.n_top || s.n_bottom)) index(S::sensor_index, std::max(s.n_top, s.n_bottom));
     if (s.gouge && s.n_farfield) index(S::farfield_index, s.n_farfield);
     if (!s.gouge && s.n_bodies) index(S::body_index, s.n_bodies);
+    if (s.gouge && s.n_face_upper)
+      f.write_i32(S::face_upper_node.path, S::face_upper_node, s.face_upper_node, s.n_face_upper);
+    if (s.gouge && s.n_face_lower)
+      f.write_i32(S::face_lower_node.path, S::face_lower_node, s.face_lower_node, s.n_face_lower);
     auto set_scale = [&](const char* path) {
       hid_t d = H5Dopen2(fid, path, H5P_DEFAULT);
       const char* name = std::strrchr(path, '/') + 1;
@@ -530,10 +548,12 @@ void RunOutput::sample(const SampleOut& s) {
     for (const layout::Dataset* d : S::all) {
       if (d == &S::time || H5Lexists(fid, d->path + 1, H5P_DEFAULT) <= 0) continue;
       const std::string sh = d->shape;
-      const layout::Dataset* second = sh == "(samples, sensors)"    ? &S::sensor_index
-                                      : sh == "(samples, farfield)" ? &S::farfield_index
-                                      : sh == "(samples, bodies)"   ? &S::body_index
-                                                                    : nullptr;
+      const layout::Dataset* second = sh == "(samples, sensors)"      ? &S::sensor_index
+                                      : sh == "(samples, farfield)"   ? &S::farfield_index
+                                      : sh == "(samples, bodies)"     ? &S::body_index
+                                      : sh == "(samples, face_upper)" ? &S::face_upper_node
+                                      : sh == "(samples, face_lower)" ? &S::face_lower_node
+                                                                      : nullptr;
       hid_t ds = H5Dopen2(fid, d->path, H5P_DEFAULT);
       hid_t t = H5Dopen2(fid, S::time.path, H5P_DEFAULT);
       bool ok = ds >= 0 && t >= 0 && H5DSattach_scale(ds, t, 0) >= 0;

@@ -135,6 +135,59 @@ RunSummary Solver::run(const RunOptions& o) {
     }
   };
   double& last_fn = sch.last_fn;
+  // The block faces (mesh node sets face_upper, face_lower; masters, in the
+  // sets' order): the grains' contact force on each face node is summed every
+  // step and written as its mean over the sample interval, the impulse the
+  // block received (the far-field prediction's input, docs/farfield.md).
+  std::vector<int32_t> face_nodes[2];
+  std::vector<int32_t> face_slot;
+  if (gouge_kind && files) {
+    face_slot.assign(nn, -1);
+    int32_t slot = 0;
+    const char* names[2] = {"face_upper", "face_lower"};
+    for (int b = 0; b < 2; ++b) {
+      const auto it = mesh_->node_sets.find(names[b]);
+      if (it == mesh_->node_sets.end()) continue;
+      for (int32_t i : it->second) {
+        const int32_t m = M.slave_of[i] >= 0 ? M.slave_of[i] : i;
+        if (face_slot[m] >= 0) continue;
+        face_slot[m] = slot++;
+        face_nodes[b].push_back(m);
+      }
+    }
+    if (S.face_fsum.size() != 2 * std::size_t(slot)) { // a fresh run (a resume keeps its sums)
+      S.face_fsum.assign(2 * std::size_t(slot), 0.0);
+      S.face_steps = 0;
+    }
+  }
+  const std::size_t nface = face_nodes[0].size() + face_nodes[1].size();
+  auto accumulate_face = [&]() {
+    double* fs = S.face_fsum.data();
+    for (std::size_t k = 0; k < C.size(); ++k) {
+      if (!C.touch[k]) continue;
+      const int sa = int(M.role[C.a[k]]), sb = int(M.role[C.b[k]]);
+      int32_t e;
+      const double* f;
+      if (sa == 0 && (sb == 1 || sb == 2)) {
+        e = C.b[k];
+        f = &C.force[12 * k + 6];
+      } else if (sb == 0 && (sa == 1 || sa == 2)) {
+        e = C.a[k];
+        f = &C.force[12 * k];
+      } else {
+        continue;
+      }
+      for (int q = 0; q < 3; ++q) {
+        int32_t i = tri[3 * e + q];
+        if (M.slave_of[i] >= 0) i = M.slave_of[i];
+        const int32_t sl = face_slot[i];
+        if (sl < 0) continue;
+        fs[2 * sl] += f[2 * q];
+        fs[2 * sl + 1] += f[2 * q + 1];
+      }
+    }
+    ++S.face_steps;
+  };
   auto end_time = [&]() {
     double e =
         gouge_kind ? (t_shear >= 0 ? t_shear : M.consolidation_time) + M.duration : M.duration;
@@ -220,6 +273,47 @@ RunSummary Solver::run(const RunOptions& o) {
         ly += y[i] - M.y0[i];
       so.load_displacement = ly / double(M.load_nodes.size());
       so.load_velocity = S.load_v;
+      std::vector<double> face_rows[8]; // upper fx fy ux uy, lower fx fy ux uy
+      if (nface) {
+        const double inv = S.face_steps > 0 ? 1.0 / double(S.face_steps) : 0.0;
+        std::size_t sl = 0;
+        for (int b = 0; b < 2; ++b)
+          for (int32_t i : face_nodes[b]) {
+            face_rows[4 * b].push_back(S.face_fsum[2 * sl] * inv);
+            face_rows[4 * b + 1].push_back(S.face_fsum[2 * sl + 1] * inv);
+            face_rows[4 * b + 2].push_back(x[i] - M.x0[i]);
+            face_rows[4 * b + 3].push_back(y[i] - M.y0[i]);
+            ++sl;
+          }
+        std::fill(S.face_fsum.begin(), S.face_fsum.end(), 0.0);
+        S.face_steps = 0;
+        so.n_face_upper = face_nodes[0].size();
+        so.n_face_lower = face_nodes[1].size();
+        so.face_upper_node = face_nodes[0].data();
+        so.face_lower_node = face_nodes[1].data();
+        so.fu_fx = face_rows[0].data();
+        so.fu_fy = face_rows[1].data();
+        so.fu_ux = face_rows[2].data();
+        so.fu_uy = face_rows[3].data();
+        so.fl_fx = face_rows[4].data();
+        so.fl_fy = face_rows[5].data();
+        so.fl_ux = face_rows[6].data();
+        so.fl_uy = face_rows[7].data();
+      }
+      // The drive's and the load's displacement: the truncated edges'
+      // anchors when the scene has them, else the kinematic edges' nodes.
+      bool drive_anchor = false, load_anchor = false;
+      for (const AbsorbingEdge& e : M.absorbing.edges) {
+        drive_anchor = drive_anchor || e.anchor == Anchor::drive;
+        load_anchor = load_anchor || e.anchor == Anchor::load;
+      }
+      double dx = 0;
+      for (int32_t i : M.drive_nodes)
+        dx += x[i] - M.x0[i];
+      so.drive_x = drive_anchor            ? S.absorbing.drive_x
+                   : M.drive_nodes.empty() ? 0.0
+                                           : dx / double(M.drive_nodes.size());
+      so.load_y = load_anchor ? S.absorbing.load_y : so.load_displacement;
     } else {
       const std::size_t nbod = M.body_names.size();
       m.assign(nbod, 0);
@@ -434,6 +528,7 @@ RunSummary Solver::run(const RunOptions& o) {
       if (ckpt && o.checkpoint_interval > 0 && nstep > steps0 && nstep % o.checkpoint_interval == 0)
         checkpoint();
       step();
+      if (nface) accumulate_face();
       guards.after_step(M, S);
       if (M.prm.check_interval > 0 && nstep % M.prm.check_interval == 0) guards.scan(M, S);
       pairs_acc += double(C.size());

@@ -131,6 +131,52 @@ inline constexpr Dataset load_displacement{
     "/load_edge/displacement", "m", "mean y displacement of the load-edge nodes", "(samples,)"};
 inline constexpr Dataset load_velocity{"/load_edge/velocity", "m/s",
                                        "rigid y velocity of the load edge", "(samples,)"};
+// Gouge scenes: what each block receives from the gouge, for the far-field
+// prediction (representation theorem; docs/farfield.md). Face nodes are the
+// masters of the mesh node sets face_upper / face_lower, in mesh order.
+inline constexpr Dataset face_upper_fx{
+    "/face/upper/fx", "N/m",
+    "x contact force of the grains on each upper-face node, mean over the steps since the last "
+    "sample (0 in the first row)",
+    "(samples, face_upper)"};
+inline constexpr Dataset face_upper_fy{
+    "/face/upper/fy", "N/m",
+    "y contact force of the grains on each upper-face node, mean over the steps since the last "
+    "sample (0 in the first row)",
+    "(samples, face_upper)"};
+inline constexpr Dataset face_upper_ux{"/face/upper/ux", "m",
+                                       "x displacement x - x0 of each upper-face node",
+                                       "(samples, face_upper)"};
+inline constexpr Dataset face_upper_uy{"/face/upper/uy", "m",
+                                       "y displacement y - y0 of each upper-face node",
+                                       "(samples, face_upper)"};
+inline constexpr Dataset face_lower_fx{
+    "/face/lower/fx", "N/m",
+    "x contact force of the grains on each lower-face node, mean over the steps since the last "
+    "sample (0 in the first row)",
+    "(samples, face_lower)"};
+inline constexpr Dataset face_lower_fy{
+    "/face/lower/fy", "N/m",
+    "y contact force of the grains on each lower-face node, mean over the steps since the last "
+    "sample (0 in the first row)",
+    "(samples, face_lower)"};
+inline constexpr Dataset face_lower_ux{"/face/lower/ux", "m",
+                                       "x displacement x - x0 of each lower-face node",
+                                       "(samples, face_lower)"};
+inline constexpr Dataset face_lower_uy{"/face/lower/uy", "m",
+                                       "y displacement y - y0 of each lower-face node",
+                                       "(samples, face_lower)"};
+inline constexpr Dataset anchor_drive_x{
+    "/face/drive_x", "m",
+    "x displacement of the drive: the truncated drive edge's anchor, else the mean of the drive "
+    "edge's nodes",
+    "(samples,)"};
+inline constexpr Dataset anchor_load_y{
+    "/face/load_y", "m",
+    "y displacement of the load: the truncated load edge's anchor (the load body), else the mean "
+    "of the load edge's nodes",
+    "(samples,)"};
+
 // Body scenes (kind "bodies") only: mass-weighted centroid of each body.
 inline constexpr Dataset body_x{"/bodies/x", "m", "x of each body's centre of mass",
                                 "(samples, bodies)"};
@@ -158,7 +204,16 @@ inline constexpr Dataset body_index{
     "index of each body (a row of /mesh/body_name in frames.h5): the scale of the (samples, "
     "bodies) tables",
     "(bodies,)"};
-inline constexpr const Dataset* scales[] = {&sensor_index, &farfield_index, &body_index};
+inline constexpr Dataset face_upper_node{
+    "/face/upper_node", "index",
+    "mesh node id of each upper-face node: the scale of the (samples, face_upper) tables",
+    "(face_upper,)"};
+inline constexpr Dataset face_lower_node{
+    "/face/lower_node", "index",
+    "mesh node id of each lower-face node: the scale of the (samples, face_lower) tables",
+    "(face_lower,)"};
+inline constexpr const Dataset* scales[] = {&sensor_index, &farfield_index, &body_index,
+                                            &face_upper_node, &face_lower_node};
 
 inline constexpr const Dataset* all[] = {&time,
                                          &stage,
@@ -184,6 +239,16 @@ inline constexpr const Dataset* all[] = {&time,
                                          &layer_thickness,
                                          &load_displacement,
                                          &load_velocity,
+                                         &face_upper_fx,
+                                         &face_upper_fy,
+                                         &face_upper_ux,
+                                         &face_upper_uy,
+                                         &face_lower_fx,
+                                         &face_lower_fy,
+                                         &face_lower_ux,
+                                         &face_lower_uy,
+                                         &anchor_drive_x,
+                                         &anchor_load_y,
                                          &body_x,
                                          &body_y,
                                          &body_vx,

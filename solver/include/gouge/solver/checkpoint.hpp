@@ -93,6 +93,9 @@ template <class S, class F> void visit_state(S& s, F&& f) {
   f("absorbing/drive_x", s.absorbing.drive_x);
   f("absorbing/load_y", s.absorbing.load_y);
   f("absorbing/radiated", s.absorbing.radiated);
+  // face forces summed since the last sample (sensors.h5 /face)
+  f("face/fsum", s.face_fsum);
+  f("face/steps", s.face_steps);
   // energy book
   f("book/boundary", s.book.boundary);
   f("book/boundary_abs", s.book.boundary_abs);

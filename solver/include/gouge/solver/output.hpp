@@ -131,6 +131,13 @@ struct SampleOut {
   const double *top_vx = nullptr, *top_vy = nullptr, *top_x = nullptr;
   const double *bottom_vx = nullptr, *bottom_vy = nullptr, *bottom_x = nullptr;
   const double *ff_vx = nullptr, *ff_vy = nullptr;
+  // block faces (gouge): per face node the mean grain contact force since
+  // the last sample and the displacement; the drive and load displacements
+  std::size_t n_face_upper = 0, n_face_lower = 0;
+  const int32_t *face_upper_node = nullptr, *face_lower_node = nullptr;
+  const double *fu_fx = nullptr, *fu_fy = nullptr, *fu_ux = nullptr, *fu_uy = nullptr;
+  const double *fl_fx = nullptr, *fl_fy = nullptr, *fl_ux = nullptr, *fl_uy = nullptr;
+  double drive_x = 0, load_y = 0;
   std::size_t n_bodies = 0;
   const double *body_x = nullptr, *body_y = nullptr, *body_vx = nullptr, *body_vy = nullptr;
 };

@@ -108,6 +108,12 @@ struct State {
   /// Anchors of the truncated-block edges and their radiated energy
   /// (boundary.hpp); all 0 when the scene has none.
   AbsorbingState absorbing;
+  /// The contact force the grains put on each block-face node, summed over
+  /// the steps since the last sample (sensors.h5 /face: its mean over the
+  /// sample interval); 2 per face node, upper face then lower (RunOutput's
+  /// face order), and the number of steps summed.
+  std::vector<double> face_fsum;
+  long face_steps = 0;
   // ---- contacts ---------------------------------------------------------------
   ContactList contacts;
   GrainContacts grains; ///< empty unless the contact law is "grain"

@@ -1,0 +1,6 @@
+# The far-field prediction (docs/farfield.md): planted face forces, face
+# motion and dipole fields on a tiny.toml block, and a short FDEM run.
+add_executable(test_farfield test_farfield.cpp)
+target_link_libraries(test_farfield PRIVATE gouge_solver gouge_mesh gouge_scene gouge_postproc
+  gouge_test_main OpenMP::OpenMP_CXX)
+catch_discover_tests(test_farfield PROPERTIES LABELS unit)

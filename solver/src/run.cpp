@@ -230,6 +230,7 @@ RunSummary Solver::run(const RunOptions& o) {
     so.friction_diss = E.friction;
     so.gouge = gouge_kind;
     std::vector<double> rows[8]; // sensor rows: top vx vy x, bottom vx vy x, far field vx vy
+    std::vector<double> face_rows[8]; // face rows: upper fx fy ux uy, lower fx fy ux uy
     std::vector<double> m, cx, cy, cvx, cvy;
     if (gouge_kind) {
       const double mu_u = Fy[1] != 0 ? -Fx[1] / Fy[1] : 0, mu_l = Fy[2] != 0 ? -Fx[2] / Fy[2] : 0;
@@ -273,7 +274,6 @@ RunSummary Solver::run(const RunOptions& o) {
         ly += y[i] - M.y0[i];
       so.load_displacement = ly / double(M.load_nodes.size());
       so.load_velocity = S.load_v;
-      std::vector<double> face_rows[8]; // upper fx fy ux uy, lower fx fy ux uy
       if (nface) {
         const double inv = S.face_steps > 0 ? 1.0 / double(S.face_steps) : 0.0;
         std::size_t sl = 0;

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <random>
+#include <cstdlib>
 
 using namespace gouge;
 
@@ -281,4 +282,97 @@ TEST_CASE("far field: planted face motion and a planted dipole field through the
     CHECK(A.energy_error < 1e-16);
     CHECK(A.energy_ratio > 0);
   }
+}
+
+TEST_CASE("far field: a short FDEM run of tiny.toml against the prediction from its face record",
+          "[farfield]") {
+  scene::Scene s = tiny();
+  s.drive.consolidation_time = 1e-3;
+  s.drive.ramp_time = 0.3e-3;
+  s.run.duration = 1e-3;
+  if (const char* e = std::getenv("FF_INTERVAL")) s.output.sensor_interval = std::atof(e);
+  mesh::Built b = mesh::build_mesh(s);
+  const std::string dir = std::string(GOUGE_BINARY_DIR) + "/test-out/farfield-tiny";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  solver::Solver sv(b.mesh, s);
+  const solver::Model& M = sv.model();
+  solver::RunOptions o;
+  o.progress = false;
+  o.out_dir = dir;
+  sv.run(o);
+  const postproc::FarfieldInput in = postproc::read_farfield_input(dir + "/sensors.h5");
+  REQUIRE(in.nff == 1);
+  REQUIRE(in.face[0].node == face_of(b.mesh, M, "face_upper"));
+  // the recorded impulse on the faces carries the layer's load: mean normal
+  // force on the upper face over the shear stage ~ N L (the grains push it up)
+  double fy = 0;
+  std::size_t rows = 0;
+  for (std::size_t k = 0; k < in.nt; ++k)
+    if (in.time[k] >= in.shear_start_time) {
+      for (std::size_t a = 0; a < in.face[0].node.size(); ++a)
+        fy += in.face[0].fy[k * in.face[0].node.size() + a];
+      ++rows;
+    }
+  REQUIRE(rows > 10);
+  CHECK(fy / double(rows) == Approx(s.drive.normal_stress * s.geometry.layer_length).epsilon(0.1));
+  const long sps = std::lround((in.time[2] - in.time[1]) / M.dt);
+  solver::LinearBlock B = solver::linear_block(M, solver::Role::upper_block, in.face[0].node);
+  postproc::GreenFile g;
+  g.dt = M.dt;
+  g.steps_per_sample = sps;
+  g.interval = double(sps) * M.dt;
+  g.nsamples = in.nt;
+  postproc::GreenReceiver R;
+  R.node = M.farfield[0];
+  R.block = 1;
+  R.anchored = 1;
+  R.face_node = in.face[0].node;
+  for (int32_t a : R.face_node)
+    R.face_x0.push_back(M.x0[std::size_t(a)]);
+  for (int c = 0; c < 2; ++c) {
+    auto fr = solver::impulse_response(B, B.local[R.node], c, solver::FaceCondition::free, sps,
+                                       in.nt);
+    auto cl = solver::impulse_response(B, B.local[R.node], c, solver::FaceCondition::clamped, sps,
+                                       in.nt);
+    R.free_face[c] = fr.face;
+    R.free_gk[c] = fr.gk;
+    R.free_gc[c] = fr.gc;
+    R.clamped_face[c] = cl.face;
+    R.clamped_gk[c] = cl.gk;
+    R.clamped_gc[c] = cl.gc;
+  }
+  g.receivers.push_back(R);
+  postproc::write_green(dir + "/green.h5", g);
+  const postproc::GreenFile g2 = postproc::read_green(dir + "/green.h5");
+  REQUIRE(g2.receivers.size() == 1);
+  CHECK(g2.receivers[0].free_face[1] == R.free_face[1]);
+  const postproc::Prediction P = postproc::predict_from_forces(in, g2);
+  const postproc::Prediction Q =
+      postproc::predict_from_motion(in, g2, postproc::recorded_motion(in, false), true);
+  // Consolidation damps every node (mass-proportional and local damping): the
+  // linearised block is the shear stage's, so the comparison starts there.
+  std::size_t i0 = 0;
+  while (i0 < in.nt && in.time[i0] < in.shear_start_time)
+    ++i0;
+  for (std::size_t q : {std::size_t(0), i0, i0 + 100, i0 + 300}) {
+    const postproc::Agreement X = postproc::agreement(in, P, q, in.nt, 0, false);
+    const postproc::Agreement Y = postproc::agreement(in, Q, q, in.nt, 0, false);
+    std::printf("from row %zu: %.6f %.3g   %.6f %.3g\n", q, X.xcorr, X.energy_error, Y.xcorr, Y.energy_error);
+  }
+  {
+    FILE* fo = std::fopen((dir + "/series.csv").c_str(), "w");
+    for (std::size_t k = 0; k < in.nt; ++k)
+      std::fprintf(fo, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", in.time[k], in.ff_vx[k], P.vx[k], Q.vx[k], in.ff_vy[k], P.vy[k], Q.vy[k], in.drive_x[k]);
+    std::fclose(fo);
+  }
+  const postproc::Agreement A = postproc::agreement(in, P, i0, in.nt, 0, false);
+  const postproc::Agreement C = postproc::agreement(in, Q, i0, in.nt, 0, false);
+  std::printf("[farfield] tiny FDEM run, %zu samples: from the face forces xcorr %.6f, energy "
+              "error %.3g; from the face motion xcorr %.6f, energy error %.3g\n",
+              in.nt, A.xcorr, A.energy_error, C.xcorr, C.energy_error);
+  CHECK(A.xcorr > 0.99);
+  CHECK(A.energy_error < 0.02);
+  CHECK(C.xcorr > 0.99);
+  CHECK(C.energy_error < 0.02);
 }

@@ -114,6 +114,52 @@ private:
   std::vector<double> buf_;
 };
 
+// The run samples at the first step at or after each multiple of the
+// sensor interval, so its intervals are n or n + 1 steps, while a kernel is
+// sampled every steps_per_sample steps. An interval quantity (an impulse, a
+// displacement increment) is moved onto the kernels' uniform grid by overlap
+// in time, and a predicted velocity read back at the record's times by
+// linear interpolation; on a record whose intervals are whole multiples of
+// the kernel's this is the identity.
+struct Uniform {
+  std::size_t nu = 0;
+  double h = 0, t0 = 0;
+};
+Uniform uniform_grid(const FarfieldInput& in, const GreenFile& g) {
+  Uniform u;
+  u.h = g.interval;
+  u.t0 = in.time.front();
+  u.nu = std::size_t(std::ceil((in.time.back() - u.t0) / u.h - 1e-9)) + 2;
+  return u;
+}
+std::vector<double> to_uniform(const std::vector<double>& x, const FarfieldInput& in,
+                               const Uniform& u) {
+  std::vector<double> y(u.nu, 0.0);
+  for (std::size_t j = 1; j < in.nt; ++j) {
+    if (x[j] == 0) continue;
+    const double a = in.time[j - 1] - u.t0, b = in.time[j] - u.t0, w = b - a;
+    if (!(w > 0)) continue;
+    // bin m covers [(m - 1) h, m h)
+    std::size_t m = std::size_t(std::floor(a / u.h + 1e-9)) + 1;
+    for (; m < u.nu; ++m) {
+      const double lo = std::max(a, double(m - 1) * u.h), hi = std::min(b, double(m) * u.h);
+      if (hi > lo) y[m] += x[j] * (hi - lo) / w;
+      if (double(m) * u.h >= b) break;
+    }
+  }
+  return y;
+}
+void from_uniform(const std::vector<double>& yu, const FarfieldInput& in, const Uniform& u,
+                  std::vector<double>& y) {
+  y.assign(in.nt, 0.0);
+  for (std::size_t k = 0; k < in.nt; ++k) {
+    const double s = (in.time[k] - u.t0) / u.h;
+    const std::size_t m = std::min(u.nu - 2, std::size_t(std::max(0.0, std::floor(s))));
+    const double f = s - double(m);
+    y[k] = (1 - f) * yu[m] + f * yu[m + 1];
+  }
+}
+
 const GreenReceiver& check_receiver(const GreenFile& g, std::size_t r, const FarfieldInput& in) {
   const GreenReceiver& R = g.receivers[r];
   const FaceRecord& F = in.face[R.block == 1 ? 0 : 1];
@@ -126,8 +172,10 @@ const GreenReceiver& check_receiver(const GreenFile& g, std::size_t r, const Far
 
 // The anchor's contribution (truncated edge) or the kinematic edge's rigid
 // velocity, added into v[c] for receiver R.
+// (v: on the uniform grid u; the kinematic edge's rigid velocity goes into
+// vr, on the record's grid.)
 void add_anchor(const FarfieldInput& in, const GreenFile& g, const GreenReceiver& R, bool clamped,
-                std::vector<double>* v) {
+                const Uniform& u, std::vector<double>* v, std::vector<double>* vr) {
   const std::size_t nt = in.nt;
   const std::vector<double>& a = R.block == 1 ? in.drive_x : in.load_y;
   if (R.anchored) {
@@ -136,18 +184,19 @@ void add_anchor(const FarfieldInput& in, const GreenFile& g, const GreenReceiver
       xk[j] = 0.5 * (a[j] + a[j - 1]) * (in.time[j] - in.time[j - 1]);
       xc[j] = a[j] - a[j - 1];
     }
+    const std::vector<double> uk = to_uniform(xk, in, u), uc = to_uniform(xc, in, u);
     for (int c = 0; c < 2; ++c) {
-      ConvAcc acc(nt, g.nsamples);
+      ConvAcc acc(u.nu, g.nsamples);
       const auto& gk = clamped ? R.clamped_gk[c] : R.free_gk[c];
       const auto& gc = clamped ? R.clamped_gc[c] : R.free_gc[c];
-      acc.add(acc.spectrum_x(xk), acc.spectrum_g(gk.data(), g.nsamples, 1));
-      acc.add(acc.spectrum_x(xc), acc.spectrum_g(gc.data(), g.nsamples, 1));
+      acc.add(acc.spectrum_x(uk), acc.spectrum_g(gk.data(), g.nsamples, 1));
+      acc.add(acc.spectrum_x(uc), acc.spectrum_g(gc.data(), g.nsamples, 1));
       acc.result_add(v[c]);
     }
   } else {
     const int c = R.block == 1 ? 0 : 1;
     for (std::size_t k = 1; k < nt; ++k)
-      v[c][k] += (a[k] - a[k - 1]) / (in.time[k] - in.time[k - 1]);
+      vr[c][k] += (a[k] - a[k - 1]) / (in.time[k] - in.time[k - 1]);
   }
 }
 
@@ -418,12 +467,14 @@ Prediction predict_from_forces(const FarfieldInput& in, const GreenFile& g) {
                      " receivers, sensors.h5 " + std::to_string(nff) + " far-field points");
   P.vx.assign(nt * nff, 0.0);
   P.vy.assign(nt * nff, 0.0);
+  const Uniform u = uniform_grid(in, g);
   for (std::size_t r = 0; r < nff; ++r) {
     const GreenReceiver& R = check_receiver(g, r, in);
     const FaceRecord& F = in.face[R.block == 1 ? 0 : 1];
     const std::size_t nf = F.node.size();
-    std::vector<double> v[2] = {std::vector<double>(nt, 0.0), std::vector<double>(nt, 0.0)};
-    ConvAcc acc[2] = {ConvAcc(nt, g.nsamples), ConvAcc(nt, g.nsamples)};
+    std::vector<double> v[2] = {std::vector<double>(u.nu, 0.0), std::vector<double>(u.nu, 0.0)};
+    std::vector<double> vr[2] = {std::vector<double>(nt, 0.0), std::vector<double>(nt, 0.0)};
+    ConvAcc acc[2] = {ConvAcc(u.nu, g.nsamples), ConvAcc(u.nu, g.nsamples)};
     std::vector<double> J(nt);
     for (std::size_t a = 0; a < nf; ++a)
       for (int d = 0; d < 2; ++d) {
@@ -431,16 +482,19 @@ Prediction predict_from_forces(const FarfieldInput& in, const GreenFile& g) {
         J[0] = 0;
         for (std::size_t k = 1; k < nt; ++k)
           J[k] = f[k * nf + a] * (in.time[k] - in.time[k - 1]);
-        const auto X = acc[0].spectrum_x(J);
+        const auto X = acc[0].spectrum_x(to_uniform(J, in, u));
         for (int c = 0; c < 2; ++c)
           acc[c].add(X, acc[c].spectrum_g(R.free_face[c].data() + 2 * a + d, g.nsamples, 2 * nf));
       }
     for (int c = 0; c < 2; ++c)
       acc[c].result_add(v[c]);
-    add_anchor(in, g, R, false, v);
+    add_anchor(in, g, R, false, u, v, vr);
+    std::vector<double> y[2];
+    from_uniform(v[0], in, u, y[0]);
+    from_uniform(v[1], in, u, y[1]);
     for (std::size_t k = 0; k < nt; ++k) {
-      P.vx[k * nff + r] = v[0][k];
-      P.vy[k * nff + r] = v[1][k];
+      P.vx[k * nff + r] = y[0][k] + vr[0][k];
+      P.vy[k * nff + r] = y[1][k] + vr[1][k];
     }
   }
   return P;
@@ -455,6 +509,7 @@ Prediction predict_from_motion(const FarfieldInput& in, const GreenFile& g, cons
                      " receivers, sensors.h5 " + std::to_string(nff) + " far-field points");
   P.vx.assign(nt * nff, 0.0);
   P.vy.assign(nt * nff, 0.0);
+  const Uniform u = uniform_grid(in, g);
   for (std::size_t r = 0; r < nff; ++r) {
     const GreenReceiver& R = check_receiver(g, r, in);
     const int b = R.block == 1 ? 0 : 1;
@@ -464,10 +519,11 @@ Prediction predict_from_motion(const FarfieldInput& in, const GreenFile& g, cons
     // to it is what the clamped kernel takes (the rigid part is added back).
     const std::vector<double>& a = b == 0 ? in.drive_x : in.load_y;
     const bool rigid = anchors && !R.anchored;
-    std::vector<double> v[2] = {std::vector<double>(nt, 0.0), std::vector<double>(nt, 0.0)};
-    ConvAcc acc[2] = {ConvAcc(nt, g.nsamples), ConvAcc(nt, g.nsamples)};
+    std::vector<double> v[2] = {std::vector<double>(u.nu, 0.0), std::vector<double>(u.nu, 0.0)};
+    std::vector<double> vr[2] = {std::vector<double>(nt, 0.0), std::vector<double>(nt, 0.0)};
+    ConvAcc acc[2] = {ConvAcc(u.nu, g.nsamples), ConvAcc(u.nu, g.nsamples)};
     std::vector<double> X(nt);
-    for (std::size_t q = 0; q < nf; ++q)
+    for (std::size_t q = 0; q < nf && !du.empty(); ++q)
       for (int d = 0; d < 2; ++d) {
         X[0] = 0;
         bool any = false;
@@ -477,17 +533,20 @@ Prediction predict_from_motion(const FarfieldInput& in, const GreenFile& g, cons
           any = any || X[k] != 0;
         }
         if (!any) continue;
-        const auto S = acc[0].spectrum_x(X);
+        const auto S = acc[0].spectrum_x(to_uniform(X, in, u));
         for (int c = 0; c < 2; ++c)
           acc[c].add(S,
                      acc[c].spectrum_g(R.clamped_face[c].data() + 2 * q + d, g.nsamples, 2 * nf));
       }
     for (int c = 0; c < 2; ++c)
       acc[c].result_add(v[c]);
-    if (anchors) add_anchor(in, g, R, true, v);
+    if (anchors) add_anchor(in, g, R, true, u, v, vr);
+    std::vector<double> y[2];
+    from_uniform(v[0], in, u, y[0]);
+    from_uniform(v[1], in, u, y[1]);
     for (std::size_t k = 0; k < nt; ++k) {
-      P.vx[k * nff + r] = v[0][k];
-      P.vy[k * nff + r] = v[1][k];
+      P.vx[k * nff + r] = y[0][k] + vr[0][k];
+      P.vy[k * nff + r] = y[1][k] + vr[1][k];
     }
   }
   return P;

@@ -15,7 +15,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <random>
-#include <cstdlib>
 
 using namespace gouge;
 
@@ -290,7 +289,10 @@ TEST_CASE("far field: a short FDEM run of tiny.toml against the prediction from 
   s.drive.consolidation_time = 1e-3;
   s.drive.ramp_time = 0.3e-3;
   s.run.duration = 1e-3;
-  if (const char* e = std::getenv("FF_INTERVAL")) s.output.sensor_interval = std::atof(e);
+  // An eighth of the default sample interval (half the grain transit time,
+  // 1.75 us here): the interval-mean forces then carry the content the block
+  // transmits (docs/farfield.md: 0.956 at 1.75 us, 0.9937 at 0.875 us).
+  s.output.sensor_interval = 0.21875e-6;
   mesh::Built b = mesh::build_mesh(s);
   const std::string dir = std::string(GOUGE_BINARY_DIR) + "/test-out/farfield-tiny";
   std::filesystem::remove_all(dir);
@@ -355,24 +357,13 @@ TEST_CASE("far field: a short FDEM run of tiny.toml against the prediction from 
   std::size_t i0 = 0;
   while (i0 < in.nt && in.time[i0] < in.shear_start_time)
     ++i0;
-  for (std::size_t q : {std::size_t(0), i0, i0 + 100, i0 + 300}) {
-    const postproc::Agreement X = postproc::agreement(in, P, q, in.nt, 0, false);
-    const postproc::Agreement Y = postproc::agreement(in, Q, q, in.nt, 0, false);
-    std::printf("from row %zu: %.6f %.3g   %.6f %.3g\n", q, X.xcorr, X.energy_error, Y.xcorr, Y.energy_error);
-  }
-  {
-    FILE* fo = std::fopen((dir + "/series.csv").c_str(), "w");
-    for (std::size_t k = 0; k < in.nt; ++k)
-      std::fprintf(fo, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", in.time[k], in.ff_vx[k], P.vx[k], Q.vx[k], in.ff_vy[k], P.vy[k], Q.vy[k], in.drive_x[k]);
-    std::fclose(fo);
-  }
   const postproc::Agreement A = postproc::agreement(in, P, i0, in.nt, 0, false);
   const postproc::Agreement C = postproc::agreement(in, Q, i0, in.nt, 0, false);
   std::printf("[farfield] tiny FDEM run, %zu samples: from the face forces xcorr %.6f, energy "
               "error %.3g; from the face motion xcorr %.6f, energy error %.3g\n",
               in.nt, A.xcorr, A.energy_error, C.xcorr, C.energy_error);
-  CHECK(A.xcorr > 0.99);
-  CHECK(A.energy_error < 0.02);
-  CHECK(C.xcorr > 0.99);
-  CHECK(C.energy_error < 0.02);
+  CHECK(A.xcorr > 0.9995);
+  CHECK(A.energy_error < 1e-3);
+  CHECK(C.xcorr > 0.9995);
+  CHECK(C.energy_error < 1e-3);
 }

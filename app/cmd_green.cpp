@@ -38,7 +38,7 @@ void add_green(CLI::App& app, Action& action) {
       "green", "the blocks' Green's function for the far-field prediction: one impulse run per "
                "far-field receiver component and face condition, written to DIR/green.h5");
   static std::string dir;
-  static double length = 4e-3;
+  static double length = 8e-3;
   static int threads = 0;
   static bool quiet = false;
   cmd->add_option("dir", dir, "run directory (holds sensors.h5 with the face record, mesh.msh)")
@@ -61,7 +61,8 @@ void add_green(CLI::App& app, Action& action) {
       if (sd.scene_toml.empty()) throw InputError("'" + sens + "' has no scene attribute");
       const postproc::FarfieldInput in = postproc::read_farfield_input(sens);
       if (in.nff == 0)
-        throw InputError("'" + sens + "' has no far-field points: the scene's sensors.farfield "
+        throw InputError("'" + sens +
+                         "' has no far-field points: the scene's sensors.farfield "
                          "is empty, so there is no receiver to compute a Green's function for");
       scene::Scene s = scene::parse(sd.scene_toml, sens + " (scene attribute)");
       mesh::Mesh m = mesh::read_msh(msh);
@@ -166,7 +167,7 @@ void add_green(CLI::App& app, Action& action) {
               }
             });
       }
-      show(true);
+      if (shown.load() < 100) show(true);
       for (std::size_t q = 0; q < jobs.size(); ++q) {
         const Job& j = jobs[q];
         postproc::GreenReceiver& R = g.receivers[j.r];

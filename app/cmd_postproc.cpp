@@ -112,6 +112,27 @@ void print_headline(const std::string& summary_json) {
       num("xcorr_D_farfield_best", "%.2f") + " (" + sub("xcorr_D_farfield_chance", "p95", "%.2f") +
           ")",
       "-");
+  // The representation theorem (docs/farfield.md): exact from the face
+  // forces, and from the dipole field alone (the paper's reading, Fig. S4).
+  const bool ff_ok = J.contains("farfield_prediction_status") &&
+                     J["farfield_prediction_status"].is_string() &&
+                     J["farfield_prediction_status"].get<std::string>() == "ok";
+  row("far field = G * face forces: xcorr, energy error",
+      ff_ok ? num("farfield_prediction_xcorr", "%.3f") + ", " +
+                  num("farfield_prediction_energy_error", "%.3g")
+            : std::string("n/a (") +
+                  (J.contains("farfield_prediction_status") &&
+                           J["farfield_prediction_status"].is_string()
+                       ? J["farfield_prediction_status"].get<std::string>()
+                       : std::string("not computed")) +
+                  ")",
+      "-");
+  row("far field from D alone: xcorr, energy explained",
+      ff_ok ? num("farfield_dipole_xcorr", "%.2f") + ", " +
+                  num("farfield_dipole_energy_fraction", "%.2f") + " (median of " +
+                  num("farfield_prediction_events", "%.0f") + " events)"
+            : std::string("n/a"),
+      "the far field follows D (representation theorem)");
   row("xcorr chain failures vs D (chance p95)",
       num("xcorr_chains_D_best", "%.2f") + " (" + sub("xcorr_chains_D_chance", "p95", "%.2f") + ")",
       "-");

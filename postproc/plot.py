@@ -244,3 +244,44 @@ if xc:
     ax.set_xlabel("lag of far field behind max|D| [s]")
     ax.set_ylabel("correlation")
     save(fig, "ae_xcorr.png")
+
+# ---- far field: simulated against the representation theorem ---------------------
+fp = table("farfield_prediction.csv")
+fe = table("farfield_events.csv") or {}
+if fp:
+    nrec = sum(1 for k in fp if k.startswith("sim_vx_"))
+    fig, ax = plt.subplots(nrec, 2, figsize=(11, 2.6 * nrec), squeeze=False)
+    t = fp["t"]
+    # the event with the most far-field energy, for the zoom
+    w = None
+    if fe and len(fe.get("id", [])):
+        i = int(np.nanargmax(fe["sim_energy"]))
+        w = (fe["t_start"][i], fe["t_end"][i])
+    for r in range(nrec):
+        a = ax[r][0]
+        a.plot(t * 1e3, fp["sim_vx_%d" % r], "k-", lw=0.8, label="simulated")
+        a.plot(t * 1e3, fp["exact_vx_%d" % r], "r--", lw=0.7, label="G * face forces")
+        a.set_ylabel("receiver %d: vx [m/s]" % r)
+        a.set_xlabel("t [ms]")
+        if r == 0:
+            a.legend(fontsize=7)
+            a.set_title("exact: xcorr %.3f, energy error %.3g (shear stage)" % (
+                summary.get("farfield_prediction_xcorr") or np.nan,
+                summary.get("farfield_prediction_energy_error") or np.nan), fontsize=8)
+        a = ax[r][1]
+        if w:
+            m = (t >= w[0]) & (t <= w[1])
+            for key, style, lab in (("sim", "k-", "simulated"), ("exact", "r--", "G * face forces"),
+                                    ("dipole", "b-", "G * dipole field D")):
+                y = fp["%s_vx_%d" % (key, r)][m]
+                x = np.arange(len(y))
+                if len(y) > 1:
+                    y = y - np.polyval(np.polyfit(x, y, 1), x)  # detrended, as compared
+                a.plot(t[m] * 1e3, y, style, lw=0.8, label=lab)
+            a.set_xlabel("t [ms] (largest event, detrended)")
+            if r == 0:
+                a.legend(fontsize=7)
+                a.set_title("D only: median over events xcorr %.2f, energy explained %.2f" % (
+                    summary.get("farfield_dipole_xcorr") or np.nan,
+                    summary.get("farfield_dipole_energy_fraction") or np.nan), fontsize=8)
+    save(fig, "farfield_prediction.png")

@@ -971,6 +971,10 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
                           "farfield_tangential_energy_fraction",
                           "farfield_window_energy_fraction",
                           "farfield_prediction_events",
+                          "farfield_dipole_shear_xcorr",
+                          "farfield_dipole_shear_energy_fraction",
+                          "farfield_tangential_shear_energy_fraction",
+                          "farfield_window_shear_energy_fraction",
                           "farfield_kernel_tail"};
     auto none = [&](const std::string& why) {
       for (const char* k : keys)
@@ -986,9 +990,11 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
       try {
         const FarfieldInput fin = read_farfield_input(dir + "/" + layout::kSensorsFile);
         const GreenFile gf = read_green(gpath);
-        DipoleField Dd = D; // its steady background off, as for the events
-        for (double& v : Dd.D)
-          v -= M0.background;
+        // D as it is (the slip rate 2D, its steady part included): taking
+        // the events' background off would start the face with a jump at
+        // the shear start, when D is still 0; a steady part radiates only
+        // a slow trend, which the comparison's detrending removes.
+        const DipoleField& Dd = D;
         const std::vector<double> tx0(S.top_x.begin(), S.top_x.begin() + long(ns)),
             bx0(S.bot_x.begin(), S.bot_x.begin() + long(ns));
         const std::size_t pad = std::max<std::size_t>(5, std::size_t(std::ceil(travel / dt)));
@@ -1043,9 +1049,13 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
         J["farfield_tangential_energy_fraction"] = median(tf);
         J["farfield_window_energy_fraction"] = median(wf);
         J["farfield_prediction_events"] = fr.events.size();
+        J["farfield_dipole_shear_xcorr"] = fr.dipole_all.xcorr;
+        J["farfield_dipole_shear_energy_fraction"] = fr.dipole_all.energy_fraction;
+        J["farfield_tangential_shear_energy_fraction"] = fr.tangential_all.energy_fraction;
+        J["farfield_window_shear_energy_fraction"] = fr.window_all.energy_fraction;
         J["farfield_kernel_tail"] = fr.kernel_tail;
         J["farfield_prediction_status"] = "ok";
-        if (fr.kernel_tail > 0.01)
+        if (fr.kernel_tail > 0.05)
           warn("the far-field kernels keep " + std::to_string(fr.kernel_tail) +
                " of their energy in their last 10 %: rerun gouge green with a longer --length");
       } catch (const InputError& e) {

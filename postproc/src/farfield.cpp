@@ -74,7 +74,8 @@ class ConvAcc {
 public:
   ConvAcc(std::size_t nt, std::size_t m) : nt_(nt) {
     n_ = 1;
-    while (n_ < nt + m) n_ *= 2;
+    while (n_ < nt + m)
+      n_ *= 2;
     fft_.SetFlag(Eigen::FFT<double>::HalfSpectrum);
     acc_.assign(n_ / 2 + 1, 0.0);
   }
@@ -175,13 +176,14 @@ const GreenReceiver& check_receiver(const GreenFile& g, std::size_t r, const Far
 // (v: on the uniform grid u; the kinematic edge's rigid velocity goes into
 // vr, on the record's grid.)
 void add_anchor(const FarfieldInput& in, const GreenFile& g, const GreenReceiver& R, bool clamped,
-                const Uniform& u, std::vector<double>* v, std::vector<double>* vr) {
+                const Uniform& u, std::size_t start, std::vector<double>* v,
+                std::vector<double>* vr) {
   const std::size_t nt = in.nt;
   const std::vector<double>& a = R.block == 1 ? in.drive_x : in.load_y;
   if (R.anchored) {
     std::vector<double> xk(nt, 0.0), xc(nt, 0.0);
-    for (std::size_t j = 1; j < nt; ++j) {
-      xk[j] = 0.5 * (a[j] + a[j - 1]) * (in.time[j] - in.time[j - 1]);
+    for (std::size_t j = start + 1; j < nt; ++j) {
+      xk[j] = (0.5 * (a[j] + a[j - 1]) - a[start]) * (in.time[j] - in.time[j - 1]);
       xc[j] = a[j] - a[j - 1];
     }
     const std::vector<double> uk = to_uniform(xk, in, u), uc = to_uniform(xc, in, u);
@@ -298,16 +300,18 @@ void write_green(const std::string& path, const GreenFile& g) {
     o.attr_i32(layout::attr::layout_version, layout::kVersion);
     const std::vector<double> m = {g.interval, g.dt, double(g.steps_per_sample),
                                    double(g.nsamples)};
-    o.f64("/meta", meta("/meta", "s, s, 1, 1",
-                        "sample interval, time step, steps per sample, samples of each kernel"),
+    o.f64("/meta",
+          meta("/meta", "s, s, 1, 1",
+               "sample interval, time step, steps per sample, samples of each kernel"),
           m);
     for (std::size_t r = 0; r < g.receivers.size(); ++r) {
       const GreenReceiver& R = g.receivers[r];
       const std::string p = "/receiver_" + std::to_string(r) + "/";
       const std::size_t nf = R.face_node.size();
       o.i32(p + "info",
-            meta("info", "index", "receiver node id, block (1 upper, 2 lower), anchored (1: "
-                                  "truncated edge with a moving anchor, 0: kinematic edge)"),
+            meta("info", "index",
+                 "receiver node id, block (1 upper, 2 lower), anchored (1: "
+                 "truncated edge with a moving anchor, 0: kinematic edge)"),
             {R.node, R.block, R.anchored});
       o.i32(p + "face_node", meta("face_node", "index", "mesh node id of each face node"),
             R.face_node);
@@ -440,8 +444,7 @@ FaceMotion dipole_motion(const FarfieldInput& in, const DipoleField& D,
 }
 
 std::vector<int32_t> sensor_faces(const std::vector<double>& face_x,
-                                  const std::vector<double>& sensor_x0, double period,
-                                  double tol) {
+                                  const std::vector<double>& sensor_x0, double period, double tol) {
   std::vector<int32_t> out;
   for (double xs : sensor_x0) {
     int32_t best = -1;
@@ -459,7 +462,7 @@ std::vector<int32_t> sensor_faces(const std::vector<double>& face_x,
   return out;
 }
 
-Prediction predict_from_forces(const FarfieldInput& in, const GreenFile& g) {
+Prediction predict_from_forces(const FarfieldInput& in, const GreenFile& g, std::size_t start) {
   Prediction P;
   const std::size_t nt = in.nt, nff = in.nff;
   if (g.receivers.size() != nff)
@@ -479,16 +482,17 @@ Prediction predict_from_forces(const FarfieldInput& in, const GreenFile& g) {
     for (std::size_t a = 0; a < nf; ++a)
       for (int d = 0; d < 2; ++d) {
         const std::vector<double>& f = d ? F.fy : F.fx;
-        J[0] = 0;
-        for (std::size_t k = 1; k < nt; ++k)
-          J[k] = f[k * nf + a] * (in.time[k] - in.time[k - 1]);
+        std::fill(J.begin(), J.end(), 0.0);
+        const double f0 = start > 0 ? f[start * nf + a] : 0.0;
+        for (std::size_t k = start + 1; k < nt; ++k)
+          J[k] = (f[k * nf + a] - f0) * (in.time[k] - in.time[k - 1]);
         const auto X = acc[0].spectrum_x(to_uniform(J, in, u));
         for (int c = 0; c < 2; ++c)
           acc[c].add(X, acc[c].spectrum_g(R.free_face[c].data() + 2 * a + d, g.nsamples, 2 * nf));
       }
     for (int c = 0; c < 2; ++c)
       acc[c].result_add(v[c]);
-    add_anchor(in, g, R, false, u, v, vr);
+    add_anchor(in, g, R, false, u, start, v, vr);
     std::vector<double> y[2];
     from_uniform(v[0], in, u, y[0]);
     from_uniform(v[1], in, u, y[1]);
@@ -501,7 +505,7 @@ Prediction predict_from_forces(const FarfieldInput& in, const GreenFile& g) {
 }
 
 Prediction predict_from_motion(const FarfieldInput& in, const GreenFile& g, const FaceMotion& m,
-                               bool anchors) {
+                               bool anchors, std::size_t start) {
   Prediction P;
   const std::size_t nt = in.nt, nff = in.nff;
   if (g.receivers.size() != nff)
@@ -525,9 +529,9 @@ Prediction predict_from_motion(const FarfieldInput& in, const GreenFile& g, cons
     std::vector<double> X(nt);
     for (std::size_t q = 0; q < nf && !du.empty(); ++q)
       for (int d = 0; d < 2; ++d) {
-        X[0] = 0;
+        std::fill(X.begin(), X.end(), 0.0);
         bool any = false;
-        for (std::size_t k = 1; k < nt; ++k) {
+        for (std::size_t k = start + 1; k < nt; ++k) {
           X[k] = du[(k * nf + q) * 2 + d];
           if (rigid && d == b) X[k] -= a[k] - a[k - 1];
           any = any || X[k] != 0;
@@ -540,7 +544,7 @@ Prediction predict_from_motion(const FarfieldInput& in, const GreenFile& g, cons
       }
     for (int c = 0; c < 2; ++c)
       acc[c].result_add(v[c]);
-    if (anchors) add_anchor(in, g, R, true, u, v, vr);
+    if (anchors) add_anchor(in, g, R, true, u, start, v, vr);
     std::vector<double> y[2];
     from_uniform(v[0], in, u, y[0]);
     from_uniform(v[1], in, u, y[1]);
@@ -610,13 +614,16 @@ Agreement agreement(const FarfieldInput& in, const Prediction& p, std::size_t r0
 
 FarfieldReport farfield_report(const FarfieldInput& in, const GreenFile& g, const DipoleField& D,
                                std::size_t i0, const std::vector<DipoleEvent>& events,
-                               const std::vector<double>& top_x0,
-                               const std::vector<double>& bot_x0, double period, double spacing,
-                               std::size_t pad_rows, int max_lag) {
+                               const std::vector<double>& top_x0, const std::vector<double>& bot_x0,
+                               double period, double spacing, std::size_t pad_rows, int max_lag) {
   FarfieldReport R;
   const std::size_t nt = in.nt;
-  R.exact_p = predict_from_forces(in, g);
-  const Prediction motion = predict_from_motion(in, g, recorded_motion(in, false), true);
+  // From the shear start: consolidation damps every node, so the
+  // linearised block is the shear stage's; the block is taken at rest under
+  // the loads of that row (the consolidation criterion), and the inputs are
+  // their changes from it.
+  R.exact_p = predict_from_forces(in, g, i0);
+  const Prediction motion = predict_from_motion(in, g, recorded_motion(in, false), true, i0);
   R.exact = agreement(in, R.exact_p, i0, nt, 0, true);
   R.motion = agreement(in, motion, i0, nt, 0, true);
   // Kernel tails: the energy left in the last 10 % of each kernel.
@@ -656,9 +663,9 @@ FarfieldReport farfield_report(const FarfieldInput& in, const GreenFile& g, cons
       Df.D[(i0 + k) * D.ns + n] = D.D[k * D.ns + n];
       Df.pair[(i0 + k) * D.ns + n] = D.pair[k * D.ns + n];
     }
-  R.dipole_p = predict_from_motion(in, g, dipole_motion(in, Df, su, sl), false);
+  R.dipole_p = predict_from_motion(in, g, dipole_motion(in, Df, su, sl), false, i0);
   // Tangential motion: all face nodes; then only those under the sensor window.
-  const Prediction tang = predict_from_motion(in, g, recorded_motion(in, true), false);
+  const Prediction tang = predict_from_motion(in, g, recorded_motion(in, true), false, i0);
   std::vector<uint8_t> mu(in.face[0].node.size(), 0), ml(in.face[1].node.size(), 0);
   auto window_mask = [&](std::vector<uint8_t>& m, const std::vector<int32_t>& s, int block) {
     // the face nodes between the first and the last sensor (reference x)
@@ -677,7 +684,10 @@ FarfieldReport farfield_report(const FarfieldInput& in, const GreenFile& g, cons
   };
   window_mask(mu, su, 1);
   window_mask(ml, sl, 2);
-  const Prediction win = predict_from_motion(in, g, recorded_motion(in, true, &mu, &ml), false);
+  const Prediction win = predict_from_motion(in, g, recorded_motion(in, true, &mu, &ml), false, i0);
+  R.tangential_all = agreement(in, tang, i0, nt, 0, true);
+  R.window_all = agreement(in, win, i0, nt, 0, true);
+  R.dipole_all = agreement(in, R.dipole_p, i0, nt, max_lag, true);
   for (std::size_t e = 0; e < events.size(); ++e) {
     const DipoleEvent& ev = events[e];
     const std::size_t a = i0 + (ev.t0 > pad_rows ? ev.t0 - pad_rows : 0);

@@ -152,8 +152,8 @@ void linear_step(const LinearBlock& B, LinearState& s, const double* fext,
   }
 }
 
-ImpulseResponse impulse_response(const LinearBlock& B, int32_t receiver, int comp,
-                                 FaceCondition fc, long steps_per_sample, std::size_t nsamples,
+ImpulseResponse impulse_response(const LinearBlock& B, int32_t receiver, int comp, FaceCondition fc,
+                                 long steps_per_sample, std::size_t nsamples,
                                  const std::function<void(double)>& progress) {
   const std::size_t n = B.node.size(), nf = B.face.size();
   if (receiver < 0 || std::size_t(receiver) >= n)

@@ -141,7 +141,9 @@ RunSummary Solver::run(const RunOptions& o) {
   // block received (the far-field prediction's input, docs/farfield.md).
   std::vector<int32_t> face_nodes[2];
   std::vector<int32_t> face_slot;
-  if (gouge_kind && files) {
+  // (Sized for every gouge run, so that a checkpoint's face/ fields have
+  // their shape; summed only when there are files to write them to.)
+  if (gouge_kind) {
     face_slot.assign(nn, -1);
     int32_t slot = 0;
     const char* names[2] = {"face_upper", "face_lower"};
@@ -160,7 +162,7 @@ RunSummary Solver::run(const RunOptions& o) {
       S.face_steps = 0;
     }
   }
-  const std::size_t nface = face_nodes[0].size() + face_nodes[1].size();
+  const std::size_t nface = files ? face_nodes[0].size() + face_nodes[1].size() : 0;
   auto accumulate_face = [&]() {
     double* fs = S.face_fsum.data();
     for (std::size_t k = 0; k < C.size(); ++k) {
@@ -229,7 +231,7 @@ RunSummary Solver::run(const RunOptions& o) {
     so.damping = E.damping;
     so.friction_diss = E.friction;
     so.gouge = gouge_kind;
-    std::vector<double> rows[8]; // sensor rows: top vx vy x, bottom vx vy x, far field vx vy
+    std::vector<double> rows[8];      // sensor rows: top vx vy x, bottom vx vy x, far field vx vy
     std::vector<double> face_rows[8]; // face rows: upper fx fy ux uy, lower fx fy ux uy
     std::vector<double> m, cx, cy, cvx, cvy;
     if (gouge_kind) {

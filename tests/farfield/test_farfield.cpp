@@ -213,8 +213,8 @@ TEST_CASE("far field: planted face forces through the free-face kernels (recipro
   // A kernel from the other component (a transposed reading) is far off.
   postproc::GreenFile h = g;
   std::swap(h.receivers[0].free_face[0], h.receivers[0].free_face[1]);
-  const postproc::Agreement B = postproc::agreement(in, postproc::predict_from_forces(in, h), 0,
-                                                    nt, 0, false);
+  const postproc::Agreement B =
+      postproc::agreement(in, postproc::predict_from_forces(in, h), 0, nt, 0, false);
   CHECK(B.energy_error > 0.1);
 }
 
@@ -333,10 +333,10 @@ TEST_CASE("far field: a short FDEM run of tiny.toml against the prediction from 
   for (int32_t a : R.face_node)
     R.face_x0.push_back(M.x0[std::size_t(a)]);
   for (int c = 0; c < 2; ++c) {
-    auto fr = solver::impulse_response(B, B.local[R.node], c, solver::FaceCondition::free, sps,
-                                       in.nt);
-    auto cl = solver::impulse_response(B, B.local[R.node], c, solver::FaceCondition::clamped, sps,
-                                       in.nt);
+    auto fr =
+        solver::impulse_response(B, B.local[R.node], c, solver::FaceCondition::free, sps, in.nt);
+    auto cl =
+        solver::impulse_response(B, B.local[R.node], c, solver::FaceCondition::clamped, sps, in.nt);
     R.free_face[c] = fr.face;
     R.free_gk[c] = fr.gk;
     R.free_gc[c] = fr.gc;

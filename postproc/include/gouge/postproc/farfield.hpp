@@ -115,12 +115,16 @@ std::vector<int32_t> sensor_faces(const std::vector<double>& face_x,
 struct Prediction {
   std::vector<double> vx, vy;
 };
-/// Exact (free-face) prediction from the recorded forces.
-Prediction predict_from_forces(const FarfieldInput& in, const GreenFile& g);
-/// Clamped-face prediction from face motion; `anchors`: add the anchor
-/// terms (the recorded-motion check) or not (a partial source).
+/// Exact (free-face) prediction from the recorded forces. `start`: the
+/// block is taken at rest at that row under its loads then, and the inputs
+/// are their changes from it (0: from the record's start, at rest and
+/// unloaded).
+Prediction predict_from_forces(const FarfieldInput& in, const GreenFile& g, std::size_t start = 0);
+/// Clamped-face prediction from face motion (its rows after `start`);
+/// `anchors`: add the anchor terms (the recorded-motion check) or not (a
+/// partial source).
 Prediction predict_from_motion(const FarfieldInput& in, const GreenFile& g, const FaceMotion& m,
-                               bool anchors);
+                               bool anchors, std::size_t start = 0);
 
 /// Agreement of a prediction p with the simulation s over rows [r0, r1):
 /// both linearly detrended per receiver component, then summed over
@@ -140,11 +144,13 @@ Agreement agreement(const FarfieldInput& in, const Prediction& p, std::size_t r0
 /// The far-field comparison of `gouge analyze` (docs/farfield.md).
 struct FarfieldEventRow {
   std::size_t id = 0;
-  double t_start = 0, t_end = 0;         ///< comparison window [s]
+  double t_start = 0, t_end = 0; ///< comparison window [s]
   Agreement exact, motion, tangential, window, dipole;
 };
 struct FarfieldReport {
   Agreement exact, motion; ///< over the shear stage
+  /// The partial sources over the whole shear stage (detrended as a whole).
+  Agreement tangential_all, window_all, dipole_all;
   std::vector<FarfieldEventRow> events;
   double kernel_tail = 0; ///< largest share of a kernel's energy in its last 10 % of samples
   Prediction exact_p, dipole_p;
@@ -154,8 +160,7 @@ struct FarfieldReport {
 /// `top_x0`, `bot_x0`: the T and B sensors' x at row 0 of `in`.
 FarfieldReport farfield_report(const FarfieldInput& in, const GreenFile& g, const DipoleField& D,
                                std::size_t i0, const std::vector<DipoleEvent>& events,
-                               const std::vector<double>& top_x0,
-                               const std::vector<double>& bot_x0, double period, double spacing,
-                               std::size_t pad_rows, int max_lag);
+                               const std::vector<double>& top_x0, const std::vector<double>& bot_x0,
+                               double period, double spacing, std::size_t pad_rows, int max_lag);
 
 } // namespace gouge::postproc

@@ -55,15 +55,15 @@ namespace gouge::solver {
 /// of the block); element arrays per element of the block.
 struct LinearBlock {
   Role role = Role::upper_block;
-  double dt = 0; ///< the run's time step [s]
-  double cm = 0; ///< shear-stage mass damping [1/s]
+  double dt = 0;              ///< the run's time step [s]
+  double cm = 0;              ///< shear-stage mass damping [1/s]
   std::vector<int32_t> node;  ///< local -> global master id
   std::vector<int32_t> local; ///< global id (master or slave) -> local, -1 outside
   std::vector<int32_t> etri;  ///< 3 local nodes per element
   std::vector<double> egrad;  ///< 6 per element: dN_k/dx, dN_k/dy, k = 0..2 [1/m]
   std::vector<double> earea, emu, elam, eks;
-  std::vector<double> mass;          ///< lumped [kg/m]
-  std::vector<uint8_t> held;         ///< bit 1: x held, bit 2: y held
+  std::vector<double> mass;           ///< lumped [kg/m]
+  std::vector<uint8_t> held;          ///< bit 1: x held, bit 2: y held
   std::vector<double> kx, ky, cx, cy; ///< truncated-edge springs [Pa], dashpots [Pa s]
   /// Per node: the component (0 x, 1 y) in which its edge's anchor moves in
   /// the run (drive: x, load: y), -1 for none.
@@ -98,8 +98,8 @@ struct ImpulseResponse {
 /// component `comp` (0 x, 1 y), spread as a constant force over the first
 /// `steps_per_sample` steps: the same box as a recorded sample-interval mean.
 /// `progress(fraction)` is called now and then (may be empty).
-ImpulseResponse impulse_response(const LinearBlock& B, int32_t receiver, int comp,
-                                 FaceCondition fc, long steps_per_sample, std::size_t nsamples,
+ImpulseResponse impulse_response(const LinearBlock& B, int32_t receiver, int comp, FaceCondition fc,
+                                 long steps_per_sample, std::size_t nsamples,
                                  const std::function<void(double)>& progress = {});
 
 /// The block's state under direct time stepping (for checks and tests).

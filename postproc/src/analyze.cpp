@@ -1058,7 +1058,7 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
         if (fr.kernel_tail > 0.05)
           warn("the far-field kernels keep " + std::to_string(fr.kernel_tail) +
                " of their energy in their last 10 %: rerun gouge green with a longer --length");
-      } catch (const InputError& e) {
+      } catch (const std::exception& e) { // bad or unreadable green.h5: the rest stands
         none(e.what());
         warn(std::string("far-field prediction skipped: ") + e.what());
       }

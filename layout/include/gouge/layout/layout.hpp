@@ -133,7 +133,7 @@ inline constexpr Dataset load_velocity{"/load_edge/velocity", "m/s",
                                        "rigid y velocity of the load edge", "(samples,)"};
 // Gouge scenes: what each block receives from the gouge, for the far-field
 // prediction (representation theorem; docs/farfield.md). Face nodes are the
-// masters of the mesh node sets face_upper / face_lower, in mesh order.
+// masters of the mesh node sets face_upper / face_lower, in the sets' order (by x).
 inline constexpr Dataset face_upper_fx{
     "/face/upper/fx", "N/m",
     "x contact force of the grains on each upper-face node, mean over the steps since the last "

@@ -236,8 +236,9 @@ FarfieldInput read_farfield_input(const std::string& path) {
     std::size_t rr = 0, cc = 0;
     if (!read(f, d.path, v, rr, cc))
       throw InputError("'" + path + "' has no " + d.path +
-                       ": the far-field prediction needs the run's face record (runs from "
-                       "before it was written: rerun gouge run)");
+                       ": the far-field prediction needs the run's face record (a run with "
+                       "output.face_record = false, or from before it was written: rerun gouge "
+                       "run with output.face_record = true)");
     if (rr < rows || (cols && cc != cols))
       throw InputError("'" + path + "': " + d.path + " has shape (" + std::to_string(rr) + ", " +
                        std::to_string(cc) + "), expected (" + std::to_string(rows) + ", " +
@@ -269,8 +270,9 @@ FarfieldInput read_farfield_input(const std::string& path) {
     FaceRecord& F = in.face[b];
     if (!read(f, nodes[b]->path, F.node, r, c) || F.node.empty())
       throw InputError("'" + path + "' has no " + nodes[b]->path +
-                       ": the far-field prediction needs the run's face record (runs from "
-                       "before it was written: rerun gouge run)");
+                       ": the far-field prediction needs the run's face record (a run with "
+                       "output.face_record = false, or from before it was written: rerun gouge "
+                       "run with output.face_record = true)");
     const std::size_t nf = F.node.size();
     need(*ds[b][0], F.fx, in.nt, nf);
     need(*ds[b][1], F.fy, in.nt, nf);

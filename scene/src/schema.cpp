@@ -623,6 +623,14 @@ const Table<Scene>& scene_table() {
            "wall-clock seconds between HDF5 flushes",
            [](Scene& s) -> double& { return s.output.flush_interval; });
     mark(GB);
+    // The far-field prediction's input; it grows with the layer's length, so
+    // a long layer can turn it off (docs/farfield.md, docs/output-format.md).
+    t.boolean("output.face_record", true,
+              "record the grains' mean contact force and the displacement of every block-face "
+              "node at each sample (sensors.h5 /face, read by gouge green / analyze for the "
+              "far-field prediction); costs 32 bytes per face node per sample",
+              [](Scene& s) -> bool& { return s.output.face_record; });
+    mark(G);
     // A step count, not a time: a checkpoint and a step both cost in
     // proportion to the mesh, so a fixed count keeps the checkpoints' share
     // of the run time the same at every size (docs/performance.md).

@@ -490,9 +490,17 @@ Checkpoint read_checkpoint(const std::string& path) {
     hid_t a = H5Aopen(f, "format", H5P_DEFAULT);
     const bool fok = a >= 0 && H5Aread(a, H5T_NATIVE_INT32, &format) >= 0;
     if (a >= 0) H5Aclose(a);
-    if (!fok || format != kCheckpointFormat)
-      throw CheckpointDamaged("its format is " + std::to_string(format) + ", this gouge reads " +
-                              std::to_string(kCheckpointFormat));
+    if (!fok) throw CheckpointDamaged("its attribute format does not read as an integer");
+    if (format != kCheckpointFormat) {
+      // Another version of the state's layout, not damage: written by an
+      // older or newer gouge (exit 2, nothing changed).
+      H5Fclose(f);
+      throw CheckpointMismatch("checkpoint '" + path + "' has checkpoint format " +
+                               std::to_string(format) + "; this gouge reads format " +
+                               std::to_string(kCheckpointFormat) +
+                               ". Resume it with the gouge that wrote it, or run without --resume "
+                               "to start anew");
+    }
     c.id.scene = read_str(f, "scene");
     c.id.scene_hash = read_str(f, "scene_hash");
     c.id.mesh_hash = read_str(f, "mesh_hash");

@@ -353,6 +353,7 @@ Model::Model(const mesh::Mesh& mesh, const scene::Scene& scene, const SolverPara
   duration = scene.run.duration;
   sensor_interval = scene.output.sensor_interval;
   frame_interval = scene.output.frame_interval;
+  face_record = scene.output.face_record;
   flush_interval = scene.output.flush_interval;
   drive_velocity = scene.drive.velocity;
   ramp_time = scene.drive.ramp_time;

@@ -162,7 +162,8 @@ RunSummary Solver::run(const RunOptions& o) {
       S.face_steps = 0;
     }
   }
-  const std::size_t nface = files ? face_nodes[0].size() + face_nodes[1].size() : 0;
+  const std::size_t nface =
+      files && M.face_record ? face_nodes[0].size() + face_nodes[1].size() : 0;
   auto accumulate_face = [&]() {
     double* fs = S.face_fsum.data();
     for (std::size_t k = 0; k < C.size(); ++k) {

@@ -8,6 +8,7 @@ catch_discover_tests(test_farfield PROPERTIES LABELS unit)
 # Bad input through the command line (needs the whole `gouge` executable).
 if(TARGET gouge)
   add_test(NAME farfield.cli_green_bad_input
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_green.sh $<TARGET_FILE:gouge> ${CMAKE_BINARY_DIR}/test-out/farfield-cli)
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_green.sh $<TARGET_FILE:gouge> ${CMAKE_BINARY_DIR}/test-out/farfield-cli
+    ${PROJECT_SOURCE_DIR}/data/scenes/tiny.toml)
   set_tests_properties(farfield.cli_green_bad_input PROPERTIES LABELS unit)
 endif()

@@ -101,6 +101,7 @@ struct Output {
   double frame_interval{};    ///< [s]
   double flush_interval{};    ///< wall seconds between HDF5 flushes
   long checkpoint_interval{}; ///< steps between checkpoints; 0 = at a signal and the end only
+  bool face_record{};         ///< sensors.h5 /face: the block faces' forces and motion
 };
 
 struct Run {

@@ -168,7 +168,8 @@ struct CheckpointMismatch : std::invalid_argument {
 
 inline constexpr const char* kCheckpointFile = "checkpoint.h5";
 /// Version of the checkpoint file's own layout (root attribute `format`).
-inline constexpr int32_t kCheckpointFormat = 1;
+/// 2: the state gained face/fsum and face/steps (the far-field face record).
+inline constexpr int32_t kCheckpointFormat = 2;
 
 /// Writes `path` atomically: `path`.tmp, fsync, rename, fsync of the
 /// directory. Throws std::runtime_error naming the path on failure (the

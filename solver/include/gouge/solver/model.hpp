@@ -168,6 +168,7 @@ struct Model {
   // ---- run control -------------------------------------------------------
   double duration = 0; ///< run.duration [s]
   double sensor_interval = 0, frame_interval = 0, flush_interval = 0;
+  bool face_record = true; ///< write sensors.h5 /face (output.face_record)
 
   // ---- time step (static: computed once) -------------------------------------
   double dt = 0;         ///< [s] in use

@@ -68,6 +68,22 @@ void print_headline(const std::string& summary_json) {
   row("Vbar_T / V0, Vbar_B / V0 (shear-stage mean)",
       num("vbar_top_over_V0", "%.3f") + ", " + num("vbar_bottom_over_V0", "%.3f"),
       "~0.5, ~0.5 background");
+  row("Vbar_T / V0, Vbar_B / V0 in stick (samples)",
+      num("vbar_top_stick_over_V0", "%.3f") + ", " + num("vbar_bottom_stick_over_V0", "%.3f") +
+          " (" + num("stick_samples", "%.0f") + ")",
+      "~0.5, ~0.5 (away from events)");
+  row("layer shear rate / V0: stick, slip, run-in",
+      num("layer_shear_rate_stick_over_V0", "%.2f") + ", " +
+          num("layer_shear_rate_slip_over_V0", "%.2f") + ", " +
+          num("layer_shear_rate_run_in_over_V0", "%.2f"),
+      "~0 in stick (both faces ~V0/2)");
+  row("grain contacts sliding: stick, slip, run-in",
+      num("grain_contact_sliding_fraction_stick", "%.3f") + ", " +
+          num("grain_contact_sliding_fraction_slip", "%.3f") + ", " +
+          num("grain_contact_sliding_fraction_run_in", "%.3f"),
+      "-");
+  row("drops >= 5 % (shear stage)", num("stick_slip_events_5pct", "%.0f"),
+      "repeated large events (~0.2)");
   row("sample interval / grain transit time t_s", num("sample_interval_over_ts", "%.3g"), "-");
   row("noise of D / V0; event threshold / V0",
       num("D_noise_over_V0", "%.3g") + "; " + num("event_threshold_over_V0", "%.3g"), "-");

@@ -279,6 +279,29 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   J["loading_slope_per_strain"] = F.mean_loading_slope * H / V0;
   J["vbar_top_over_V0"] = vT_mean / V0;
   J["vbar_bottom_over_V0"] = vB_mean / V0;
+  // Stick phases (README "Stick phases"): the plateau's samples after the
+  // drive's ramp and outside every drop of the whole-stage catalogue. The
+  // paper's faces read ~V0/2 there, i.e. the layer does not shear: the mean
+  // shear rate (V_T - V_B) / V0 per phase says whether it sticks or creeps.
+  const double t_ramp_end =
+      (S.shear_start_time >= 0 ? S.shear_start_time : t.front()) + std::max(0.0, info.ramp_time);
+  const std::vector<Phase> phase = phase_labels(t, t_ramp_end, ipl, Fall.events);
+  {
+    const PhaseMeans st = phase_means(phase, Phase::stick, vT, vB);
+    const PhaseMeans sl = phase_means(phase, Phase::slip, vT, vB);
+    const PhaseMeans ri = phase_means(phase, Phase::run_in, vT, vB);
+    J["vbar_top_stick_over_V0"] = st.v_top / V0;
+    J["vbar_bottom_stick_over_V0"] = st.v_bottom / V0;
+    J["stick_samples"] = st.samples;
+    J["stick_fraction_of_plateau"] =
+        st.samples + sl.samples ? double(st.samples) / double(st.samples + sl.samples) : nan;
+    J["layer_shear_rate_stick_over_V0"] = st.shear_rate / V0;
+    J["layer_shear_rate_slip_over_V0"] = sl.shear_rate / V0;
+    J["layer_shear_rate_run_in_over_V0"] = ri.shear_rate / V0;
+    J["stick_phase_method"] = "plateau samples after the drive ramp, outside every drop >= "
+                              "stick_slip_threshold (peak to trough)";
+  }
+  J["stick_slip_events_5pct"] = count_drops(t, mu, 0.05, p.stick_slip);
   // The load edge's control: the mean normal force over the shear stage
   // against the target N L (solver issue: within 2 %).
   if (S.normal_force.size() >= i0 + nt && info.normal_stress > 0 && info.L > 0) {
@@ -586,7 +609,8 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
   // ---- 4. stress chains ---------------------------------------------------------
   std::vector<double> rG, iso_per_frame, per_length, spacing, frame_t, spanning_per_frame, gc_count,
       gc_sliding;
-  std::vector<ChainObservation> obs; // isolated chains, frame by frame
+  std::vector<ChainObservation> obs;       // isolated chains, frame by frame
+  std::vector<double> gc_sliding_phase[4]; // per Phase: the frames' sliding fractions
   std::vector<ChainTrack> tracks;
   double chain_threshold = nan;
   const std::string fpath = dir + "/" + layout::kFramesFile;
@@ -680,6 +704,11 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
           sl += q;
         gc_count.push_back(double(fr.grain_fn.size()));
         gc_sliding.push_back(sl / double(fr.grain_fn.size()));
+        // The frame's phase: that of the sensor sample nearest in time.
+        const auto it = std::lower_bound(t.begin(), t.end(), fr.time);
+        std::size_t k = std::size_t(it - t.begin());
+        if (k == nt || (k > 0 && fr.time - t[k - 1] < t[k] - fr.time)) k = k ? k - 1 : 0;
+        gc_sliding_phase[std::size_t(phase[k])].push_back(gc_sliding.back());
       }
       spanning_per_frame.push_back(double(ca.spanning));
       per_length.push_back(double(ca.strands_mid) / Lx);
@@ -792,6 +821,16 @@ AnalyzeResult analyze_run(const std::string& dir, const AnalyzeParams& p) {
     J["grain_contact_sliding_method"] =
         "share of the contacts of each shear-stage frame at the Coulomb limit (grain_contacts/: "
         "grain contacts for contact.law grain, triangle pairs for pair), mean over the frames";
+    // The same per phase (a frame takes the phase of its nearest sample): a
+    // layer that sticks between drops has few contacts at the limit there.
+    const char* names[4] = {"ramp", "run_in", "stick", "slip"};
+    for (int q = 1; q < 4; ++q) {
+      double m, sd;
+      mean_sd(gc_sliding_phase[q], m, sd);
+      const std::string k = std::string("grain_contact_sliding_fraction_") + names[q];
+      J[k] = gc_sliding_phase[q].empty() ? nan : m;
+      J[k + "_frames"] = gc_sliding_phase[q].size();
+    }
   }
   J["r_G_mean"] = rG_mean;
   J["r_G_sd"] = rG_sd;

@@ -110,4 +110,48 @@ double drop_in_window(const std::vector<double>& mu, std::size_t i0, std::size_t
   return best;
 }
 
+std::vector<Phase> phase_labels(const std::vector<double>& t, double t_ramp_end,
+                                std::size_t i_plateau, const std::vector<StickSlipEvent>& drops) {
+  const std::size_t n = t.size();
+  std::vector<Phase> l(n, Phase::stick);
+  for (const auto& e : drops)
+    for (std::size_t i = e.i_start; i <= e.i_end && i < n; ++i)
+      l[i] = Phase::slip;
+  // The ramp and the run-in take precedence: their samples are neither stick nor slip.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (t[i] < t_ramp_end)
+      l[i] = Phase::ramp;
+    else if (i < i_plateau)
+      l[i] = Phase::run_in;
+  }
+  return l;
+}
+
+PhaseMeans phase_means(const std::vector<Phase>& label, Phase which, const std::vector<double>& vT,
+                       const std::vector<double>& vB) {
+  PhaseMeans m;
+  const std::size_t n = std::min({label.size(), vT.size(), vB.size()});
+  double sT = 0, sB = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (label[i] == which) {
+      sT += vT[i];
+      sB += vB[i];
+      ++m.samples;
+    }
+  if (!m.samples) {
+    m.v_top = m.v_bottom = m.shear_rate = std::numeric_limits<double>::quiet_NaN();
+    return m;
+  }
+  m.v_top = sT / double(m.samples);
+  m.v_bottom = sB / double(m.samples);
+  m.shear_rate = m.v_top - m.v_bottom;
+  return m;
+}
+
+std::size_t count_drops(const std::vector<double>& t, const std::vector<double>& mu,
+                        double min_drop, StickSlipParams p) {
+  p.min_drop = min_drop;
+  return analyze_friction(t, mu, {}, p).events.size();
+}
+
 } // namespace gouge::postproc

@@ -41,6 +41,7 @@ RunInfo run_info(const std::string& toml) {
   r.spacing = s.sensors.spacing;
   r.sensors = s.sensors.count;
   r.normal_stress = s.drive.normal_stress;
+  r.ramp_time = s.drive.ramp_time;
   r.grain_E = s.grain.youngs_modulus;
   r.grain_nu = s.grain.poisson_ratio;
   r.grain_rho = s.grain.density;

@@ -163,6 +163,26 @@ TEST_CASE("analyze: planted answers come out in summary.json and the tables",
   CHECK(J["ae_events"] == 3);
   CHECK_FALSE(J["b_value_reliable"].get<bool>());
   CHECK(J["vbar_top_over_V0"].get<double>() == Approx(0.5).margin(0.2));
+  // Stick phases: V0/2 on both faces plus the three dipole events (each
+  // +-A sin over 20 rows, Gaussian across the sensors), which lie outside the
+  // 3 % drops; the drops (11 rows each, peak to trough) are left out.
+  {
+    const double s = 0.24e-3, A = 50.0; // in V0
+    const double xT[3] = {6e-3, 12e-3, 18e-3};
+    double sum = 0; // sum over the events' rows and sensors of the T pulse / V0
+    for (double xc : xT)
+      for (int k = 0; k < 20; ++k)
+        for (int n = 0; n < 80; ++n) {
+          const double xt = (0.5e-3 + n * s - xc) / s;
+          sum += A * std::sin(M_PI * (k + 0.5) / 20) * std::exp(-xt * xt / 8);
+        }
+    const double excess = sum / 80 / (2900 - 3 * 11);
+    CHECK(J["vbar_top_stick_over_V0"].get<double>() == Approx(0.5 + excess).margin(1e-3));
+    CHECK(J["vbar_bottom_stick_over_V0"].get<double>() == Approx(0.5 - excess).margin(1e-3));
+    CHECK(J["layer_shear_rate_stick_over_V0"].get<double>() == Approx(2 * excess).margin(2e-3));
+  }
+  CHECK(J["stick_samples"] == 2900 - 3 * 11);
+  CHECK(J["stick_slip_events_5pct"] == 0);
   for (const char* f : {"friction.csv",
                         "stick_slip.csv",
                         "loading.csv",

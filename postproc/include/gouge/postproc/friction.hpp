@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace gouge::postproc {
@@ -52,5 +53,35 @@ FrictionAnalysis analyze_friction(const std::vector<double>& t, const std::vecto
 /// Largest drop of mu inside [i0, i1] (inclusive): max over i <= j of mu[i] - mu[j],
 /// divided by mu[i]. Used to give each dipole event its Delta mu / mu.
 double drop_in_window(const std::vector<double>& mu, std::size_t i0, std::size_t i1);
+
+/// Phases of the shear stage, one label per sample (postproc/README.md,
+/// "Stick phases"): the drive's ramp, the run-in before the plateau, and on
+/// the plateau the stick (outside every catalogued drop) and the slip (a
+/// drop's samples, from its peak to its trough, both included).
+enum class Phase : uint8_t { ramp = 0, run_in = 1, stick = 2, slip = 3 };
+
+/// n samples at times t: ramp while t < t_ramp_end, run-in before sample
+/// i_plateau, then slip for every sample inside [i_start, i_end] of a drop
+/// in `drops` and stick for the rest. The drops are those of the whole stage
+/// (analyze_friction of the same samples), so that a drop that began in the
+/// run-in still marks its plateau samples as slip.
+std::vector<Phase> phase_labels(const std::vector<double>& t, double t_ramp_end,
+                                std::size_t i_plateau, const std::vector<StickSlipEvent>& drops);
+
+/// Means of the face velocities over the samples of one phase.
+struct PhaseMeans {
+  std::size_t samples = 0;
+  double v_top = 0, v_bottom = 0; ///< mean V_T, V_B [m/s] (NaN without samples)
+  double shear_rate = 0;          ///< mean (V_T - V_B) [m/s]: the layer's shear rate x H
+};
+PhaseMeans phase_means(const std::vector<Phase>& label, Phase which, const std::vector<double>& vT,
+                       const std::vector<double>& vB);
+
+/// Number of drops with Delta mu / mu >= min_drop, detected with that
+/// threshold (not picked from a finer catalogue, where a brief rebound inside
+/// one large drop would split it into two smaller ones); the other detection
+/// settings are those of p.
+std::size_t count_drops(const std::vector<double>& t, const std::vector<double>& mu,
+                        double min_drop, StickSlipParams p = {});
 
 } // namespace gouge::postproc

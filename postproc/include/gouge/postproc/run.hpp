@@ -22,6 +22,8 @@ struct RunInfo {
   double spacing = 0;       ///< sensor spacing s [m]
   int sensors = 0;          ///< sensor pairs declared
   double normal_stress = 0; ///< N [Pa]
+  double ramp_time =
+      0; ///< drive.ramp_time: the drive reaches V0 this long after the shear starts [s]
   /// The grain material: E [Pa], nu [-] and density [kg/m^3] before mass scaling.
   double grain_E = 0, grain_nu = 0, grain_rho = 0;
   double mass_scaling = 1; ///< run.mass_scaling: the run multiplies every density by it [-]

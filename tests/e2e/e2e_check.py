@@ -181,7 +181,8 @@ check("sensors.h5: the book closes at every sample to < 1e-4 of the work", worst
 J = json.load(open(path("analysis/summary.json")))
 keys = ["run_complete", "samples", "sensor_pairs", "mean_mu", "stick_slip_events",
         "max_drop_rel", "vbar_top_over_V0", "vbar_bottom_over_V0", "normal_stress_over_N",
-        "dipole_events", "b_value", "warnings"]
+        "dipole_events", "b_value", "warnings", "vbar_top_stick_over_V0",
+        "vbar_bottom_stick_over_V0", "layer_shear_rate_stick_over_V0", "stick_slip_events_5pct"]
 miss = [k for k in keys if k not in J]
 check("summary.json: documented keys", not miss, str(miss))
 check("summary.json: run_complete true, samples and sensor pairs as in sensors.h5",

@@ -14,7 +14,10 @@ at the same u_d, i.e. the same imposed slip, not the same time.
 Printed per run, over the samples with U0 <= u_d < U1 [m]: the mean mu, the
 mean face velocities Vbar_T / V0, Vbar_B / V0 and the layer's mean shear
 rate (Vbar_T - Vbar_B) / V0 (0: the layer sticks and the blocks take up the
-drive; 1: it shears at the drive's rate). The figure shows mu and the layer
+drive; 1: it shears at the drive's rate); then, of that rate smoothed over
+--smooth metres of drive displacement (the same displacement for every V0),
+the median and the share of the window below --stick-below (how much of it
+the layer spends nearly stuck). The figure shows mu and the layer
 shear rate (running mean over 1 % of each record) against u_d.
 """
 import argparse
@@ -67,12 +70,17 @@ def main():
     ap.add_argument("runs", nargs="+", help="LABEL=RUN_DIR=SCENE.toml")
     ap.add_argument("--window", default=None, help="U0,U1: drive displacement window [m]")
     ap.add_argument("--png", default=None)
+    ap.add_argument("--smooth", type=float, default=2e-6,
+                    help="running mean of the shear rate over this drive displacement [m]")
+    ap.add_argument("--stick-below", type=float, default=0.25,
+                    help="a smoothed shear rate below this (/ V0) counts as nearly stuck")
     a = ap.parse_args()
     runs = [load(s) for s in a.runs]
     if a.window:
         u0, u1 = (float(x) for x in a.window.split(","))
         print(f"window {u0 * 1e3:.3f}-{u1 * 1e3:.3f} mm of drive displacement")
-        print("run | samples | mean mu | Vbar_T/V0 | Vbar_B/V0 | (Vbar_T - Vbar_B)/V0")
+        print("run | samples | mean mu | Vbar_T/V0 | Vbar_B/V0 | (Vbar_T - Vbar_B)/V0 | "
+              f"smoothed rate: median, share < {a.stick_below}")
         for r in runs:
             idx = [i for i, u in enumerate(r["ud"]) if u0 <= u < u1]
             if not idx:
@@ -82,7 +90,14 @@ def main():
             m = sum(r["mu"][i] for i in idx) / n
             vt = sum(r["vt"][i] for i in idx) / n
             vb = sum(r["vb"][i] for i in idx) / n
-            print(f"{r['label']} | {n} | {m:.3f} | {vt:.3f} | {vb:.3f} | {vt - vb:.3f}")
+            ud = r["ud"]
+            du = (ud[-1] - ud[0]) / max(1, len(ud) - 1)
+            k = max(1, int(round(a.smooth / du))) if du > 0 else 1
+            sm = running_mean([x - y for x, y in zip(r["vt"], r["vb"])], k)
+            w = sorted(sm[i] for i in idx)
+            low = sum(1 for x in w if x < a.stick_below) / n
+            print(f"{r['label']} | {n} | {m:.3f} | {vt:.3f} | {vb:.3f} | {vt - vb:.3f} | "
+                  f"{w[n // 2]:.3f}, {low:.2f}")
     if a.png:
         import matplotlib
 

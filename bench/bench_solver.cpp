@@ -1,6 +1,12 @@
 // Sample runs:
 //   build/bench_solver data/scenes/demo.toml               # 1x, 1 and 2 threads
 //   build/bench_solver data/scenes/demo.toml 2000 1 4 16   # steps, then scales
+//   GOUGE_BENCH_ORDER=hilbert build/bench_solver data/scenes/demo.toml 2000 16
+//       # the tiled pack renumbered along a Hilbert curve (or random, or mesh)
+//   GOUGE_BENCH_CONSOLIDATION=0 GOUGE_BENCH_THREADS=1 build/bench_solver data/scenes/paper.toml 50
+//       # paper.toml from its reference positions, one thread
+//   GOUGE_BENCH_FROM=D build/bench_solver data/scenes/demo.toml 200 1
+//       # from D/checkpoint.h5 of `gouge run data/scenes/demo.toml -o D` (no consolidation)
 // Description:
 //   Times the solver's shear stage (after an untimed consolidation warm-up)
 //   and prints element-steps/s on 1 and 2 threads, counting every element
@@ -9,9 +15,11 @@
 #include "gouge/mesh/build.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/bench.hpp"
+#include "gouge/solver/checkpoint.hpp"
 
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
 int main(int argc, char** argv) {
@@ -31,6 +39,16 @@ int main(int argc, char** argv) {
                               : 2e-3;
   std::printf("scene %s\n", argv[1]);
   const mesh::Built b = mesh::build_mesh(s);
-  solver::bench_table(b.mesh, b.disks.size(), s, steps, scales, {1, 2}, max_cons);
+  const char* order = std::getenv("GOUGE_BENCH_ORDER"); // mesh | hilbert | random
+  const char* thr = std::getenv("GOUGE_BENCH_THREADS"); // "1": 1 thread only
+  const std::vector<int> threads =
+      thr && std::atoi(thr) == 1 ? std::vector<int>{1} : std::vector<int>{1, 2};
+  // GOUGE_BENCH_FROM=DIR: start from DIR/checkpoint.h5 (of `gouge run` on
+  // this scene) instead of consolidating, as `gouge bench --from-checkpoint`
+  const char* from = std::getenv("GOUGE_BENCH_FROM");
+  solver::Checkpoint ck;
+  if (from) ck = solver::read_checkpoint(std::string(from) + "/" + solver::kCheckpointFile);
+  solver::bench_table(b.mesh, b.disks.size(), s, steps, scales, threads, max_cons,
+                      from ? &ck.state : nullptr, order ? order : "mesh");
   return 0;
 }

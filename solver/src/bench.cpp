@@ -7,11 +7,14 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <numeric>
+#include <random>
 #include <string>
 
 namespace gouge::solver {
@@ -108,6 +111,102 @@ BenchResult bench_shear(const Solver& base, long steps, int threads) {
   return r;
 }
 
+namespace {
+// Index of the cell (x, y) of a 2^16 x 2^16 grid along the Hilbert curve
+// (Hilbert 1891; the iterative quadrant-by-quadrant form): at each level the
+// quadrant gives two bits, and the coordinates are reflected and swapped so
+// that the next level is read in the curve's own frame.
+uint64_t hilbert_index(uint32_t x, uint32_t y) {
+  const uint32_t n = 1u << 16;
+  uint64_t d = 0;
+  for (uint32_t s = n / 2; s > 0; s /= 2) {
+    const uint32_t rx = (x & s) ? 1 : 0, ry = (y & s) ? 1 : 0;
+    d += uint64_t(s) * s * ((3 * rx) ^ ry);
+    if (ry == 0) {
+      if (rx == 1) {
+        x = n - 1 - x;
+        y = n - 1 - y;
+      }
+      std::swap(x, y);
+    }
+  }
+  return d;
+}
+} // namespace
+
+mesh::Mesh reorder_mesh(const mesh::Mesh& m, const std::string& order,
+                        std::vector<int32_t>& node_old) {
+  const std::size_t nn = m.num_nodes(), ne = m.num_triangles();
+  std::vector<int32_t> eorder(ne);
+  std::iota(eorder.begin(), eorder.end(), 0);
+  node_old.resize(nn);
+  std::iota(node_old.begin(), node_old.end(), 0);
+  if (order == "mesh") return m;
+  if (order == "random") {
+    std::mt19937 rng(12345);
+    std::shuffle(eorder.begin(), eorder.end(), rng);
+    std::shuffle(node_old.begin(), node_old.end(), rng);
+  } else if (order == "hilbert") {
+    // elements by the Hilbert index of their centroid on a grid over the
+    // mesh's box; nodes in the order the elements first use them, so that an
+    // element's nodes lie close to its neighbours'
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (std::size_t i = 0; i < nn; ++i) {
+      x0 = std::min(x0, m.x[i]);
+      x1 = std::max(x1, m.x[i]);
+      y0 = std::min(y0, m.y[i]);
+      y1 = std::max(y1, m.y[i]);
+    }
+    const double span = std::max(x1 - x0, y1 - y0), scale = 65535.0 / (span > 0 ? span : 1);
+    std::vector<uint64_t> key(ne);
+    for (std::size_t e = 0; e < ne; ++e) {
+      const int32_t* t = &m.tri[3 * e];
+      const double cx = (m.x[t[0]] + m.x[t[1]] + m.x[t[2]]) / 3,
+                   cy = (m.y[t[0]] + m.y[t[1]] + m.y[t[2]]) / 3;
+      key[e] = hilbert_index(uint32_t((cx - x0) * scale), uint32_t((cy - y0) * scale));
+    }
+    std::stable_sort(eorder.begin(), eorder.end(),
+                     [&](int32_t a, int32_t b) { return key[a] < key[b]; });
+    std::vector<char> seen(nn, 0);
+    node_old.clear();
+    for (int32_t e : eorder)
+      for (int k = 0; k < 3; ++k) {
+        const int32_t i = m.tri[3 * std::size_t(e) + k];
+        if (!seen[i]) {
+          seen[i] = 1;
+          node_old.push_back(i);
+        }
+      }
+    for (std::size_t i = 0; i < nn; ++i)
+      if (!seen[i]) node_old.push_back(int32_t(i));
+  } else {
+    throw std::invalid_argument("order '" + order + "' is not mesh, hilbert or random");
+  }
+  std::vector<int32_t> node_new(nn);
+  for (std::size_t q = 0; q < nn; ++q)
+    node_new[node_old[q]] = int32_t(q);
+  mesh::Mesh r = m;
+  for (std::size_t q = 0; q < nn; ++q) {
+    r.x[q] = m.x[node_old[q]];
+    r.y[q] = m.y[node_old[q]];
+  }
+  for (std::size_t q = 0; q < ne; ++q) {
+    const std::size_t e = std::size_t(eorder[q]);
+    for (int k = 0; k < 3; ++k)
+      r.tri[3 * q + k] = node_new[m.tri[3 * e + k]];
+    r.body[q] = m.body[e];
+    r.particle[q] = m.particle[e];
+  }
+  for (auto& [name, v] : r.node_sets)
+    for (int32_t& i : v)
+      i = node_new[i];
+  for (auto& [sl, ma] : r.periodic_pairs) {
+    sl = node_new[sl];
+    ma = node_new[ma];
+  }
+  return r;
+}
+
 mesh::Mesh tile(const Solver& sv, int k, std::vector<double> state[4]) {
   const mesh::Mesh& m = sv.mesh();
   const State& S = sv.state();
@@ -149,7 +248,7 @@ mesh::Mesh tile(const Solver& sv, int k, std::vector<double> state[4]) {
 
 void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, long steps,
                  const std::vector<int>& scales, const std::vector<int>& threads, double max_cons,
-                 const State* from) {
+                 const State* from, const std::string& order) {
   Solver base(m, s);
   if (from) {
     base.restore_state(*from);
@@ -160,16 +259,36 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
                 steps, max_cons);
   }
   if (base.state().stage == 0) consolidate(base, max_cons);
-  std::printf("consolidated 1x cell to t = %.4g s (stage %d), dt = %.4g s\n", base.t(),
-              base.state().stage, base.dt());
+  std::printf("consolidated 1x cell to t = %.4g s (stage %d), dt = %.4g s; numbering: %s\n",
+              base.t(), base.state().stage, base.dt(), order.c_str());
   std::printf("%-6s %-8s %-7s %-7s %-12s %-12s %-9s %-9s %-34s %-6s %-11s %s\n", "scale",
               "elements", "disks", "threads", "elem-st/s", "grain-el/s", "pairs/st", "touch/st",
               "elements/detect/contact/update %", "B/elem", "instr/el-st", "x 1 thread");
   for (int k : scales) {
     std::vector<double> st[4];
-    const mesh::Mesh tm = tile(base, k, st);
     scene::Scene sk = s;
-    sk.geometry.layer_length *= k;
+    mesh::Mesh tm;
+    if (k == 1 && !m.periodic_x) { // a finite layer (paper.toml) is timed as it is
+      tm = m;
+      st[0] = base.state().x;
+      st[1] = base.state().y;
+      st[2] = base.state().vx;
+      st[3] = base.state().vy;
+    } else {
+      tm = tile(base, k, st);
+      sk.geometry.layer_length *= k;
+    }
+    if (order != "mesh") {
+      // the same pack renumbered (elements and nodes), its state with it
+      std::vector<int32_t> old;
+      tm = reorder_mesh(tm, order, old);
+      for (auto& v : st) {
+        std::vector<double> w(v.size());
+        for (std::size_t q = 0; q < old.size(); ++q)
+          w[q] = v[std::size_t(old[q])];
+        v.swap(w);
+      }
+    }
     // The tiled pack starts from the consolidated state: its contact list is
     // built at those positions (not at the reference ones), its energy book
     // restarts there, and it enters the shear stage as a run does.

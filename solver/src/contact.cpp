@@ -280,13 +280,14 @@ void BroadPhase::find(const std::vector<int32_t>& elems, const std::vector<int32
   pa.clear();
   pb.clear();
   shift.clear();
+  found_.clear();
+  levels = 0;
   const std::size_t n = elems.size();
   if (n < 2) return;
   bx0.resize(n);
   by0.resize(n);
   bx1.resize(n);
   by1.resize(n);
-  double wmax = 0, ymin = 1e300, ymax = -1e300, xmin = 1e300, xmax = -1e300;
   const double h = 0.5 * skin;
   for (std::size_t i = 0; i < n; ++i) {
     // elems ascending and each an element index (group is per element)
@@ -304,6 +305,78 @@ void BroadPhase::find(const std::vector<int32_t>& elems, const std::vector<int32
     bx1[i] = a1 + h;
     by0[i] = b0 - h;
     by1[i] = b1 + h;
+  }
+  std::vector<int32_t> all(n);
+  for (std::size_t i = 0; i < n; ++i)
+    all[i] = int32_t(i);
+  level(all, elems, group, period);
+  std::sort(found_.begin(), found_.end(),
+            [](const Found& p, const Found& q) { return p.a < q.a || (p.a == q.a && p.b < q.b); });
+  pa.reserve(found_.size());
+  pb.reserve(found_.size());
+  shift.reserve(found_.size());
+  for (const Found& f : found_) {
+    pa.push_back(f.a);
+    pb.push_back(f.b);
+    shift.push_back(f.s);
+  }
+#ifndef NDEBUG
+  // The solver carries friction history by merging two of these lists, which
+  // needs them strictly sorted by (a, b) with a < b, and never one group.
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    assert(pa[k] < pb[k] && group[pa[k]] != group[pb[k]]);
+    assert(k == 0 || pa[k - 1] < pa[k] || (pa[k - 1] == pa[k] && pb[k - 1] < pb[k]));
+    assert(std::isfinite(shift[k]) && (period > 0 || shift[k] == 0));
+  }
+#endif
+}
+
+// The pair (i, j) of items with elems[i] < elems[j]: b's shift is the minimum
+// image of the boxes' centres seen from a's, and the pair is kept when the
+// grown boxes overlap with it. Every path of find() decides a pair here, so
+// the list does not depend on which grid level found the pair.
+void BroadPhase::test(std::size_t i, std::size_t j, const std::vector<int32_t>& elems,
+                      double period) {
+  double s = 0;
+  if (period > 0)
+    s = -period * std::round((0.5 * (bx0[j] + bx1[j]) - 0.5 * (bx0[i] + bx1[i])) / period);
+  if (bx0[j] + s > bx1[i] || bx1[j] + s < bx0[i] || by0[j] > by1[i] || by1[j] < by0[i]) return;
+  found_.push_back({elems[i], elems[j], s});
+}
+
+// One level of the broad phase over the items `set` (indices into elems). A
+// grid's cells must be at least as wide as its widest box, so a few coarse
+// elements (a formation block's far field, 10 mm against 1 mm grains) would
+// put thousands of grains in each cell. The items wider than twice the
+// median width are therefore taken out: the rest go into a grid of their own
+// width and find their pairs among themselves in its 3 x 3 neighbourhoods;
+// each wide item scans the cells its box covers (plus one cell each side)
+// for the narrow items it meets; the wide items then find their pairs among
+// themselves at the next level, the same way. At least half of the items are
+// narrow at each level, so there are at most log2(n) levels, and every pair
+// of items is found exactly once: narrow-narrow here, wide-narrow by the
+// scan, wide-wide below. The pairs are those of a single grid as wide as the
+// widest box (the same test on the same boxes), which the unit test checks
+// against the all-pairs enumeration.
+void BroadPhase::level(const std::vector<int32_t>& set, const std::vector<int32_t>& elems,
+                       const std::vector<int32_t>& group, double period) {
+  const std::size_t m = set.size();
+  if (m < 2) return;
+  ++levels;
+  std::vector<double> w(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const int32_t i = set[k];
+    w[k] = std::max(bx1[i] - bx0[i], by1[i] - by0[i]);
+  }
+  std::vector<double> ws(w);
+  std::nth_element(ws.begin(), ws.begin() + std::ptrdiff_t(m / 2), ws.end());
+  const double wcut = (max_levels > 0 && levels >= max_levels) ? HUGE_VAL : 2 * ws[m / 2];
+  std::vector<int32_t> narrow, wide;
+  for (std::size_t k = 0; k < m; ++k)
+    (w[k] <= wcut ? narrow : wide).push_back(set[k]);
+  const std::size_t n = narrow.size();
+  double wmax = 0, ymin = 1e300, ymax = -1e300, xmin = 1e300, xmax = -1e300;
+  for (int32_t i : narrow) {
     wmax = std::max(wmax, std::max(bx1[i] - bx0[i], by1[i] - by0[i]));
     const double cxm = 0.5 * (bx0[i] + bx1[i]), cym = 0.5 * (by0[i] + by1[i]);
     ymin = std::min(ymin, cym);
@@ -323,6 +396,7 @@ void BroadPhase::find(const std::vector<int32_t>& elems, const std::vector<int32
     while (cell > 0 && (span_x / cell + 1) * (span_y / cell + 1) > max_cells)
       cell *= 2;
   }
+  if (!(cell > 0)) cell = 1; // all boxes points (skin 0, collapsed elements): any cell works
   int nx, ny;
   double x0 = xmin;
   if (per) {
@@ -334,70 +408,100 @@ void BroadPhase::find(const std::vector<int32_t>& elems, const std::vector<int32
   ny = std::max(1, int((ymax - ymin) / cell) + 1);
   const double cwx = per ? period / nx : cell;
   std::vector<int32_t> cix(n), ciy(n);
-  cell_start.assign(std::size_t(nx) * ny + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
+  std::vector<int32_t>& cs = cell_start;
+  cs.assign(std::size_t(nx) * ny + 1, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const int32_t i = narrow[k];
     double cxm = 0.5 * (bx0[i] + bx1[i]);
     if (per) cxm -= period * std::floor(cxm / period);
     int ix = int((cxm - x0) / cwx), iy = int((0.5 * (by0[i] + by1[i]) - ymin) / cell);
     ix = std::min(std::max(ix, 0), nx - 1);
     iy = std::min(std::max(iy, 0), ny - 1);
-    cix[i] = ix;
-    ciy[i] = iy;
-    ++cell_start[std::size_t(iy) * nx + ix + 1];
+    cix[k] = ix;
+    ciy[k] = iy;
+    ++cs[std::size_t(iy) * nx + ix + 1];
   }
-  for (std::size_t c = 0; c + 1 < cell_start.size(); ++c)
-    cell_start[c + 1] += cell_start[c];
+  for (std::size_t c = 0; c + 1 < cs.size(); ++c)
+    cs[c + 1] += cs[c];
   cell_items.resize(n);
   {
-    std::vector<int32_t> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      cell_items[fill[std::size_t(ciy[i]) * nx + cix[i]]++] = int32_t(i);
+    std::vector<int32_t> fill(cs.begin(), cs.end() - 1);
+    for (std::size_t k = 0; k < n; ++k)
+      cell_items[fill[std::size_t(ciy[k]) * nx + cix[k]]++] = int32_t(k);
   }
-  std::vector<std::pair<int32_t, double>> found;
+  // narrow-narrow: the 3 x 3 neighbourhood of each item's cell
   const int rx = (per && nx < 3) ? 0 : 1; // with < 3 columns every column is a neighbour
-  for (std::size_t i = 0; i < n; ++i) {
-    found.clear();
+  for (std::size_t k = 0; k < n; ++k) {
+    const int32_t i = narrow[k];
     const int32_t gi = group[elems[i]];
-    const double ci = 0.5 * (bx0[i] + bx1[i]);
     for (int dy = -1; dy <= 1; ++dy) {
-      const int jy = ciy[i] + dy;
+      const int jy = ciy[k] + dy;
       if (jy < 0 || jy >= ny) continue;
       const int xa = rx ? -1 : 0, xb = rx ? 1 : nx - 1;
       for (int dxx = xa; dxx <= xb; ++dxx) {
-        int jx = rx ? cix[i] + dxx : dxx;
+        int jx = rx ? cix[k] + dxx : dxx;
         if (per)
           jx = (jx % nx + nx) % nx;
         else if (jx < 0 || jx >= nx)
           continue;
         const std::size_t c = std::size_t(jy) * nx + jx;
-        for (int32_t q = cell_start[c]; q < cell_start[c + 1]; ++q) {
-          const int32_t j = cell_items[q];
+        for (int32_t q = cs[c]; q < cs[c + 1]; ++q) {
+          const int32_t j = narrow[cell_items[q]];
           if (elems[j] <= elems[i] || group[elems[j]] == gi) continue;
-          double s = 0;
-          if (per) s = -period * std::round((0.5 * (bx0[j] + bx1[j]) - ci) / period);
-          if (bx0[j] + s > bx1[i] || bx1[j] + s < bx0[i] || by0[j] > by1[i] || by1[j] < by0[i])
-            continue;
-          found.emplace_back(elems[j], s);
+          test(std::size_t(i), std::size_t(j), elems, period);
         }
       }
     }
-    std::sort(found.begin(), found.end());
-    for (std::size_t k = 0; k < found.size(); ++k) {
-      if (k && found[k].first == found[k - 1].first) continue;
-      pa.push_back(elems[i]);
-      pb.push_back(found[k].first);
-      shift.push_back(found[k].second);
+  }
+  // wide-narrow: the cells a wide box covers, one more on each side (a narrow
+  // box meeting it has its centre within one cell of it; the extra cell
+  // absorbs the rounding of the cell index)
+  for (int32_t i : wide) {
+    const int32_t gi = group[elems[i]];
+    const double lo_y = (by0[i] - cell - ymin) / cell, hi_y = (by1[i] + cell - ymin) / cell;
+    if (hi_y < -1 || lo_y > ny) continue;
+    const int iy0 = std::max(0, int(std::floor(std::max(lo_y, -2.0))) - 1);
+    const int iy1 = std::min(ny - 1, int(std::floor(std::min(hi_y, double(ny) + 1))) + 1);
+    int u0, u1;
+    bool all_cols = false;
+    if (per) {
+      const double span = bx1[i] - bx0[i] + 2 * cell;
+      double xs = bx0[i] - cell;
+      xs -= period * std::floor(xs / period);
+      if (span + 2 * cwx >= period) {
+        all_cols = true;
+        u0 = 0;
+        u1 = nx - 1;
+      } else {
+        u0 = int(std::floor(xs / cwx)) - 1;
+        u1 = int(std::floor((xs + span) / cwx)) + 1;
+        if (u1 - u0 + 1 >= nx) {
+          all_cols = true;
+          u0 = 0;
+          u1 = nx - 1;
+        }
+      }
+    } else {
+      const double lo_x = (bx0[i] - cell - x0) / cell, hi_x = (bx1[i] + cell - x0) / cell;
+      if (hi_x < -1 || lo_x > nx) continue;
+      u0 = std::max(0, int(std::floor(std::max(lo_x, -2.0))) - 1);
+      u1 = std::min(nx - 1, int(std::floor(std::min(hi_x, double(nx) + 1))) + 1);
     }
+    for (int jy = iy0; jy <= iy1; ++jy)
+      for (int u = u0; u <= u1; ++u) {
+        const int jx = (per && !all_cols) ? (u % nx + nx) % nx : u;
+        const std::size_t c = std::size_t(jy) * nx + jx;
+        for (int32_t q = cs[c]; q < cs[c + 1]; ++q) {
+          const int32_t j = narrow[cell_items[q]];
+          if (group[elems[j]] == gi) continue;
+          if (elems[i] < elems[j])
+            test(std::size_t(i), std::size_t(j), elems, period);
+          else
+            test(std::size_t(j), std::size_t(i), elems, period);
+        }
+      }
   }
-#ifndef NDEBUG
-  // The solver carries friction history by merging two of these lists, which
-  // needs them strictly sorted by (a, b) with a < b, and never one group.
-  for (std::size_t k = 0; k < pa.size(); ++k) {
-    assert(pa[k] < pb[k] && group[pa[k]] != group[pb[k]]);
-    assert(k == 0 || pa[k - 1] < pa[k] || (pa[k - 1] == pa[k] && pb[k - 1] < pb[k]));
-    assert(std::isfinite(shift[k]) && (per || shift[k] == 0));
-  }
-#endif
+  level(wide, elems, group, period);
 }
 
 } // namespace gouge::solver

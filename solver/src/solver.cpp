@@ -47,7 +47,7 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
 Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
       cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_), part_bad_(o.part_bad_),
-      box_(o.box_), dinv_(o.dinv_), slaves_(o.slaves_), bp_(o.bp_) {
+      box_(o.box_), pelems_(o.pelems_), dinv_(o.dinv_), slaves_(o.slaves_), bp_(o.bp_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
 }
@@ -270,6 +270,12 @@ void Solver::index_contacts() {
     cadj_[fill[C.b[k]]++] = int32_t(2 * k + 1);
   }
   assert(cadj_start_[ne] == int32_t(2 * n)); // each pair gathered once per side
+  // Only the elements of some candidate pair need their box each step: a
+  // far-field block element that no grain can reach before the next rebuild
+  // is in no pair, and costs nothing between rebuilds.
+  pelems_.clear();
+  for (std::size_t e = 0; e < ne; ++e)
+    if (cadj_start_[e + 1] > cadj_start_[e]) pelems_.push_back(int32_t(e));
 }
 
 void Solver::apply_loads() {
@@ -361,13 +367,13 @@ void Solver::forces() {
   const double *x = S.x.data(), *y = S.y.data(), *vx = S.vx.data(), *vy = S.vy.data();
   const double dt = M.dt;
   double t2 = 0, t3 = 0, released = 0;
-  const std::size_t nce = M.celems.size();
-  const int32_t* celems = M.celems.data();
+  const std::size_t nce = pelems_.size();
+  const int32_t* celems = pelems_.data();
   double* box = box_.data();
   const uint8_t* touch = C.touch.data();
 #pragma omp parallel if (ne > std::size_t(M.prm.parallel_min))
   {
-    // ---- contact elements' boxes, once per step (the pair loops' quick reject) --
+    // ---- paired elements' boxes, once per step (the pair loops' quick reject) ---
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < nce; ++i) {
       const std::size_t e = std::size_t(celems[i]);
@@ -708,7 +714,7 @@ std::size_t Solver::bytes() const {
        vbytes(G.slide) + vbytes(G.capped);
   b += vbytes(M.lump_scale) + vbytes(M.bnode) + vbytes(M.part) + vbytes(M.part_body) +
        vbytes(M.part_particle) + vbytes(M.part_mass);
-  b += vbytes(box_) + vbytes(dinv_) + vbytes(slaves_);
+  b += vbytes(box_) + vbytes(pelems_) + vbytes(dinv_) + vbytes(slaves_);
   b += vbytes(cadj_start_) + vbytes(cadj_) + vbytes(ef_) + vbytes(esv_) + vbytes(bp_.cell_start) +
        vbytes(bp_.cell_items) + vbytes(bp_.bx0) + vbytes(bp_.by0) + vbytes(bp_.bx1) +
        vbytes(bp_.by1);

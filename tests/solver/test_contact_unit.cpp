@@ -8,7 +8,10 @@
 #include <catch2/catch.hpp>
 #include <omp.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <random>
 
 using namespace gouge;
 using namespace gouge::solver;
@@ -343,4 +346,75 @@ TEST_CASE("broad phase stays small when one pair lies far from the other", "[con
   CHECK(pa == std::vector<int32_t>{0, 2});
   CHECK(pb == std::vector<int32_t>{1, 3});
   CHECK(bp.cell_start.size() <= 4 * elems.size() + 64 + 1);
+}
+
+TEST_CASE("broad phase by width classes finds the pairs of the all-pairs box test",
+          "[contact][unit]") {
+  // Many small triangles (grains) along a band and a few up to 60 times wider
+  // (a coarse far field) around it, some overlapping the band: the width
+  // classes must give exactly the list of the all-pairs test (minimum image
+  // of the boxes' centres, grown boxes overlapping), and that of one grid as
+  // wide as the widest box.
+  for (const double period : {0.0, 0.05}) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<double> x, y;
+    std::vector<int32_t> tri, group;
+    auto add = [&](double cx, double cy, double size, int32_t g) {
+      const int32_t n = int32_t(x.size());
+      for (int k = 0; k < 3; ++k) {
+        x.push_back(cx + size * (u(rng) - 0.5));
+        y.push_back(cy + size * (u(rng) - 0.5));
+      }
+      tri.insert(tri.end(), {n, n + 1, n + 2});
+      group.push_back(g);
+    };
+    for (int i = 0; i < 1500; ++i) // x beyond the period too: unwrapped positions
+      add(0.06 * u(rng) - 0.005, 0.004 * u(rng), 1e-3, int32_t(i / 5));
+    for (int i = 0; i < 60; ++i)
+      add(0.06 * u(rng), (i % 2 ? 1 : -1) * (0.002 + 0.02 * u(rng)),
+          (i % 3 == 0 ? 60 : 8) * 1e-3 * u(rng), 1000 + i % 2);
+    std::vector<int32_t> elems(group.size());
+    for (std::size_t e = 0; e < elems.size(); ++e)
+      elems[e] = int32_t(e);
+    const double skin = 2e-4;
+    BroadPhase bp, one;
+    one.max_levels = 1;
+    std::vector<int32_t> pa, pb, qa, qb;
+    std::vector<double> ps, qs;
+    bp.find(elems, group, tri.data(), x.data(), y.data(), skin, period, pa, pb, ps);
+    one.find(elems, group, tri.data(), x.data(), y.data(), skin, period, qa, qb, qs);
+    // all pairs
+    std::vector<int32_t> ra, rb;
+    std::vector<double> rs;
+    const std::size_t n = elems.size();
+    std::vector<double> b0(n), b1(n), c0(n), c1(n);
+    for (std::size_t e = 0; e < n; ++e) {
+      const int32_t* t = &tri[3 * e];
+      b0[e] = std::min({x[t[0]], x[t[1]], x[t[2]]}) - skin / 2;
+      b1[e] = std::max({x[t[0]], x[t[1]], x[t[2]]}) + skin / 2;
+      c0[e] = std::min({y[t[0]], y[t[1]], y[t[2]]}) - skin / 2;
+      c1[e] = std::max({y[t[0]], y[t[1]], y[t[2]]}) + skin / 2;
+    }
+    for (std::size_t a = 0; a < n; ++a)
+      for (std::size_t b = a + 1; b < n; ++b) {
+        if (group[a] == group[b]) continue;
+        double s = 0;
+        if (period > 0)
+          s = -period * std::round((0.5 * (b0[b] + b1[b]) - 0.5 * (b0[a] + b1[a])) / period);
+        if (b0[b] + s > b1[a] || b1[b] + s < b0[a] || c0[b] > c1[a] || c1[b] < c0[a]) continue;
+        ra.push_back(int32_t(a));
+        rb.push_back(int32_t(b));
+        rs.push_back(s);
+      }
+    INFO("period " << period << ", levels " << bp.levels);
+    CHECK(bp.levels >= 2); // the wide triangles were taken out of the grains' grid
+    CHECK(ra.size() > 1000);
+    CHECK(pa == ra);
+    CHECK(pb == rb);
+    CHECK(ps == rs);
+    CHECK(qa == ra);
+    CHECK(qb == rb);
+    CHECK(qs == rs);
+  }
 }

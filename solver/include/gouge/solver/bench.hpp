@@ -48,9 +48,20 @@ std::size_t peak_rss_bytes();
 /// tiles it by each scale and prints one table row per (scale, thread count)
 /// to stdout, then the peak memory. With `from` (a checkpoint's State of
 /// this scene and mesh) it starts there instead of at t = 0, and consolidates
-/// further only if that State is still in consolidation.
+/// further only if that State is still in consolidation. A periodic cell is
+/// tiled by each scale; a finite layer is timed at scale 1 as it is. `order`:
+/// the numbering the timed solvers run in (reorder_mesh).
 void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, long steps,
                  const std::vector<int>& scales, const std::vector<int>& threads, double max_cons,
-                 const State* from = nullptr);
+                 const State* from = nullptr, const std::string& order = "mesh");
+
+/// The mesh `m` with its elements and nodes renumbered: "mesh" keeps the
+/// mesh's order, "hilbert" sorts the elements by the Hilbert index of their
+/// centroids and numbers the nodes in the order those elements first use
+/// them, "random" shuffles both (fixed seed). node_old[new id] = old id.
+/// For the benchmark's locality figures; the solver itself runs in the
+/// mesh's numbering.
+mesh::Mesh reorder_mesh(const mesh::Mesh& m, const std::string& order,
+                        std::vector<int32_t>& node_old);
 
 } // namespace gouge::solver

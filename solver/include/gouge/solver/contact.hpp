@@ -70,14 +70,31 @@ double overlap_area(const double cx[3], const double cy[3], const double tx[3], 
 
 /// Cell-grid broad phase over the contact-capable elements. Finds all pairs
 /// (a < b, different contact groups) whose bounding boxes, each grown by
-/// skin/2, overlap, using the minimum periodic image along x when period > 0.
-/// Output is sorted by (a, b); shift[k] is the x offset to add to b's nodes.
+/// skin/2, overlap, using the minimum periodic image (of the boxes' centres)
+/// along x when period > 0. Output is sorted by (a, b); shift[k] is the x
+/// offset to add to b's nodes. Grids by width class (contact.cpp, level()):
+/// the elements of a coarse far field do not set the cell of the grains'.
 struct BroadPhase {
-  std::vector<int32_t> cell_start, cell_items; // CSR of cells, rebuilt each call
+  std::vector<int32_t> cell_start, cell_items; // CSR of the last level's cells
   std::vector<double> bx0, by0, bx1, by1;      // element boxes, indexed like elems
+  int levels = 0;                              // width classes of the last call
+  /// At most this many width classes (0: as many as the widths ask for; 1: a
+  /// single grid as wide as the widest box, the reference of the tests and
+  /// of bench_broadphase). The pairs do not depend on it, only the time.
+  int max_levels = 0;
   void find(const std::vector<int32_t>& elems, const std::vector<int32_t>& group,
             const int32_t* tri, const double* x, const double* y, double skin, double period,
             std::vector<int32_t>& pa, std::vector<int32_t>& pb, std::vector<double>& shift);
+
+private:
+  struct Found {
+    int32_t a, b;
+    double s;
+  };
+  std::vector<Found> found_;
+  void level(const std::vector<int32_t>& set, const std::vector<int32_t>& elems,
+             const std::vector<int32_t>& group, double period);
+  void test(std::size_t i, std::size_t j, const std::vector<int32_t>& elems, double period);
 };
 
 } // namespace gouge::solver

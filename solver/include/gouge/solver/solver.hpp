@@ -151,6 +151,7 @@ private:
   std::vector<double> scratch_[9];         // per-block partial sums (fixed blocks)
   std::vector<int32_t> part_bad_;
   std::vector<double> box_;     // contact elements' boxes this step, 4 per element
+  std::vector<int32_t> pelems_; // the elements of the contact list's pairs, ascending
   std::vector<double> dinv_;    // Model::ref's Dm^-1, 4 per element (the SIMD kernel's stride)
   std::vector<int32_t> slaves_; // periodic slave nodes, ascending
   BroadPhase bp_;

@@ -50,18 +50,16 @@ int main(int argc, char** argv) {
   else
     m = mesh::build_mesh(s).mesh;
   solver::Solver sv(m, s);
-  const bool from_ck =
-      !dir.empty() && std::filesystem::exists(dir + "/" + solver::kCheckpointFile);
+  const bool from_ck = !dir.empty() && std::filesystem::exists(dir + "/" + solver::kCheckpointFile);
   if (from_ck) sv.restore_state(solver::read_checkpoint(dir + "/" + solver::kCheckpointFile).state);
   const solver::Model& M = sv.model();
   const solver::State& S = sv.state();
   std::vector<double> wid;
   for (int32_t e : M.celems) {
     const int32_t* t = &M.tri[3 * e];
-    const double w = std::max(std::max({S.x[t[0]], S.x[t[1]], S.x[t[2]]}) -
-                                  std::min({S.x[t[0]], S.x[t[1]], S.x[t[2]]}),
-                              std::max({S.y[t[0]], S.y[t[1]], S.y[t[2]]}) -
-                                  std::min({S.y[t[0]], S.y[t[1]], S.y[t[2]]}));
+    const double w = std::max(
+        std::max({S.x[t[0]], S.x[t[1]], S.x[t[2]]}) - std::min({S.x[t[0]], S.x[t[1]], S.x[t[2]]}),
+        std::max({S.y[t[0]], S.y[t[1]], S.y[t[2]]}) - std::min({S.y[t[0]], S.y[t[1]], S.y[t[2]]}));
     wid.push_back(w + M.skin);
   }
   std::printf("scene %s: %zu elements, %zu contact-capable, state at t = %.4g s (%s)\n", argv[1],

@@ -370,7 +370,7 @@ void BroadPhase::level(const std::vector<int32_t>& set, const std::vector<int32_
   }
   std::vector<double> ws(w);
   std::nth_element(ws.begin(), ws.begin() + std::ptrdiff_t(m / 2), ws.end());
-  const double wcut = (max_levels > 0 && levels >= max_levels) ? HUGE_VAL : 2 * ws[m / 2];
+  const double wcut = (max_levels > 0 && levels >= max_levels) ? HUGE_VAL : 1.5 * ws[m / 2];
   std::vector<int32_t> narrow, wide;
   for (std::size_t k = 0; k < m; ++k)
     (w[k] <= wcut ? narrow : wide).push_back(set[k]);
@@ -453,43 +453,44 @@ void BroadPhase::level(const std::vector<int32_t>& set, const std::vector<int32_
       }
     }
   }
-  // wide-narrow: the cells a wide box covers, one more on each side (a narrow
-  // box meeting it has its centre within one cell of it; the extra cell
-  // absorbs the rounding of the cell index)
+  // wide-narrow: a narrow box meeting a wide one has its centre within half a
+  // cell of it, so the wide item scans the cells of the centres in its box
+  // grown by half a cell. The cell index of a centre, clamp(int((c - c0) /
+  // cell)), is monotone in c, so the index range of the grown box's ends holds
+  // every such centre exactly; across the periodic wrap the columns get one
+  // more on each side for the rounding of the wrap.
+  auto index = [](double c, double c0, double width, int count) {
+    const double v = std::min(std::max((c - c0) / width, -1.0), double(count));
+    return std::min(std::max(int(v), 0), count - 1);
+  };
   for (int32_t i : wide) {
     const int32_t gi = group[elems[i]];
-    const double lo_y = (by0[i] - cell - ymin) / cell, hi_y = (by1[i] + cell - ymin) / cell;
-    if (hi_y < -1 || lo_y > ny) continue;
-    const int iy0 = std::max(0, int(std::floor(std::max(lo_y, -2.0))) - 1);
-    const int iy1 = std::min(ny - 1, int(std::floor(std::min(hi_y, double(ny) + 1))) + 1);
+    const double half = 0.5 * cell;
+    if (by1[i] + half < ymin || by0[i] - half > ymax) continue;
+    const int iy0 = index(by0[i] - half, ymin, cell, ny),
+              iy1 = index(by1[i] + half, ymin, cell, ny);
     int u0, u1;
-    bool all_cols = false;
+    bool wrap = false;
     if (per) {
-      const double span = bx1[i] - bx0[i] + 2 * cell;
-      double xs = bx0[i] - cell;
+      const double span = bx1[i] - bx0[i] + cell;
+      double xs = bx0[i] - half;
       xs -= period * std::floor(xs / period);
-      if (span + 2 * cwx >= period) {
-        all_cols = true;
+      u0 = int(std::floor(xs / cwx)) - 1;
+      u1 = int(std::floor((xs + span) / cwx)) + 1;
+      if (span + 2 * cwx >= period || u1 - u0 + 1 >= nx) {
         u0 = 0;
         u1 = nx - 1;
       } else {
-        u0 = int(std::floor(xs / cwx)) - 1;
-        u1 = int(std::floor((xs + span) / cwx)) + 1;
-        if (u1 - u0 + 1 >= nx) {
-          all_cols = true;
-          u0 = 0;
-          u1 = nx - 1;
-        }
+        wrap = true;
       }
     } else {
-      const double lo_x = (bx0[i] - cell - x0) / cell, hi_x = (bx1[i] + cell - x0) / cell;
-      if (hi_x < -1 || lo_x > nx) continue;
-      u0 = std::max(0, int(std::floor(std::max(lo_x, -2.0))) - 1);
-      u1 = std::min(nx - 1, int(std::floor(std::min(hi_x, double(nx) + 1))) + 1);
+      if (bx1[i] + half < xmin || bx0[i] - half > xmax) continue;
+      u0 = index(bx0[i] - half, x0, cell, nx);
+      u1 = index(bx1[i] + half, x0, cell, nx);
     }
     for (int jy = iy0; jy <= iy1; ++jy)
       for (int u = u0; u <= u1; ++u) {
-        const int jx = (per && !all_cols) ? (u % nx + nx) % nx : u;
+        const int jx = wrap ? (u % nx + nx) % nx : u;
         const std::size_t c = std::size_t(jy) * nx + jx;
         for (int32_t q = cs[c]; q < cs[c + 1]; ++q) {
           const int32_t j = narrow[cell_items[q]];

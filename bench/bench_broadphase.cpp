@@ -5,17 +5,18 @@
 //   Times the broad phase of a contact-list rebuild (BroadPhase::find on the
 //   contact-capable elements, what Solver's rebuild runs) at the state of
 //   DIR/checkpoint.h5 when there is one, else at the reference positions,
-//   with the width classes (the solver's) and with a single grid as wide as
-//   the widest box (max_levels = 1, the grid before the width classes),
-//   alternated, and prints the medians, the pair counts and whether the two
-//   lists are identical. DIR/mesh.msh is read when present (paper.toml's mesh
-//   takes minutes to build), else the scene's mesh is built. Prints figures;
-//   never fails on time.
+//   with the width classes (the solver's, on 1 and on OMP_NUM_THREADS threads) and with a single
+//   grid as wide as the widest box (max_levels = 1, the grid before the width classes), alternated,
+//   and prints the medians, the pair counts and whether the two lists are identical. DIR/mesh.msh
+//   is read when present (paper.toml's mesh takes minutes to build), else the scene's mesh is
+//   built. Prints figures; never fails on time.
 #include "gouge/mesh/build.hpp"
 #include "gouge/mesh/io.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/checkpoint.hpp"
 #include "gouge/solver/solver.hpp"
+
+#include <omp.h>
 
 #include <algorithm>
 #include <chrono>
@@ -66,11 +67,12 @@ int main(int argc, char** argv) {
               M.ne, M.celems.size(), S.t, from_ck ? "checkpoint" : "reference positions");
   std::printf("grown box width: median %.3g m, largest %.3g m; skin %.3g m\n", median(wid),
               *std::max_element(wid.begin(), wid.end()), M.skin);
-  solver::BroadPhase multi, single;
+  solver::BroadPhase multi, single, par;
   single.max_levels = 1;
-  std::vector<int32_t> a1, b1, a2, b2;
-  std::vector<double> s1, s2;
-  std::vector<double> t_multi, t_single;
+  par.parallel = true; // on the OpenMP threads (OMP_NUM_THREADS)
+  std::vector<int32_t> a1, b1, a2, b2, a3, b3;
+  std::vector<double> s1, s2, s3;
+  std::vector<double> t_multi, t_single, t_par;
   for (int r = 0; r < reps; ++r) {
     double t0 = now();
     multi.find(M.celems, M.group, M.tri.data(), S.x.data(), S.y.data(), M.skin, M.period, a1, b1,
@@ -79,14 +81,17 @@ int main(int argc, char** argv) {
     single.find(M.celems, M.group, M.tri.data(), S.x.data(), S.y.data(), M.skin, M.period, a2, b2,
                 s2);
     double t2 = now();
+    par.find(M.celems, M.group, M.tri.data(), S.x.data(), S.y.data(), M.skin, M.period, a3, b3, s3);
+    double t3 = now();
     t_multi.push_back(t1 - t0);
     t_single.push_back(t2 - t1);
+    t_par.push_back(t3 - t2);
   }
   std::vector<int32_t> in_pair(a1);
   in_pair.insert(in_pair.end(), b1.begin(), b1.end());
   std::sort(in_pair.begin(), in_pair.end());
   in_pair.erase(std::unique(in_pair.begin(), in_pair.end()), in_pair.end());
-  const bool same = a1 == a2 && b1 == b2 && s1 == s2;
+  const bool same = a1 == a2 && b1 == b2 && s1 == s2 && a1 == a3 && b1 == b3 && s1 == s3;
   std::printf("candidate pairs %zu; elements in a pair %zu of %zu contact-capable\n", a1.size(),
               in_pair.size(), M.celems.size());
   std::printf("width classes: %d (min / median / max of %d runs)\n", multi.levels, reps);
@@ -96,7 +101,12 @@ int main(int argc, char** argv) {
   std::printf("  one grid (before)  %.3f / %.3f / %.3f ms\n",
               1e3 * *std::min_element(t_single.begin(), t_single.end()), 1e3 * median(t_single),
               1e3 * *std::max_element(t_single.begin(), t_single.end()));
-  std::printf("  ratio of medians   %.1f\n", median(t_single) / median(t_multi));
+  std::printf("  width classes, %d threads  %.3f / %.3f / %.3f ms\n", omp_get_max_threads(),
+              1e3 * *std::min_element(t_par.begin(), t_par.end()), 1e3 * median(t_par),
+              1e3 * *std::max_element(t_par.begin(), t_par.end()));
+  std::printf("  ratio of medians   %.1f (one grid / width classes), %.2f (1 / %d threads)\n",
+              median(t_single) / median(t_multi), median(t_multi) / median(t_par),
+              omp_get_max_threads());
   std::printf("identical pair lists: %s\n", same ? "yes" : "NO");
   return same ? 0 : 1;
 }

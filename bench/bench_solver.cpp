@@ -17,6 +17,7 @@
 #include "gouge/solver/bench.hpp"
 #include "gouge/solver/checkpoint.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -39,7 +40,7 @@ int main(int argc, char** argv) {
                               : 2e-3;
   std::printf("scene %s\n", argv[1]);
   const mesh::Built b = mesh::build_mesh(s);
-  const char* order = std::getenv("GOUGE_BENCH_ORDER"); // mesh | hilbert | random
+  const char* order = std::getenv("GOUGE_BENCH_ORDER"); // mesh | hilbert | random, or a list
   const char* thr = std::getenv("GOUGE_BENCH_THREADS"); // "1": 1 thread only
   const std::vector<int> threads =
       thr && std::atoi(thr) == 1 ? std::vector<int>{1} : std::vector<int>{1, 2};
@@ -48,7 +49,14 @@ int main(int argc, char** argv) {
   const char* from = std::getenv("GOUGE_BENCH_FROM");
   solver::Checkpoint ck;
   if (from) ck = solver::read_checkpoint(std::string(from) + "/" + solver::kCheckpointFile);
-  solver::bench_table(b.mesh, b.disks.size(), s, steps, scales, threads, max_cons,
-                      from ? &ck.state : nullptr, order ? order : "mesh");
+  // several numberings (comma-separated) are timed one after the other in
+  // this process, so that their ratios come from the same run
+  std::string orders = order ? order : "mesh";
+  for (std::size_t p = 0; p <= orders.size();) {
+    const std::size_t q = std::min(orders.find(',', p), orders.size());
+    solver::bench_table(b.mesh, b.disks.size(), s, steps, scales, threads, max_cons,
+                        from ? &ck.state : nullptr, orders.substr(p, q - p));
+    p = q + 1;
+  }
   return 0;
 }

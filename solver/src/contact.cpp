@@ -2,6 +2,8 @@
 // (see contact.hpp for the equations).
 #include "gouge/solver/contact.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -336,12 +338,12 @@ void BroadPhase::find(const std::vector<int32_t>& elems, const std::vector<int32
 // grown boxes overlap with it. Every path of find() decides a pair here, so
 // the list does not depend on which grid level found the pair.
 void BroadPhase::test(std::size_t i, std::size_t j, const std::vector<int32_t>& elems,
-                      double period) {
+                      double period, std::vector<Found>& out) const {
   double s = 0;
   if (period > 0)
     s = -period * std::round((0.5 * (bx0[j] + bx1[j]) - 0.5 * (bx0[i] + bx1[i])) / period);
   if (bx0[j] + s > bx1[i] || bx1[j] + s < bx0[i] || by0[j] > by1[i] || by1[j] < by0[i]) return;
-  found_.push_back({elems[i], elems[j], s});
+  out.push_back({elems[i], elems[j], s});
 }
 
 // One level of the broad phase over the items `set` (indices into elems). A
@@ -363,17 +365,17 @@ void BroadPhase::level(const std::vector<int32_t>& set, const std::vector<int32_
   const std::size_t m = set.size();
   if (m < 2) return;
   ++levels;
-  std::vector<double> w(m);
+  std::vector<double> wd(m);
   for (std::size_t k = 0; k < m; ++k) {
     const int32_t i = set[k];
-    w[k] = std::max(bx1[i] - bx0[i], by1[i] - by0[i]);
+    wd[k] = std::max(bx1[i] - bx0[i], by1[i] - by0[i]);
   }
-  std::vector<double> ws(w);
+  std::vector<double> ws(wd);
   std::nth_element(ws.begin(), ws.begin() + std::ptrdiff_t(m / 2), ws.end());
   const double wcut = (max_levels > 0 && levels >= max_levels) ? HUGE_VAL : 1.5 * ws[m / 2];
   std::vector<int32_t> narrow, wide;
   for (std::size_t k = 0; k < m; ++k)
-    (w[k] <= wcut ? narrow : wide).push_back(set[k]);
+    (wd[k] <= wcut ? narrow : wide).push_back(set[k]);
   const std::size_t n = narrow.size();
   double wmax = 0, ymin = 1e300, ymax = -1e300, xmin = 1e300, xmax = -1e300;
   for (int32_t i : narrow) {
@@ -429,79 +431,93 @@ void BroadPhase::level(const std::vector<int32_t>& set, const std::vector<int32_
     for (std::size_t k = 0; k < n; ++k)
       cell_items[fill[std::size_t(ciy[k]) * nx + cix[k]]++] = int32_t(k);
   }
-  // narrow-narrow: the 3 x 3 neighbourhood of each item's cell
-  const int rx = (per && nx < 3) ? 0 : 1; // with < 3 columns every column is a neighbour
-  for (std::size_t k = 0; k < n; ++k) {
-    const int32_t i = narrow[k];
-    const int32_t gi = group[elems[i]];
-    for (int dy = -1; dy <= 1; ++dy) {
-      const int jy = ciy[k] + dy;
-      if (jy < 0 || jy >= ny) continue;
-      const int xa = rx ? -1 : 0, xb = rx ? 1 : nx - 1;
-      for (int dxx = xa; dxx <= xb; ++dxx) {
-        int jx = rx ? cix[k] + dxx : dxx;
-        if (per)
-          jx = (jx % nx + nx) % nx;
-        else if (jx < 0 || jx >= nx)
-          continue;
-        const std::size_t c = std::size_t(jy) * nx + jx;
-        for (int32_t q = cs[c]; q < cs[c + 1]; ++q) {
-          const int32_t j = narrow[cell_items[q]];
-          if (elems[j] <= elems[i] || group[elems[j]] == gi) continue;
-          test(std::size_t(i), std::size_t(j), elems, period);
+  // The searches below only read the grid; each thread keeps its pairs, and
+  // find() sorts them all by (a, b) at the end: every pair is found once, so
+  // the list does not depend on the thread count or the schedule.
+  const int nth = parallel ? omp_get_max_threads() : 1;
+  std::vector<std::vector<Found>> part(std::size_t(std::max(1, nth)));
+#pragma omp parallel num_threads(nth) if (nth > 1)
+  {
+    std::vector<Found>& out = part[std::size_t(omp_get_thread_num())];
+    // narrow-narrow: the 3 x 3 neighbourhood of each item's cell
+    const int rx = (per && nx < 3) ? 0 : 1; // with < 3 columns every column is a neighbour
+#pragma omp for schedule(dynamic, 256) nowait
+    for (std::size_t k = 0; k < n; ++k) {
+      const int32_t i = narrow[k];
+      const int32_t gi = group[elems[i]];
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int jy = ciy[k] + dy;
+        if (jy < 0 || jy >= ny) continue;
+        const int xa = rx ? -1 : 0, xb = rx ? 1 : nx - 1;
+        for (int dxx = xa; dxx <= xb; ++dxx) {
+          int jx = rx ? cix[k] + dxx : dxx;
+          if (per)
+            jx = (jx % nx + nx) % nx;
+          else if (jx < 0 || jx >= nx)
+            continue;
+          const std::size_t c = std::size_t(jy) * nx + jx;
+          for (int32_t q = cs[c]; q < cs[c + 1]; ++q) {
+            const int32_t j = narrow[cell_items[q]];
+            if (elems[j] <= elems[i] || group[elems[j]] == gi) continue;
+            test(std::size_t(i), std::size_t(j), elems, period, out);
+          }
         }
       }
     }
-  }
-  // wide-narrow: a narrow box meeting a wide one has its centre within half a
-  // cell of it, so the wide item scans the cells of the centres in its box
-  // grown by half a cell. The cell index of a centre, clamp(int((c - c0) /
-  // cell)), is monotone in c, so the index range of the grown box's ends holds
-  // every such centre exactly; across the periodic wrap the columns get one
-  // more on each side for the rounding of the wrap.
-  auto index = [](double c, double c0, double width, int count) {
-    const double v = std::min(std::max((c - c0) / width, -1.0), double(count));
-    return std::min(std::max(int(v), 0), count - 1);
-  };
-  for (int32_t i : wide) {
-    const int32_t gi = group[elems[i]];
-    const double half = 0.5 * cell;
-    if (by1[i] + half < ymin || by0[i] - half > ymax) continue;
-    const int iy0 = index(by0[i] - half, ymin, cell, ny),
-              iy1 = index(by1[i] + half, ymin, cell, ny);
-    int u0, u1;
-    bool wrap = false;
-    if (per) {
-      const double span = bx1[i] - bx0[i] + cell;
-      double xs = bx0[i] - half;
-      xs -= period * std::floor(xs / period);
-      u0 = int(std::floor(xs / cwx)) - 1;
-      u1 = int(std::floor((xs + span) / cwx)) + 1;
-      if (span + 2 * cwx >= period || u1 - u0 + 1 >= nx) {
-        u0 = 0;
-        u1 = nx - 1;
+    // wide-narrow: a narrow box meeting a wide one has its centre within half a
+    // cell of it, so the wide item scans the cells of the centres in its box
+    // grown by half a cell. The cell index of a centre, clamp(int((c - c0) /
+    // cell)), is monotone in c, so the index range of the grown box's ends holds
+    // every such centre exactly; across the periodic wrap the columns get one
+    // more on each side for the rounding of the wrap.
+    auto index = [](double c, double c0, double width, int count) {
+      const double v = std::min(std::max((c - c0) / width, -1.0), double(count));
+      return std::min(std::max(int(v), 0), count - 1);
+    };
+#pragma omp for schedule(dynamic, 16)
+    for (std::size_t w = 0; w < wide.size(); ++w) {
+      const int32_t i = wide[w];
+      const int32_t gi = group[elems[i]];
+      const double half = 0.5 * cell;
+      if (by1[i] + half < ymin || by0[i] - half > ymax) continue;
+      const int iy0 = index(by0[i] - half, ymin, cell, ny),
+                iy1 = index(by1[i] + half, ymin, cell, ny);
+      int u0, u1;
+      bool wrap = false;
+      if (per) {
+        const double span = bx1[i] - bx0[i] + cell;
+        double xs = bx0[i] - half;
+        xs -= period * std::floor(xs / period);
+        u0 = int(std::floor(xs / cwx)) - 1;
+        u1 = int(std::floor((xs + span) / cwx)) + 1;
+        if (span + 2 * cwx >= period || u1 - u0 + 1 >= nx) {
+          u0 = 0;
+          u1 = nx - 1;
+        } else {
+          wrap = true;
+        }
       } else {
-        wrap = true;
+        if (bx1[i] + half < xmin || bx0[i] - half > xmax) continue;
+        u0 = index(bx0[i] - half, x0, cell, nx);
+        u1 = index(bx1[i] + half, x0, cell, nx);
       }
-    } else {
-      if (bx1[i] + half < xmin || bx0[i] - half > xmax) continue;
-      u0 = index(bx0[i] - half, x0, cell, nx);
-      u1 = index(bx1[i] + half, x0, cell, nx);
-    }
-    for (int jy = iy0; jy <= iy1; ++jy)
-      for (int u = u0; u <= u1; ++u) {
-        const int jx = wrap ? (u % nx + nx) % nx : u;
-        const std::size_t c = std::size_t(jy) * nx + jx;
-        for (int32_t q = cs[c]; q < cs[c + 1]; ++q) {
-          const int32_t j = narrow[cell_items[q]];
-          if (group[elems[j]] == gi) continue;
-          if (elems[i] < elems[j])
-            test(std::size_t(i), std::size_t(j), elems, period);
-          else
-            test(std::size_t(j), std::size_t(i), elems, period);
+      for (int jy = iy0; jy <= iy1; ++jy)
+        for (int u = u0; u <= u1; ++u) {
+          const int jx = wrap ? (u % nx + nx) % nx : u;
+          const std::size_t c = std::size_t(jy) * nx + jx;
+          for (int32_t q = cs[c]; q < cs[c + 1]; ++q) {
+            const int32_t j = narrow[cell_items[q]];
+            if (group[elems[j]] == gi) continue;
+            if (elems[i] < elems[j])
+              test(std::size_t(i), std::size_t(j), elems, period, out);
+            else
+              test(std::size_t(j), std::size_t(i), elems, period, out);
+          }
         }
-      }
-  }
+    }
+  } // omp parallel
+  for (const auto& v : part)
+    found_.insert(found_.end(), v.begin(), v.end());
   level(wide, elems, group, period);
 }
 

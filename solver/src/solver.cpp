@@ -212,6 +212,7 @@ void Solver::rebuild_contacts() {
   const int H = C.history_size;
   std::vector<int32_t> na, nb;
   std::vector<double> ns;
+  bp_.parallel = M.ne > std::size_t(M.prm.parallel_min);
   bp_.find(M.celems, M.group, M.tri.data(), S.x.data(), S.y.data(), M.skin, M.period, na, nb, ns);
   const std::size_t n = na.size();
   std::vector<double> nh(std::size_t(H) * n, 0);

@@ -384,6 +384,13 @@ TEST_CASE("broad phase by width classes finds the pairs of the all-pairs box tes
     std::vector<double> ps, qs;
     bp.find(elems, group, tri.data(), x.data(), y.data(), skin, period, pa, pb, ps);
     one.find(elems, group, tri.data(), x.data(), y.data(), skin, period, qa, qb, qs);
+    BroadPhase par; // the same search on 3 threads
+    par.parallel = true;
+    std::vector<int32_t> ta, tb;
+    std::vector<double> ts;
+    omp_set_num_threads(3);
+    par.find(elems, group, tri.data(), x.data(), y.data(), skin, period, ta, tb, ts);
+    omp_set_num_threads(omp_get_num_procs());
     // all pairs
     std::vector<int32_t> ra, rb;
     std::vector<double> rs;
@@ -416,5 +423,8 @@ TEST_CASE("broad phase by width classes finds the pairs of the all-pairs box tes
     CHECK(qa == ra);
     CHECK(qb == rb);
     CHECK(qs == rs);
+    CHECK(ta == ra);
+    CHECK(tb == rb);
+    CHECK(ts == rs);
   }
 }

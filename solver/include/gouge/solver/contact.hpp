@@ -82,6 +82,8 @@ struct BroadPhase {
   /// single grid as wide as the widest box, the reference of the tests and
   /// of bench_broadphase). The pairs do not depend on it, only the time.
   int max_levels = 0;
+  /// Search each level on the OpenMP threads (the list is the same).
+  bool parallel = false;
   void find(const std::vector<int32_t>& elems, const std::vector<int32_t>& group,
             const int32_t* tri, const double* x, const double* y, double skin, double period,
             std::vector<int32_t>& pa, std::vector<int32_t>& pb, std::vector<double>& shift);
@@ -94,7 +96,8 @@ private:
   std::vector<Found> found_;
   void level(const std::vector<int32_t>& set, const std::vector<int32_t>& elems,
              const std::vector<int32_t>& group, double period);
-  void test(std::size_t i, std::size_t j, const std::vector<int32_t>& elems, double period);
+  void test(std::size_t i, std::size_t j, const std::vector<int32_t>& elems, double period,
+            std::vector<Found>& out) const;
 };
 
 } // namespace gouge::solver

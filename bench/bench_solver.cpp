@@ -13,6 +13,7 @@
 //   (grains and blocks) and grains alone, contact pairs per step, the time
 //   split and memory per element. Prints figures; never fails on time.
 #include "gouge/mesh/build.hpp"
+#include "gouge/mesh/io.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/bench.hpp"
 #include "gouge/solver/checkpoint.hpp"
@@ -39,7 +40,17 @@ int main(int argc, char** argv) {
                               ? std::atof(std::getenv("GOUGE_BENCH_CONSOLIDATION"))
                               : 2e-3;
   std::printf("scene %s\n", argv[1]);
-  const mesh::Built b = mesh::build_mesh(s);
+  // GOUGE_BENCH_MESH=FILE: read the scene's mesh (`gouge mesh` output)
+  // instead of building it (paper.toml's takes minutes)
+  const char* msh = std::getenv("GOUGE_BENCH_MESH");
+  mesh::Built b;
+  if (msh) {
+    b.mesh = mesh::read_msh(msh);
+    for (int32_t p : b.mesh.particle) // disks = particles
+      b.disks.resize(std::max<std::size_t>(b.disks.size(), std::size_t(p + 1)));
+  } else {
+    b = mesh::build_mesh(s);
+  }
   const char* order = std::getenv("GOUGE_BENCH_ORDER"); // mesh | hilbert | random, or a list
   const char* thr = std::getenv("GOUGE_BENCH_THREADS"); // "1": 1 thread only
   const std::vector<int> threads =

@@ -349,11 +349,11 @@ void BroadPhase::test(std::size_t i, std::size_t j, const std::vector<int32_t>& 
 // One level of the broad phase over the items `set` (indices into elems). A
 // grid's cells must be at least as wide as its widest box, so a few coarse
 // elements (a formation block's far field, 10 mm against 1 mm grains) would
-// put thousands of grains in each cell. The items wider than twice the
+// put thousands of grains in each cell. The items wider than 1.5 times the
 // median width are therefore taken out: the rest go into a grid of their own
 // width and find their pairs among themselves in its 3 x 3 neighbourhoods;
-// each wide item scans the cells its box covers (plus one cell each side)
-// for the narrow items it meets; the wide items then find their pairs among
+// each wide item scans the cells its box can meet (its box grown by half a
+// cell) for the narrow items; the wide items then find their pairs among
 // themselves at the next level, the same way. At least half of the items are
 // narrow at each level, so there are at most log2(n) levels, and every pair
 // of items is found exactly once: narrow-narrow here, wide-narrow by the

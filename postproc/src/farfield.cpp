@@ -464,14 +464,23 @@ std::vector<int32_t> sensor_faces(const std::vector<double>& face_x,
   return out;
 }
 
-Prediction predict_from_forces(const FarfieldInput& in, const GreenFile& g, std::size_t start) {
-  Prediction P;
-  const std::size_t nt = in.nt, nff = in.nff;
-  if (g.receivers.size() != nff)
+namespace {
+// A zero prediction of the run's shape, once green.h5 is known to hold its
+// receivers.
+Prediction empty_prediction(const FarfieldInput& in, const GreenFile& g) {
+  if (g.receivers.size() != in.nff)
     throw InputError("green.h5 holds " + std::to_string(g.receivers.size()) +
-                     " receivers, sensors.h5 " + std::to_string(nff) + " far-field points");
-  P.vx.assign(nt * nff, 0.0);
-  P.vy.assign(nt * nff, 0.0);
+                     " receivers, sensors.h5 " + std::to_string(in.nff) + " far-field points");
+  Prediction P;
+  P.vx.assign(in.nt * in.nff, 0.0);
+  P.vy.assign(in.nt * in.nff, 0.0);
+  return P;
+}
+} // namespace
+
+Prediction predict_from_forces(const FarfieldInput& in, const GreenFile& g, std::size_t start) {
+  Prediction P = empty_prediction(in, g);
+  const std::size_t nt = in.nt, nff = in.nff;
   const Uniform u = uniform_grid(in, g);
   for (std::size_t r = 0; r < nff; ++r) {
     const GreenReceiver& R = check_receiver(g, r, in);
@@ -508,13 +517,8 @@ Prediction predict_from_forces(const FarfieldInput& in, const GreenFile& g, std:
 
 Prediction predict_from_motion(const FarfieldInput& in, const GreenFile& g, const FaceMotion& m,
                                bool anchors, std::size_t start) {
-  Prediction P;
+  Prediction P = empty_prediction(in, g);
   const std::size_t nt = in.nt, nff = in.nff;
-  if (g.receivers.size() != nff)
-    throw InputError("green.h5 holds " + std::to_string(g.receivers.size()) +
-                     " receivers, sensors.h5 " + std::to_string(nff) + " far-field points");
-  P.vx.assign(nt * nff, 0.0);
-  P.vy.assign(nt * nff, 0.0);
   const Uniform u = uniform_grid(in, g);
   for (std::size_t r = 0; r < nff; ++r) {
     const GreenReceiver& R = check_receiver(g, r, in);

@@ -476,6 +476,20 @@ Prediction empty_prediction(const FarfieldInput& in, const GreenFile& g) {
   P.vy.assign(in.nt * in.nff, 0.0);
   return P;
 }
+
+// Receiver r's column of P: the convolution on the uniform grid v, moved
+// back onto the sample grid, plus the terms vr already on it.
+void store_receiver(const FarfieldInput& in, const Uniform& u, std::size_t r,
+                    const std::vector<double> (&v)[2], const std::vector<double> (&vr)[2],
+                    Prediction& P) {
+  std::vector<double> y[2];
+  from_uniform(v[0], in, u, y[0]);
+  from_uniform(v[1], in, u, y[1]);
+  for (std::size_t k = 0; k < in.nt; ++k) {
+    P.vx[k * in.nff + r] = y[0][k] + vr[0][k];
+    P.vy[k * in.nff + r] = y[1][k] + vr[1][k];
+  }
+}
 } // namespace
 
 Prediction predict_from_forces(const FarfieldInput& in, const GreenFile& g, std::size_t start) {
@@ -504,13 +518,7 @@ Prediction predict_from_forces(const FarfieldInput& in, const GreenFile& g, std:
     for (int c = 0; c < 2; ++c)
       acc[c].result_add(v[c]);
     add_anchor(in, g, R, false, u, start, v, vr);
-    std::vector<double> y[2];
-    from_uniform(v[0], in, u, y[0]);
-    from_uniform(v[1], in, u, y[1]);
-    for (std::size_t k = 0; k < nt; ++k) {
-      P.vx[k * nff + r] = y[0][k] + vr[0][k];
-      P.vy[k * nff + r] = y[1][k] + vr[1][k];
-    }
+    store_receiver(in, u, r, v, vr, P);
   }
   return P;
 }
@@ -551,13 +559,7 @@ Prediction predict_from_motion(const FarfieldInput& in, const GreenFile& g, cons
     for (int c = 0; c < 2; ++c)
       acc[c].result_add(v[c]);
     if (anchors) add_anchor(in, g, R, true, u, start, v, vr);
-    std::vector<double> y[2];
-    from_uniform(v[0], in, u, y[0]);
-    from_uniform(v[1], in, u, y[1]);
-    for (std::size_t k = 0; k < nt; ++k) {
-      P.vx[k * nff + r] = y[0][k] + vr[0][k];
-      P.vy[k * nff + r] = y[1][k] + vr[1][k];
-    }
+    store_receiver(in, u, r, v, vr, P);
   }
   return P;
 }

@@ -62,6 +62,18 @@ find_package(VTK REQUIRED COMPONENTS
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# MPI (README.md, "Running on a cluster"): `mpirun -np K gouge run` shares
+# each step among K ranks, bitwise identical to one. OFF builds the same
+# gouge without it (one rank).
+option(GOUGE_MPI "build with MPI (Debian: libopenmpi-dev openmpi-bin)" ON)
+if(GOUGE_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "GOUGE_MPI=ON but no MPI was found: install libopenmpi-dev and "
+      "openmpi-bin (./run deps does), or configure with -DGOUGE_MPI=OFF for a build without it")
+  endif()
+  find_program(GOUGE_MPIEXEC NAMES mpirun mpiexec)
+endif()
 find_library(GMSH_LIBRARY NAMES gmsh REQUIRED)
 find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)

@@ -12,10 +12,12 @@
 #include "gouge/postproc/xdmf.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/checkpoint.hpp"
+#include "gouge/solver/comm.hpp"
 #include "gouge/solver/solver.hpp"
 
 #include <omp.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -95,7 +97,12 @@ void add_run(CLI::App& app, Action& action) {
         ck = solver::read_checkpoint(ckpt_path); // CheckpointDamaged: exit 1
         keep_mesh = true;                        // the checkpoint's mesh or nothing
       }
+      const solver::Comm& comm = solver::Comm::world();
       mesh::Mesh m;
+      // On several ranks, rank 0 alone reads or builds the mesh (and writes
+      // its files); the others read mesh.msh once it is there, or stop with
+      // rank 0's exit code (rank 0 prints the message).
+      auto prepare = [&]() {
       bool build = !fs::exists(msh);
       if (!build) {
         // Reused only when built by this mesher from the same mesh values:
@@ -132,8 +139,42 @@ void add_run(CLI::App& app, Action& action) {
         mesh::write_outputs(b, dir); // the same four files as `gouge mesh`
         m = std::move(b.mesh);
       }
-      const int nt =
-          threads > 0 ? threads : (s.run.threads > 0 ? s.run.threads : omp_get_num_procs());
+      };
+      if (!comm.parallel()) {
+        prepare();
+      } else {
+        std::string code = "0";
+        if (comm.rank() == 0) {
+          try {
+            prepare();
+          } catch (const scene::SceneError&) {
+            code = "2";
+            comm.bcast(code);
+            throw;
+          } catch (const mesh::MeshFileError&) {
+            code = "2";
+            comm.bcast(code);
+            throw;
+          } catch (const std::invalid_argument&) {
+            code = "2";
+            comm.bcast(code);
+            throw;
+          } catch (...) {
+            code = "1";
+            comm.bcast(code);
+            throw;
+          }
+        }
+        comm.bcast(code);
+        if (code != "0") return std::stoi(code);
+        if (comm.rank() != 0) m = mesh::read_msh(msh);
+      }
+      // On several ranks of one machine the cores are the ranks' to share.
+      int local = 1;
+      if (const char* l = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE")) local = std::max(1, std::atoi(l));
+      const int nt = threads > 0          ? threads
+                     : s.run.threads > 0 ? s.run.threads
+                                         : std::max(1, omp_get_num_procs() / local);
       omp_set_num_threads(nt);
       solver::Solver sv(m, s);
       if (!resume && fs::exists(ckpt_path))
@@ -156,13 +197,18 @@ void add_run(CLI::App& app, Action& action) {
       // The step loop goes parallel only above solver.parallel_min elements
       // (below it the barriers cost more than they save; docs/performance.md).
       const bool serial = sv.model().ne <= std::size_t(s.solver.parallel_min);
-      char thr[96];
+      char thr[256];
       if (serial && nt > 1)
         std::snprintf(thr, sizeof thr,
                       "1 thread (%d available; serial below solver.parallel_min = %ld elements)",
                       nt, long(s.solver.parallel_min));
       else
         std::snprintf(thr, sizeof thr, "%d thread%s", nt, nt == 1 ? "" : "s");
+      if (comm.parallel()) {
+        const std::string t = thr;
+        std::snprintf(thr, sizeof thr, "%d ranks x %s per rank (element blocks computed %.2f x "
+                      "those owned on rank 0)", comm.size(), t.c_str(), sv.redundancy());
+      }
       std::fprintf(stderr,
                    "gouge run: %zu elements, %zu nodes, dt = %.4g s (stable %.4g s, safety %.2f), "
                    "%s, consolidation damping %.3g 1/s\n",
@@ -185,9 +231,11 @@ void add_run(CLI::App& app, Action& action) {
       // previous run's go first, the new ones are written (temporary name,
       // rename) once frames.h5 is closed, with its `complete` value. A run
       // killed outright leaves none; `gouge export --xdmf DIR` writes them.
-      for (const char* x : {layout::kFramesXdmf, layout::kContactsXdmf, layout::kXdmfSideFile})
-        std::filesystem::remove(std::filesystem::path(dir) / x);
+      if (comm.rank() == 0)
+        for (const char* x : {layout::kFramesXdmf, layout::kContactsXdmf, layout::kXdmfSideFile})
+          std::filesystem::remove(std::filesystem::path(dir) / x);
       auto xdmf = [&]() {
+        if (comm.rank() != 0) return false; // rank 0 wrote frames.h5
         try {
           const postproc::XdmfSummary xs = postproc::write_xdmf(dir);
           for (const auto& w : xs.warnings)
@@ -199,7 +247,18 @@ void add_run(CLI::App& app, Action& action) {
         }
       };
       try {
-        r = sv.run(o);
+        try {
+          r = sv.run(o);
+        } catch (const solver::SolverError&) {
+          throw;
+        } catch (const std::exception& e) {
+          // A failure of one rank (rank 0's files, memory) that the others
+          // cannot see: they would wait for it at the next exchange. Its
+          // files are closed (run() abandons them first); stop every rank.
+          if (!comm.parallel()) throw;
+          rank_error(e.what());
+          comm.abort(int(failure));
+        }
       } catch (const solver::SolverError& e) {
         std::cerr << "gouge run: error: " << e.what() << "\n";
         std::cerr << "gouge run: " << dir << "/sensors.h5 and " << dir

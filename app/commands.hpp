@@ -15,6 +15,13 @@ enum Exit : int { ok = 0, failure = 1, bad_input = 2 };
 /// A command's body; main.cpp runs the chosen one and maps exceptions to codes.
 using Action = std::function<int()>;
 
+/// On ranks other than 0 of an mpirun (comm.hpp): stdout and stderr to
+/// /dev/null, the real stderr kept for rank_error(). Nothing on one rank.
+void quiet_other_ranks();
+/// A failure that this rank alone saw, on its own stderr, as "gouge (rank R):
+/// error: MSG" (every rank's message reaches the terminal).
+void rank_error(const std::string& msg);
+
 /// Refuses nan and inf for a numeric option: CLI11 reads them as numbers, and
 /// its PositiveNumber or Range lets nan through (every comparison is false).
 /// `min_exclusive`: the value must also be > lo (else >= lo).

@@ -14,8 +14,10 @@
 #include "gouge/layout/h5.hpp"
 #include "gouge/mesh/io.hpp"
 #include "gouge/scene/scene.hpp"
+#include "gouge/solver/comm.hpp"
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <iostream>
 
 namespace {
@@ -74,12 +76,21 @@ int main(int argc, char** argv) {
   // would crash it at exit) and no automatic error stacks (every failure
   // becomes gouge's own message). First, before any HDF5 call.
   gouge::layout::h5_process_policy();
+  // Under mpirun (comm.hpp) every rank runs the same command; rank 0 alone
+  // speaks. The others' stdout and stderr go to /dev/null, and a failure
+  // only one of them sees is written to its saved stderr (rank_error()).
+  gouge::solver::comm_init(&argc, &argv);
+  gouge::app::quiet_other_ranks();
+  int rc = int(gouge::app::failure);
   try {
-    return run_cli(argc, argv);
+    rc = run_cli(argc, argv);
   } catch (const std::exception& e) {
     std::cerr << "gouge: internal error: " << e.what() << "\n";
   } catch (...) {
     std::cerr << "gouge: internal error: unknown exception\n";
   }
-  return int(gouge::app::failure);
+  std::fflush(stdout);
+  std::fflush(stderr);
+  gouge::solver::comm_finalize();
+  return rc;
 }

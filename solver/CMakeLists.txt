@@ -8,3 +8,8 @@ target_link_libraries(gouge_solver PUBLIC gouge_mesh_core gouge_scene gouge_layo
   PRIVATE Eigen3::Eigen ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
 # The build's identity in a checkpoint (checkpoint.cpp) names the version.
 target_compile_definitions(gouge_solver PRIVATE GOUGE_VERSION="${PROJECT_VERSION}")
+if(GOUGE_MPI)
+  # PRIVATE: only comm.cpp includes mpi.h; the solver's users see Comm.
+  target_link_libraries(gouge_solver PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(gouge_solver PRIVATE GOUGE_HAVE_MPI)
+endif()

@@ -83,15 +83,38 @@ public:
     }
     return e + state_energy(s);
   }
-  void pair_forces(const Model& m, State& s, const double* box, double dt, double* part_fric,
-                   double* released) override {
-    pair_pass(m, s, box, part_fric);
-#pragma omp single
+  void pair_pass(const Model& m, State& s, const double* box, double, double* part_fric,
+                 std::size_t blk0, std::size_t blk1) override;
+  void finish(const Model& m, State& s, double dt, double* released) override {
     contacts(m, s, dt, released);
+  }
+  // F_ (2), P_ (2), V_ (2), kp_ (4), mob_ (1): what contacts() reads of a
+  // touching pair beyond its ContactList fields
+  int pass_extra() const override { return 11; }
+  void pack_extra(std::size_t k, double* o) const override {
+    o[0] = F_[2 * k];
+    o[1] = F_[2 * k + 1];
+    o[2] = P_[2 * k];
+    o[3] = P_[2 * k + 1];
+    o[4] = V_[2 * k];
+    o[5] = V_[2 * k + 1];
+    for (int q = 0; q < 4; ++q)
+      o[6 + q] = kp_[4 * k + q];
+    o[10] = mob_[k];
+  }
+  void unpack_extra(std::size_t k, const double* o) override {
+    F_[2 * k] = o[0];
+    F_[2 * k + 1] = o[1];
+    P_[2 * k] = o[2];
+    P_[2 * k + 1] = o[3];
+    V_[2 * k] = o[4];
+    V_[2 * k + 1] = o[5];
+    for (int q = 0; q < 4; ++q)
+      kp_[4 * k + q] = o[6 + q];
+    mob_[k] = o[10];
   }
 
 private:
-  void pair_pass(const Model& m, State& s, const double* box, double* part_fric);
   void contacts(const Model& m, State& s, double dt, double* released);
 
   std::vector<Normal::Params> prm_; // per pair, derived at each rebuild
@@ -112,13 +135,14 @@ private:
   std::vector<uint8_t> active_;
 };
 
-void GrainKernel::pair_pass(const Model& m, State& s, const double* box, double* part_fric) {
+void GrainKernel::pair_pass(const Model& m, State& s, const double* box, double,
+                            double* part_fric, std::size_t blk0, std::size_t blk1) {
   ContactList& C = s.contacts;
-  const std::size_t np = C.size(), nbp = reduce_blocks(np);
+  const std::size_t np = C.size();
   const int32_t* tri = m.tri.data();
   const double *x = s.x.data(), *y = s.y.data(), *vx = s.vx.data(), *vy = s.vy.data();
 #pragma omp for schedule(static)
-  for (std::size_t blk = 0; blk < nbp; ++blk) {
+  for (std::size_t blk = blk0; blk < blk1; ++blk) {
     const std::size_t k1 = std::min(np, (blk + 1) * kReduceBlock);
     for (std::size_t k = blk * kReduceBlock; k < k1; ++k) {
       const int32_t* ta = &tri[3 * C.a[k]];

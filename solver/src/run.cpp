@@ -50,7 +50,15 @@ RunSummary Solver::run(const RunOptions& o) {
   // The run's files (output.hpp): the solver hands over plain arrays, the
   // writer owns every dataset name and the crash semantics.
   std::unique_ptr<RunOutput> files;
-  if (!o.out_dir.empty()) {
+  // On several ranks every rank holds the same State and runs this driver
+  // alike; rank 0 alone writes the files.
+  sh_.signal = o.interrupt;
+  sh_.agreed_signal = 0;
+  struct ForgetSignal { // the flag is the caller's: not read after run() returns
+    Share& h;
+    ~ForgetSignal() { h.signal = nullptr; }
+  } forget{sh_};
+  if (!o.out_dir.empty() && sh_.rank == 0) {
     MeshOut mo;
     mo.nn = nn;
     mo.ne = ne;
@@ -517,8 +525,10 @@ RunSummary Solver::run(const RunOptions& o) {
       if (gouge_kind ? (stage == 1 && t >= t_shear + M.duration) : t >= M.duration) break;
       if (o.until > 0 && t >= o.until) break;
       if (o.max_steps >= 0 && nstep - steps0 >= o.max_steps) break;
-      if (o.interrupt && *o.interrupt) {
-        const int s = int(*o.interrupt);
+      // on several ranks, the signal any rank saw by the end of the last step
+      const int sig = sh_.size > 1 ? sh_.agreed_signal : (o.interrupt ? int(*o.interrupt) : 0);
+      if (sig) {
+        const int s = sig;
         if (ckpt) checkpoint();
         if (files) files->abandon();
         throw SolverError("interrupted by signal " + std::to_string(s) + " at t = " +

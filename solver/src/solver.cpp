@@ -41,13 +41,15 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
       dinv_[4 * e + q] = model_.ref[e].dinv[q];
   for (std::size_t i = 0; i < model_.nn; ++i)
     if (model_.slave_of[i] >= 0) slaves_.push_back(int32_t(i));
+  setup_share(); // before init_state: its rebuild shares the pairs out
   init_state(s);
 }
 
 Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
       cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_), part_bad_(o.part_bad_),
-      box_(o.box_), pelems_(o.pelems_), dinv_(o.dinv_), slaves_(o.slaves_), bp_(o.bp_) {
+      box_(o.box_), pelems_(o.pelems_), dinv_(o.dinv_), slaves_(o.slaves_), bp_(o.bp_),
+      sh_(o.sh_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
 }
@@ -277,6 +279,7 @@ void Solver::index_contacts() {
   pelems_.clear();
   for (std::size_t e = 0; e < ne; ++e)
     if (cadj_start_[e + 1] > cadj_start_[e]) pelems_.push_back(int32_t(e));
+  share_pairs();
 }
 
 void Solver::apply_loads() {
@@ -372,6 +375,25 @@ void Solver::forces() {
   const int32_t* celems = pelems_.data();
   double* box = box_.data();
   const uint8_t* touch = C.touch.data();
+  Share& h = sh_;
+  const bool ranks = h.size > 1;
+  const std::size_t pb0 = h.pb[h.rank], pb1 = h.pb[h.rank + 1];
+  if (ranks) { // own pairs that the pass may change without touching now
+    const std::size_t k0 = std::min(C.size(), pb0 * kReduceBlock),
+                      k1 = std::min(C.size(), pb1 * kReduceBlock);
+    const int H = C.history_size;
+    h.was.assign(k1 - k0, 0);
+    for (std::size_t k = k0; k < k1; ++k) {
+      bool held = C.touch[k] != 0;
+      for (int q = 0; q < H; ++q)
+        held |= C.hist[std::size_t(H) * k + q] != 0;
+      h.was[k - k0] = held;
+    }
+  }
+  const std::size_t neb = h.eblocks.size();
+  const int32_t* eblocks = h.eblocks.data();
+  const std::size_t n0 = h.node_lo(), n1 = h.node_hi(nn), ng = (n1 - n0) + h.gextra.size();
+  const int32_t* gextra = h.gextra.data();
 #pragma omp parallel if (ne > std::size_t(M.prm.parallel_min))
   {
     // ---- paired elements' boxes, once per step (the pair loops' quick reject) ---
@@ -381,12 +403,19 @@ void Solver::forces() {
       element_box(&tri[3 * e], x, y, &box[4 * e]);
     }
     // ---- contact forces: one pair at a time, fixed blocks (the law's loop) ---
-    law_->pair_forces(M, S, box, dt, part_df.data(), &released);
+    law_->pair_pass(M, S, box, dt, part_df.data(), pb0, pb1);
+    // every rank's pairs, then what the law does with all of them at once
 #pragma omp master
-    t2 = now();
+    {
+      if (ranks) exchange_pairs();
+      law_->finish(M, S, dt, &released);
+      t2 = now();
+    }
+#pragma omp barrier
     // ---- element forces + contact gather --------------------------------------
 #pragma omp for schedule(static)
-    for (std::size_t blk = 0; blk < nbe; ++blk) {
+    for (std::size_t ib = 0; ib < neb; ++ib) {
+      const std::size_t blk = std::size_t(eblocks[ib]);
       double sv = 0;
       int32_t bad = -1;
       const std::size_t e1 = std::min(ne, (blk + 1) * kReduceBlock);
@@ -436,7 +465,8 @@ void Solver::forces() {
     t3 = now();
     // ---- nodal forces ------------------------------------------------------------
 #pragma omp for schedule(static)
-    for (std::size_t i = 0; i < nn; ++i) {
+    for (std::size_t q = 0; q < ng; ++q) {
+      const std::size_t i = q < n1 - n0 ? n0 + q : std::size_t(gextra[q - (n1 - n0)]);
       double sx = S.fext_x[i], sy = S.fext_y[i];
       for (int32_t q = M.nadj_start[i]; q < M.nadj_start[i + 1]; ++q) {
         sx += ef_[2 * M.nadj[q]];
@@ -448,6 +478,18 @@ void Solver::forces() {
   } // omp parallel
   timing_.contact += t2 - t1;
   timing_.elements += t3 - t2;
+  // Periodic slaves' forces go to their masters (ascending, as a scan of
+  // every node would take them); each master is summed where it is owned.
+  for (int32_t i : slaves_) {
+    const std::size_t m = std::size_t(M.slave_of[i]);
+    if (m >= n0 && m < n1) {
+      S.fx[m] += S.fx[i];
+      S.fy[m] += S.fy[i];
+    }
+    S.fx[i] = 0;
+    S.fy[i] = 0;
+  }
+  if (ranks) exchange_mid(part_df, part_v);
   for (std::size_t b = 0; b < nbp; ++b)
     S.book.friction += part_df[b];
   S.book.friction += released;
@@ -462,12 +504,6 @@ void Solver::forces() {
       fail_element(e, std::isfinite(J) ? "inverted (J = " + fmt("%.3g", J) + ")"
                                        : "has a non-finite position");
     }
-  }
-  for (int32_t i : slaves_) { // ascending, as a scan of every node would take them
-    S.fx[M.slave_of[i]] += S.fx[i];
-    S.fy[M.slave_of[i]] += S.fy[i];
-    S.fx[i] = 0;
-    S.fy[i] = 0;
   }
   timing_.update += now() - t3;
 }
@@ -522,10 +558,12 @@ void Solver::advance() {
   double *vx = S.vx.data(), *vy = S.vy.data(), *x = S.x.data(), *y = S.y.data();
   const double *fx = S.fx.data(), *fy = S.fy.data(), *fext_x = S.fext_x.data(),
                *fext_y = S.fext_y.data(), *pvx = S.pvx.data(), *pvy = S.pvy.data();
+  const bool ranks = sh_.size > 1;
+  const std::size_t nb0 = sh_.nb[sh_.rank], nb1 = sh_.nb[sh_.rank + 1];
 #pragma omp parallel if (M.ne > std::size_t(M.prm.parallel_min))
   {
 #pragma omp for schedule(static)
-    for (std::size_t blk = 0; blk < nbn; ++blk) {
+    for (std::size_t blk = nb0; blk < nb1; ++blk) {
       double sw = 0, swa = 0, vm = 0, smd = 0;
       const std::size_t i1 = std::min(nn, (blk + 1) * kReduceBlock);
       for (std::size_t i = blk * kReduceBlock; i < i1; ++i) {
@@ -574,6 +612,11 @@ void Solver::advance() {
       part_vm[blk] = vm;
       part_md[blk] = smd;
     }
+    if (ranks) { // every rank's new velocities before anything reads a neighbour's
+#pragma omp master
+      exchange_nodes();
+#pragma omp barrier
+    }
     const std::size_t nsl = slaves_.size();
     const int32_t* sl = slaves_.data();
     if (nsl) {
@@ -591,6 +634,10 @@ void Solver::advance() {
       y[i] += h * vy[i];
     }
   } // omp parallel
+  if (ranks) {
+    std::vector<double>* parts[4] = {&part_w, &part_wa, &part_vm, &part_md};
+    exchange_end(parts, scratch_[6], scratch_[7], scratch_[8]);
+  }
   double vmax = vmax_edges;
   for (std::size_t b = 0; b < nbn; ++b) {
     B.boundary += part_w[b];
@@ -642,13 +689,14 @@ void Solver::dissipation_work() {
   const State& S = st_;
   const ContactList& C = S.contacts;
   const double dt = M.dt;
-  const std::size_t np = C.size(), nbp = reduce_blocks(np), ne = M.ne;
+  const std::size_t np = C.size(), ne = M.ne;
   const int32_t* tri = M.tri.data();
   const double *x = S.x.data(), *y = S.y.data(), *vx = S.vx.data(), *vy = S.vy.data();
   std::vector<double>& pd = scratch_[6];
   std::vector<double>& pf = scratch_[7];
+  const std::size_t pb0 = sh_.pb[sh_.rank], pb1 = sh_.pb[sh_.rank + 1];
 #pragma omp for schedule(static) nowait
-  for (std::size_t blk = 0; blk < nbp; ++blk) {
+  for (std::size_t blk = pb0; blk < pb1; ++blk) {
     double sd = 0, sf = 0;
     const std::size_t k1 = std::min(np, (blk + 1) * kReduceBlock);
     for (std::size_t k = blk * kReduceBlock; k < k1; ++k) {
@@ -668,10 +716,11 @@ void Solver::dissipation_work() {
     pd[blk] = sd;
     pf[blk] = sf;
   }
-  const std::size_t nbe = M.any_viscous ? reduce_blocks(ne) : 0;
+  const std::size_t eb0 = M.any_viscous ? sh_.eb[sh_.rank] : 0,
+                    eb1 = M.any_viscous ? sh_.eb[sh_.rank + 1] : 0;
   std::vector<double>& pe = scratch_[8];
 #pragma omp for schedule(static)
-  for (std::size_t blk = 0; blk < nbe; ++blk) {
+  for (std::size_t blk = eb0; blk < eb1; ++blk) {
     double s = 0;
     const std::size_t e1 = std::min(ne, (blk + 1) * kReduceBlock);
     for (std::size_t e = blk * kReduceBlock; e < e1; ++e) {

@@ -195,15 +195,33 @@ public:
   /// Normal-law energy of pair k at the given coordinates [J/m].
   virtual double potential(std::size_t k, const double cx[3], const double cy[3],
                            const double tx[3], const double ty[3]) const = 0;
-  /// Pair forces of every pair into s.contacts (force, fn, ft, ...) with the
-  /// history updated; part_fric[blk] receives the friction energy released
-  /// by pairs that parted in block blk, *released (written by one thread)
-  /// the energy released by state beyond the pairs (grain contacts that
-  /// ended). box: the contact elements' boxes this step (element_box(), 4 per
-  /// element). Orphaned `omp for`: call it from inside a parallel region (or
-  /// serially).
-  virtual void pair_forces(const Model& m, State& s, const double* box, double dt,
-                           double* part_fric, double* released) = 0;
+  /// Pair forces of the pairs in blocks [blk0, blk1) of the list (fixed
+  /// blocks of kReduceBlock pairs) into s.contacts (force, fn, ft, ...) with
+  /// their history updated; part_fric[blk] receives the friction energy
+  /// released by pairs that parted in block blk. box: the contact elements'
+  /// boxes this step (element_box(), 4 per element). Orphaned `omp for`:
+  /// call it from inside a parallel region (or serially).
+  virtual void pair_pass(const Model& m, State& s, const double* box, double dt,
+                         double* part_fric, std::size_t blk0, std::size_t blk1) = 0;
+  /// What the law does with every pair's pass result at once (grain
+  /// contacts: the clustering of pairs), on one thread, once every pair's
+  /// pass is in s; *released receives the energy released by state beyond
+  /// the pairs (grain contacts that ended).
+  virtual void finish(const Model&, State&, double, double* released) { *released = 0; }
+  /// Doubles per pair of the pass's results that the law keeps outside
+  /// s.contacts and finish() reads (ranks exchange them with the pair's
+  /// ContactList fields), and their copy out and in.
+  virtual int pass_extra() const { return 0; }
+  virtual void pack_extra(std::size_t, double*) const {}
+  virtual void unpack_extra(std::size_t, const double*) {}
+  /// The pass over every pair, then finish(): from inside a parallel
+  /// region (or serially).
+  void pair_forces(const Model& m, State& s, const double* box, double dt, double* part_fric,
+                   double* released) {
+    pair_pass(m, s, box, dt, part_fric, 0, reduce_blocks(s.contacts.size()));
+#pragma omp single
+    finish(m, s, dt, released);
+  }
   /// Contact stored energy (normal law + history) of the touching pairs [J/m].
   virtual double energy(const Model& m, const State& s) const = 0;
   /// Energy held in contact state beyond the pairs' history (grain-level
@@ -240,17 +258,15 @@ public:
                    const double ty[3]) const override {
     return Law::Normal::energy(cx, cy, tx, ty, prm_[k].n);
   }
-  void pair_forces(const Model& m, State& s, const double* box, double dt, double* part_fric,
-                   double* released) override {
-#pragma omp single nowait
-    *released = 0;
+  void pair_pass(const Model& m, State& s, const double* box, double dt, double* part_fric,
+                 std::size_t blk0, std::size_t blk1) override {
     ContactList& C = s.contacts;
     constexpr int H = Law::history;
-    const std::size_t np = C.size(), nbp = reduce_blocks(np);
+    const std::size_t np = C.size();
     const int32_t* tri = m.tri.data();
     const double *x = s.x.data(), *y = s.y.data(), *vx = s.vx.data(), *vy = s.vy.data();
 #pragma omp for schedule(static)
-    for (std::size_t blk = 0; blk < nbp; ++blk) {
+    for (std::size_t blk = blk0; blk < blk1; ++blk) {
       double sdf = 0;
       const std::size_t k1 = std::min(np, (blk + 1) * kReduceBlock);
       for (std::size_t k = blk * kReduceBlock; k < k1; ++k) {

@@ -114,6 +114,11 @@ public:
   const mesh::Mesh& mesh() const { return *mesh_; }
   const ContactKernel& contact_law() const { return *law_; }
   const Timings& timings() const { return timing_; }
+  /// Ranks this solver's step is shared by (comm.hpp), and this one's index.
+  int ranks() const { return sh_.size; }
+  int rank() const { return sh_.rank; }
+  /// Element blocks computed on this rank over those it owns (1 on one rank).
+  double redundancy() const;
   double t() const { return st_.t; }
   double dt() const { return model_.dt; }
   long nstep() const { return st_.nstep; }
@@ -155,8 +160,36 @@ private:
   std::vector<double> dinv_;    // Model::ref's Dm^-1, 4 per element (the SIMD kernel's stride)
   std::vector<int32_t> slaves_; // periodic slave nodes, ascending
   BroadPhase bp_;
+  // ---- this rank's share of the work (comm.hpp; one rank owns everything) --
+  // Ranks own contiguous ranges of fixed blocks (kReduceBlock) of nodes,
+  // elements and pairs, and every rank holds the whole State: each step a
+  // rank computes its own blocks (and the elements at its own nodes), then
+  // the ranks exchange bit copies of what they computed, so that every sum is
+  // formed in the serial order on every rank (solver/README.md, "Ranks").
+  struct Share {
+    int rank = 0, size = 1;
+    std::vector<std::size_t> nb, eb, pb; ///< first node / element / pair block of each rank, + end
+    std::vector<int32_t> eblocks;        ///< element blocks computed here, ascending
+    std::vector<int32_t> gextra;         ///< nodes outside the own range gathered here
+    std::vector<int32_t> glob;           ///< nodes whose force every rank needs, ascending
+    std::vector<int> ncount, ndispl;     ///< node index range of each rank
+    std::vector<uint8_t> was;            ///< own pairs that touched or held history before the pass
+    std::vector<double> send, recv;      ///< exchange buffers
+    std::vector<int> counts;
+    int agreed_signal = 0;                           ///< the largest signal any rank saw
+    const volatile std::sig_atomic_t* signal = nullptr; ///< this rank's flag
+    std::size_t node_lo() const;
+    std::size_t node_hi(std::size_t nn) const;
+  } sh_;
 
   void init_state(const scene::Scene& s);
+  void setup_share();
+  void share_pairs();
+  void exchange_pairs();
+  void exchange_mid(std::vector<double>& part_df, std::vector<double>& part_v);
+  void exchange_nodes();
+  void exchange_end(std::vector<double>* const* node_parts, std::vector<double>& s6,
+                    std::vector<double>& s7, std::vector<double>& s8);
   void restart_book();
   void dissipation_work();
   void rebuild_contacts();

@@ -19,7 +19,7 @@ namespace gouge::solver {
 /// Fixed reduction block: every global sum is a sum over blocks of this many
 /// items, each summed in index order, then the blocks in order, so the bits
 /// do not depend on the thread count.
-constexpr std::size_t kReduceBlock = 512;
+constexpr std::size_t kReduceBlock = 64;
 inline std::size_t reduce_blocks(std::size_t n) {
   return (n + kReduceBlock - 1) / kReduceBlock;
 }

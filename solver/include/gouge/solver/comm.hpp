@@ -1,0 +1,51 @@
+// The ranks of a run: MPI when gouge is built with GOUGE_MPI and started by
+// mpirun, one rank otherwise. The solver only ever exchanges bit copies
+// (allgather of each rank's own values, never a sum across ranks), so that a
+// run on K ranks gives the bits of a run on one (solver/README.md,
+// "Ranks").
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace gouge::solver {
+
+class Comm {
+public:
+  /// The process's communicator: every rank of mpirun, or one rank.
+  static Comm& world();
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  bool parallel() const { return size_ > 1; }
+  /// Whether this binary was built with MPI (GOUGE_MPI=ON).
+  static bool built_with_mpi();
+
+  /// Each rank's `n` doubles from `mine`, concatenated in rank order into
+  /// `all` (resized); counts[r] must be rank r's n on every rank.
+  void allgatherv(const double* mine, const std::vector<int>& counts,
+                  std::vector<double>& all) const;
+  /// In place: rank r's values sit at buf[displs[r] .. displs[r] + counts[r]).
+  void allgatherv_inplace(double* buf, const std::vector<int>& counts,
+                          const std::vector<int>& displs) const;
+  /// Every rank's int, in rank order.
+  std::vector<int> allgather(int v) const;
+  /// Rank 0's string on every rank.
+  void bcast(std::string& s) const;
+  void barrier() const;
+  /// Stops every rank with `code` (a rank's failure the others cannot see).
+  [[noreturn]] void abort(int code) const;
+
+private:
+  int rank_ = 0, size_ = 1;
+  friend void comm_init(int* argc, char*** argv);
+};
+
+/// Starts MPI when the process was launched by mpirun (OpenMPI's or PMIx's
+/// environment variables are set) and the build has MPI; otherwise the run
+/// has one rank and MPI is never touched. Call once, first thing in main.
+void comm_init(int* argc, char*** argv);
+/// Ends MPI if comm_init started it.
+void comm_finalize();
+
+} // namespace gouge::solver

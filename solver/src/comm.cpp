@@ -1,0 +1,134 @@
+// Comm (comm.hpp): a thin layer over MPI, or one rank without it.
+#include "gouge/solver/comm.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <numeric>
+#include <stdexcept>
+
+#ifdef GOUGE_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace gouge::solver {
+namespace {
+bool g_started = false;
+// Launched by mpirun (OpenMPI sets OMPI_COMM_WORLD_SIZE, PMIx launchers
+// PMIX_RANK, MPICH's Hydra PMI_SIZE). A plain `gouge run` never starts MPI:
+// a singleton MPI_Init costs time and may need a network that a laptop or
+// a container lacks.
+bool launched_by_mpirun() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") ||
+         std::getenv("PMI_SIZE");
+}
+} // namespace
+
+Comm& Comm::world() {
+  static Comm c;
+  return c;
+}
+
+bool Comm::built_with_mpi() {
+#ifdef GOUGE_HAVE_MPI
+  return true;
+#else
+  return false;
+#endif
+}
+
+void comm_init(int* argc, char*** argv) {
+  (void)argc;
+  (void)argv;
+#ifdef GOUGE_HAVE_MPI
+  if (!launched_by_mpirun() || g_started) return;
+  int provided = 0;
+  // FUNNELED: only the thread that called MPI_Init makes MPI calls (the
+  // solver calls MPI from `omp master` or outside its parallel regions).
+  MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+  g_started = true;
+  Comm& c = Comm::world();
+  MPI_Comm_rank(MPI_COMM_WORLD, &c.rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &c.size_);
+  if (provided < MPI_THREAD_FUNNELED && c.size_ > 1) {
+    if (c.rank_ == 0)
+      std::fprintf(stderr, "gouge: error: this MPI library gives no MPI_THREAD_FUNNELED support, "
+                           "which threads inside ranks need\n");
+    MPI_Abort(MPI_COMM_WORLD, 1);
+  }
+#endif
+}
+
+void comm_finalize() {
+#ifdef GOUGE_HAVE_MPI
+  if (g_started) {
+    MPI_Finalize();
+    g_started = false;
+  }
+#endif
+}
+
+void Comm::allgatherv(const double* mine, const std::vector<int>& counts,
+                      std::vector<double>& all) const {
+  const std::size_t total = std::accumulate(counts.begin(), counts.end(), std::size_t(0));
+  all.resize(total);
+  if (size_ == 1) {
+    std::copy(mine, mine + counts[0], all.begin());
+    return;
+  }
+#ifdef GOUGE_HAVE_MPI
+  std::vector<int> displs(size_, 0);
+  for (int r = 1; r < size_; ++r)
+    displs[r] = displs[r - 1] + counts[r - 1];
+  MPI_Allgatherv(mine, counts[rank_], MPI_DOUBLE, all.data(), counts.data(), displs.data(),
+                 MPI_DOUBLE, MPI_COMM_WORLD);
+#endif
+}
+
+void Comm::allgatherv_inplace(double* buf, const std::vector<int>& counts,
+                              const std::vector<int>& displs) const {
+  if (size_ == 1) return;
+#ifdef GOUGE_HAVE_MPI
+  MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, buf, counts.data(), displs.data(), MPI_DOUBLE,
+                 MPI_COMM_WORLD);
+#else
+  (void)buf;
+  (void)counts;
+  (void)displs;
+#endif
+}
+
+std::vector<int> Comm::allgather(int v) const {
+  std::vector<int> out(size_, v);
+#ifdef GOUGE_HAVE_MPI
+  if (size_ > 1) MPI_Allgather(&v, 1, MPI_INT, out.data(), 1, MPI_INT, MPI_COMM_WORLD);
+#endif
+  return out;
+}
+
+void Comm::bcast(std::string& s) const {
+#ifdef GOUGE_HAVE_MPI
+  if (size_ == 1) return;
+  int n = int(s.size());
+  MPI_Bcast(&n, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  s.resize(std::size_t(n));
+  if (n) MPI_Bcast(s.data(), n, MPI_CHAR, 0, MPI_COMM_WORLD);
+#else
+  (void)s;
+#endif
+}
+
+void Comm::barrier() const {
+#ifdef GOUGE_HAVE_MPI
+  if (size_ > 1) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+}
+
+void Comm::abort(int code) const {
+#ifdef GOUGE_HAVE_MPI
+  if (size_ > 1) MPI_Abort(MPI_COMM_WORLD, code);
+#endif
+  std::exit(code);
+}
+
+} // namespace gouge::solver

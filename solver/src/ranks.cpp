@@ -1,0 +1,279 @@
+// The ranks' share of a step (solver.hpp, Solver::Share; solver/README.md,
+// "Ranks"): which blocks each rank computes, and the exchanges that make
+// every rank's State the serial run's, bit for bit.
+//
+// Every exchange is an allgather of each rank's own values, in an order that
+// every rank can derive from the share alone, so nothing is ever summed
+// across ranks: the serial code's block sums then run unchanged on the
+// gathered blocks.
+#include "gouge/solver/comm.hpp"
+#include "gouge/solver/solver.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace gouge::solver {
+namespace {
+// The first of n blocks that rank r of k owns: contiguous, balanced ranges.
+std::size_t split(std::size_t n, int r, int k) {
+  return n * std::size_t(r) / std::size_t(k);
+}
+} // namespace
+
+std::size_t Solver::Share::node_lo() const {
+  return nb[rank] * kReduceBlock;
+}
+std::size_t Solver::Share::node_hi(std::size_t nn) const {
+  return std::min(nn, nb[rank + 1] * kReduceBlock);
+}
+
+double Solver::redundancy() const {
+  const std::size_t own = sh_.eb[sh_.rank + 1] - sh_.eb[sh_.rank];
+  return own ? double(sh_.eblocks.size()) / double(own) : 1.0;
+}
+
+void Solver::setup_share() {
+  const Model& M = model_;
+  const Comm& c = Comm::world();
+  Share& h = sh_;
+  h.rank = c.rank();
+  h.size = c.size();
+  const int K = h.size;
+  const std::size_t nbn = reduce_blocks(M.nn), nbe = reduce_blocks(M.ne);
+  if (std::size_t(K) > nbn || std::size_t(K) > nbe)
+    throw std::invalid_argument(
+        std::to_string(K) + " ranks for a mesh of " + std::to_string(M.ne) + " elements and " +
+        std::to_string(M.nn) + " nodes: each rank owns whole blocks of " +
+        std::to_string(kReduceBlock) + " nodes and of " + std::to_string(kReduceBlock) +
+        " elements, so this mesh takes at most " + std::to_string(std::min(nbn, nbe)) +
+        " ranks; start fewer (mpirun -np N with N <= " + std::to_string(std::min(nbn, nbe)) + ")");
+  h.nb.resize(K + 1);
+  h.eb.resize(K + 1);
+  for (int r = 0; r <= K; ++r) {
+    h.nb[r] = split(nbn, r, K);
+    h.eb[r] = split(nbe, r, K);
+  }
+  h.ncount.resize(K);
+  h.ndispl.resize(K);
+  for (int r = 0; r < K; ++r) {
+    const std::size_t lo = h.nb[r] * kReduceBlock, hi = std::min(M.nn, h.nb[r + 1] * kReduceBlock);
+    h.ndispl[r] = int(lo);
+    h.ncount[r] = int(hi - lo);
+  }
+  const std::size_t n0 = h.node_lo(), n1 = h.node_hi(M.nn);
+  auto own = [&](int32_t i) { return std::size_t(i) >= n0 && std::size_t(i) < n1; };
+  // Periodic slaves of own masters: their forces are added to the master's
+  // here, so they are gathered here too.
+  h.gextra.clear();
+  for (std::size_t i = 0; i < M.nn; ++i)
+    if (M.slave_of[i] >= 0 && own(M.slave_of[i]) && !own(int32_t(i)))
+      h.gextra.push_back(int32_t(i));
+  // Element blocks: the own ones (their block sums and checks), and every
+  // block with an element at a node gathered here (that node's force).
+  std::vector<uint8_t> mark(nbe, 0);
+  for (std::size_t b = h.eb[h.rank]; b < h.eb[h.rank + 1]; ++b)
+    mark[b] = 1;
+  auto mark_node = [&](std::size_t i) {
+    for (int32_t q = M.nadj_start[i]; q < M.nadj_start[i + 1]; ++q)
+      mark[std::size_t(M.nadj[q] / 3) / kReduceBlock] = 1;
+  };
+  for (std::size_t i = n0; i < n1; ++i)
+    mark_node(i);
+  for (int32_t i : h.gextra)
+    mark_node(std::size_t(i));
+  h.eblocks.clear();
+  for (std::size_t b = 0; b < nbe; ++b)
+    if (mark[b]) h.eblocks.push_back(int32_t(b));
+  // Nodes whose force every rank's step reads: the load edge's rigid body
+  // and the truncated edges are advanced on every rank alike.
+  h.glob.clear();
+  if (M.gouge_kind && !M.absorbing.on()) h.glob = M.load_nodes;
+  for (const AbsorbingEdge& e : M.absorbing.edges)
+    h.glob.insert(h.glob.end(), e.nodes.begin(), e.nodes.end());
+  std::sort(h.glob.begin(), h.glob.end());
+  h.glob.erase(std::unique(h.glob.begin(), h.glob.end()), h.glob.end());
+  share_pairs();
+}
+
+// Pair blocks of the current list (after every rebuild and restore).
+void Solver::share_pairs() {
+  Share& h = sh_;
+  const std::size_t nbp = reduce_blocks(st_.contacts.size());
+  h.pb.resize(h.size + 1);
+  for (int r = 0; r <= h.size; ++r)
+    h.pb[r] = split(nbp, r, h.size);
+}
+
+namespace {
+// The fields of a pair that its pass writes, in the exchange's order.
+constexpr int kPairFields = 28; // index, flags, force 12, 8 scalars, weights 6
+} // namespace
+
+// After the pair pass: every pair of this rank's blocks that touches now, or
+// touched or held history before the pass, goes to every rank with all that
+// its pass wrote (other pairs' fields are what every rank already holds).
+void Solver::exchange_pairs() {
+  Share& h = sh_;
+  ContactList& C = st_.contacts;
+  const int H = C.history_size, E = law_->pass_extra(), P = kPairFields + H + E;
+  const std::size_t k0 = std::min(C.size(), h.pb[h.rank] * kReduceBlock),
+                    k1 = std::min(C.size(), h.pb[h.rank + 1] * kReduceBlock);
+  h.send.clear();
+  for (std::size_t k = k0; k < k1; ++k) {
+    if (!C.touch[k] && !h.was[k - k0]) continue;
+    const std::size_t o = h.send.size();
+    h.send.resize(o + std::size_t(P));
+    double* d = &h.send[o];
+    d[0] = double(k);
+    d[1] = double(C.touch[k]) + 2.0 * double(C.slide[k]);
+    std::copy(&C.force[12 * k], &C.force[12 * k] + 12, d + 2);
+    d[14] = C.fn[k];
+    d[15] = C.ft[k];
+    d[16] = C.nx[k];
+    d[17] = C.ny[k];
+    d[18] = C.fd[k];
+    d[19] = C.vn[k];
+    d[20] = C.vt[k];
+    d[21] = C.ds[k];
+    std::copy(&C.w[6 * k], &C.w[6 * k] + 6, d + 22);
+    std::copy(&C.hist[std::size_t(H) * k], &C.hist[std::size_t(H) * k] + H, d + kPairFields);
+    if (E) law_->pack_extra(k, d + kPairFields + H);
+  }
+  const Comm& c = Comm::world();
+  h.counts = c.allgather(int(h.send.size()));
+  c.allgatherv(h.send.data(), h.counts, h.recv);
+  std::size_t o = 0;
+  for (int r = 0; r < h.size; ++r) {
+    const std::size_t end = o + std::size_t(h.counts[r]);
+    if (r == h.rank) {
+      o = end;
+      continue;
+    }
+    for (; o < end; o += std::size_t(P)) {
+      const double* d = &h.recv[o];
+      const std::size_t k = std::size_t(d[0]);
+      const int fl = int(d[1]);
+      C.touch[k] = uint8_t(fl & 1);
+      C.slide[k] = uint8_t(fl >> 1);
+      std::copy(d + 2, d + 14, &C.force[12 * k]);
+      C.fn[k] = d[14];
+      C.ft[k] = d[15];
+      C.nx[k] = d[16];
+      C.ny[k] = d[17];
+      C.fd[k] = d[18];
+      C.vn[k] = d[19];
+      C.vt[k] = d[20];
+      C.ds[k] = d[21];
+      std::copy(d + 22, d + 28, &C.w[6 * k]);
+      std::copy(d + kPairFields, d + kPairFields + H, &C.hist[std::size_t(H) * k]);
+      if (E) law_->unpack_extra(k, d + kPairFields + H);
+    }
+  }
+}
+
+// After the element pass and the nodal sums: the forces of the nodes every
+// rank reads (glob), the pair blocks' and the element blocks' sums and the
+// element checks, each from the rank that owns it.
+void Solver::exchange_mid(std::vector<double>& part_df, std::vector<double>& part_v) {
+  Share& h = sh_;
+  State& S = st_;
+  const int K = h.size;
+  std::vector<std::size_t> gl(K + 1, 0); // glob entries of each rank
+  {
+    std::size_t g = 0;
+    for (int r = 0; r < K; ++r) {
+      const std::size_t hi = std::size_t(h.ndispl[r] + h.ncount[r]);
+      while (g < h.glob.size() && std::size_t(h.glob[g]) < hi)
+        ++g;
+      gl[r + 1] = g;
+    }
+  }
+  auto count = [&](int r) {
+    return int(2 * (gl[r + 1] - gl[r]) + (h.pb[r + 1] - h.pb[r]) + 2 * (h.eb[r + 1] - h.eb[r]));
+  };
+  h.send.clear();
+  for (std::size_t g = gl[h.rank]; g < gl[h.rank + 1]; ++g) {
+    h.send.push_back(S.fx[h.glob[g]]);
+    h.send.push_back(S.fy[h.glob[g]]);
+  }
+  for (std::size_t b = h.pb[h.rank]; b < h.pb[h.rank + 1]; ++b)
+    h.send.push_back(part_df[b]);
+  for (std::size_t b = h.eb[h.rank]; b < h.eb[h.rank + 1]; ++b) {
+    h.send.push_back(part_v[b]);
+    h.send.push_back(double(part_bad_[b]));
+  }
+  h.counts.resize(K);
+  for (int r = 0; r < K; ++r)
+    h.counts[r] = count(r);
+  Comm::world().allgatherv(h.send.data(), h.counts, h.recv);
+  std::size_t o = 0;
+  for (int r = 0; r < K; ++r) {
+    for (std::size_t g = gl[r]; g < gl[r + 1]; ++g, o += 2) {
+      S.fx[h.glob[g]] = h.recv[o];
+      S.fy[h.glob[g]] = h.recv[o + 1];
+    }
+    for (std::size_t b = h.pb[r]; b < h.pb[r + 1]; ++b)
+      part_df[b] = h.recv[o++];
+    for (std::size_t b = h.eb[r]; b < h.eb[r + 1]; ++b, o += 2) {
+      part_v[b] = h.recv[o];
+      part_bad_[b] = int32_t(h.recv[o + 1]);
+    }
+  }
+}
+
+// After the velocity update: every rank's own nodes' new velocities and
+// forces (positions then advance alike on every rank).
+void Solver::exchange_nodes() {
+  const Comm& c = Comm::world();
+  for (std::vector<double>* v : {&st_.vx, &st_.vy, &st_.fx, &st_.fy})
+    c.allgatherv_inplace(v->data(), sh_.ncount, sh_.ndispl);
+}
+
+// At the end of the step: the node blocks' sums (work, |work|, vmax,
+// damping), the pair blocks' and element blocks' dissipation, and each
+// rank's signal flag.
+void Solver::exchange_end(std::vector<double>* const* node_parts, std::vector<double>& s6,
+                          std::vector<double>& s7, std::vector<double>& s8) {
+  Share& h = sh_;
+  const int K = h.size;
+  const bool visc = !s8.empty();
+  auto count = [&](int r) {
+    return int(4 * (h.nb[r + 1] - h.nb[r]) + 2 * (h.pb[r + 1] - h.pb[r]) +
+               (visc ? h.eb[r + 1] - h.eb[r] : 0) + 1);
+  };
+  h.send.clear();
+  for (std::size_t b = h.nb[h.rank]; b < h.nb[h.rank + 1]; ++b)
+    for (int q = 0; q < 4; ++q)
+      h.send.push_back((*node_parts[q])[b]);
+  for (std::size_t b = h.pb[h.rank]; b < h.pb[h.rank + 1]; ++b) {
+    h.send.push_back(s6[b]);
+    h.send.push_back(s7[b]);
+  }
+  if (visc)
+    for (std::size_t b = h.eb[h.rank]; b < h.eb[h.rank + 1]; ++b)
+      h.send.push_back(s8[b]);
+  h.send.push_back(h.signal ? double(*h.signal) : 0.0);
+  h.counts.resize(K);
+  for (int r = 0; r < K; ++r)
+    h.counts[r] = count(r);
+  Comm::world().allgatherv(h.send.data(), h.counts, h.recv);
+  std::size_t o = 0;
+  int sig = 0;
+  for (int r = 0; r < K; ++r) {
+    for (std::size_t b = h.nb[r]; b < h.nb[r + 1]; ++b)
+      for (int q = 0; q < 4; ++q)
+        (*node_parts[q])[b] = h.recv[o++];
+    for (std::size_t b = h.pb[r]; b < h.pb[r + 1]; ++b, o += 2) {
+      s6[b] = h.recv[o];
+      s7[b] = h.recv[o + 1];
+    }
+    if (visc)
+      for (std::size_t b = h.eb[r]; b < h.eb[r + 1]; ++b)
+        s8[b] = h.recv[o++];
+    sig = std::max(sig, int(h.recv[o++]));
+  }
+  h.agreed_signal = sig;
+}
+
+} // namespace gouge::solver

@@ -8,7 +8,7 @@ target_compile_definitions(gouge_test_main PUBLIC
   GOUGE_BINARY_DIR="${CMAKE_BINARY_DIR}"
   GOUGE_PYTHON="${GOUGE_PYTHON}")
 
-foreach(sub scene geometry mesh solver farfield postproc cli verification stability golden e2e fuzz)
+foreach(sub scene geometry mesh solver farfield postproc cli verification stability golden e2e fuzz mpi)
   file(GLOB sub_sources ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/*.sh)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt AND sub_sources)
     add_subdirectory(${sub})

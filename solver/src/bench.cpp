@@ -261,6 +261,11 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
   if (base.state().stage == 0) consolidate(base, max_cons);
   std::printf("consolidated 1x cell to t = %.4g s (stage %d), dt = %.4g s; numbering: %s\n",
               base.t(), base.state().stage, base.dt(), order.c_str());
+  if (base.ranks() > 1)
+    std::printf("%d MPI ranks (threads per rank below); comm = the exchanges' share of the step "
+                "and the bytes rank 0 sends per step; redundant = element blocks computed on "
+                "rank 0 / owned\n",
+                base.ranks());
   std::printf("%-6s %-8s %-7s %-7s %-12s %-12s %-9s %-9s %-34s %-6s %-11s %s\n", "scale",
               "elements", "disks", "threads", "elem-st/s", "grain-el/s", "pairs/st", "touch/st",
               "elements/detect/contact/update %", "B/elem", "instr/el-st", "x 1 thread");
@@ -313,6 +318,11 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
                   100 * r.time.elements / tot, 100 * r.time.detection / tot,
                   100 * r.time.contact / tot, 100 * r.time.update / tot, r.bytes_per_element, instr,
                   ratio);
+      if (sv.ranks() > 1)
+        std::printf("         comm %.1f %% of the step, %.0f kB sent per step by rank 0, "
+                    "redundant %.2f\n",
+                    100 * r.time.comm / (r.wall_s > 0 ? r.wall_s : 1),
+                    r.time.comm_bytes / double(r.steps > 0 ? r.steps : 1) / 1e3, sv.redundancy());
       std::fflush(stdout);
     }
   }

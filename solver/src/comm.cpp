@@ -85,19 +85,6 @@ void Comm::allgatherv(const double* mine, const std::vector<int>& counts,
 #endif
 }
 
-void Comm::allgatherv_inplace(double* buf, const std::vector<int>& counts,
-                              const std::vector<int>& displs) const {
-  if (size_ == 1) return;
-#ifdef GOUGE_HAVE_MPI
-  MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, buf, counts.data(), displs.data(), MPI_DOUBLE,
-                 MPI_COMM_WORLD);
-#else
-  (void)buf;
-  (void)counts;
-  (void)displs;
-#endif
-}
-
 std::vector<int> Comm::allgather(int v) const {
   std::vector<int> out(size_, v);
 #ifdef GOUGE_HAVE_MPI

@@ -10,6 +10,7 @@
 #include "gouge/solver/solver.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <stdexcept>
 #include <string>
 
@@ -19,6 +20,15 @@ namespace {
 std::size_t split(std::size_t n, int r, int k) {
   return n * std::size_t(r) / std::size_t(k);
 }
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+// Adds the wall time of its scope to `t` (the exchanges' share of a step).
+struct Clock {
+  double& t;
+  double t0 = now();
+  ~Clock() { t += now() - t0; }
+};
 } // namespace
 
 std::size_t Solver::Share::node_lo() const {
@@ -114,6 +124,7 @@ constexpr int kPairFields = 28; // index, flags, force 12, 8 scalars, weights 6
 // touched or held history before the pass, goes to every rank with all that
 // its pass wrote (other pairs' fields are what every rank already holds).
 void Solver::exchange_pairs() {
+  const Clock clock{timing_.comm};
   Share& h = sh_;
   ContactList& C = st_.contacts;
   const int H = C.history_size, E = law_->pass_extra(), P = kPairFields + H + E;
@@ -142,6 +153,7 @@ void Solver::exchange_pairs() {
   }
   const Comm& c = Comm::world();
   h.counts = c.allgather(int(h.send.size()));
+  timing_.comm_bytes += 8.0 * double(h.send.size());
   c.allgatherv(h.send.data(), h.counts, h.recv);
   std::size_t o = 0;
   for (int r = 0; r < h.size; ++r) {
@@ -176,6 +188,7 @@ void Solver::exchange_pairs() {
 // rank reads (glob), the pair blocks' and the element blocks' sums and the
 // element checks, each from the rank that owns it.
 void Solver::exchange_mid(std::vector<double>& part_df, std::vector<double>& part_v) {
+  const Clock clock{timing_.comm};
   Share& h = sh_;
   State& S = st_;
   const int K = h.size;
@@ -207,6 +220,7 @@ void Solver::exchange_mid(std::vector<double>& part_df, std::vector<double>& par
   for (int r = 0; r < K; ++r)
     h.counts[r] = count(r);
   Comm::world().allgatherv(h.send.data(), h.counts, h.recv);
+  timing_.comm_bytes += 8.0 * double(h.send.size());
   std::size_t o = 0;
   for (int r = 0; r < K; ++r) {
     for (std::size_t g = gl[r]; g < gl[r + 1]; ++g, o += 2) {
@@ -225,9 +239,35 @@ void Solver::exchange_mid(std::vector<double>& part_df, std::vector<double>& par
 // After the velocity update: every rank's own nodes' new velocities and
 // forces (positions then advance alike on every rank).
 void Solver::exchange_nodes() {
-  const Comm& c = Comm::world();
-  for (std::vector<double>* v : {&st_.vx, &st_.vy, &st_.fx, &st_.fy})
-    c.allgatherv_inplace(v->data(), sh_.ncount, sh_.ndispl);
+  const Clock clock{timing_.comm};
+  Share& h = sh_;
+  State& S = st_;
+  // one exchange of four values per node (each costs a wait for every rank)
+  const std::size_t n0 = h.node_lo(), n1 = h.node_hi(model_.nn);
+  h.send.resize(4 * (n1 - n0));
+  for (std::size_t i = n0; i < n1; ++i) {
+    double* d = &h.send[4 * (i - n0)];
+    d[0] = S.vx[i];
+    d[1] = S.vy[i];
+    d[2] = S.fx[i];
+    d[3] = S.fy[i];
+  }
+  h.counts.resize(h.size);
+  for (int r = 0; r < h.size; ++r)
+    h.counts[r] = 4 * h.ncount[r];
+  Comm::world().allgatherv(h.send.data(), h.counts, h.recv);
+  timing_.comm_bytes += 8.0 * double(h.send.size());
+  for (int r = 0; r < h.size; ++r) {
+    if (r == h.rank) continue;
+    const std::size_t lo = std::size_t(h.ndispl[r]), hi = lo + std::size_t(h.ncount[r]);
+    for (std::size_t i = lo; i < hi; ++i) {
+      const double* d = &h.recv[4 * i];
+      S.vx[i] = d[0];
+      S.vy[i] = d[1];
+      S.fx[i] = d[2];
+      S.fy[i] = d[3];
+    }
+  }
 }
 
 // At the end of the step: the node blocks' sums (work, |work|, vmax,
@@ -235,6 +275,7 @@ void Solver::exchange_nodes() {
 // rank's signal flag.
 void Solver::exchange_end(std::vector<double>* const* node_parts, std::vector<double>& s6,
                           std::vector<double>& s7, std::vector<double>& s8) {
+  const Clock clock{timing_.comm};
   Share& h = sh_;
   const int K = h.size;
   const bool visc = !s8.empty();
@@ -258,6 +299,7 @@ void Solver::exchange_end(std::vector<double>* const* node_parts, std::vector<do
   for (int r = 0; r < K; ++r)
     h.counts[r] = count(r);
   Comm::world().allgatherv(h.send.data(), h.counts, h.recv);
+  timing_.comm_bytes += 8.0 * double(h.send.size());
   std::size_t o = 0;
   int sig = 0;
   for (int r = 0; r < K; ++r) {

@@ -25,9 +25,6 @@ public:
   /// `all` (resized); counts[r] must be rank r's n on every rank.
   void allgatherv(const double* mine, const std::vector<int>& counts,
                   std::vector<double>& all) const;
-  /// In place: rank r's values sit at buf[displs[r] .. displs[r] + counts[r]).
-  void allgatherv_inplace(double* buf, const std::vector<int>& counts,
-                          const std::vector<int>& displs) const;
   /// Every rank's int, in rank order.
   std::vector<int> allgather(int v) const;
   /// Rank 0's string on every rank.

@@ -76,6 +76,9 @@ struct RunOptions {
 
 struct Timings {
   double elements = 0, detection = 0, contact = 0, update = 0, io = 0;
+  /// On several ranks: wall time in the exchanges (part of contact and
+  /// update) and the bytes this rank sent in them.
+  double comm = 0, comm_bytes = 0;
 };
 
 struct RunSummary {

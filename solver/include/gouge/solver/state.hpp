@@ -18,7 +18,9 @@ namespace gouge::solver {
 
 /// Fixed reduction block: every global sum is a sum over blocks of this many
 /// items, each summed in index order, then the blocks in order, so the bits
-/// do not depend on the thread count.
+/// do not depend on the thread count, nor on the rank count: MPI ranks own
+/// whole blocks (solver/README.md, "Ranks"). 64 lets tiny.toml's 375 nodes
+/// go to 6 ranks and the 107k elements of paper.toml to 1600.
 constexpr std::size_t kReduceBlock = 64;
 inline std::size_t reduce_blocks(std::size_t n) {
   return (n + kReduceBlock - 1) / kReduceBlock;

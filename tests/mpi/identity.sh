@@ -1,0 +1,108 @@
+#!/usr/bin/env bash
+# MPI runs against the serial run, bit for bit (README.md, "Running on a
+# cluster"): every dataset and attribute of sensors.h5, frames.h5 and
+# checkpoint.h5 the same (h5_same.py), for
+#   1. tiny.toml from t = 0 on 2, 3 and 4 ranks;
+#   2. resume.toml (tiny's cell, 100x the load, consolidation then shear) on
+#      2 ranks from t = 0 through the shear stage;
+#   3. resume across rank counts: a checkpoint written in the shear stage on
+#      1 rank resumed on 3, one written on 2 ranks resumed on 4 and on 1;
+#   4. a periodic demo-like cell (demo.toml, 4932 elements) on 2 and 3 ranks;
+#   5. a SIGKILL of every rank mid-run (the test hook) resumed on another K;
+#   6. refusals: more ranks than the mesh's blocks (exit 2, nothing
+#      written), --resume of a damaged checkpoint (exit 1, on every rank).
+# More ranks than cores (--oversubscribe) are slow on a loaded 2-core
+# machine (each exchange waits for every rank to be scheduled), so the 3- and
+# 4-rank cases run few steps.
+set -u
+GOUGE=$1; MPIRUN=$2; SRC=$3; PY=$4; OUT=$5
+HERE=$(cd "$(dirname "$0")" && pwd)
+SAME=$SRC/tests/cli/h5_same.py
+TINY=$SRC/data/scenes/tiny.toml RES=$SRC/tests/cli/resume.toml DEMO=$SRC/data/scenes/demo.toml
+rm -rf "$OUT"; mkdir -p "$OUT"
+fail() { echo "FAIL: $*"; exit 1; }
+mpi() { local k=$1; shift; "$MPIRUN" --allow-run-as-root --oversubscribe --mca mpi_yield_when_idle 1 -np "$k" "$@"; }
+# run NAME K ARGS...: gouge on K ranks (1 = no mpirun), log in $OUT/NAME.log, status in $rc
+run() {
+  local n=$1 k=$2; shift 2
+  if [ "$k" = 1 ]; then "$GOUGE" "$@" > "$OUT/$n.log" 2>&1; else mpi "$k" "$GOUGE" "$@" > "$OUT/$n.log" 2>&1; fi
+  rc=$?
+}
+ok_run() { run "$@"; [ $rc = 0 ] || { cat "$OUT/$1.log"; fail "$1 exited $rc"; }; }
+same() { "$PY" "$SAME" "$1" "$2" sensors.h5 frames.h5 checkpoint.h5 || fail "$3: the files differ from the serial run's"; echo "ok: $3"; }
+seed() { rm -rf "$2"; mkdir -p "$2"; cp "$1/mesh.msh" "$2/"; }
+
+# --- 1. tiny.toml from t = 0 --------------------------------------------------
+ok_run tiny1 1 run "$TINY" -o "$OUT/tiny1" -q --steps 1200
+for k in 2 3 4; do
+  seed "$OUT/tiny1" "$OUT/tiny$k"
+  ok_run "tiny$k" "$k" run "$TINY" -o "$OUT/tiny$k" -q --steps 1200 --threads 1
+  grep -q "$k ranks x 1 thread per rank" "$OUT/tiny$k.log" || { cat "$OUT/tiny$k.log"; fail "tiny on $k ranks does not say '$k ranks x 1 thread per rank'"; }
+  same "$OUT/tiny1" "$OUT/tiny$k" "tiny.toml, 1200 steps, $k ranks"
+done
+# two threads in each of two ranks (hybrid)
+seed "$OUT/tiny1" "$OUT/tiny2x2"
+ok_run tiny2x2 2 run "$TINY" -o "$OUT/tiny2x2" -q --steps 1200 --threads 2
+same "$OUT/tiny1" "$OUT/tiny2x2" "tiny.toml, 1200 steps, 2 ranks x 2 threads"
+
+# --- 2. consolidation and shear on 2 ranks -------------------------------------
+ok_run ref 1 run "$RES" -o "$OUT/ref" -q --steps 8000
+grep -q "shear from [0-9]" "$OUT/ref.log" || fail "resume.toml did not reach its shear stage in 8000 steps"
+seed "$OUT/ref" "$OUT/res2"
+ok_run res2 2 run "$RES" -o "$OUT/res2" -q --steps 8000 --threads 1
+same "$OUT/ref" "$OUT/res2" "resume.toml, consolidation and shear (8000 steps), 2 ranks"
+
+# --- 3. resume across rank counts -----------------------------------------------
+# a checkpoint in the shear stage (step 7400), written on 1 rank, resumed on 3
+seed "$OUT/ref" "$OUT/r13"
+ok_run r13a 1 run "$RES" -o "$OUT/r13" -q --steps 7400
+ok_run r13b 3 run "$RES" -o "$OUT/r13" -q --resume --steps 600 --threads 1
+same "$OUT/ref" "$OUT/r13" "checkpoint of 1 rank resumed on 3"
+# written on 2 ranks, resumed on 4, and on 1
+seed "$OUT/ref" "$OUT/r24"
+ok_run r24a 2 run "$RES" -o "$OUT/r24" -q --steps 7400 --threads 1
+cp -r "$OUT/r24" "$OUT/r21"
+ok_run r24b 4 run "$RES" -o "$OUT/r24" -q --resume --steps 600 --threads 1
+same "$OUT/ref" "$OUT/r24" "checkpoint of 2 ranks resumed on 4"
+ok_run r21b 1 run "$RES" -o "$OUT/r21" -q --resume --steps 600
+same "$OUT/ref" "$OUT/r21" "checkpoint of 2 ranks resumed on 1"
+
+# --- 4. a periodic demo-like cell --------------------------------------------------
+ok_run demo1 1 run "$DEMO" -o "$OUT/demo1" -q --steps 400
+for k in 2 3; do
+  seed "$OUT/demo1" "$OUT/demo$k"
+  ok_run "demo$k" "$k" run "$DEMO" -o "$OUT/demo$k" -q --steps 400 --threads 1
+  same "$OUT/demo1" "$OUT/demo$k" "demo.toml, 400 steps, $k ranks"
+done
+
+# --- 5. every rank killed at one step, resumed on another rank count -------------
+seed "$OUT/ref" "$OUT/kill"
+# (an inner shell, so that bash's "Killed" notice goes to the log)
+GOUGE_TEST_KILL_AT_STEP=7700 bash -c '"$@"' _ "$MPIRUN" --allow-run-as-root --oversubscribe \
+  -x GOUGE_TEST_KILL_AT_STEP -np 2 "$GOUGE" run "$RES" -o "$OUT/kill" -q --steps 8000 --threads 1 \
+  > "$OUT/kill.log" 2>&1
+rc=$?
+[ $rc != 0 ] || { cat "$OUT/kill.log"; fail "the kill hook did not stop the 2-rank run"; }
+ok_run kill-resume 3 run "$RES" -o "$OUT/kill" -q --resume --steps 1000 --threads 1
+grep -q "resuming from .*checkpoint.h5 at step 6000" "$OUT/kill-resume.log" || { cat "$OUT/kill-resume.log"; fail "the killed run did not resume from its step-6000 checkpoint"; }
+# resumed at 6000 and run 1000 steps: the serial run's first 7000 steps
+ok_run ref7 1 run "$RES" -o "$OUT/ref7" -q --steps 7000
+same "$OUT/ref7" "$OUT/kill" "2 ranks killed at step 7700, resumed on 3 from step 6000"
+
+# --- 6. refusals --------------------------------------------------------------------
+mkdir -p "$OUT/many"
+cp "$OUT/tiny1/mesh.msh" "$OUT/many/"
+run many 8 run "$TINY" -o "$OUT/many" -q --steps 10 --threads 1
+[ $rc = 2 ] || { cat "$OUT/many.log"; fail "tiny.toml on 8 ranks exited $rc, not 2"; }
+grep -q "8 ranks for a mesh of .* at most [0-9]* ranks" "$OUT/many.log" || { cat "$OUT/many.log"; fail "the refusal does not say how many ranks the mesh takes"; }
+[ "$(grep -c 'error' "$OUT/many.log")" = 1 ] || { cat "$OUT/many.log"; fail "the refusal is not printed once (by rank 0)"; }
+[ -e "$OUT/many/sensors.h5" ] && fail "the refused run wrote sensors.h5"
+echo "ok: 8 ranks for tiny.toml refused (exit 2) before any output"
+cp -r "$OUT/ref" "$OUT/damaged"
+printf 'garbage' | dd of="$OUT/damaged/checkpoint.h5" bs=1 seek=100 conv=notrunc 2> /dev/null
+sums=$(cd "$OUT/damaged" && md5sum sensors.h5 frames.h5)
+run damaged 2 run "$RES" -o "$OUT/damaged" -q --resume --threads 1
+[ $rc = 1 ] || [ $rc = 2 ] || { cat "$OUT/damaged.log"; fail "--resume of a damaged checkpoint on 2 ranks exited $rc"; }
+[ "$(cd "$OUT/damaged" && md5sum sensors.h5 frames.h5)" = "$sums" ] || fail "the refused resume changed the files"
+echo "ok: a damaged checkpoint is refused on 2 ranks (exit $rc), nothing changed"
+echo "PASS"

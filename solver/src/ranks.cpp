@@ -106,13 +106,37 @@ void Solver::setup_share() {
   share_pairs();
 }
 
-// Pair blocks of the current list (after every rebuild and restore).
+// Pair blocks of the current list, balanced by the pass's cost: a pair that
+// touched at the last step costs about kTouchCost pairs that did not (the
+// exact overlap and the contact point against a box test). From C.touch,
+// which every rank holds alike, so every rank draws the same ranges; called
+// before every pass.
 void Solver::share_pairs() {
+  constexpr double kTouchCost = 30;
   Share& h = sh_;
-  const std::size_t nbp = reduce_blocks(st_.contacts.size());
-  h.pb.resize(h.size + 1);
-  for (int r = 0; r <= h.size; ++r)
-    h.pb[r] = split(nbp, r, h.size);
+  const ContactList& C = st_.contacts;
+  const std::size_t np = C.size(), nbp = reduce_blocks(np);
+  h.pb.assign(h.size + 1, nbp);
+  h.pb[0] = 0;
+  if (h.size == 1) return;
+  std::vector<double>& w = h.recv; // scratch: cumulative cost at each block's end
+  w.assign(nbp, 0);
+  double acc = 0;
+  for (std::size_t b = 0; b < nbp; ++b) {
+    const std::size_t k1 = std::min(np, (b + 1) * kReduceBlock);
+    for (std::size_t k = b * kReduceBlock; k < k1; ++k)
+      acc += C.touch[k] ? kTouchCost : 1.0;
+    w[b] = acc;
+  }
+  // rank r's range ends at the first block whose end reaches r+1 K-ths of
+  // the cost
+  std::size_t b = 0;
+  for (int r = 1; r < h.size; ++r) {
+    const double target = acc * double(r) / double(h.size);
+    while (b < nbp && w[b] < target)
+      ++b;
+    h.pb[r] = std::min(nbp, b + 1 > h.pb[r - 1] ? b + 1 : h.pb[r - 1]);
+  }
 }
 
 namespace {

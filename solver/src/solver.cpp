@@ -377,6 +377,7 @@ void Solver::forces() {
   const uint8_t* touch = C.touch.data();
   Share& h = sh_;
   const bool ranks = h.size > 1;
+  if (ranks) share_pairs(); // balanced by the touching pairs of the last step
   const std::size_t pb0 = h.pb[h.rank], pb1 = h.pb[h.rank + 1];
   if (ranks) { // own pairs that the pass may change without touching now
     const std::size_t k0 = std::min(C.size(), pb0 * kReduceBlock),

@@ -50,6 +50,15 @@ int run_cli(int argc, char** argv) {
     app.exit(e);
     return bad_input;
   }
+  // Only the solver's commands share their work among mpirun's ranks; any
+  // other would run K times over the same files.
+  const gouge::solver::Comm& comm = gouge::solver::Comm::world();
+  if (comm.parallel() && !app.got_subcommand("run") && !app.got_subcommand("bench")) {
+    std::cerr << "gouge: error: " << comm.size()
+              << " MPI ranks: only `gouge run` and `gouge bench` run on several ranks; start "
+                 "this command without mpirun\n";
+    return bad_input;
+  }
   try {
     return action ? action() : int(ok);
   } catch (const gouge::scene::SceneError& e) {

@@ -260,38 +260,50 @@ void Solver::exchange_mid(std::vector<double>& part_df, std::vector<double>& par
   }
 }
 
-// After the velocity update: every rank's own nodes' new velocities and
-// forces (positions then advance alike on every rank).
+namespace {
+// Every rank's own nodes' values of the arrays `v` (one exchange: each costs
+// a wait for every rank).
+// (rank r's nodes: [displ[r], displ[r] + count[r]))
+void gather_nodes(int rank, const std::vector<int>& ncount, const std::vector<int>& ndispl,
+                  std::vector<double>* const* v, int nv, std::vector<double>& send,
+                  std::vector<double>& recv, std::vector<int>& counts, double& bytes) {
+  const int size = int(ncount.size());
+  const std::size_t n0 = std::size_t(ndispl[rank]), n1 = n0 + std::size_t(ncount[rank]),
+                    m = std::size_t(nv);
+  send.resize(m * (n1 - n0));
+  for (std::size_t i = n0; i < n1; ++i)
+    for (std::size_t q = 0; q < m; ++q)
+      send[m * (i - n0) + q] = (*v[q])[i];
+  counts.resize(size);
+  for (int r = 0; r < size; ++r)
+    counts[r] = nv * ncount[r];
+  Comm::world().allgatherv(send.data(), counts, recv);
+  bytes += 8.0 * double(send.size());
+  for (int r = 0; r < size; ++r) {
+    if (r == rank) continue;
+    const std::size_t lo = std::size_t(ndispl[r]), hi = lo + std::size_t(ncount[r]);
+    for (std::size_t i = lo; i < hi; ++i)
+      for (std::size_t q = 0; q < m; ++q)
+        (*v[q])[i] = recv[m * i + q];
+  }
+}
+} // namespace
+
+// After the velocity update: every rank's own nodes' new velocities
+// (positions then advance alike on every rank).
 void Solver::exchange_nodes() {
   const Clock clock{timing_.comm};
-  Share& h = sh_;
-  State& S = st_;
-  // one exchange of four values per node (each costs a wait for every rank)
-  const std::size_t n0 = h.node_lo(), n1 = h.node_hi(model_.nn);
-  h.send.resize(4 * (n1 - n0));
-  for (std::size_t i = n0; i < n1; ++i) {
-    double* d = &h.send[4 * (i - n0)];
-    d[0] = S.vx[i];
-    d[1] = S.vy[i];
-    d[2] = S.fx[i];
-    d[3] = S.fy[i];
-  }
-  h.counts.resize(h.size);
-  for (int r = 0; r < h.size; ++r)
-    h.counts[r] = 4 * h.ncount[r];
-  Comm::world().allgatherv(h.send.data(), h.counts, h.recv);
-  timing_.comm_bytes += 8.0 * double(h.send.size());
-  for (int r = 0; r < h.size; ++r) {
-    if (r == h.rank) continue;
-    const std::size_t lo = std::size_t(h.ndispl[r]), hi = lo + std::size_t(h.ncount[r]);
-    for (std::size_t i = lo; i < hi; ++i) {
-      const double* d = &h.recv[4 * i];
-      S.vx[i] = d[0];
-      S.vy[i] = d[1];
-      S.fx[i] = d[2];
-      S.fy[i] = d[3];
-    }
-  }
+  std::vector<double>* v[2] = {&st_.vx, &st_.vy};
+  gather_nodes(sh_.rank, sh_.ncount, sh_.ndispl, v, 2, sh_.send, sh_.recv, sh_.counts,
+               timing_.comm_bytes);
+}
+
+void Solver::sync_forces() {
+  if (sh_.size == 1) return;
+  const Clock clock{timing_.comm};
+  std::vector<double>* v[2] = {&st_.fx, &st_.fy};
+  gather_nodes(sh_.rank, sh_.ncount, sh_.ndispl, v, 2, sh_.send, sh_.recv, sh_.counts,
+               timing_.comm_bytes);
 }
 
 // At the end of the step: the node blocks' sums (work, |work|, vmax,

@@ -89,6 +89,8 @@ RunSummary Solver::run(const RunOptions& o) {
   const bool ckpt = o.checkpoint && files;
   const Identity ident = ckpt ? identity_of(*this) : Identity{};
   const std::string ckpt_path = o.out_dir + "/" + kCheckpointFile;
+  // (rank 0 alone writes it; every rank calls sync_forces() first)
+  const bool any_ckpt = o.checkpoint && !o.out_dir.empty();
   auto checkpoint = [&]() {
     const double ti = wall();
     const OutputMark mark = files->sync();
@@ -212,6 +214,7 @@ RunSummary Solver::run(const RunOptions& o) {
   Guards guards(M, S);
 
   auto sample = [&]() {
+    sync_forces(); // on several ranks: every node's force, for the guards and the files
     const double ti = wall();
     const Energies E = energies();
     guards.at_sample(M, S, E); // before the growth check: its causes are the more specific
@@ -529,6 +532,7 @@ RunSummary Solver::run(const RunOptions& o) {
       const int sig = sh_.size > 1 ? sh_.agreed_signal : (o.interrupt ? int(*o.interrupt) : 0);
       if (sig) {
         const int s = sig;
+        sync_forces();
         if (ckpt) checkpoint();
         if (files) files->abandon();
         throw SolverError("interrupted by signal " + std::to_string(s) + " at t = " +
@@ -538,12 +542,18 @@ RunSummary Solver::run(const RunOptions& o) {
       if (nstep == o.kill_at_step) std::raise(SIGKILL); // test-only fault hook
       // At absolute step counts, so that a resumed run checkpoints where the
       // uninterrupted one does; not at the step it resumed from.
-      if (ckpt && o.checkpoint_interval > 0 && nstep > steps0 && nstep % o.checkpoint_interval == 0)
-        checkpoint();
+      if (any_ckpt && o.checkpoint_interval > 0 && nstep > steps0 &&
+          nstep % o.checkpoint_interval == 0) {
+        sync_forces();
+        if (ckpt) checkpoint();
+      }
       step();
       if (nface) accumulate_face();
       guards.after_step(M, S);
-      if (M.prm.check_interval > 0 && nstep % M.prm.check_interval == 0) guards.scan(M, S);
+      if (M.prm.check_interval > 0 && nstep % M.prm.check_interval == 0) {
+        sync_forces();
+        guards.scan(M, S);
+      }
       pairs_acc += double(C.size());
       if ((nstep & 15) == 0) { // touching pairs, sampled every 16th step (cheap)
         std::size_t c = 0;
@@ -566,8 +576,10 @@ RunSummary Solver::run(const RunOptions& o) {
     // sample: a resume with a later end (--until, run.duration) goes on
     // from here as if the run had never stopped. The final sample is the
     // state the run ends in, unless the loop's last sample was of it.
+    sync_forces(); // the State a caller reads after run() is whole on every rank
     if (ckpt) checkpoint();
-    if (files && nstep != sch.sampled_step)
+    // (not `files`: every rank takes the same branch, sample() is collective)
+    if (!o.out_dir.empty() && nstep != sch.sampled_step)
       sample();
     else
       guards.at_sample(M, S, energies());

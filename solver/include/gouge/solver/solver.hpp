@@ -122,6 +122,11 @@ public:
   int rank() const { return sh_.rank; }
   /// Element blocks computed on this rank over those it owns (1 on one rank).
   double redundancy() const;
+  /// On several ranks a step leaves each rank with the forces (State::fx,
+  /// fy) of its own nodes only (the step never reads another's); this gives
+  /// every rank every node's, as the serial step leaves them. run() calls it
+  /// before each sample, check and checkpoint and at its end. Collective.
+  void sync_forces();
   double t() const { return st_.t; }
   double dt() const { return model_.dt; }
   long nstep() const { return st_.nstep; }

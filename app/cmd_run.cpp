@@ -103,42 +103,42 @@ void add_run(CLI::App& app, Action& action) {
       // its files); the others read mesh.msh once it is there, or stop with
       // rank 0's exit code (rank 0 prints the message).
       auto prepare = [&]() {
-      bool build = !fs::exists(msh);
-      if (!build) {
-        // Reused only when built by this mesher from the same mesh values:
-        // a stale mesh would run silently with the old packing or geometry.
-        m = mesh::read_msh(msh);
-        const std::string why = mesh::mismatch(m.provenance, mesh::provenance(s));
-        if (!why.empty()) {
-          if (resume)
-            throw solver::CheckpointMismatch(
-                "--resume: " + msh + " does not match this scene: " + why +
-                "; nothing was changed. Resume with the scene the run was started with, or run "
-                "without --resume to start anew");
-          if (keep_mesh)
-            throw std::invalid_argument(
-                msh + " does not match this scene: " + why +
-                ". --keep-mesh forbids rebuilding it: drop --keep-mesh to rebuild it, run the "
-                "scene it was built from, or choose another -o directory");
-          if (m.provenance.known())
-            std::fprintf(stderr,
-                         "gouge run: %s was built from a different scene (%s); rebuilding\n",
-                         msh.c_str(), why.c_str());
-          else
-            std::fprintf(stderr, "gouge run: %s cannot be matched to the scene: %s; rebuilding\n",
-                         msh.c_str(), why.c_str());
-          build = true;
+        bool build = !fs::exists(msh);
+        if (!build) {
+          // Reused only when built by this mesher from the same mesh values:
+          // a stale mesh would run silently with the old packing or geometry.
+          m = mesh::read_msh(msh);
+          const std::string why = mesh::mismatch(m.provenance, mesh::provenance(s));
+          if (!why.empty()) {
+            if (resume)
+              throw solver::CheckpointMismatch(
+                  "--resume: " + msh + " does not match this scene: " + why +
+                  "; nothing was changed. Resume with the scene the run was started with, or run "
+                  "without --resume to start anew");
+            if (keep_mesh)
+              throw std::invalid_argument(
+                  msh + " does not match this scene: " + why +
+                  ". --keep-mesh forbids rebuilding it: drop --keep-mesh to rebuild it, run the "
+                  "scene it was built from, or choose another -o directory");
+            if (m.provenance.known())
+              std::fprintf(stderr,
+                           "gouge run: %s was built from a different scene (%s); rebuilding\n",
+                           msh.c_str(), why.c_str());
+            else
+              std::fprintf(stderr, "gouge run: %s cannot be matched to the scene: %s; rebuilding\n",
+                           msh.c_str(), why.c_str());
+            build = true;
+          }
+        } else {
+          std::fprintf(stderr, "gouge run: %s missing, meshing the scene first\n", msh.c_str());
         }
-      } else {
-        std::fprintf(stderr, "gouge run: %s missing, meshing the scene first\n", msh.c_str());
-      }
-      if (build) {
-        mesh::check_size(s); // before the directory exists
-        fs::create_directories(dir);
-        mesh::Built b = mesh::build_mesh(s);
-        mesh::write_outputs(b, dir); // the same four files as `gouge mesh`
-        m = std::move(b.mesh);
-      }
+        if (build) {
+          mesh::check_size(s); // before the directory exists
+          fs::create_directories(dir);
+          mesh::Built b = mesh::build_mesh(s);
+          mesh::write_outputs(b, dir); // the same four files as `gouge mesh`
+          m = std::move(b.mesh);
+        }
       };
       if (!comm.parallel()) {
         prepare();
@@ -171,8 +171,9 @@ void add_run(CLI::App& app, Action& action) {
       }
       // On several ranks of one machine the cores are the ranks' to share.
       int local = 1;
-      if (const char* l = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE")) local = std::max(1, std::atoi(l));
-      const int nt = threads > 0          ? threads
+      if (const char* l = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE"))
+        local = std::max(1, std::atoi(l));
+      const int nt = threads > 0         ? threads
                      : s.run.threads > 0 ? s.run.threads
                                          : std::max(1, omp_get_num_procs() / local);
       omp_set_num_threads(nt);
@@ -206,8 +207,10 @@ void add_run(CLI::App& app, Action& action) {
         std::snprintf(thr, sizeof thr, "%d thread%s", nt, nt == 1 ? "" : "s");
       if (comm.parallel()) {
         const std::string t = thr;
-        std::snprintf(thr, sizeof thr, "%d ranks x %s per rank (element blocks computed %.2f x "
-                      "those owned on rank 0)", comm.size(), t.c_str(), sv.redundancy());
+        std::snprintf(thr, sizeof thr,
+                      "%d ranks x %s per rank (element blocks computed %.2f x "
+                      "those owned on rank 0)",
+                      comm.size(), t.c_str(), sv.redundancy());
       }
       std::fprintf(stderr,
                    "gouge run: %zu elements, %zu nodes, dt = %.4g s (stable %.4g s, safety %.2f), "

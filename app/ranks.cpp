@@ -27,8 +27,8 @@ void quiet_other_ranks() {
 }
 
 void rank_error(const std::string& msg) {
-  const std::string line = "gouge (rank " + std::to_string(solver::Comm::world().rank()) +
-                           "): error: " + msg + "\n";
+  const std::string line =
+      "gouge (rank " + std::to_string(solver::Comm::world().rank()) + "): error: " + msg + "\n";
   if (write(g_stderr, line.data(), line.size()) < 0) return;
 }
 

@@ -19,8 +19,7 @@ bool g_started = false;
 // a singleton MPI_Init costs time and may need a network that a laptop or
 // a container lacks.
 bool launched_by_mpirun() {
-  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") ||
-         std::getenv("PMI_SIZE");
+  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") || std::getenv("PMI_SIZE");
 }
 } // namespace
 

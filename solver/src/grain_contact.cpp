@@ -135,8 +135,8 @@ private:
   std::vector<uint8_t> active_;
 };
 
-void GrainKernel::pair_pass(const Model& m, State& s, const double* box, double,
-                            double* part_fric, std::size_t blk0, std::size_t blk1) {
+void GrainKernel::pair_pass(const Model& m, State& s, const double* box, double, double* part_fric,
+                            std::size_t blk0, std::size_t blk1) {
   ContactList& C = s.contacts;
   const std::size_t np = C.size();
   const int32_t* tri = m.tri.data();

@@ -7,7 +7,7 @@
 #      2 ranks from t = 0 through the shear stage;
 #   3. resume across rank counts: a checkpoint written in the shear stage on
 #      1 rank resumed on 3, one written on 2 ranks resumed on 4 and on 1;
-#   4. a periodic demo-like cell (demo.toml, 4932 elements) on 2 and 3 ranks;
+#   4. a periodic demo-like cell (demo.toml, 4932 elements) on 2, 3 and 4 ranks;
 #   5. a SIGKILL of every rank mid-run (the test hook) resumed on another K;
 #   6. refusals: more ranks than the mesh's blocks (exit 2, nothing
 #      written), --resume of a damaged checkpoint (exit 1, on every rank).
@@ -21,7 +21,9 @@ SAME=$SRC/tests/cli/h5_same.py
 TINY=$SRC/data/scenes/tiny.toml RES=$SRC/tests/cli/resume.toml DEMO=$SRC/data/scenes/demo.toml
 rm -rf "$OUT"; mkdir -p "$OUT"
 fail() { echo "FAIL: $*"; exit 1; }
-mpi() { local k=$1; shift; "$MPIRUN" --allow-run-as-root --oversubscribe --mca mpi_yield_when_idle 1 -np "$k" "$@"; }
+# (no single-copy transfers: a container without ptrace rights refuses them)
+MPIOPT=(--allow-run-as-root --oversubscribe --mca mpi_yield_when_idle 1 --mca btl_vader_single_copy_mechanism none)
+mpi() { local k=$1; shift; "$MPIRUN" "${MPIOPT[@]}" -np "$k" "$@"; }
 # run NAME K ARGS...: gouge on K ranks (1 = no mpirun), log in $OUT/NAME.log, status in $rc
 run() {
   local n=$1 k=$2; shift 2
@@ -69,7 +71,7 @@ same "$OUT/ref" "$OUT/r21" "checkpoint of 2 ranks resumed on 1"
 
 # --- 4. a periodic demo-like cell --------------------------------------------------
 ok_run demo1 1 run "$DEMO" -o "$OUT/demo1" -q --steps 400
-for k in 2 3; do
+for k in 2 3 4; do
   seed "$OUT/demo1" "$OUT/demo$k"
   ok_run "demo$k" "$k" run "$DEMO" -o "$OUT/demo$k" -q --steps 400 --threads 1
   same "$OUT/demo1" "$OUT/demo$k" "demo.toml, 400 steps, $k ranks"
@@ -78,7 +80,7 @@ done
 # --- 5. every rank killed at one step, resumed on another rank count -------------
 seed "$OUT/ref" "$OUT/kill"
 # (an inner shell, so that bash's "Killed" notice goes to the log)
-GOUGE_TEST_KILL_AT_STEP=7700 bash -c '"$@"' _ "$MPIRUN" --allow-run-as-root --oversubscribe \
+GOUGE_TEST_KILL_AT_STEP=7700 bash -c '"$@"' _ "$MPIRUN" "${MPIOPT[@]}" \
   -x GOUGE_TEST_KILL_AT_STEP -np 2 "$GOUGE" run "$RES" -o "$OUT/kill" -q --steps 8000 --threads 1 \
   > "$OUT/kill.log" 2>&1
 rc=$?

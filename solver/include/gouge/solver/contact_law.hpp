@@ -201,8 +201,8 @@ public:
   /// released by pairs that parted in block blk. box: the contact elements'
   /// boxes this step (element_box(), 4 per element). Orphaned `omp for`:
   /// call it from inside a parallel region (or serially).
-  virtual void pair_pass(const Model& m, State& s, const double* box, double dt,
-                         double* part_fric, std::size_t blk0, std::size_t blk1) = 0;
+  virtual void pair_pass(const Model& m, State& s, const double* box, double dt, double* part_fric,
+                         std::size_t blk0, std::size_t blk1) = 0;
   /// What the law does with every pair's pass result at once (grain
   /// contacts: the clustering of pairs), on one thread, once every pair's
   /// pass is in s; *released receives the energy released by state beyond
@@ -226,7 +226,9 @@ public:
   virtual double energy(const Model& m, const State& s) const = 0;
   /// Energy held in contact state beyond the pairs' history (grain-level
   /// springs) [J/m]; part of energy().
-  virtual double state_energy(const State&) const { return 0; }
+  virtual double state_energy(const State&) const {
+    return 0;
+  }
 };
 
 template <class Law> class ContactKernelT final : public ContactKernel {

@@ -184,7 +184,7 @@ private:
     std::vector<uint8_t> was;            ///< own pairs that touched or held history before the pass
     std::vector<double> send, recv;      ///< exchange buffers
     std::vector<int> counts;
-    int agreed_signal = 0;                           ///< the largest signal any rank saw
+    int agreed_signal = 0;                              ///< the largest signal any rank saw
     const volatile std::sig_atomic_t* signal = nullptr; ///< this rank's flag
     std::size_t node_lo() const;
     std::size_t node_hi(std::size_t nn) const;

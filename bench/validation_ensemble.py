@@ -24,6 +24,12 @@ postproc/src/friction.cpp redone on friction.csv, whose values are rounded to 10
 `stick_slip_events_5pct`, and the stick-phase face velocities (plateau samples after the drive's
 ramp outside every drop of the whole stage's 1 % catalogue, peak to trough) against `vbar_*_stick_over_V0`.
 
+With --windows T1,T2,... it also prints, per run, what the first T seconds of shear give (a run
+with a shorter run.duration records exactly that part): the drops >= 5 %, the face velocities
+outside the drops, and the dipole events and their AE match rate (the latter with the full run's
+thresholds, a guide only); the match rate over the full run is first checked against gouge
+analyze's.
+
 With --png-prefix P it writes P_friction.png (mu(t) of every run, drops >= 5 % marked, the
 plateau's start), P_drops.png (the Delta mu / mu distribution, counts at or above each size) and
 P_stick_velocities.png (the distribution of the stick samples' Vbar_T / V0 and Vbar_B / V0, the
@@ -419,6 +425,57 @@ def pooled(runs):
               f"b = {b:.2f} +- {sb:.2f}"
               + ("" if ok else " (below gouge analyze's rule: >= 50 events spanning >= 1 decade)"))
 
+def match_rate(te, ta, lo, hi):
+    """postproc/src/ae.cpp match_rate: the share of event times te with an arrival in
+    [te + lo, te + hi] (lo = -tol, hi = travel + tol: summary.json farfield_match_window_s)."""
+    ta = np.sort(np.asarray(ta, dtype=float))
+    if len(te) == 0:
+        return math.nan
+    hit = 0
+    for t in te:
+        k = np.searchsorted(ta, t + lo)
+        if k < len(ta) and ta[k] <= t + hi:
+            hit += 1
+    return hit / len(te)
+
+
+def windows(runs, ends):
+    """What a shorter run would have given: the record of a run with a shorter run.duration is
+    the first part of this one (same steps, deterministic), so the friction figures below are
+    exact for such a run; the event figures use the full run's thresholds (noise of D, far-field
+    arrivals), which a shorter record would measure again: a guide, not a measurement."""
+    print("\n### The first T seconds of shear (what a shorter run would give)\n")
+    print("| run | T [s] (V0 T [mm]) | drops >= 5 % | largest drop | Vbar_T/V0, Vbar_B/V0 outside "
+          "drops >= 1 % (after the ramp) | the same over the last half of T | dipole events "
+          "| AE match rate (full run's arrivals) |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in runs:
+        S = r["S"]
+        lo, hi = S["farfield_match_window_s"]
+        arrivals = [float(e["t_start"]) for e in r["ae"] if e["source"] == "farfield"]
+        te_all = [float(e["t_start"]) for e in r["events"]]
+        full = match_rate(te_all, arrivals, lo, hi)
+        ref = S.get("farfield_match_rate")
+        if ref is not None and math.isfinite(full) and abs(full - ref) > 1e-9:
+            die(f"{r['run']}: the match rate here is {full}, gouge analyze {ref}")
+        for T in ends:
+            m = r["t"] - r["shear_start"] <= T + 1e-12
+            t, mu, vt, vb = r["t"][m], r["mu"][m], r["vt"][m], r["vb"][m]
+            z5 = zigzag(mu, 0.05)
+            z1 = zigzag(mu, S["stick_slip_threshold"])
+            big = max(((mu[a] - mu[b]) / mu[a] for a, b in z5), default=0.0)
+            st = t >= r["shear_start"] + r["ramp"]
+            for a, b in z1:
+                st[a:b + 1] = False
+            half = st & (t - r["shear_start"] >= T / 2)
+            te = [x for x in te_all if x - r["shear_start"] <= T]
+            mr = match_rate(te, arrivals, lo, hi)
+            v0 = S["V0"]
+            print(f"| {r['label']} | {T:g} ({v0 * T * 1e3:.2f}) | {len(z5)} | {big:.3f} | "
+                  f"{np.mean(vt[st]):.3f}, {np.mean(vb[st]):.3f} | "
+                  f"{np.mean(vt[half]):.3f}, {np.mean(vb[half]):.3f} | {len(te)} | {fmt(mr)} |")
+
+
 def figures(runs, prefix):
     import matplotlib
 
@@ -517,10 +574,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+", help="LABEL=RUN_DIR")
     ap.add_argument("--png-prefix", default=None, help="write PREFIXfriction.png, drops.png, stick_velocities.png")
+    ap.add_argument("--windows", default=None,
+                    help="T1,T2,...: also the figures of the first T seconds of shear (a shorter run)")
     a = ap.parse_args()
     runs = [load(s) for s in a.runs]
     table(runs)
     pooled(runs)
+    if a.windows:
+        windows(runs, [float(x) for x in a.windows.split(",")])
     if a.png_prefix:
         figures(runs, a.png_prefix)
 

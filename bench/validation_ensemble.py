@@ -68,7 +68,9 @@ def ramp_time(run):
 
     with h5py.File(os.path.join(run, "sensors.h5"), "r") as f:
         scene = f.attrs["scene"]
-        shear_start = float(np.asarray(f.attrs["shear_start_time"]).ravel()[0])
+        # written when the run ends; gouge analyze falls back to the first shear-stage row
+        shear_start = (float(np.asarray(f.attrs["shear_start_time"]).ravel()[0])
+                       if "shear_start_time" in f.attrs else None)
     if isinstance(scene, bytes):
         scene = scene.decode()
     s = tomllib.loads(str(scene))
@@ -137,6 +139,8 @@ def load(spec):
     r["tracks"] = read_csv(os.path.join(A, "chain_tracks.csv"))
     r["ae"] = read_csv(os.path.join(A, "ae_catalogue.csv"))
     r["ramp"], r["shear_start"], r["scene"] = ramp_time(run)
+    if r["shear_start"] is None or r["shear_start"] < 0:
+        r["shear_start"] = float(r["t"][0])
 
     # Check 1: the zig-zag redone here gives gouge analyze's count of drops >= 5 %.
     z5 = zigzag(r["mu"], 0.05)

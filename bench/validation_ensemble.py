@@ -15,8 +15,9 @@ analysis/summary.json and CSV tables, postproc/README.md). Printed, as Markdown 
   the small dipole events' Delta mu / mu (events.csv), r_F of the valid tethers (events.csv) and
   r_G of the distinct isolated chains (chain_tracks.csv), and a b-value (Aki 1965, as gouge
   analyze computes it: b = log10(e) / (mean(M) - M_c), sigma_b = b / sqrt(n), M_c the smallest
-  magnitude) over the pooled far-field catalogues (ae_catalogue.csv), with gouge analyze's
-  reliability rule (>= 50 events spanning >= 1 decade).
+  magnitude) over the pooled far-field catalogues (ae_catalogue.csv) and dipole events, each cut
+  at the largest of the runs' smallest magnitudes (a completeness common to all), with gouge
+  analyze's reliability rule (>= 50 events spanning >= 1 decade).
 
 Two figures derived here are checked against gouge analyze's own before anything is printed
 from them (a mismatch stops the script): the count of drops >= 5 % (the zig-zag catalogue of
@@ -417,10 +418,20 @@ def pooled(runs):
               f"sd {rg.std(ddof=1) if len(rg) > 1 else 0:.3f}, > 0 share {np.mean(rg > 0):.2f}")
     else:
         print("r_G: no isolated chain in any run")
-    m = [float(e["magnitude"]) for r in runs for e in r["ae"]]
+    # Each run's catalogue is complete above its own threshold (the noise of D, the far field's
+    # MAD differ by run): pooled, the magnitudes are cut at the largest of the runs' smallest
+    # magnitudes, a completeness common to all.
+    def cut(per_run):
+        per_run = [np.asarray(x, dtype=float) for x in per_run if len(x)]
+        if not per_run:
+            return []
+        mc = max(float(x.min()) for x in per_run)
+        return [v for x in per_run for v in x if v >= mc]
+
+    m = cut([[float(e["magnitude"]) for e in r["ae"]] for r in runs])
     srcs = sorted({e["source"] for r in runs for e in r["ae"]})
-    md = [math.log10(float(e["peak_D_over_V0"])) for r in runs for e in r["events"]
-          if float(e["peak_D_over_V0"]) > 0]
+    md = cut([[math.log10(float(e["peak_D_over_V0"])) for e in r["events"]
+               if float(e["peak_D_over_V0"]) > 0] for r in runs])
     for name, mags in ((f"AE catalogues ({', '.join(srcs) or 'empty'})", m),
                        ("dipole events (M = log10 peak abs(D) / V0)", md)):
         n, span, b, sb = b_value(mags)

@@ -228,6 +228,10 @@ def table(runs):
         t0 = r["S"]["run_in_end_s"]
         return sum(1 for ip, _ in r["z5"] if r["t"][ip] >= t0)
 
+    def small_median(r, key):
+        v = [float(e[key]) for e in r["events"] if e["class"] == "small"]
+        return float(np.median(v)) if v else None
+
     def small_dmu(r):
         v = [float(e["dmu_rel"]) for e in r["events"] if e["class"] == "small"]
         return float(np.median(v)) if v else None
@@ -277,9 +281,11 @@ def table(runs):
         ("dipole events: all", S("dipole_events"), 0),
         ("dipole events: small", S("small_events"), 0),
         ("dipole events: large", S("large_events"), 0),
-        ("small events: median duration / t_s", S("small_event_duration_median_over_ts"), 2),
-        ("small events: median sensors", S("r_F.drift_corrected.small_sensors_median"), 1),
+        ("small events: median duration / t_s (events.csv)", lambda r: small_median(r, "duration_over_ts"), 2),
+        ("small events: median sensors (events.csv)", lambda r: small_median(r, "sensors"), 1),
         ("small events: median Delta mu/mu (events.csv)", small_dmu, 4),
+        ("small events with a valid tether: median duration / t_s", S("small_event_duration_median_over_ts"), 2),
+        ("small events with a valid tether: median sensors", S("r_F.drift_corrected.small_sensors_median"), 1),
         ("**r_F (drift-corrected pairing)**", None, 0),
         ("events with a valid tether", S("tether_events"), 0),
         ("r_F mean", S("r_F_mean"), 3),

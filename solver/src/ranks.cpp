@@ -208,6 +208,17 @@ void Solver::exchange_pairs() {
   }
 }
 
+// Every rank's send buffer into recv, rank after rank; count(r) is rank r's
+// length, which every rank derives from the share alone.
+void Solver::gather_send(const std::function<int(int)>& count) {
+  Share& h = sh_;
+  h.counts.resize(h.size);
+  for (int r = 0; r < h.size; ++r)
+    h.counts[r] = count(r);
+  Comm::world().allgatherv(h.send.data(), h.counts, h.recv);
+  timing_.comm_bytes += 8.0 * double(h.send.size());
+}
+
 // After the element pass and the nodal sums: the forces of the nodes every
 // rank reads (glob), the pair blocks' and the element blocks' sums and the
 // element checks, each from the rank that owns it.
@@ -240,11 +251,7 @@ void Solver::exchange_mid(std::vector<double>& part_df, std::vector<double>& par
     h.send.push_back(part_v[b]);
     h.send.push_back(double(part_bad_[b]));
   }
-  h.counts.resize(K);
-  for (int r = 0; r < K; ++r)
-    h.counts[r] = count(r);
-  Comm::world().allgatherv(h.send.data(), h.counts, h.recv);
-  timing_.comm_bytes += 8.0 * double(h.send.size());
+  gather_send(count);
   std::size_t o = 0;
   for (int r = 0; r < K; ++r) {
     for (std::size_t g = gl[r]; g < gl[r + 1]; ++g, o += 2) {
@@ -331,11 +338,7 @@ void Solver::exchange_end(std::vector<double>* const* node_parts, std::vector<do
     for (std::size_t b = h.eb[h.rank]; b < h.eb[h.rank + 1]; ++b)
       h.send.push_back(s8[b]);
   h.send.push_back(h.signal ? double(*h.signal) : 0.0);
-  h.counts.resize(K);
-  for (int r = 0; r < K; ++r)
-    h.counts[r] = count(r);
-  Comm::world().allgatherv(h.send.data(), h.counts, h.recv);
-  timing_.comm_bytes += 8.0 * double(h.send.size());
+  gather_send(count);
   std::size_t o = 0;
   int sig = 0;
   for (int r = 0; r < K; ++r) {

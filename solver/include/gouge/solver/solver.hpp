@@ -194,6 +194,7 @@ private:
   void setup_share();
   void share_pairs();
   void exchange_pairs();
+  void gather_send(const std::function<int(int)>& count);
   void exchange_mid(std::vector<double>& part_df, std::vector<double>& part_v);
   void exchange_nodes();
   void exchange_end(std::vector<double>* const* node_parts, std::vector<double>& s6,

@@ -181,7 +181,7 @@ def fmt(x, nd=3):
     x = float(x)
     if not math.isfinite(x):
         return "-"
-    if x != 0 and (abs(x) < 10 ** (-nd) or abs(x) >= 1e5):
+    if x != 0 and nd > 0 and (abs(x) < 10 ** (-nd) or abs(x) >= 1e5):
         return f"{x:.{nd - 1}e}"
     return f"{x:.{nd}f}"
 

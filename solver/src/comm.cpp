@@ -13,7 +13,9 @@
 
 namespace gouge::solver {
 namespace {
+#ifdef GOUGE_HAVE_MPI
 bool g_started = false;
+#endif
 // Launched by mpirun (OpenMPI sets OMPI_COMM_WORLD_SIZE, PMIx launchers
 // PMIX_RANK, MPICH's Hydra PMI_SIZE). A plain `gouge run` never starts MPI:
 // a singleton MPI_Init costs time and may need a network that a laptop or
@@ -39,7 +41,16 @@ bool Comm::built_with_mpi() {
 void comm_init(int* argc, char*** argv) {
   (void)argc;
   (void)argv;
-#ifdef GOUGE_HAVE_MPI
+#ifndef GOUGE_HAVE_MPI
+  // Without MPI every rank of an mpirun would run the whole command alone,
+  // over the same files.
+  const char* k = std::getenv("OMPI_COMM_WORLD_SIZE");
+  if (launched_by_mpirun() && !(k && std::string(k) == "1")) {
+    std::fprintf(stderr, "gouge: error: started by mpirun, but this gouge was built without MPI "
+                         "(GOUGE_MPI=OFF): run it without mpirun, or rebuild with GOUGE_MPI=ON\n");
+    std::exit(2);
+  }
+#else
   if (!launched_by_mpirun() || g_started) return;
   int provided = 0;
   // FUNNELED: only the thread that called MPI_Init makes MPI calls (the

@@ -147,20 +147,8 @@ void add_run(CLI::App& app, Action& action) {
         if (comm.rank() == 0) {
           try {
             prepare();
-          } catch (const scene::SceneError&) {
-            code = "2";
-            comm.bcast(code);
-            throw;
-          } catch (const mesh::MeshFileError&) {
-            code = "2";
-            comm.bcast(code);
-            throw;
-          } catch (const std::invalid_argument&) {
-            code = "2";
-            comm.bcast(code);
-            throw;
           } catch (...) {
-            code = "1";
+            code = std::to_string(exit_code_of(std::current_exception()));
             comm.bcast(code);
             throw;
           }

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <exception>
 #include <functional>
 #include <string>
 
@@ -14,6 +15,10 @@ enum Exit : int { ok = 0, failure = 1, bad_input = 2 };
 
 /// A command's body; main.cpp runs the chosen one and maps exceptions to codes.
 using Action = std::function<int()>;
+
+/// The exit code of a command that threw `e` (the table at the top of
+/// main.cpp): 2 for bad input, 1 otherwise.
+int exit_code_of(const std::exception_ptr& e);
 
 /// On ranks other than 0 of an mpirun (comm.hpp): stdout and stderr to
 /// /dev/null, the real stderr kept for rank_error(). Nothing on one rank.

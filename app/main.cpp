@@ -61,21 +61,28 @@ int run_cli(int argc, char** argv) {
   }
   try {
     return action ? action() : int(ok);
-  } catch (const gouge::scene::SceneError& e) {
-    std::cerr << "gouge: error: " << e.what() << "\n";
-    return bad_input;
-  } catch (const gouge::mesh::MeshFileError& e) {
-    std::cerr << "gouge: error: " << e.what() << "\n";
-    return bad_input;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "gouge: error: " << e.what() << "\n";
-    return bad_input;
   } catch (const std::exception& e) {
     std::cerr << "gouge: error: " << e.what() << "\n";
-    return failure;
+    return exit_code_of(std::current_exception());
   }
 }
 } // namespace
+
+namespace gouge::app {
+int exit_code_of(const std::exception_ptr& e) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const scene::SceneError&) {
+    return bad_input;
+  } catch (const mesh::MeshFileError&) {
+    return bad_input;
+  } catch (const std::invalid_argument&) { // incl. a checkpoint of another run
+    return bad_input;
+  } catch (...) {
+    return failure;
+  }
+}
+} // namespace gouge::app
 
 // Nothing escapes main: an exception from setting up the command line (or one
 // thrown while reporting another) is still a message and exit code 1.

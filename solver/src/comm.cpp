@@ -30,14 +30,6 @@ Comm& Comm::world() {
   return c;
 }
 
-bool Comm::built_with_mpi() {
-#ifdef GOUGE_HAVE_MPI
-  return true;
-#else
-  return false;
-#endif
-}
-
 void comm_init(int* argc, char*** argv) {
   (void)argc;
   (void)argv;
@@ -112,12 +104,6 @@ void Comm::bcast(std::string& s) const {
   if (n) MPI_Bcast(s.data(), n, MPI_CHAR, 0, MPI_COMM_WORLD);
 #else
   (void)s;
-#endif
-}
-
-void Comm::barrier() const {
-#ifdef GOUGE_HAVE_MPI
-  if (size_ > 1) MPI_Barrier(MPI_COMM_WORLD);
 #endif
 }
 

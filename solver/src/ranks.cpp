@@ -103,7 +103,6 @@ void Solver::setup_share() {
     h.glob.insert(h.glob.end(), e.nodes.begin(), e.nodes.end());
   std::sort(h.glob.begin(), h.glob.end());
   h.glob.erase(std::unique(h.glob.begin(), h.glob.end()), h.glob.end());
-  share_pairs();
 }
 
 // Pair blocks of the current list, balanced by the pass's cost: a pair that
@@ -135,7 +134,7 @@ void Solver::share_pairs() {
     const double target = acc * double(r) / double(h.size);
     while (b < nbp && w[b] < target)
       ++b;
-    h.pb[r] = std::min(nbp, b + 1 > h.pb[r - 1] ? b + 1 : h.pb[r - 1]);
+    h.pb[r] = std::min(nbp, std::max(b + 1, h.pb[r - 1]));
   }
 }
 

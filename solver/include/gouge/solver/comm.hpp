@@ -18,8 +18,6 @@ public:
   int rank() const { return rank_; }
   int size() const { return size_; }
   bool parallel() const { return size_ > 1; }
-  /// Whether this binary was built with MPI (GOUGE_MPI=ON).
-  static bool built_with_mpi();
 
   /// Each rank's `n` doubles from `mine`, concatenated in rank order into
   /// `all` (resized); counts[r] must be rank r's n on every rank.
@@ -29,7 +27,6 @@ public:
   std::vector<int> allgather(int v) const;
   /// Rank 0's string on every rank.
   void bcast(std::string& s) const;
-  void barrier() const;
   /// Stops every rank with `code` (a rank's failure the others cannot see).
   [[noreturn]] void abort(int code) const;
 

@@ -10,7 +10,10 @@
 #   4. a periodic demo-like cell (demo.toml, 4932 elements) on 2, 3 and 4 ranks;
 #   5. a SIGKILL of every rank mid-run (the test hook) resumed on another K;
 #   6. refusals: more ranks than the mesh's blocks (exit 2, nothing
-#      written), --resume of a damaged checkpoint (exit 1, on every rank).
+#      written), --resume of a damaged checkpoint (exit 1, on every rank);
+#   7. run guards on 2 ranks: the serial run's step, message and files, for
+#      the dissipation guard (checked once the step's block partials
+#      have arrived) and the penetration guard (a check_interval scan).
 # More ranks than cores (--oversubscribe) are slow on a loaded 2-core
 # machine (each exchange waits for every rank to be scheduled), so the 3- and
 # 4-rank cases run few steps.
@@ -107,4 +110,23 @@ run damaged 2 run "$RES" -o "$OUT/damaged" -q --resume --threads 1
 [ $rc = 1 ] || [ $rc = 2 ] || { cat "$OUT/damaged.log"; fail "--resume of a damaged checkpoint on 2 ranks exited $rc"; }
 [ "$(cd "$OUT/damaged" && md5sum sensors.h5 frames.h5)" = "$sums" ] || fail "the refused resume changed the files"
 echo "ok: a damaged checkpoint is refused on 2 ranks (exit $rc), nothing changed"
+
+# --- 7. run guards ---------------------------------------------------------------
+# resume.toml with a dissipation tolerance no step meets, and with a contact
+# too soft for its load (penetration)
+cp "$RES" "$OUT/gdiss.toml"; printf '\n[solver]\nguard_dissipation = 1e-300\n' >> "$OUT/gdiss.toml"
+cp "$RES" "$OUT/gpen.toml"; printf '\n[contact]\npenalty_factor = 0.01\n' >> "$OUT/gpen.toml"
+for g in gdiss gpen; do
+  run "${g}1" 1 run "$OUT/$g.toml" -o "$OUT/${g}1" -q --steps 8000
+  [ $rc = 1 ] || { cat "$OUT/${g}1.log"; fail "$g.toml: the serial run exited $rc, not 1 (no guard stopped it)"; }
+  seed "$OUT/${g}1" "$OUT/${g}2"
+  run "${g}2" 2 run "$OUT/$g.toml" -o "$OUT/${g}2" -q --steps 8000 --threads 1
+  [ $rc = 1 ] || { cat "$OUT/${g}2.log"; fail "$g.toml on 2 ranks exited $rc, not 1"; }
+  m1=$(grep "error:" "$OUT/${g}1.log"); m2=$(grep "error:" "$OUT/${g}2.log")
+  [ -n "$m1" ] && [ "$m1" = "$m2" ] || fail "$g.toml: the 2-rank run's message differs from the serial run's:
+$m1
+$m2"
+  "$PY" "$SAME" "$OUT/${g}1" "$OUT/${g}2" sensors.h5 frames.h5 || fail "$g.toml: the 2-rank run's files differ from the serial run's"
+  echo "ok: $g.toml stops 2 ranks with the serial run's message and files: ${m1:0:60}..."
+done
 echo "PASS"

@@ -1,5 +1,6 @@
 // Shear-stage benchmark (see bench.hpp).
 #include "gouge/solver/bench.hpp"
+#include "gouge/solver/comm.hpp"
 
 #include <linux/perf_event.h>
 #include <omp.h>
@@ -323,6 +324,21 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
                     "redundant %.2f\n",
                     100 * r.time.comm / (r.wall_s > 0 ? r.wall_s : 1),
                     r.time.comm_bytes / double(r.steps > 0 ? r.steps : 1) / 1e3, sv.redundancy());
+      if (sv.ranks() > 1) {
+        // Every rank's split of the step (rank 0 prints): the time outside the
+        // exchanges shows which rank the others wait for.
+        const Comm& c = Comm::world();
+        const double mine[3] = {r.wall_s - r.time.comm, r.time.elements, r.time.comm};
+        std::vector<double> all;
+        c.allgatherv(mine, std::vector<int>(std::size_t(c.size()), 3), all);
+        const double ms = 1e3 / double(r.steps > 0 ? r.steps : 1);
+        for (int q = 0; q < c.size(); ++q) {
+          const double* a = &all[3 * std::size_t(q)];
+          std::printf("         rank %d: %.3f ms/step outside the exchanges (element pass "
+                      "%.3f), %.3f in them\n",
+                      q, a[0] * ms, a[1] * ms, a[2] * ms);
+        }
+      }
       std::fflush(stdout);
     }
   }

@@ -13,7 +13,8 @@
 #      written), --resume of a damaged checkpoint (exit 1, on every rank);
 #   7. run guards on 2 ranks: the serial run's step, message and files, for
 #      the dissipation guard (checked once the step's block partials
-#      have arrived) and the penetration guard (a check_interval scan).
+#      have arrived) and the penetration guard (a check_interval scan);
+#   8. gouge bench on 2 ranks prints every rank's split of the step.
 # More ranks than cores (--oversubscribe) are slow on a loaded 2-core
 # machine (each exchange waits for every rank to be scheduled), so the 3- and
 # 4-rank cases run few steps.
@@ -129,4 +130,12 @@ $m2"
   "$PY" "$SAME" "$OUT/${g}1" "$OUT/${g}2" sensors.h5 frames.h5 || fail "$g.toml: the 2-rank run's files differ from the serial run's"
   echo "ok: $g.toml stops 2 ranks with the serial run's message and files: ${m1:0:60}..."
 done
+
+# --- 8. gouge bench on 2 ranks: each rank's split of the step -------------------
+ok_run bench2 2 bench "$TINY" --consolidation 1e-4 --steps 50 --scale 1 --threads 1
+for q in 0 1; do
+  grep -Eq "^ +rank $q: [0-9.]+ ms/step outside the exchanges \(element pass [0-9.]+\), [0-9.]+ in them" \
+    "$OUT/bench2.log" || { cat "$OUT/bench2.log"; fail "gouge bench on 2 ranks printed no split for rank $q"; }
+done
+echo "ok: gouge bench on 2 ranks prints each rank's time outside and inside the exchanges"
 echo "PASS"

@@ -319,12 +319,11 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
                   100 * r.time.elements / tot, 100 * r.time.detection / tot,
                   100 * r.time.contact / tot, 100 * r.time.update / tot, r.bytes_per_element, instr,
                   ratio);
-      if (sv.ranks() > 1)
+      if (sv.ranks() > 1) {
         std::printf("         comm %.1f %% of the step, %.0f kB sent per step by rank 0, "
                     "redundant %.2f\n",
                     100 * r.time.comm / (r.wall_s > 0 ? r.wall_s : 1),
                     r.time.comm_bytes / double(r.steps > 0 ? r.steps : 1) / 1e3, sv.redundancy());
-      if (sv.ranks() > 1) {
         // Every rank's split of the step (rank 0 prints): the time outside the
         // exchanges shows which rank the others wait for.
         const Comm& c = Comm::world();

@@ -37,62 +37,45 @@ double cst_omega_max(const double X[3], const double Y[3], double rho, double E,
   return std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()) / m);
 }
 
-// cst_eval's elastic path written out as two loops that the compiler runs
-// across elements (no branch in their bodies), J first and the stress after,
-// with ln J between them by std::log element by element: the libm call does
-// not vectorise, and any other ln J would move the bits of every run.
-// target_clones: an AVX2 body (4 lanes) and the baseline one (SSE2, 2
-// lanes); neither uses FMA (not among the clone's features, and the build has
-// -ffp-contract=off), so both give cst_eval's bits.
-__attribute__((target_clones("avx2", "default"))) void
+// cst_eval's elastic path written out as one loop that the compiler runs
+// across elements (no branch in its body: ln_j is branch free, and an
+// element with J <= 0 gets ln J = 0 here and is evaluated again by the
+// caller). target_clones: an AVX-512 body (8 lanes), an AVX2 one (4 lanes)
+// and the baseline one (SSE2, 2 lanes); none uses FMA (the build has
+// -ffp-contract=off and the code calls no fma), so all give cst_eval's bits.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void
 cst_elastic_block(std::size_t e0, std::size_t e1, const int32_t* tri, const double* x,
                   const double* y, const double* dinv, const double* mu, const double* lam,
                   double* f, double* Jb) {
-  // [e0, e1) in chunks of kChunk: ln J of a chunk waits on the stack
-  constexpr std::size_t kChunk = 512;
-  double lnJ[kChunk];
-  for (std::size_t c0 = e0; c0 < e1; c0 += kChunk) {
-    const std::size_t c1 = std::min(e1, c0 + kChunk);
 #pragma omp simd
-    for (std::size_t e = c0; e < c1; ++e) {
-      const int32_t i0 = tri[3 * e], i1 = tri[3 * e + 1], i2 = tri[3 * e + 2];
-      const double a = x[i1] - x[i0], b = x[i2] - x[i0], c = y[i1] - y[i0], d = y[i2] - y[i0];
-      const double* di = dinv + 4 * e;
-      const double F00 = a * di[0] + b * di[2], F01 = a * di[1] + b * di[3];
-      const double F10 = c * di[0] + d * di[2], F11 = c * di[1] + d * di[3];
-      Jb[e - e0] = F00 * F11 - F01 * F10;
-    }
-    for (std::size_t e = c0; e < c1; ++e)
-      lnJ[e - c0] = Jb[e - e0] > 0 ? std::log(Jb[e - e0]) : 0.0;
-#pragma omp simd
-    for (std::size_t e = c0; e < c1; ++e) {
-      const int32_t i0 = tri[3 * e], i1 = tri[3 * e + 1], i2 = tri[3 * e + 2];
-      const double x0 = x[i0], x1 = x[i1], x2 = x[i2];
-      const double y0 = y[i0], y1 = y[i1], y2 = y[i2];
-      const double a = x1 - x0, b = x2 - x0, c = y1 - y0, d = y2 - y0;
-      const double* di = dinv + 4 * e;
-      const double F00 = a * di[0] + b * di[2], F01 = a * di[1] + b * di[3];
-      const double F10 = c * di[0] + d * di[2], F11 = c * di[1] + d * di[3];
-      const double J = Jb[e - e0];
-      const double Bxx = F00 * F00 + F01 * F01, Byy = F10 * F10 + F11 * F11,
-                   Bxy = F00 * F10 + F01 * F11;
-      const double iJ = 1.0 / J, lj = lnJ[e - c0];
-      const double mJ = mu[e] * iJ, vol = lam[e] * lj * iJ;
-      const double sxx = mJ * (Bxx - 1.0) + vol;
-      const double syy = mJ * (Byy - 1.0) + vol;
-      const double sxy = mJ * Bxy;
-      const double n0x = y2 - y1, n0y = -(x2 - x1);
-      const double n1x = y0 - y2, n1y = -(x0 - x2);
-      double* g = f + 6 * e;
-      const double f0 = 0.5 * (sxx * n0x + sxy * n0y), f1 = 0.5 * (sxy * n0x + syy * n0y);
-      const double f2 = 0.5 * (sxx * n1x + sxy * n1y), f3 = 0.5 * (sxy * n1x + syy * n1y);
-      g[0] = f0;
-      g[1] = f1;
-      g[2] = f2;
-      g[3] = f3;
-      g[4] = -(f0 + f2);
-      g[5] = -(f1 + f3);
-    }
+  for (std::size_t e = e0; e < e1; ++e) {
+    const int32_t i0 = tri[3 * e], i1 = tri[3 * e + 1], i2 = tri[3 * e + 2];
+    const double x0 = x[i0], x1 = x[i1], x2 = x[i2];
+    const double y0 = y[i0], y1 = y[i1], y2 = y[i2];
+    const double a = x1 - x0, b = x2 - x0, c = y1 - y0, d = y2 - y0;
+    const double* di = dinv + 4 * e;
+    const double F00 = a * di[0] + b * di[2], F01 = a * di[1] + b * di[3];
+    const double F10 = c * di[0] + d * di[2], F11 = c * di[1] + d * di[3];
+    const double J = F00 * F11 - F01 * F10;
+    Jb[e - e0] = J;
+    const double Bxx = F00 * F00 + F01 * F01, Byy = F10 * F10 + F11 * F11,
+                 Bxy = F00 * F10 + F01 * F11;
+    const double iJ = 1.0 / J, lj = ln_j(J > 0 ? J : 1.0); // ln_j(1) = +0
+    const double mJ = mu[e] * iJ, vol = lam[e] * lj * iJ;
+    const double sxx = mJ * (Bxx - 1.0) + vol;
+    const double syy = mJ * (Byy - 1.0) + vol;
+    const double sxy = mJ * Bxy;
+    const double n0x = y2 - y1, n0y = -(x2 - x1);
+    const double n1x = y0 - y2, n1y = -(x0 - x2);
+    double* g = f + 6 * e;
+    const double f0 = 0.5 * (sxx * n0x + sxy * n0y), f1 = 0.5 * (sxy * n0x + syy * n0y);
+    const double f2 = 0.5 * (sxx * n1x + sxy * n1y), f3 = 0.5 * (sxy * n1x + syy * n1y);
+    g[0] = f0;
+    g[1] = f1;
+    g[2] = f2;
+    g[3] = f3;
+    g[4] = -(f0 + f2);
+    g[5] = -(f1 + f3);
   }
 }
 

@@ -310,3 +310,38 @@ TEST_CASE("cst_elastic_block gives cst_eval's forces and J bit for bit", "[cst][
   CHECK(near > 800);
   CHECK(far > 5); // the fall-back case was exercised
 }
+
+TEST_CASE("ln_j is within 1 ulp of the exact logarithm, and exact at its special values",
+          "[cst][unit]") {
+  // Reference: logl in long double (64-bit mantissa on x86-64: 11 bits more
+  // than the result needs). Error in units of the last place of the exact
+  // value, over J near 1 (where the elements are), over [0.5, 2] (the
+  // reduction's seam at sqrt(2)) and log-uniform over the normal doubles.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> near(-1e-3, 1e-3), mid(0.5, 2.0), wide(-708, 709);
+  double worst = 0, at = 1;
+  for (int i = 0; i < 300000; ++i) {
+    const double xs[3] = {1 + near(rng), mid(rng), std::exp(wide(rng))};
+    for (double x : xs) {
+      const long double t = logl(static_cast<long double>(x));
+      const double td = static_cast<double>(t);
+      const double ulp = std::nextafter(std::fabs(td), HUGE_VAL) - std::fabs(td);
+      const double e = static_cast<double>(fabsl(static_cast<long double>(ln_j(x)) - t)) / ulp;
+      if (e > worst) {
+        worst = e;
+        at = x;
+      }
+    }
+  }
+  INFO("worst error " << worst << " ulp at J = " << at);
+  CHECK(worst <= 1.0);
+  CHECK(ln_j(1.0) == 0.0);
+  CHECK(!std::signbit(ln_j(1.0)));
+  CHECK(ln_j(2.0) == std::log(2.0));
+  CHECK(ln_j(0.0) == -HUGE_VAL);
+  CHECK(ln_j(HUGE_VAL) == HUGE_VAL);
+  CHECK(std::isnan(ln_j(-1.0)));
+  CHECK(std::isnan(ln_j(std::nan(""))));
+  // subnormals are taken as the smallest normal (documented in cst.hpp)
+  CHECK(ln_j(0x1p-1030) == ln_j(0x1p-1022));
+}

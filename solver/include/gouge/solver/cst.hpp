@@ -9,12 +9,77 @@
 // Units: SI, per unit thickness (N/m, Pa, J/m).
 #pragma once
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 
 namespace gouge::solver {
+
+/// ln J for the element law, the one logarithm of every path (cst_eval,
+/// cst_energy, cst_elastic_block), so that they agree bit for bit. It is the
+/// classical reduction (as in Cody and Waite, "Software manual for the
+/// elementary functions", 1980, and fdlibm's e_log.c): J = 2^k m with
+/// sqrt(1/2) <= m < sqrt(2), f = m - 1 (exact), s = f / (2 + f), and
+/// ln(1 + f) = 2 atanh(s) = 2 s + s R(s^2), R(z) = sum_n 2 z^n / (2 n + 1)
+/// taken to n = 9 (|s| <= 0.1716: the first term left out is 2e-17 of the
+/// result), assembled as f - (f^2/2 - s (f^2/2 + R)) so that the rounding of
+/// s does not reach the leading f; k ln 2 is split in a part with trailing
+/// zeros (exact for any k) and the rest. Branch free and from IEEE
+/// operations only, so that loops of it run in SIMD lanes with the scalar
+/// bits; with -ffp-contract=off (the build's) no FMA changes them. Error
+/// within 1 ulp of the exact logarithm over every positive double
+/// (test_cst_unit.cpp measures it against long double). ln 0 = -inf, ln of
+/// a negative J or a NaN is NaN, ln inf = inf.
+inline double ln_j(double J) {
+  constexpr double ln2_hi = 6.93147180369123816490e-01; // ln 2 to 32 bits (trailing zeros)
+  constexpr double ln2_lo = 1.90821492927058770002e-10; // ln 2 - ln2_hi
+  // J = 2^k m with sqrt(1/2) <= m < sqrt(2) from the bits alone, in integer
+  // operations without a select (a select of doubles makes the compiler
+  // split the loop body and give up SIMD): the exponent field of
+  // u - bits(sqrt(1/2)) is k + 1022, so subtracting k from u's exponent
+  // leaves m. A subnormal J (below 2^-1022) is taken as 2^-1022 (ln =
+  // -708.4, not down to -744.4); an element that small has long overflowed
+  // its 1/J.
+  constexpr uint64_t c_bits = 0x3fe6a09e667f3bcdull;   // sqrt(1/2), the nearest double
+  constexpr uint64_t min_bits = 0x0010000000000000ull; // 2^-1022
+  constexpr uint64_t k_bias = 1024ull << 52;
+  uint64_t u;
+  std::memcpy(&u, &J, sizeof u);
+  u = std::max(u, min_bits); // unsigned: a negative J or a NaN stays large
+  const uint64_t kfield = (u - c_bits + k_bias) & (0xfffull << 52); // (k + 1024) << 52
+  const uint64_t mbits = u - kfield + k_bias;                       // u / 2^k
+  // k as a double without an int -> double conversion (which AVX2 lacks):
+  // 2^52 + j has the integer j < 2^52 as its low bits
+  const uint64_t kb = (kfield >> 52) | 0x4330000000000000ull;
+  double kd, m;
+  std::memcpy(&kd, &kb, sizeof kd);
+  std::memcpy(&m, &mbits, sizeof m);
+  const double k = kd - (0x1p52 + 1024.0);
+  const double f = m - 1.0; // exact (Sterbenz)
+  const double s = f / (2.0 + f), z = s * s;
+  // R(z) = z (2/3 + z (2/5 + ... + z 2/19)), Horner
+  double q = 2.0 / 19;
+  q = 2.0 / 17 + z * q;
+  q = 2.0 / 15 + z * q;
+  q = 2.0 / 13 + z * q;
+  q = 2.0 / 11 + z * q;
+  q = 2.0 / 9 + z * q;
+  q = 2.0 / 7 + z * q;
+  q = 2.0 / 5 + z * q;
+  q = 2.0 / 3 + z * q;
+  const double R = z * q, hfsq = 0.5 * f * f;
+  const double r = k * ln2_hi - ((hfsq - (s * (hfsq + R) + k * ln2_lo)) - f);
+  // the special values by adding 0 or the answer itself: a select of r
+  // against a constant would let the compiler branch around r's computation
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  const bool regular = (J > 0) & (J < inf);
+  const double special = J == 0 ? -inf : (J < 0 ? std::numeric_limits<double>::quiet_NaN() : J);
+  return r + (regular ? 0.0 : special); // r + 0 = r: r is never -0 (ln 1 = +0)
+}
 
 /// Reference data of one element, computed once.
 struct CstRef {
@@ -67,7 +132,7 @@ inline void cst_eval(const double x[3], const double y[3], const double vx[3], c
   }
   const double Bxx = F00 * F00 + F01 * F01, Byy = F10 * F10 + F11 * F11,
                Bxy = F00 * F10 + F01 * F11;
-  const double iJ = 1.0 / J, lnJ = std::log(J);
+  const double iJ = 1.0 / J, lnJ = ln_j(J);
   const double mJ = mu * iJ, vol = lam * lnJ * iJ;
   sxx = mJ * (Bxx - 1.0) + vol;
   syy = mJ * (Byy - 1.0) + vol;
@@ -108,9 +173,9 @@ inline void cst_eval(const double x[3], const double y[3], const double vx[3], c
 
 /// cst_eval's nodal forces for the elements [e0, e1) with k_s = 0, written to
 /// f[6 e .. 6 e + 5] and J to Jb[e - e0]: the same operations in the same
-/// order, evaluated for several elements at once (SIMD; an AVX2 clone where
-/// the CPU has it, chosen at load time) around one scalar std::log per
-/// element. Without FMA and with IEEE operations lane by lane, each element
+/// order, evaluated for several elements at once (SIMD; AVX-512 and AVX2
+/// clones where the CPU has them, chosen at load time), ln J by ln_j in the
+/// lanes. Without FMA and with IEEE operations lane by lane, each element
 /// with J > 0 gets cst_eval's bits; the caller re-evaluates the others (and
 /// those with k_s != 0) with cst_eval. tri: 3 nodes per element; dinv:
 /// CstRef::dinv, 4 per element (a flat array: the 5-double CstRef stride
@@ -129,7 +194,7 @@ inline double cst_energy(const double x[3], const double y[3], const CstRef& r, 
   const double J = F00 * F11 - F01 * F10;
   if (!(J > 0)) return 0;
   const double trB = F00 * F00 + F01 * F01 + F10 * F10 + F11 * F11;
-  const double lnJ = std::log(J);
+  const double lnJ = ln_j(J);
   return r.area * (0.5 * mu * (trB - 2.0 - 2.0 * lnJ) + 0.5 * lam * lnJ * lnJ);
 }
 

@@ -38,9 +38,11 @@ double cst_omega_max(const double X[3], const double Y[3], double rho, double E,
 }
 
 // cst_eval's elastic path written out as one loop that the compiler runs
-// across elements (no branch in its body: ln_j is branch free, and an
-// element with J <= 0 gets ln J = 0 here and is evaluated again by the
-// caller). target_clones: an AVX-512 body (8 lanes), an AVX2 one (4 lanes)
+// across elements (no branch in its body: ln_j is branch free; an element
+// with J <= 0 gets a non-finite ln J here, and its forces are not used: the
+// caller evaluates it again with cst_eval, which stops at J <= 0; a select
+// such as ln_j(J > 0 ? J : 1) lets the compiler split the body and give up
+// SIMD). target_clones: an AVX-512 body (8 lanes), an AVX2 one (4 lanes)
 // and the baseline one (SSE2, 2 lanes); none uses FMA (the build has
 // -ffp-contract=off and the code calls no fma), so all give cst_eval's bits.
 __attribute__((target_clones("avx512f", "avx2", "default"))) void
@@ -60,7 +62,8 @@ cst_elastic_block(std::size_t e0, std::size_t e1, const int32_t* tri, const doub
     Jb[e - e0] = J;
     const double Bxx = F00 * F00 + F01 * F01, Byy = F10 * F10 + F11 * F11,
                  Bxy = F00 * F10 + F01 * F11;
-    const double iJ = 1.0 / J, lj = ln_j(J > 0 ? J : 1.0); // ln_j(1) = +0
+    // for J <= 0 lj is -inf or NaN, and the caller evaluates the element again
+    const double iJ = 1.0 / J, lj = ln_j(J);
     const double mJ = mu[e] * iJ, vol = lam[e] * lj * iJ;
     const double sxx = mJ * (Bxx - 1.0) + vol;
     const double syy = mJ * (Byy - 1.0) + vol;

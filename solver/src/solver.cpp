@@ -34,6 +34,7 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
     : mesh_(&m), model_(m, s, p), law_(make_contact_law(s.contact.law)) {
   ef_.assign(6 * model_.ne, 0);
   esv_.assign(3 * model_.ne, 0);
+  egeo_.assign(4 * model_.ne, 0);
   box_.assign(4 * model_.ne, 0);
   dinv_.resize(4 * model_.ne);
   for (std::size_t e = 0; e < model_.ne; ++e)
@@ -42,13 +43,17 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
   for (std::size_t i = 0; i < model_.nn; ++i)
     if (model_.slave_of[i] >= 0) slaves_.push_back(int32_t(i));
   setup_share(); // before init_state: its rebuild shares the pairs out
+  setup_nodes();
   init_state(s);
 }
 
 Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
-      cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_), part_bad_(o.part_bad_),
-      box_(o.box_), pelems_(o.pelems_), dinv_(o.dinv_), slaves_(o.slaves_), bp_(o.bp_), sh_(o.sh_) {
+      cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_), egeo_(o.egeo_),
+      part_bad_(o.part_bad_),
+      box_(o.box_), pelems_(o.pelems_), dinv_(o.dinv_), slaves_(o.slaves_), nkind_(o.nkind_),
+      pre_(o.pre_), img_start_(o.img_start_), img_(o.img_), inline_images_(o.inline_images_),
+      bp_(o.bp_), sh_(o.sh_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
 }
@@ -343,15 +348,99 @@ void Solver::fail_node(int32_t n, const std::string& what) const {
                     std::to_string(st_.nstep) + "); " + cause());
 }
 
+// The node caches of the fused step (solver.hpp, Solver::nkind_): which nodes
+// need their force summed before the node pass, and each master's periodic
+// images.
+void Solver::setup_nodes() {
+  const Model& M = model_;
+  const std::size_t nn = M.nn;
+  nkind_.assign(nn, 0);
+  // Nodes whose force something reads before their own update: the load
+  // edge's rigid body sums its nodes' forces, the truncated edges advance
+  // their nodes from theirs, and a master takes its slaves' forces.
+  if (M.gouge_kind && !M.absorbing.on())
+    for (int32_t i : M.load_nodes)
+      nkind_[i] |= kPre;
+  for (const AbsorbingEdge& e : M.absorbing.edges)
+    for (int32_t i : e.nodes)
+      nkind_[i] |= kPre;
+  bool chain = false;
+  for (int32_t i : slaves_) {
+    const int32_t m = M.slave_of[i];
+    nkind_[i] |= kPre | kSlave;
+    nkind_[m] |= kPre | kImages;
+    chain |= M.slave_of[m] >= 0;
+  }
+  for (std::size_t i = 0; i < nn; ++i)
+    if (M.fix[i] != 0) nkind_[i] |= kFixed;
+  // One rank: a master's update writes its images' velocity and position
+  // (no other node's update touches them). Several: a slave of another
+  // rank's master gets its velocity after the velocity exchange.
+  inline_images_ = sh_.size == 1 && !chain;
+  img_start_.assign(nn + 1, 0);
+  img_.clear();
+  if (inline_images_) {
+    for (int32_t i : slaves_)
+      ++img_start_[M.slave_of[i] + 1];
+    for (std::size_t i = 0; i < nn; ++i)
+      img_start_[i + 1] += img_start_[i];
+    img_.resize(slaves_.size());
+    std::vector<int32_t> fill(img_start_.begin(), img_start_.end() - 1);
+    for (int32_t i : slaves_) // ascending: each master's images ascending
+      img_[fill[M.slave_of[i]]++] = i;
+  }
+  // this rank's nodes of the first kind, and the slaves of its own masters
+  const std::size_t n0 = sh_.node_lo(), n1 = sh_.node_hi(nn);
+  pre_.clear();
+  for (std::size_t i = n0; i < n1; ++i)
+    if (nkind_[i] & kPre) pre_.push_back(int32_t(i));
+  pre_.insert(pre_.end(), sh_.gextra.begin(), sh_.gextra.end());
+}
+
 void Solver::step() {
-  forces();
-  advance();
+  run_step(true);
 }
 
 void Solver::forces() {
+  run_step(false);
+}
+
+namespace {
+// f = fext + the element forces at the node, in the node's adjacency order.
+inline void gather_node(std::size_t i, const int32_t* nadj_start, const int32_t* nadj,
+                        const double* ef, const double* fext_x, const double* fext_y, double& sx,
+                        double& sy) {
+  sx = fext_x[i];
+  sy = fext_y[i];
+  for (int32_t q = nadj_start[i]; q < nadj_start[i + 1]; ++q) {
+    sx += ef[2 * nadj[q]];
+    sy += ef[2 * nadj[q] + 1];
+  }
+}
+// Block sums of the velocity update (work, |work|, vmax, damping).
+struct NodeSums {
+  double w = 0, wa = 0, vm = 0, md = 0;
+};
+} // namespace
+
+// One step (adv) or only the forces at the current state (!adv), in one
+// parallel region:
+//   boxes | pair pass | (master) exchange, the law's finish | element forces
+//   | (master) the forces of the nodes read before their update (kPre), the
+//   slaves' forces to their masters, the book's force sums, the load edge and
+//   the truncated edges | one pass over the node blocks: every other node's
+//   force, then every node's velocity and position (ranks: the velocity
+//   exchange, then the other ranks' nodes' positions) | dissipation.
+// The positions move in the node pass: nothing after it reads them at t
+// (the element dissipation reads the geometry factors the element pass
+// saved, egeo_). Every sum keeps its serial order: a node's force is fext,
+// then its adjacency in order, then (a master) its slaves' whole forces in
+// ascending order; the blocks' sums are added after the region in order.
+void Solver::run_step(bool adv) {
   const Model& M = model_;
   State& S = st_;
   ContactList& C = S.contacts;
+  EnergyAccumulators& B = S.book;
   double t0 = now();
   if (S.skin_acc > M.skin) rebuild_contacts();
   double t1 = now();
@@ -360,40 +449,71 @@ void Solver::forces() {
   const std::size_t ne = M.ne, nn = M.nn;
   const std::size_t nbp = reduce_blocks(C.size());
   const std::size_t nbe = reduce_blocks(ne);
+  const std::size_t nbn = reduce_blocks(nn);
   std::vector<double>& part_df = scratch_[0];
   std::vector<double>& part_v = scratch_[1];
   part_df.assign(nbp, 0);
   part_v.assign(nbe, 0);
   part_bad_.assign(nbe, -1);
+  std::vector<double>& part_w = scratch_[2];
+  std::vector<double>& part_wa = scratch_[3];
+  std::vector<double>& part_vm = scratch_[4];
+  std::vector<double>& part_md = scratch_[5];
+  if (adv) {
+    part_w.assign(nbn, 0);
+    part_wa.assign(nbn, 0);
+    part_vm.assign(nbn, 0);
+    part_md.assign(nbn, 0);
+    scratch_[6].assign(nbp, 0);
+    scratch_[7].assign(nbp, 0);
+    scratch_[8].assign(nbe, 0);
+  }
   const bool have_c = !cadj_start_.empty();
   const int32_t* tri = M.tri.data();
-  const double *x = S.x.data(), *y = S.y.data(), *vx = S.vx.data(), *vy = S.vy.data();
-  const double dt = M.dt;
-  double t2 = 0, t3 = 0, released = 0;
+  double *x = S.x.data(), *y = S.y.data(), *vx = S.vx.data(), *vy = S.vy.data();
+  double *fx = S.fx.data(), *fy = S.fy.data();
+  const double *fext_x = S.fext_x.data(), *fext_y = S.fext_y.data(), *pvx = S.pvx.data(),
+               *pvy = S.pvy.data();
+  const double* mass = M.mass.data();
+  const uint8_t* fix = M.fix.data();
+  const uint8_t* kind = nkind_.data();
+  const int32_t* slave_of = M.slave_of.data();
+  const int32_t *nadj_start = M.nadj_start.data(), *nadj = M.nadj.data();
+  const double* ef = ef_.data();
+  const int32_t *img_start = img_start_.data(), *img = img_.data();
+  const bool inl = inline_images_;
+  const double dt = M.dt, h = dt, gx = M.gx, gy = M.gy;
+  double t2 = 0, t3 = 0, released = 0, vmax_edges = 0;
+  int32_t bad_e = -1;
   const std::size_t nce = pelems_.size();
   const int32_t* celems = pelems_.data();
   double* box = box_.data();
   const uint8_t* touch = C.touch.data();
-  Share& h = sh_;
-  const bool ranks = h.size > 1;
+  Share& sh = sh_;
+  const bool ranks = sh.size > 1;
   if (ranks) share_pairs(); // balanced by the touching pairs of the last step
-  const std::size_t pb0 = h.pb[h.rank], pb1 = h.pb[h.rank + 1];
+  const std::size_t pb0 = sh.pb[sh.rank], pb1 = sh.pb[sh.rank + 1];
   if (ranks) { // own pairs that the pass may change without touching now
     const std::size_t k0 = std::min(C.size(), pb0 * kReduceBlock),
                       k1 = std::min(C.size(), pb1 * kReduceBlock);
     const int H = C.history_size;
-    h.was.assign(k1 - k0, 0);
+    sh.was.assign(k1 - k0, 0);
     for (std::size_t k = k0; k < k1; ++k) {
       bool held = C.touch[k] != 0;
       for (int q = 0; q < H; ++q)
         held |= C.hist[std::size_t(H) * k + q] != 0;
-      h.was[k - k0] = held;
+      sh.was[k - k0] = held;
     }
   }
-  const std::size_t neb = h.eblocks.size();
-  const int32_t* eblocks = h.eblocks.data();
-  const std::size_t n0 = h.node_lo(), n1 = h.node_hi(nn), ng = (n1 - n0) + h.gextra.size();
-  const int32_t* gextra = h.gextra.data();
+  const std::size_t neb = sh.eblocks.size();
+  const int32_t* eblocks = sh.eblocks.data();
+  const std::size_t n0 = sh.node_lo(), n1 = sh.node_hi(nn), ng = (n1 - n0) + sh.gextra.size();
+  const int32_t* gextra = sh.gextra.data();
+  const std::size_t nb0 = sh.nb[sh.rank], nb1 = sh.nb[sh.rank + 1];
+  const std::size_t npre = pre_.size();
+  const int32_t* pre = pre_.data();
+  const std::size_t nsl = slaves_.size();
+  const int32_t* sl = slaves_.data();
 #pragma omp parallel if (ne > std::size_t(M.prm.parallel_min))
   {
     // ---- paired elements' boxes, once per step (the pair loops' quick reject) ---
@@ -442,10 +562,16 @@ void Solver::forces() {
             g[q] = o.f[q];
           sv += o.visc_power; // the elements of the block path add +0
           if (M.eks[e] != 0) {
-            // viscous part of the stress, kept for its work over the step
+            // viscous part of the stress, kept for its work over the step,
+            // and the edge vectors at t it is taken on (the positions move
+            // before the dissipation is summed)
             esv_[3 * e] = o.sv[0];
             esv_[3 * e + 1] = o.sv[1];
             esv_[3 * e + 2] = o.sv[2];
+            egeo_[4 * e] = X[1] - X[0];
+            egeo_[4 * e + 1] = X[2] - X[0];
+            egeo_[4 * e + 2] = Y[1] - Y[0];
+            egeo_[4 * e + 3] = Y[2] - Y[0];
           }
         }
         // A pair that does not touch holds +0 forces (the laws zero them when
@@ -461,179 +587,181 @@ void Solver::forces() {
       part_v[blk] = 0.5 * sv * dt; // first half of the trapezoid in v
       part_bad_[blk] = bad;
     }
-#pragma omp master
-    t3 = now();
-    // ---- nodal forces ------------------------------------------------------------
+    if (!adv) { // forces only: every node's sum
 #pragma omp for schedule(static)
-    for (std::size_t q = 0; q < ng; ++q) {
-      const std::size_t i = q < n1 - n0 ? n0 + q : std::size_t(gextra[q - (n1 - n0)]);
-      double sx = S.fext_x[i], sy = S.fext_y[i];
-      for (int32_t q = M.nadj_start[i]; q < M.nadj_start[i + 1]; ++q) {
-        sx += ef_[2 * M.nadj[q]];
-        sy += ef_[2 * M.nadj[q] + 1];
+      for (std::size_t q = 0; q < ng; ++q) {
+        const std::size_t i = q < n1 - n0 ? n0 + q : std::size_t(gextra[q - (n1 - n0)]);
+        gather_node(i, nadj_start, nadj, ef, fext_x, fext_y, fx[i], fy[i]);
       }
-      S.fx[i] = sx;
-      S.fy[i] = sy;
+    }
+    // ---- the forces read before the node pass, the book, the edges ---------------
+#pragma omp master
+    {
+      t3 = now();
+      if (adv)
+        for (std::size_t q = 0; q < npre; ++q) {
+          const std::size_t i = std::size_t(pre[q]);
+          gather_node(i, nadj_start, nadj, ef, fext_x, fext_y, fx[i], fy[i]);
+        }
+      // Periodic slaves' forces go to their masters (ascending, as a scan of
+      // every node would take them); each master is summed where it is owned.
+      for (std::size_t q = 0; q < nsl; ++q) {
+        const std::size_t i = std::size_t(sl[q]), m = std::size_t(slave_of[i]);
+        if (m >= n0 && m < n1) {
+          fx[m] += fx[i];
+          fy[m] += fy[i];
+        }
+        fx[i] = 0;
+        fy[i] = 0;
+      }
+      if (ranks) exchange_mid(part_df, part_v);
+      for (std::size_t b = 0; b < nbp; ++b)
+        B.friction += part_df[b];
+      B.friction += released;
+      for (std::size_t b = 0; b < nbe; ++b) {
+        B.damping += part_v[b];
+        if (part_bad_[b] >= 0) {
+          bad_e = part_bad_[b]; // the book's element sums stop here, as the throw did
+          break;
+        }
+      }
+      if (adv && bad_e < 0) vmax_edges = advance_edges();
+    }
+#pragma omp barrier
+    if (adv && bad_e >= 0) {
+      // the step stops at an inverted element (thrown after the region):
+      // every own node's force, as the forces alone leave them
+#pragma omp for schedule(static)
+      for (std::size_t i = n0; i < n1; ++i)
+        if (!(kind[i] & kPre)) gather_node(i, nadj_start, nadj, ef, fext_x, fext_y, fx[i], fy[i]);
+    } else if (adv) {
+      // ---- the node pass: force, velocity, position ------------------------------
+      const double cm = S.mass_damping, al = S.local_damping;
+      const bool plain = cm == 0 && al == 0; // no mass or local damping now
+#pragma omp for schedule(static)
+      for (std::size_t blk = nb0; blk < nb1; ++blk) {
+        NodeSums s;
+        const std::size_t i1 = std::min(nn, (blk + 1) * kReduceBlock);
+        for (std::size_t i = blk * kReduceBlock; i < i1; ++i) {
+          const uint8_t k = kind[i];
+          if (k & kSlave) continue; // moved by its master (below or after the pass)
+          double sx, sy;
+          if (k & kPre) {
+            sx = fx[i];
+            sy = fy[i];
+          } else {
+            gather_node(i, nadj_start, nadj, ef, fext_x, fext_y, sx, sy);
+            fx[i] = sx;
+            fy[i] = sy;
+          }
+          const double m = mass[i];
+          const double ox = vx[i], oy = vy[i];
+          if (k == 0 && plain) {
+            // the common node: free, no damping; the same operations as below
+            const double ftx = sx + m * gx - cm * m * ox, fty = sy + m * gy - cm * m * oy;
+            const double nxv = ox + h * ftx / m, nyv = oy + h * fty / m;
+            double w = 0;
+            w += h * (fext_x[i] + m * gx) * 0.5 * (ox + nxv);
+            w += h * (fext_y[i] + m * gy) * 0.5 * (oy + nyv);
+            vx[i] = nxv;
+            vy[i] = nyv;
+            s.w += w;
+            s.wa += std::fabs(w);
+            s.vm = std::isfinite(nxv) && std::isfinite(nyv)
+                       ? std::max(s.vm, std::max(std::fabs(nxv), std::fabs(nyv)))
+                       : HUGE_VAL;
+          } else if (!(fix[i] & 8)) { // truncated-edge nodes moved in advance_edges
+            double ftx = sx + m * gx - cm * m * ox, fty = sy + m * gy - cm * m * oy;
+            double lx = 0, ly = 0; // local damping forces
+            if (al != 0) {
+              lx = -al * std::fabs(ftx) * (ox > 0 ? 1.0 : ox < 0 ? -1.0 : 0.0);
+              ly = -al * std::fabs(fty) * (oy > 0 ? 1.0 : oy < 0 ? -1.0 : 0.0);
+              ftx += lx;
+              fty += ly;
+            }
+            double nxv = ox + h * ftx / m, nyv = oy + h * fty / m;
+            double w = 0;
+            const uint8_t fb = fix[i];
+            if (fb & 1) {
+              nxv = pvx[i];
+              w += (m * (nxv - ox) - h * (sx - fext_x[i])) * 0.5 * (ox + nxv);
+            } else {
+              w += h * (fext_x[i] + m * gx) * 0.5 * (ox + nxv);
+            }
+            if (fb & 2) {
+              nyv = pvy[i];
+              if (!(fb & 4)) w += (m * (nyv - oy) - h * (sy - fext_y[i])) * 0.5 * (oy + nyv);
+            } else {
+              w += h * (fext_y[i] + m * gy) * 0.5 * (oy + nyv);
+            }
+            vx[i] = nxv;
+            vy[i] = nyv;
+            if (cm != 0 || al != 0) {
+              if (!(fb & 1)) s.md += (cm * m * ox - lx) * 0.5 * (ox + nxv) * h;
+              if (!(fb & 2)) s.md += (cm * m * oy - ly) * 0.5 * (oy + nyv) * h;
+            }
+            s.w += w;
+            s.wa += std::fabs(w);
+            // std::max drops a NaN (it compares false), so a non-finite velocity
+            // is flagged on its own; the scan after the step then names the node.
+            s.vm = std::isfinite(nxv) && std::isfinite(nyv)
+                       ? std::max(s.vm, std::max(std::fabs(nxv), std::fabs(nyv)))
+                       : HUGE_VAL;
+          }
+          x[i] += h * vx[i];
+          y[i] += h * vy[i];
+          if (inl && (k & kImages))
+            for (int32_t q = img_start[i]; q < img_start[i + 1]; ++q) {
+              const std::size_t j = std::size_t(img[q]);
+              vx[j] = vx[i];
+              vy[j] = vy[i];
+              x[j] = x[i] + (M.x0[j] - M.x0[i]);
+              y[j] = y[i] + (M.y0[j] - M.y0[i]);
+            }
+        }
+        part_w[blk] = s.w;
+        part_wa[blk] = s.wa;
+        part_vm[blk] = s.vm;
+        part_md[blk] = s.md;
+      }
+      if (ranks) { // every rank's new velocities before anything reads a neighbour's
+#pragma omp master
+        exchange_nodes();
+#pragma omp barrier
+        // the other ranks' nodes move here too (slaves: after the region)
+#pragma omp for schedule(static) nowait
+        for (std::size_t i = 0; i < nn; ++i) {
+          if ((i >= n0 && i < n1) || (kind[i] & kSlave)) continue;
+          x[i] += h * vx[i];
+          y[i] += h * vy[i];
+        }
+      }
+      if (!inl && nsl) {
+#pragma omp for schedule(static)
+        for (std::size_t q = 0; q < nsl; ++q) {
+          const int32_t i = sl[q];
+          vx[i] = vx[slave_of[i]];
+          vy[i] = vy[slave_of[i]];
+        }
+      }
+      dissipation_work(); // orphaned worksharing: runs inside this region
     }
   } // omp parallel
   timing_.contact += t2 - t1;
   timing_.elements += t3 - t2;
-  // Periodic slaves' forces go to their masters (ascending, as a scan of
-  // every node would take them); each master is summed where it is owned.
-  for (int32_t i : slaves_) {
-    const std::size_t m = std::size_t(M.slave_of[i]);
-    if (m >= n0 && m < n1) {
-      S.fx[m] += S.fx[i];
-      S.fy[m] += S.fy[i];
-    }
-    S.fx[i] = 0;
-    S.fy[i] = 0;
+  if (bad_e >= 0) {
+    const int32_t e = bad_e;
+    const int32_t* tn = &tri[3 * e];
+    const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
+    const double a = X[1] - X[0], bb = X[2] - X[0], c = Y[1] - Y[0], d = Y[2] - Y[0];
+    const double J = (a * d - bb * c) / (2 * M.ref[e].area);
+    fail_element(e, std::isfinite(J) ? "inverted (J = " + fmt("%.3g", J) + ")"
+                                     : "has a non-finite position");
   }
-  if (ranks) exchange_mid(part_df, part_v);
-  for (std::size_t b = 0; b < nbp; ++b)
-    S.book.friction += part_df[b];
-  S.book.friction += released;
-  for (std::size_t b = 0; b < nbe; ++b) {
-    S.book.damping += part_v[b];
-    if (part_bad_[b] >= 0) {
-      const int32_t e = part_bad_[b];
-      const int32_t* tn = &tri[3 * e];
-      const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
-      const double a = X[1] - X[0], bb = X[2] - X[0], c = Y[1] - Y[0], d = Y[2] - Y[0];
-      const double J = (a * d - bb * c) / (2 * M.ref[e].area);
-      fail_element(e, std::isfinite(J) ? "inverted (J = " + fmt("%.3g", J) + ")"
-                                       : "has a non-finite position");
-    }
+  if (!adv) {
+    timing_.update += now() - t3;
+    return;
   }
-  timing_.update += now() - t3;
-}
-
-void Solver::advance() {
-  const Model& M = model_;
-  State& S = st_;
-  EnergyAccumulators& B = S.book;
-  const double t3 = now();
-  const double gx = M.gx, gy = M.gy, dt = M.dt;
-  const std::size_t nn = M.nn;
-  // load edge: one rigid body in y (Newton with N L and the block reaction);
-  // with truncated edges it is the load anchor, advanced with them below
-  if (M.gouge_kind && !M.absorbing.on()) {
-    double F = M.load_force, Mt = M.load_mass_extra;
-    for (int32_t i : M.load_nodes) {
-      F += S.fy[i] + M.mass[i] * gy;
-      Mt += M.mass[i];
-    }
-    const double vold = S.load_v;
-    F -= S.mass_damping * Mt * vold;
-    const double Fl = -S.local_damping * std::fabs(F) * (vold > 0 ? 1.0 : vold < 0 ? -1.0 : 0.0);
-    F += Fl;
-    S.load_v = vold + dt * F / Mt;
-    for (int32_t i : M.load_nodes)
-      S.pvy[i] = S.load_v;
-    B.boundary += M.load_force * 0.5 * (vold + S.load_v) * dt;
-    B.boundary_abs += std::fabs(M.load_force * 0.5 * (vold + S.load_v) * dt);
-    B.damping += (S.mass_damping * Mt * vold - Fl) * 0.5 * (vold + S.load_v) * dt;
-    if (gy != 0) B.boundary += M.load_mass_extra * gy * 0.5 * (vold + S.load_v) * dt;
-  }
-  // ---- update ------------------------------------------------------------------
-  const std::size_t nbn = reduce_blocks(nn);
-  std::vector<double>& part_w = scratch_[2];
-  std::vector<double>& part_wa = scratch_[3];
-  std::vector<double>& part_vm = scratch_[4];
-  std::vector<double>& part_md = scratch_[5];
-  part_w.assign(nbn, 0);
-  part_wa.assign(nbn, 0);
-  part_vm.assign(nbn, 0);
-  part_md.assign(nbn, 0);
-  const std::size_t nbp = reduce_blocks(S.contacts.size()), nbe = reduce_blocks(M.ne);
-  scratch_[6].assign(nbp, 0);
-  scratch_[7].assign(nbp, 0);
-  scratch_[8].assign(nbe, 0);
-  const double h = dt, cm = S.mass_damping, al = S.local_damping;
-  // truncated-block edge nodes (fix bit 8) and their anchors, before the rest
-  const double vmax_edges = M.absorbing.on() ? advance_absorbing(M, S, B, cm, al) : 0.0;
-  const double* mass = M.mass.data();
-  const uint8_t* fix = M.fix.data();
-  const int32_t* slave_of = M.slave_of.data();
-  double *vx = S.vx.data(), *vy = S.vy.data(), *x = S.x.data(), *y = S.y.data();
-  const double *fx = S.fx.data(), *fy = S.fy.data(), *fext_x = S.fext_x.data(),
-               *fext_y = S.fext_y.data(), *pvx = S.pvx.data(), *pvy = S.pvy.data();
-  const bool ranks = sh_.size > 1;
-  const std::size_t nb0 = sh_.nb[sh_.rank], nb1 = sh_.nb[sh_.rank + 1];
-#pragma omp parallel if (M.ne > std::size_t(M.prm.parallel_min))
-  {
-#pragma omp for schedule(static)
-    for (std::size_t blk = nb0; blk < nb1; ++blk) {
-      double sw = 0, swa = 0, vm = 0, smd = 0;
-      const std::size_t i1 = std::min(nn, (blk + 1) * kReduceBlock);
-      for (std::size_t i = blk * kReduceBlock; i < i1; ++i) {
-        if (slave_of[i] >= 0 || (fix[i] & 8)) continue;
-        const double m = mass[i];
-        const double ox = vx[i], oy = vy[i];
-        double ftx = fx[i] + m * gx - cm * m * ox, fty = fy[i] + m * gy - cm * m * oy;
-        double lx = 0, ly = 0; // local damping forces
-        if (al != 0) {
-          lx = -al * std::fabs(ftx) * (ox > 0 ? 1.0 : ox < 0 ? -1.0 : 0.0);
-          ly = -al * std::fabs(fty) * (oy > 0 ? 1.0 : oy < 0 ? -1.0 : 0.0);
-          ftx += lx;
-          fty += ly;
-        }
-        double nxv = ox + h * ftx / m, nyv = oy + h * fty / m;
-        double w = 0;
-        const uint8_t fb = fix[i];
-        if (fb & 1) {
-          nxv = pvx[i];
-          w += (m * (nxv - ox) - h * (fx[i] - fext_x[i])) * 0.5 * (ox + nxv);
-        } else {
-          w += h * (fext_x[i] + m * gx) * 0.5 * (ox + nxv);
-        }
-        if (fb & 2) {
-          nyv = pvy[i];
-          if (!(fb & 4)) w += (m * (nyv - oy) - h * (fy[i] - fext_y[i])) * 0.5 * (oy + nyv);
-        } else {
-          w += h * (fext_y[i] + m * gy) * 0.5 * (oy + nyv);
-        }
-        vx[i] = nxv;
-        vy[i] = nyv;
-        if (cm != 0 || al != 0) {
-          if (!(fb & 1)) smd += (cm * m * ox - lx) * 0.5 * (ox + nxv) * h;
-          if (!(fb & 2)) smd += (cm * m * oy - ly) * 0.5 * (oy + nyv) * h;
-        }
-        sw += w;
-        swa += std::fabs(w);
-        // std::max drops a NaN (it compares false), so a non-finite velocity
-        // is flagged on its own; the scan after the step then names the node.
-        vm = std::isfinite(nxv) && std::isfinite(nyv)
-                 ? std::max(vm, std::max(std::fabs(nxv), std::fabs(nyv)))
-                 : HUGE_VAL;
-      }
-      part_w[blk] = sw;
-      part_wa[blk] = swa;
-      part_vm[blk] = vm;
-      part_md[blk] = smd;
-    }
-    if (ranks) { // every rank's new velocities before anything reads a neighbour's
-#pragma omp master
-      exchange_nodes();
-#pragma omp barrier
-    }
-    const std::size_t nsl = slaves_.size();
-    const int32_t* sl = slaves_.data();
-    if (nsl) {
-#pragma omp for schedule(static)
-      for (std::size_t q = 0; q < nsl; ++q) {
-        const int32_t i = sl[q];
-        vx[i] = vx[slave_of[i]];
-        vy[i] = vy[slave_of[i]];
-      }
-    }
-    dissipation_work(); // orphaned worksharing: runs inside this region
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < nn; ++i) {
-      x[i] += h * vx[i];
-      y[i] += h * vy[i];
-    }
-  } // omp parallel
   if (ranks) {
     std::vector<double>* parts[4] = {&part_w, &part_wa, &part_vm, &part_md};
     exchange_end(parts, scratch_[6], scratch_[7], scratch_[8]);
@@ -651,11 +779,12 @@ void Solver::advance() {
   }
   for (std::size_t b = 0; b < scratch_[8].size(); ++b)
     B.damping += scratch_[8][b];
-  for (int32_t i : slaves_) {
-    const int32_t m = slave_of[i];
-    x[i] = x[m] + (M.x0[i] - M.x0[m]);
-    y[i] = y[m] + (M.y0[i] - M.y0[m]);
-  }
+  if (!inl)
+    for (int32_t i : slaves_) {
+      const int32_t m = slave_of[i];
+      x[i] = x[m] + (M.x0[i] - M.x0[m]);
+      y[i] = y[m] + (M.y0[i] - M.y0[m]);
+    }
   S.t += dt;
   ++S.nstep;
   S.skin_acc += 2 * std::sqrt(2.0) * vmax * dt;
@@ -677,13 +806,45 @@ void Solver::advance() {
   timing_.update += now() - t3;
 }
 
+// The load edge's rigid body and the truncated edges, from their nodes'
+// forces at t (before the node pass); returns the edges' vmax.
+double Solver::advance_edges() {
+  const Model& M = model_;
+  State& S = st_;
+  EnergyAccumulators& B = S.book;
+  const double gy = M.gy, dt = M.dt;
+  // load edge: one rigid body in y (Newton with N L and the block reaction);
+  // with truncated edges it is the load anchor, advanced with them below
+  if (M.gouge_kind && !M.absorbing.on()) {
+    double F = M.load_force, Mt = M.load_mass_extra;
+    for (int32_t i : M.load_nodes) {
+      F += S.fy[i] + M.mass[i] * gy;
+      Mt += M.mass[i];
+    }
+    const double vold = S.load_v;
+    F -= S.mass_damping * Mt * vold;
+    const double Fl = -S.local_damping * std::fabs(F) * (vold > 0 ? 1.0 : vold < 0 ? -1.0 : 0.0);
+    F += Fl;
+    S.load_v = vold + dt * F / Mt;
+    for (int32_t i : M.load_nodes)
+      S.pvy[i] = S.load_v;
+    B.boundary += M.load_force * 0.5 * (vold + S.load_v) * dt;
+    B.boundary_abs += std::fabs(M.load_force * 0.5 * (vold + S.load_v) * dt);
+    B.damping += (S.mass_damping * Mt * vold - Fl) * 0.5 * (vold + S.load_v) * dt;
+    if (gy != 0) B.boundary += M.load_mass_extra * gy * 0.5 * (vold + S.load_v) * dt;
+  }
+  // truncated-block edge nodes (fix bit 8) and their anchors, before the rest
+  return M.absorbing.on() ? advance_absorbing(M, S, B, S.mass_damping, S.local_damping) : 0.0;
+}
+
 // Work of the damping and friction forces over the step, with the trapezoid
 // (v(t - dt/2) + v(t + dt/2)) / 2 of the leapfrog energy identity, on the
-// geometry at t. Contact damping and the viscous stress go to scratch_[6] and
+// geometry at t (the element pass's edge vectors: the positions have moved
+// by then). Contact damping and the viscous stress go to scratch_[6] and
 // scratch_[8] (block sums), the friction force's work less the change of its
 // stored energy to scratch_[7]. Generic over the contact law: it reads only
 // the law's outputs (fd, ft, vn, vt, ds, the contact-point weights). Called
-// inside advance()'s parallel region.
+// inside the step's parallel region, after the node pass.
 void Solver::dissipation_work() {
   const Model& M = model_;
   const State& S = st_;
@@ -691,7 +852,7 @@ void Solver::dissipation_work() {
   const double dt = M.dt;
   const std::size_t np = C.size(), ne = M.ne;
   const int32_t* tri = M.tri.data();
-  const double *x = S.x.data(), *y = S.y.data(), *vx = S.vx.data(), *vy = S.vy.data();
+  const double *vx = S.vx.data(), *vy = S.vy.data();
   std::vector<double>& pd = scratch_[6];
   std::vector<double>& pf = scratch_[7];
   const std::size_t pb0 = sh_.pb[sh_.rank], pb1 = sh_.pb[sh_.rank + 1];
@@ -719,15 +880,15 @@ void Solver::dissipation_work() {
   const std::size_t eb0 = M.any_viscous ? sh_.eb[sh_.rank] : 0,
                     eb1 = M.any_viscous ? sh_.eb[sh_.rank + 1] : 0;
   std::vector<double>& pe = scratch_[8];
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (std::size_t blk = eb0; blk < eb1; ++blk) {
     double s = 0;
     const std::size_t e1 = std::min(ne, (blk + 1) * kReduceBlock);
     for (std::size_t e = blk * kReduceBlock; e < e1; ++e) {
       if (M.eks[e] == 0) continue;
       const int32_t* tn = &tri[3 * e];
-      const double a = x[tn[1]] - x[tn[0]], b = x[tn[2]] - x[tn[0]], c = y[tn[1]] - y[tn[0]],
-                   d = y[tn[2]] - y[tn[0]];
+      const double* gq = &egeo_[4 * e]; // the edge vectors at t (the element pass's)
+      const double a = gq[0], b = gq[1], c = gq[2], d = gq[3];
       const double det = a * d - b * c;
       if (!(det > 0)) continue;
       const double id = 1.0 / det;
@@ -764,7 +925,8 @@ std::size_t Solver::bytes() const {
        vbytes(G.slide) + vbytes(G.capped);
   b += vbytes(M.lump_scale) + vbytes(M.bnode) + vbytes(M.part) + vbytes(M.part_body) +
        vbytes(M.part_particle) + vbytes(M.part_mass);
-  b += vbytes(box_) + vbytes(pelems_) + vbytes(dinv_) + vbytes(slaves_);
+  b += vbytes(box_) + vbytes(pelems_) + vbytes(dinv_) + vbytes(slaves_) + vbytes(egeo_) +
+       vbytes(nkind_) + vbytes(pre_) + vbytes(img_start_) + vbytes(img_);
   b += vbytes(cadj_start_) + vbytes(cadj_) + vbytes(ef_) + vbytes(esv_) + vbytes(bp_.cell_start) +
        vbytes(bp_.cell_items) + vbytes(bp_.bx0) + vbytes(bp_.by0) + vbytes(bp_.bx1) +
        vbytes(bp_.by1);

@@ -103,9 +103,10 @@ public:
   ~Solver();
 
   // ---- one step and its parts -------------------------------------------
-  void step();    ///< one leapfrog step: forces() then advance()
-  void forces();  ///< contact + element forces at the current state into fx, fy
-  void advance(); ///< velocities to t+dt/2, positions to t+dt, constraints
+  /// One leapfrog step: the forces at t into fx, fy, then velocities to
+  /// t+dt/2, positions to t+dt, constraints (one parallel region).
+  void step();
+  void forces(); ///< contact + element forces at the current state into fx, fy (no step)
   /// The run driver: stages, sampling, outputs (files under o.out_dir).
   RunSummary run(const RunOptions& o);
   Energies energies() const; ///< the book at the current state
@@ -161,12 +162,23 @@ private:
   std::vector<int32_t> cadj_start_, cadj_; // element -> 2k + side of its pairs
   std::vector<double> ef_;                 // element forces, 6 per element
   std::vector<double> esv_;                // viscous stress per element (3)
+  std::vector<double> egeo_;               // viscous elements' edge vectors at t (4)
   std::vector<double> scratch_[9];         // per-block partial sums (fixed blocks)
   std::vector<int32_t> part_bad_;
   std::vector<double> box_;     // contact elements' boxes this step, 4 per element
   std::vector<int32_t> pelems_; // the elements of the contact list's pairs, ascending
   std::vector<double> dinv_;    // Model::ref's Dm^-1, 4 per element (the SIMD kernel's stride)
   std::vector<int32_t> slaves_; // periodic slave nodes, ascending
+  // The step's node pass (setup_nodes): a node of kind 0 (free, neither
+  // slave nor master nor read before its update) takes the pass's short path.
+  static constexpr uint8_t kPre = 1;    // force summed before the pass (edges, periodic)
+  static constexpr uint8_t kSlave = 2;  // periodic slave: moved by its master
+  static constexpr uint8_t kImages = 4; // periodic master
+  static constexpr uint8_t kFixed = 8;  // some fix bit
+  std::vector<uint8_t> nkind_;          // the bits above, per node
+  std::vector<int32_t> pre_;            // this rank's kPre nodes and its gextra
+  std::vector<int32_t> img_start_, img_; // master -> its slaves, ascending (one rank)
+  bool inline_images_ = false;           // a master's update moves its slaves
   BroadPhase bp_;
   // ---- this rank's share of the work (comm.hpp; one rank owns everything) --
   // Ranks own contiguous ranges of fixed blocks (kReduceBlock) of nodes,
@@ -201,6 +213,9 @@ private:
                     std::vector<double>& s7, std::vector<double>& s8);
   void restart_book();
   void dissipation_work();
+  void setup_nodes();
+  void run_step(bool advance);
+  double advance_edges();
   void rebuild_contacts();
   void index_contacts();
   void apply_loads();

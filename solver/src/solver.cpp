@@ -26,6 +26,11 @@ std::string fmt(const char* f, double v) {
 template <class T> std::size_t vbytes(const std::vector<T>& v) {
   return v.capacity() * sizeof(T);
 }
+// Node kinds of the step's node pass (Solver::nkind_, bits).
+constexpr uint8_t kPre = 1;    // force summed before the pass (edges, periodic)
+constexpr uint8_t kSlave = 2;  // periodic slave: moved by its master
+constexpr uint8_t kImages = 4; // periodic master
+constexpr uint8_t kFixed = 8;  // some fix bit
 } // namespace
 
 Solver::Solver(const mesh::Mesh& m, const scene::Scene& s) : Solver(m, s, SolverParams(s)) {}
@@ -413,14 +418,149 @@ inline void gather_node(std::size_t i, const int32_t* nadj_start, const int32_t*
   sx = fext_x[i];
   sy = fext_y[i];
   for (int32_t q = nadj_start[i]; q < nadj_start[i + 1]; ++q) {
-    sx += ef[2 * nadj[q]];
-    sy += ef[2 * nadj[q] + 1];
+    const double* g = ef + 2 * std::ptrdiff_t(nadj[q]);
+    sx += g[0];
+    sy += g[1];
   }
 }
 // Block sums of the velocity update (work, |work|, vmax, damping).
 struct NodeSums {
   double w = 0, wa = 0, vm = 0, md = 0;
 };
+// What the node pass reads and writes.
+struct NodePass {
+  double *x, *y, *vx, *vy, *fx, *fy;
+  const double *fext_x, *fext_y, *pvx, *pvy, *mass, *ef, *x0, *y0;
+  const uint8_t *fix, *kind;
+  const int32_t *nadj_start, *nadj, *img_start, *img;
+  double h, gx, gy, cm, al;
+  bool inl;
+};
+// std::max drops a NaN (it compares false), so a non-finite velocity is
+// flagged on its own; the scan after the step then names the node.
+inline double vmax_with(double vm, double nxv, double nyv) {
+  return std::isfinite(nxv) && std::isfinite(nyv)
+             ? std::max(vm, std::max(std::fabs(nxv), std::fabs(nyv)))
+             : HUGE_VAL;
+}
+// Every node but the common one (Solver::nkind_ != 0, or damping on): out
+// of line, so that the common node's loop keeps its pointers in registers.
+// The velocity update of the leapfrog with the constraints' work, then the
+// position and a master's periodic images.
+[[gnu::noinline]] void node_update(const NodePass& P, std::size_t i, NodeSums& s) {
+  const uint8_t k = P.kind[i];
+  double sx, sy;
+  if (k & kPre) {
+    sx = P.fx[i];
+    sy = P.fy[i];
+  } else {
+    gather_node(i, P.nadj_start, P.nadj, P.ef, P.fext_x, P.fext_y, sx, sy);
+    P.fx[i] = sx;
+    P.fy[i] = sy;
+  }
+  const double h = P.h, gx = P.gx, gy = P.gy, cm = P.cm, al = P.al;
+  const double *fext_x = P.fext_x, *fext_y = P.fext_y;
+  double *vx = P.vx, *vy = P.vy, *x = P.x, *y = P.y;
+  const double m = P.mass[i];
+  const double ox = vx[i], oy = vy[i];
+  if (!(P.fix[i] & 8)) { // truncated-edge nodes moved in advance_edges
+    double ftx = sx + m * gx - cm * m * ox, fty = sy + m * gy - cm * m * oy;
+    double lx = 0, ly = 0; // local damping forces
+    if (al != 0) {
+      lx = -al * std::fabs(ftx) * (ox > 0 ? 1.0 : ox < 0 ? -1.0 : 0.0);
+      ly = -al * std::fabs(fty) * (oy > 0 ? 1.0 : oy < 0 ? -1.0 : 0.0);
+      ftx += lx;
+      fty += ly;
+    }
+    double nxv = ox + h * ftx / m, nyv = oy + h * fty / m;
+    double w = 0;
+    const uint8_t fb = P.fix[i];
+    if (fb & 1) {
+      nxv = P.pvx[i];
+      w += (m * (nxv - ox) - h * (sx - fext_x[i])) * 0.5 * (ox + nxv);
+    } else {
+      w += h * (fext_x[i] + m * gx) * 0.5 * (ox + nxv);
+    }
+    if (fb & 2) {
+      nyv = P.pvy[i];
+      if (!(fb & 4)) w += (m * (nyv - oy) - h * (sy - fext_y[i])) * 0.5 * (oy + nyv);
+    } else {
+      w += h * (fext_y[i] + m * gy) * 0.5 * (oy + nyv);
+    }
+    vx[i] = nxv;
+    vy[i] = nyv;
+    if (cm != 0 || al != 0) {
+      if (!(fb & 1)) s.md += (cm * m * ox - lx) * 0.5 * (ox + nxv) * h;
+      if (!(fb & 2)) s.md += (cm * m * oy - ly) * 0.5 * (oy + nyv) * h;
+    }
+    s.w += w;
+    s.wa += std::fabs(w);
+    s.vm = vmax_with(s.vm, nxv, nyv);
+  }
+  x[i] += h * vx[i];
+  y[i] += h * vy[i];
+  if (P.inl && (k & kImages))
+    for (int32_t q = P.img_start[i]; q < P.img_start[i + 1]; ++q) {
+      const std::size_t j = std::size_t(P.img[q]);
+      vx[j] = vx[i];
+      vy[j] = vy[i];
+      x[j] = x[i] + (P.x0[j] - P.x0[i]);
+      y[j] = y[i] + (P.y0[j] - P.y0[i]);
+    }
+}
+// One block of the node pass: nodes i0 .. i1-1 in order.
+[[gnu::noinline]] NodeSums node_block(const NodePass& P, std::size_t i0, std::size_t i1, bool plain) {
+  // the sums in registers (node_update gets a copy)
+  double sw = 0, swa = 0, svm = 0, smd = 0;
+  const uint8_t* __restrict kind = P.kind;
+  const int32_t* __restrict nadj_start = P.nadj_start;
+  const int32_t* __restrict nadj = P.nadj;
+  const double* __restrict ef = P.ef;
+  const double* __restrict fext_x = P.fext_x;
+  const double* __restrict fext_y = P.fext_y;
+  const double* __restrict mass = P.mass;
+  double* __restrict fx = P.fx;
+  double* __restrict fy = P.fy;
+  double* __restrict vx = P.vx;
+  double* __restrict vy = P.vy;
+  double* __restrict x = P.x;
+  double* __restrict y = P.y;
+  const double h = P.h, gx = P.gx, gy = P.gy, cm = P.cm;
+  for (std::size_t i = i0; i < i1; ++i) {
+    const uint8_t k = kind[i];
+    if (k != 0 || !plain) {
+      if (!(k & kSlave)) { // slaves: moved by their masters
+        NodeSums t{sw, swa, svm, smd};
+        node_update(P, i, t);
+        sw = t.w;
+        swa = t.wa;
+        svm = t.vm;
+        smd = t.md;
+      }
+      continue;
+    }
+    // the common node: free, no damping; node_update's operations
+    double sx, sy;
+    gather_node(i, nadj_start, nadj, ef, fext_x, fext_y, sx, sy);
+    fx[i] = sx;
+    fy[i] = sy;
+    const double m = mass[i];
+    const double ox = vx[i], oy = vy[i];
+    const double ftx = sx + m * gx - cm * m * ox, fty = sy + m * gy - cm * m * oy;
+    const double nxv = ox + h * ftx / m, nyv = oy + h * fty / m;
+    double w = 0;
+    w += h * (fext_x[i] + m * gx) * 0.5 * (ox + nxv);
+    w += h * (fext_y[i] + m * gy) * 0.5 * (oy + nyv);
+    vx[i] = nxv;
+    vy[i] = nyv;
+    sw += w;
+    swa += std::fabs(w);
+    svm = vmax_with(svm, nxv, nyv);
+    x[i] += h * nxv;
+    y[i] += h * nyv;
+  }
+  return {sw, swa, svm, smd};
+}
 } // namespace
 
 // One step (adv) or only the forces at the current state (!adv), in one
@@ -638,87 +778,15 @@ void Solver::run_step(bool adv) {
       // ---- the node pass: force, velocity, position ------------------------------
       const double cm = S.mass_damping, al = S.local_damping;
       const bool plain = cm == 0 && al == 0; // no mass or local damping now
+      const NodePass P{x,          y,      vx,     vy,         fx,         fy,
+                       fext_x,     fext_y, pvx,    pvy,        mass,       ef,
+                       M.x0.data(), M.y0.data(), fix, kind,     nadj_start, nadj,
+                       img_start,  img,    h,      gx,         gy,         cm,
+                       al,         inl};
 #pragma omp for schedule(static)
       for (std::size_t blk = nb0; blk < nb1; ++blk) {
-        NodeSums s;
-        const std::size_t i1 = std::min(nn, (blk + 1) * kReduceBlock);
-        for (std::size_t i = blk * kReduceBlock; i < i1; ++i) {
-          const uint8_t k = kind[i];
-          if (k & kSlave) continue; // moved by its master (below or after the pass)
-          double sx, sy;
-          if (k & kPre) {
-            sx = fx[i];
-            sy = fy[i];
-          } else {
-            gather_node(i, nadj_start, nadj, ef, fext_x, fext_y, sx, sy);
-            fx[i] = sx;
-            fy[i] = sy;
-          }
-          const double m = mass[i];
-          const double ox = vx[i], oy = vy[i];
-          if (k == 0 && plain) {
-            // the common node: free, no damping; the same operations as below
-            const double ftx = sx + m * gx - cm * m * ox, fty = sy + m * gy - cm * m * oy;
-            const double nxv = ox + h * ftx / m, nyv = oy + h * fty / m;
-            double w = 0;
-            w += h * (fext_x[i] + m * gx) * 0.5 * (ox + nxv);
-            w += h * (fext_y[i] + m * gy) * 0.5 * (oy + nyv);
-            vx[i] = nxv;
-            vy[i] = nyv;
-            s.w += w;
-            s.wa += std::fabs(w);
-            s.vm = std::isfinite(nxv) && std::isfinite(nyv)
-                       ? std::max(s.vm, std::max(std::fabs(nxv), std::fabs(nyv)))
-                       : HUGE_VAL;
-          } else if (!(fix[i] & 8)) { // truncated-edge nodes moved in advance_edges
-            double ftx = sx + m * gx - cm * m * ox, fty = sy + m * gy - cm * m * oy;
-            double lx = 0, ly = 0; // local damping forces
-            if (al != 0) {
-              lx = -al * std::fabs(ftx) * (ox > 0 ? 1.0 : ox < 0 ? -1.0 : 0.0);
-              ly = -al * std::fabs(fty) * (oy > 0 ? 1.0 : oy < 0 ? -1.0 : 0.0);
-              ftx += lx;
-              fty += ly;
-            }
-            double nxv = ox + h * ftx / m, nyv = oy + h * fty / m;
-            double w = 0;
-            const uint8_t fb = fix[i];
-            if (fb & 1) {
-              nxv = pvx[i];
-              w += (m * (nxv - ox) - h * (sx - fext_x[i])) * 0.5 * (ox + nxv);
-            } else {
-              w += h * (fext_x[i] + m * gx) * 0.5 * (ox + nxv);
-            }
-            if (fb & 2) {
-              nyv = pvy[i];
-              if (!(fb & 4)) w += (m * (nyv - oy) - h * (sy - fext_y[i])) * 0.5 * (oy + nyv);
-            } else {
-              w += h * (fext_y[i] + m * gy) * 0.5 * (oy + nyv);
-            }
-            vx[i] = nxv;
-            vy[i] = nyv;
-            if (cm != 0 || al != 0) {
-              if (!(fb & 1)) s.md += (cm * m * ox - lx) * 0.5 * (ox + nxv) * h;
-              if (!(fb & 2)) s.md += (cm * m * oy - ly) * 0.5 * (oy + nyv) * h;
-            }
-            s.w += w;
-            s.wa += std::fabs(w);
-            // std::max drops a NaN (it compares false), so a non-finite velocity
-            // is flagged on its own; the scan after the step then names the node.
-            s.vm = std::isfinite(nxv) && std::isfinite(nyv)
-                       ? std::max(s.vm, std::max(std::fabs(nxv), std::fabs(nyv)))
-                       : HUGE_VAL;
-          }
-          x[i] += h * vx[i];
-          y[i] += h * vy[i];
-          if (inl && (k & kImages))
-            for (int32_t q = img_start[i]; q < img_start[i + 1]; ++q) {
-              const std::size_t j = std::size_t(img[q]);
-              vx[j] = vx[i];
-              vy[j] = vy[i];
-              x[j] = x[i] + (M.x0[j] - M.x0[i]);
-              y[j] = y[i] + (M.y0[j] - M.y0[i]);
-            }
-        }
+        const NodeSums s =
+            node_block(P, blk * kReduceBlock, std::min(nn, (blk + 1) * kReduceBlock), plain);
         part_w[blk] = s.w;
         part_wa[blk] = s.wa;
         part_vm[blk] = s.vm;

@@ -169,13 +169,10 @@ private:
   std::vector<int32_t> pelems_; // the elements of the contact list's pairs, ascending
   std::vector<double> dinv_;    // Model::ref's Dm^-1, 4 per element (the SIMD kernel's stride)
   std::vector<int32_t> slaves_; // periodic slave nodes, ascending
-  // The step's node pass (setup_nodes): a node of kind 0 (free, neither
-  // slave nor master nor read before its update) takes the pass's short path.
-  static constexpr uint8_t kPre = 1;    // force summed before the pass (edges, periodic)
-  static constexpr uint8_t kSlave = 2;  // periodic slave: moved by its master
-  static constexpr uint8_t kImages = 4; // periodic master
-  static constexpr uint8_t kFixed = 8;  // some fix bit
-  std::vector<uint8_t> nkind_;          // the bits above, per node
+  // The step's node pass (setup_nodes, solver.cpp): per node, whether its
+  // force is summed before the pass (edges, periodic), it is a periodic
+  // slave or master, or has a fix bit; kind 0 takes the pass's short path.
+  std::vector<uint8_t> nkind_;
   std::vector<int32_t> pre_;            // this rank's kPre nodes and its gextra
   std::vector<int32_t> img_start_, img_; // master -> its slaves, ascending (one rank)
   bool inline_images_ = false;           // a master's update moves its slaves

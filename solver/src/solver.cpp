@@ -39,7 +39,7 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
     : mesh_(&m), model_(m, s, p), law_(make_contact_law(s.contact.law)) {
   ef_.assign(6 * model_.ne, 0);
   esv_.assign(3 * model_.ne, 0);
-  egeo_.assign(4 * model_.ne, 0);
+  if (model_.any_viscous) egeo_.assign(4 * model_.ne, 0); // read only by the viscous dissipation
   box_.assign(4 * model_.ne, 0);
   dinv_.resize(4 * model_.ne);
   for (std::size_t e = 0; e < model_.ne; ++e)
@@ -57,7 +57,7 @@ Solver::Solver(const Solver& o)
       cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_), egeo_(o.egeo_),
       part_bad_(o.part_bad_),
       box_(o.box_), pelems_(o.pelems_), gelems_(o.gelems_), dinv_(o.dinv_), slaves_(o.slaves_), nkind_(o.nkind_),
-      pre_(o.pre_), img_start_(o.img_start_), img_(o.img_), inline_images_(o.inline_images_),
+      pre_(o.pre_), img_(o.img_), inline_images_(o.inline_images_),
       bp_(o.bp_), sh_(o.sh_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
@@ -391,17 +391,16 @@ void Solver::setup_nodes() {
   // (no other node's update touches them). Several: a slave of another
   // rank's master gets its velocity after the velocity exchange.
   inline_images_ = sh_.size == 1 && !chain;
-  img_start_.assign(nn + 1, 0);
-  img_.clear();
+  img_.clear(); // (master, slave) pairs by master, then slave
   if (inline_images_) {
+    std::vector<std::pair<int32_t, int32_t>> im;
     for (int32_t i : slaves_)
-      ++img_start_[M.slave_of[i] + 1];
-    for (std::size_t i = 0; i < nn; ++i)
-      img_start_[i + 1] += img_start_[i];
-    img_.resize(slaves_.size());
-    std::vector<int32_t> fill(img_start_.begin(), img_start_.end() - 1);
-    for (int32_t i : slaves_) // ascending: each master's images ascending
-      img_[fill[M.slave_of[i]]++] = i;
+      im.emplace_back(M.slave_of[i], i);
+    std::sort(im.begin(), im.end());
+    for (auto [m, i] : im) {
+      img_.push_back(m);
+      img_.push_back(i);
+    }
   }
   // this rank's nodes of the first kind, and the slaves of its own masters
   const std::size_t n0 = sh_.node_lo(), n1 = sh_.node_hi(nn);
@@ -441,7 +440,8 @@ struct NodePass {
   double *x, *y, *vx, *vy, *fx, *fy;
   const double *fext_x, *fext_y, *pvx, *pvy, *mass, *ef, *x0, *y0;
   const uint8_t *fix, *kind;
-  const int32_t *nadj_start, *nadj, *img_start, *img;
+  const int32_t *nadj_start, *nadj, *img;
+  std::size_t nimg;
   double h, gx, gy, cm, al;
   bool inl;
 };
@@ -508,14 +508,24 @@ inline double vmax_with(double vm, double nxv, double nyv) {
   }
   x[i] += h * vx[i];
   y[i] += h * vy[i];
-  if (P.inl && (k & kImages))
-    for (int32_t q = P.img_start[i]; q < P.img_start[i + 1]; ++q) {
-      const std::size_t j = std::size_t(P.img[q]);
+  if (P.inl && (k & kImages)) {
+    // the (master, slave) pairs are sorted: this master's slaves in a row
+    std::size_t lo = 0, hi = P.nimg;
+    while (lo < hi) {
+      const std::size_t mid = (lo + hi) / 2;
+      if (std::size_t(P.img[2 * mid]) < i)
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    for (std::size_t q = lo; q < P.nimg && std::size_t(P.img[2 * q]) == i; ++q) {
+      const std::size_t j = std::size_t(P.img[2 * q + 1]);
       vx[j] = vx[i];
       vy[j] = vy[i];
       x[j] = x[i] + (P.x0[j] - P.x0[i]);
       y[j] = y[i] + (P.y0[j] - P.y0[i]);
     }
+  }
 }
 // One block of the node pass: nodes i0 .. i1-1 in order.
 [[gnu::noinline]] NodeSums node_block(const NodePass& P, std::size_t i0, std::size_t i1, bool plain) {
@@ -629,7 +639,8 @@ void Solver::run_step(bool adv) {
   const int32_t* slave_of = M.slave_of.data();
   const int32_t *nadj_start = M.nadj_start.data(), *nadj = M.nadj.data();
   const double* ef = ef_.data();
-  const int32_t *img_start = img_start_.data(), *img = img_.data();
+  const int32_t* img = img_.data();
+  const std::size_t nimg = img_.size() / 2;
   const bool inl = inline_images_;
   const double dt = M.dt, h = dt, gx = M.gx, gy = M.gy;
   double t2 = 0, t3 = 0, released = 0, vmax_edges = 0;
@@ -799,11 +810,9 @@ void Solver::run_step(bool adv) {
       // ---- the node pass: force, velocity, position ------------------------------
       const double cm = S.mass_damping, al = S.local_damping;
       const bool plain = cm == 0 && al == 0; // no mass or local damping now
-      const NodePass P{x,          y,      vx,     vy,         fx,         fy,
-                       fext_x,     fext_y, pvx,    pvy,        mass,       ef,
-                       M.x0.data(), M.y0.data(), fix, kind,     nadj_start, nadj,
-                       img_start,  img,    h,      gx,         gy,         cm,
-                       al,         inl};
+      const NodePass P{x,    y,    vx,  vy,  fx, fy, fext_x, fext_y, pvx,        pvy,  mass,
+                       ef,   M.x0.data(), M.y0.data(), fix, kind, nadj_start, nadj, img, nimg,
+                       h,    gx,   gy,  cm,  al, inl};
 #pragma omp for schedule(static)
       for (std::size_t blk = nb0; blk < nb1; ++blk) {
         const NodeSums s =
@@ -1015,7 +1024,7 @@ std::size_t Solver::bytes() const {
   b += vbytes(M.lump_scale) + vbytes(M.bnode) + vbytes(M.part) + vbytes(M.part_body) +
        vbytes(M.part_particle) + vbytes(M.part_mass);
   b += vbytes(box_) + vbytes(pelems_) + vbytes(gelems_) + vbytes(dinv_) + vbytes(slaves_) + vbytes(egeo_) +
-       vbytes(nkind_) + vbytes(pre_) + vbytes(img_start_) + vbytes(img_);
+       vbytes(nkind_) + vbytes(pre_) + vbytes(img_);
   b += vbytes(cadj_start_) + vbytes(cadj_) + vbytes(ef_) + vbytes(esv_) + vbytes(bp_.cell_start) +
        vbytes(bp_.cell_items) + vbytes(bp_.bx0) + vbytes(bp_.by0) + vbytes(bp_.bx1) +
        vbytes(bp_.by1);

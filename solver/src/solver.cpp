@@ -55,10 +55,9 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
 Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
       cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_), egeo_(o.egeo_),
-      part_bad_(o.part_bad_),
-      box_(o.box_), pelems_(o.pelems_), gelems_(o.gelems_), dinv_(o.dinv_), slaves_(o.slaves_), nkind_(o.nkind_),
-      pre_(o.pre_), img_(o.img_), inline_images_(o.inline_images_),
-      bp_(o.bp_), sh_(o.sh_) {
+      part_bad_(o.part_bad_), box_(o.box_), pelems_(o.pelems_), gelems_(o.gelems_), dinv_(o.dinv_),
+      slaves_(o.slaves_), nkind_(o.nkind_), pre_(o.pre_), img_(o.img_),
+      inline_images_(o.inline_images_), bp_(o.bp_), sh_(o.sh_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
 }
@@ -528,7 +527,8 @@ inline double vmax_with(double vm, double nxv, double nyv) {
   }
 }
 // One block of the node pass: nodes i0 .. i1-1 in order.
-[[gnu::noinline]] NodeSums node_block(const NodePass& P, std::size_t i0, std::size_t i1, bool plain) {
+[[gnu::noinline]] NodeSums node_block(const NodePass& P, std::size_t i0, std::size_t i1,
+                                      bool plain) {
   // the sums in registers (node_update gets a copy)
   double sw = 0, swa = 0, svm = 0, smd = 0;
   const uint8_t* __restrict kind = P.kind;
@@ -810,9 +810,9 @@ void Solver::run_step(bool adv) {
       // ---- the node pass: force, velocity, position ------------------------------
       const double cm = S.mass_damping, al = S.local_damping;
       const bool plain = cm == 0 && al == 0; // no mass or local damping now
-      const NodePass P{x,    y,    vx,  vy,  fx, fy, fext_x, fext_y, pvx,        pvy,  mass,
-                       ef,   M.x0.data(), M.y0.data(), fix, kind, nadj_start, nadj, img, nimg,
-                       h,    gx,   gy,  cm,  al, inl};
+      const NodePass P{x,   y,    vx, vy,          fx,          fy,  fext_x, fext_y,     pvx,
+                       pvy, mass, ef, M.x0.data(), M.y0.data(), fix, kind,   nadj_start, nadj,
+                       img, nimg, h,  gx,          gy,          cm,  al,     inl};
 #pragma omp for schedule(static)
       for (std::size_t blk = nb0; blk < nb1; ++blk) {
         const NodeSums s =
@@ -1023,8 +1023,8 @@ std::size_t Solver::bytes() const {
        vbytes(G.slide) + vbytes(G.capped);
   b += vbytes(M.lump_scale) + vbytes(M.bnode) + vbytes(M.part) + vbytes(M.part_body) +
        vbytes(M.part_particle) + vbytes(M.part_mass);
-  b += vbytes(box_) + vbytes(pelems_) + vbytes(gelems_) + vbytes(dinv_) + vbytes(slaves_) + vbytes(egeo_) +
-       vbytes(nkind_) + vbytes(pre_) + vbytes(img_);
+  b += vbytes(box_) + vbytes(pelems_) + vbytes(gelems_) + vbytes(dinv_) + vbytes(slaves_) +
+       vbytes(egeo_) + vbytes(nkind_) + vbytes(pre_) + vbytes(img_);
   b += vbytes(cadj_start_) + vbytes(cadj_) + vbytes(ef_) + vbytes(esv_) + vbytes(bp_.cell_start) +
        vbytes(bp_.cell_items) + vbytes(bp_.bx0) + vbytes(bp_.by0) + vbytes(bp_.bx1) +
        vbytes(bp_.by1);

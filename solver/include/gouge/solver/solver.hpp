@@ -174,9 +174,9 @@ private:
   // force is summed before the pass (edges, periodic), it is a periodic
   // slave or master, or has a fix bit; kind 0 takes the pass's short path.
   std::vector<uint8_t> nkind_;
-  std::vector<int32_t> pre_;            // this rank's kPre nodes and its gextra
-  std::vector<int32_t> img_;             // (master, slave) pairs, ascending (one rank)
-  bool inline_images_ = false;           // a master's update moves its slaves
+  std::vector<int32_t> pre_;   // this rank's kPre nodes and its gextra
+  std::vector<int32_t> img_;   // (master, slave) pairs, ascending (one rank)
+  bool inline_images_ = false; // a master's update moves its slaves
   BroadPhase bp_;
   // ---- this rank's share of the work (comm.hpp; one rank owns everything) --
   // Ranks own contiguous ranges of fixed blocks (kReduceBlock) of nodes,

@@ -55,7 +55,7 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
 Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
       cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_), egeo_(o.egeo_),
-      part_bad_(o.part_bad_), box_(o.box_), pelems_(o.pelems_), gelems_(o.gelems_), dinv_(o.dinv_),
+      part_bad_(o.part_bad_), box_(o.box_), pelems_(o.pelems_), dinv_(o.dinv_),
       slaves_(o.slaves_), nkind_(o.nkind_), pre_(o.pre_), img_(o.img_),
       inline_images_(o.inline_images_), bp_(o.bp_), sh_(o.sh_) {
   for (int i = 0; i < 9; ++i)
@@ -287,15 +287,6 @@ void Solver::index_contacts() {
   pelems_.clear();
   for (std::size_t e = 0; e < ne; ++e)
     if (cadj_start_[e + 1] > cadj_start_[e]) pelems_.push_back(int32_t(e));
-  // on several ranks: those of the element blocks computed here
-  gelems_.clear();
-  if (sh_.size > 1) {
-    std::vector<uint8_t> here(reduce_blocks(ne), 0);
-    for (int32_t b : sh_.eblocks)
-      here[std::size_t(b)] = 1;
-    for (int32_t e : pelems_)
-      if (here[std::size_t(e) / kReduceBlock]) gelems_.push_back(e);
-  }
   share_pairs();
 }
 
@@ -674,8 +665,6 @@ void Solver::run_step(bool adv) {
   const int32_t* pre = pre_.data();
   const std::size_t nsl = slaves_.size();
   const int32_t* sl = slaves_.data();
-  const std::size_t ngel = ranks ? gelems_.size() : pelems_.size();
-  const int32_t* gel = ranks ? gelems_.data() : pelems_.data();
 #pragma omp parallel if (ne > std::size_t(M.prm.parallel_min))
   {
     // ---- paired elements' boxes, once per step (the pair loops' quick reject) ---
@@ -687,17 +676,15 @@ void Solver::run_step(bool adv) {
     // ---- contact forces: one pair at a time, fixed blocks (the law's loop) ---
     law_->pair_pass(M, S, box, dt, part_df.data(), pb0, pb1);
     // every rank's pairs, then what the law does with all of them at once
-    // (one thread; the others begin the element forces, which read no pair)
 #pragma omp master
     {
       if (ranks) exchange_pairs();
       law_->finish(M, S, dt, &released);
       t2 = now();
     }
-    // ---- element forces ----------------------------------------------------------
-    // Each block's forces and sums are its own, so which thread takes it
-    // does not change a bit: dynamic, so that the master joins late.
-#pragma omp for schedule(dynamic, 2) nowait
+#pragma omp barrier
+    // ---- element forces + contact gather --------------------------------------
+#pragma omp for schedule(static)
     for (std::size_t ib = 0; ib < neb; ++ib) {
       const std::size_t blk = std::size_t(eblocks[ib]);
       double sv = 0;
@@ -738,26 +725,18 @@ void Solver::run_step(bool adv) {
             egeo_[4 * e + 3] = Y[2] - Y[0];
           }
         }
+        // A pair that does not touch holds +0 forces (the laws zero them when
+        // it stops touching): skipping it leaves the sums' bits as they were.
+        if (have_c)
+          for (int32_t q = cadj_start_[e]; q < cadj_start_[e + 1]; ++q) {
+            if (!touch[cadj_[q] >> 1]) continue;
+            const double* cf = &C.force[12 * (cadj_[q] >> 1) + 6 * (cadj_[q] & 1)];
+            for (int r = 0; r < 6; ++r)
+              g[r] += cf[r];
+          }
       }
       part_v[blk] = 0.5 * sv * dt; // first half of the trapezoid in v
       part_bad_[blk] = bad;
-    }
-#pragma omp barrier
-    // ---- contact gather: the pairs' forces onto their elements' corners ----------
-    // A pair that does not touch holds +0 forces (the laws zero them when
-    // it stops touching): skipping it leaves the sums' bits as they were.
-    if (have_c) {
-#pragma omp for schedule(static)
-      for (std::size_t q0 = 0; q0 < ngel; ++q0) {
-        const std::size_t e = std::size_t(gel[q0]);
-        double* g = &ef_[6 * e];
-        for (int32_t q = cadj_start_[e]; q < cadj_start_[e + 1]; ++q) {
-          if (!touch[cadj_[q] >> 1]) continue;
-          const double* cf = &C.force[12 * (cadj_[q] >> 1) + 6 * (cadj_[q] & 1)];
-          for (int r = 0; r < 6; ++r)
-            g[r] += cf[r];
-        }
-      }
     }
     if (!adv) { // forces only: every node's sum
 #pragma omp for schedule(static)
@@ -1023,8 +1002,8 @@ std::size_t Solver::bytes() const {
        vbytes(G.slide) + vbytes(G.capped);
   b += vbytes(M.lump_scale) + vbytes(M.bnode) + vbytes(M.part) + vbytes(M.part_body) +
        vbytes(M.part_particle) + vbytes(M.part_mass);
-  b += vbytes(box_) + vbytes(pelems_) + vbytes(gelems_) + vbytes(dinv_) + vbytes(slaves_) +
-       vbytes(egeo_) + vbytes(nkind_) + vbytes(pre_) + vbytes(img_);
+  b += vbytes(box_) + vbytes(pelems_) + vbytes(dinv_) + vbytes(slaves_) + vbytes(egeo_) +
+       vbytes(nkind_) + vbytes(pre_) + vbytes(img_);
   b += vbytes(cadj_start_) + vbytes(cadj_) + vbytes(ef_) + vbytes(esv_) + vbytes(bp_.cell_start) +
        vbytes(bp_.cell_items) + vbytes(bp_.bx0) + vbytes(bp_.by0) + vbytes(bp_.bx1) +
        vbytes(bp_.by1);

@@ -167,7 +167,6 @@ private:
   std::vector<int32_t> part_bad_;
   std::vector<double> box_;     // contact elements' boxes this step, 4 per element
   std::vector<int32_t> pelems_; // the elements of the contact list's pairs, ascending
-  std::vector<int32_t> gelems_; // several ranks: those of pelems_ in the blocks computed here
   std::vector<double> dinv_;    // Model::ref's Dm^-1, 4 per element (the SIMD kernel's stride)
   std::vector<int32_t> slaves_; // periodic slave nodes, ascending
   // The step's node pass (setup_nodes, solver.cpp): per node, whether its

@@ -55,9 +55,9 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
 Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
       cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_), egeo_(o.egeo_),
-      part_bad_(o.part_bad_), box_(o.box_), pelems_(o.pelems_), dinv_(o.dinv_),
-      slaves_(o.slaves_), nkind_(o.nkind_), pre_(o.pre_), img_(o.img_),
-      inline_images_(o.inline_images_), bp_(o.bp_), sh_(o.sh_) {
+      part_bad_(o.part_bad_), box_(o.box_), pelems_(o.pelems_), dinv_(o.dinv_), slaves_(o.slaves_),
+      nkind_(o.nkind_), pre_(o.pre_), img_(o.img_), inline_images_(o.inline_images_), bp_(o.bp_),
+      sh_(o.sh_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
 }

@@ -30,7 +30,9 @@ void add_bench(CLI::App& app, Action& action) {
   cmd->add_option("--threads", threads, "thread counts to time");
   cmd->add_option("--from-checkpoint", from,
                   "start from DIR/checkpoint.h5 of a gouge run of this scene (e.g. one stopped "
-                  "with --until after consolidation) instead of consolidating from t = 0");
+                  "with --until after consolidation) instead of consolidating from t = 0; one "
+                  "written during the consolidation is consolidated on, untimed, to its "
+                  "criterion or to t = --consolidation (give e.g. 1e-9 to time it as it is)");
   cmd->callback([&action] {
     action = [] {
       const scene::Scene s = scene::load(scene_path);

@@ -31,9 +31,10 @@ namespace gouge::solver {
 /// zeros (exact for any k) and the rest. Branch free and from IEEE
 /// operations only, so that loops of it run in SIMD lanes with the scalar
 /// bits; with -ffp-contract=off (the build's) no FMA changes them. Error
-/// within 1 ulp of the exact logarithm over every positive double
-/// (test_cst_unit.cpp measures it against long double). ln 0 = -inf, ln of
-/// a negative J or a NaN is NaN, ln inf = inf.
+/// within 1 ulp of the exact logarithm over the positive normal doubles
+/// (test_cst_unit.cpp measures it against long double); a subnormal J is
+/// taken as 2^-1022 (below). ln 0 = -inf, ln of a negative J or a NaN is
+/// NaN, ln inf = inf.
 inline double ln_j(double J) {
   constexpr double ln2_hi = 6.93147180369123816490e-01; // ln 2 to 32 bits (trailing zeros)
   constexpr double ln2_lo = 1.90821492927058770002e-10; // ln 2 - ln2_hi

@@ -30,9 +30,8 @@ double ulp_error(double x) {
   return static_cast<double>(fabsl(static_cast<long double>(ln_j(x)) - t)) / ulp;
 }
 // the loop the element kernel runs ln_j in: clones as in cst_elastic_block
-__attribute__((target_clones("avx512f", "avx2", "default"))) void ln_j_loop(const double* a,
-                                                                              double* b,
-                                                                              std::size_t n) {
+__attribute__((target_clones("avx512f", "avx2", "default"))) void
+ln_j_loop(const double* a, double* b, std::size_t n) {
 #pragma omp simd
   for (std::size_t i = 0; i < n; ++i)
     b[i] = ln_j(a[i]);
@@ -42,8 +41,7 @@ void log_loop(const double* a, double* b, std::size_t n) {
     b[i] = std::log(a[i]);
 }
 double seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 } // namespace
 

@@ -141,7 +141,6 @@ void GrainKernel::pair_pass(const Model& m, State& s, const double* box, double,
   const std::size_t np = C.size();
   const int32_t* tri = m.tri.data();
   const double *x = s.x.data(), *y = s.y.data(), *vx = s.vx.data(), *vy = s.vy.data();
-#pragma omp for schedule(static)
   for (std::size_t blk = blk0; blk < blk1; ++blk) {
     const std::size_t k1 = std::min(np, (blk + 1) * kReduceBlock);
     for (std::size_t k = blk * kReduceBlock; k < k1; ++k) {

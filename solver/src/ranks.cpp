@@ -95,6 +95,7 @@ void Solver::setup_share() {
   h.eblocks.clear();
   for (std::size_t b = 0; b < nbe; ++b)
     if (mark[b]) h.eblocks.push_back(int32_t(b));
+  h.emark.swap(mark);
   // Nodes whose force every rank's step reads: the load edge's rigid body
   // and the truncated edges are advanced on every rank alike.
   h.glob.clear();

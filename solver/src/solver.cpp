@@ -409,6 +409,20 @@ void Solver::forces() {
 }
 
 namespace {
+// This thread's ranges of `s` (one, unless the team is smaller than the
+// split), with its busy time recorded for the split's balance when `timed`.
+// `first` runs once on thread 0, before its ranges, inside the timing.
+template <class F, class G> void on_ranges(ThreadSplit& s, bool timed, F&& body, G&& first) {
+  const int T = omp_get_num_threads(), me = omp_get_thread_num(), R = s.threads();
+  const double c0 = R > 1 ? omp_get_wtime() : 0;
+  if (me == 0) first();
+  for (int r = me; r < R; r += T)
+    body(s.lo(r), s.hi(r));
+  if (timed && R > 1 && T == R) s.record(me, omp_get_wtime() - c0);
+}
+template <class F> void on_ranges(ThreadSplit& s, bool timed, F&& body) {
+  on_ranges(s, timed, body, [] {});
+}
 // f = fext + the element forces at the node, in the node's adjacency order.
 inline void gather_node(std::size_t i, const int32_t* nadj_start, const int32_t* nadj,
                         const double* ef, const double* fext_x, const double* fext_y, double& sx,
@@ -658,6 +672,7 @@ void Solver::run_step(bool adv) {
   }
   const std::size_t neb = sh.eblocks.size();
   const int32_t* eblocks = sh.eblocks.data();
+  const uint8_t* emark = sh.emark.data();
   const std::size_t n0 = sh.node_lo(), n1 = sh.node_hi(nn), ng = (n1 - n0) + sh.gextra.size();
   const int32_t* gextra = sh.gextra.data();
   const std::size_t nb0 = sh.nb[sh.rank], nb1 = sh.nb[sh.rank + 1];
@@ -665,27 +680,18 @@ void Solver::run_step(bool adv) {
   const int32_t* pre = pre_.data();
   const std::size_t nsl = slaves_.size();
   const int32_t* sl = slaves_.data();
-#pragma omp parallel if (ne > std::size_t(M.prm.parallel_min))
-  {
-    // ---- paired elements' boxes, once per step (the pair loops' quick reject) ---
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < nce; ++i) {
-      const std::size_t e = std::size_t(celems[i]);
-      element_box(&tri[3 * e], x, y, &box[4 * e]);
-    }
-    // ---- contact forces: one pair at a time, fixed blocks (the law's loop) ---
-    law_->pair_pass(M, S, box, dt, part_df.data(), pb0, pb1);
-    // every rank's pairs, then what the law does with all of them at once
-#pragma omp master
-    {
-      if (ranks) exchange_pairs();
-      law_->finish(M, S, dt, &released);
-      t2 = now();
-    }
-#pragma omp barrier
-    // ---- element forces + contact gather --------------------------------------
-#pragma omp for schedule(static)
-    for (std::size_t ib = 0; ib < neb; ++ib) {
+  // The threads take contiguous ranges of the fixed blocks, balanced by what
+  // each range cost at the last steps (balance.hpp); below
+  // solver.parallel_min elements the step runs on one thread.
+  const int nth = ne > std::size_t(M.prm.parallel_min) ? omp_get_max_threads() : 1;
+  split_pairs_.prepare(pb1 - pb0, nth);
+  split_elems_.prepare(neb, nth);
+  split_gather_.prepare(reduce_blocks(nce), nth);
+  split_nodes_.prepare(nb1 - nb0, nth);
+  // The elastic (or viscous) forces of element blocks [ib0, ib1) of this
+  // rank's list, and the block sums of the element checks.
+  auto element_forces = [&](std::size_t ib0, std::size_t ib1) {
+    for (std::size_t ib = ib0; ib < ib1; ++ib) {
       const std::size_t blk = std::size_t(eblocks[ib]);
       double sv = 0;
       int32_t bad = -1;
@@ -693,16 +699,16 @@ void Solver::run_step(bool adv) {
       const std::size_t e0 = blk * kReduceBlock;
       static_assert(std::is_same_v<ElementLaw, laws::NeoHookeanKelvinVoigt>,
                     "cst_elastic_block is the elastic path of this element law");
-      // elastic forces of the whole block at once (SIMD), then element by element:
-      // the viscous and inverted ones again through the law, and the contact gather
+      // elastic forces of the whole block at once (SIMD), then the viscous
+      // and inverted elements again through the law
       double Jb[kReduceBlock];
       cst_elastic_block(e0, e1, tri, x, y, dinv_.data(), M.emu.data(), M.elam.data(), ef_.data(),
                         Jb);
       for (std::size_t e = e0; e < e1; ++e) {
-        double* g = &ef_[6 * e];
         const double Je = Jb[e - e0];
         if (!(Je > 0) && bad < 0) bad = int32_t(e);
         if (M.eks[e] != 0 || !(Je > 0)) {
+          double* g = &ef_[6 * e];
           const int32_t* tn = &tri[3 * e];
           const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
           const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]},
@@ -725,19 +731,54 @@ void Solver::run_step(bool adv) {
             egeo_[4 * e + 3] = Y[2] - Y[0];
           }
         }
-        // A pair that does not touch holds +0 forces (the laws zero them when
-        // it stops touching): skipping it leaves the sums' bits as they were.
-        if (have_c)
+      }
+      part_v[blk] = 0.5 * sv * dt; // first half of the trapezoid in v
+      part_bad_[blk] = bad;
+    }
+  };
+#pragma omp parallel if (nth > 1)
+  {
+    // ---- paired elements' boxes, once per step (the pair loops' quick reject) ---
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < nce; ++i) {
+      const std::size_t e = std::size_t(celems[i]);
+      element_box(&tri[3 * e], x, y, &box[4 * e]);
+    }
+    // ---- contact forces: one pair at a time, this thread's blocks ---------------
+    on_ranges(split_pairs_, true, [&](std::size_t lo, std::size_t hi) {
+      law_->pair_pass(M, S, box, dt, part_df.data(), pb0 + lo, pb0 + hi);
+    });
+#pragma omp barrier
+    // ---- element forces; the master first takes every rank's pairs and runs --
+    // what the law does with all of them at once (its range is the shorter
+    // for it: the split balances the whole phase)
+    on_ranges(split_elems_, true, element_forces, [&] {
+      split_pairs_.learn();
+      if (ranks) exchange_pairs();
+      law_->finish(M, S, dt, &released);
+      t2 = now();
+    });
+#pragma omp barrier
+    // ---- the touching pairs' forces into their elements, in each element's --
+    // pair order. A pair that does not touch holds +0 forces (the laws zero
+    // them when it stops touching): skipping it leaves the sums' bits as
+    // they were.
+    if (have_c)
+      on_ranges(split_gather_, true, [&](std::size_t lo, std::size_t hi) {
+        const std::size_t q1 = std::min(nce, hi * kReduceBlock);
+        for (std::size_t i = lo * kReduceBlock; i < q1; ++i) {
+          const std::size_t e = std::size_t(celems[i]);
+          if (ranks && !emark[e / kReduceBlock]) continue; // another rank's element
+          double* g = &ef_[6 * e];
           for (int32_t q = cadj_start_[e]; q < cadj_start_[e + 1]; ++q) {
             if (!touch[cadj_[q] >> 1]) continue;
             const double* cf = &C.force[12 * (cadj_[q] >> 1) + 6 * (cadj_[q] & 1)];
             for (int r = 0; r < 6; ++r)
               g[r] += cf[r];
           }
-      }
-      part_v[blk] = 0.5 * sv * dt; // first half of the trapezoid in v
-      part_bad_[blk] = bad;
-    }
+        }
+      });
+#pragma omp barrier
     if (!adv) { // forces only: every node's sum
 #pragma omp for schedule(static)
       for (std::size_t q = 0; q < ng; ++q) {
@@ -749,6 +790,8 @@ void Solver::run_step(bool adv) {
 #pragma omp master
     {
       t3 = now();
+      split_elems_.learn();
+      split_gather_.learn();
       if (adv)
         for (std::size_t q = 0; q < npre; ++q) {
           const std::size_t i = std::size_t(pre[q]);
@@ -792,15 +835,17 @@ void Solver::run_step(bool adv) {
       const NodePass P{x,   y,    vx, vy,          fx,          fy,  fext_x, fext_y,     pvx,
                        pvy, mass, ef, M.x0.data(), M.y0.data(), fix, kind,   nadj_start, nadj,
                        img, nimg, h,  gx,          gy,          cm,  al,     inl};
-#pragma omp for schedule(static)
-      for (std::size_t blk = nb0; blk < nb1; ++blk) {
-        const NodeSums s =
-            node_block(P, blk * kReduceBlock, std::min(nn, (blk + 1) * kReduceBlock), plain);
-        part_w[blk] = s.w;
-        part_wa[blk] = s.wa;
-        part_vm[blk] = s.vm;
-        part_md[blk] = s.md;
-      }
+      on_ranges(split_nodes_, true, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t blk = nb0 + lo; blk < nb0 + hi; ++blk) {
+          const NodeSums s =
+              node_block(P, blk * kReduceBlock, std::min(nn, (blk + 1) * kReduceBlock), plain);
+          part_w[blk] = s.w;
+          part_wa[blk] = s.wa;
+          part_vm[blk] = s.vm;
+          part_md[blk] = s.md;
+        }
+      });
+#pragma omp barrier
       if (ranks) { // every rank's new velocities before anything reads a neighbour's
 #pragma omp master
         exchange_nodes();
@@ -824,6 +869,7 @@ void Solver::run_step(bool adv) {
       dissipation_work(); // orphaned worksharing: runs inside this region
     }
   } // omp parallel
+  if (adv) split_nodes_.learn();
   timing_.contact += t2 - t1;
   timing_.elements += t3 - t2;
   if (bad_e >= 0) {
@@ -932,28 +978,30 @@ void Solver::dissipation_work() {
   const double *vx = S.vx.data(), *vy = S.vy.data();
   std::vector<double>& pd = scratch_[6];
   std::vector<double>& pf = scratch_[7];
-  const std::size_t pb0 = sh_.pb[sh_.rank], pb1 = sh_.pb[sh_.rank + 1];
-#pragma omp for schedule(static) nowait
-  for (std::size_t blk = pb0; blk < pb1; ++blk) {
-    double sd = 0, sf = 0;
-    const std::size_t k1 = std::min(np, (blk + 1) * kReduceBlock);
-    for (std::size_t k = blk * kReduceBlock; k < k1; ++k) {
-      if (!C.touch[k]) continue;
-      const int32_t* ta = &tri[3 * C.a[k]];
-      const int32_t* tb = &tri[3 * C.b[k]];
-      const double* w = &C.w[6 * k];
-      double rx = 0, ry = 0;
-      for (int q = 0; q < 3; ++q) {
-        rx += w[q] * vx[ta[q]] - w[3 + q] * vx[tb[q]];
-        ry += w[q] * vy[ta[q]] - w[3 + q] * vy[tb[q]];
+  const std::size_t pb0 = sh_.pb[sh_.rank];
+  // the pair pass's ranges: the same pairs, still in this thread's cache
+  on_ranges(split_pairs_, false, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t blk = pb0 + lo; blk < pb0 + hi; ++blk) {
+      double sd = 0, sf = 0;
+      const std::size_t k1 = std::min(np, (blk + 1) * kReduceBlock);
+      for (std::size_t k = blk * kReduceBlock; k < k1; ++k) {
+        if (!C.touch[k]) continue;
+        const int32_t* ta = &tri[3 * C.a[k]];
+        const int32_t* tb = &tri[3 * C.b[k]];
+        const double* w = &C.w[6 * k];
+        double rx = 0, ry = 0;
+        for (int q = 0; q < 3; ++q) {
+          rx += w[q] * vx[ta[q]] - w[3 + q] * vx[tb[q]];
+          ry += w[q] * vy[ta[q]] - w[3 + q] * vy[tb[q]];
+        }
+        const double vn = rx * C.nx[k] + ry * C.ny[k], vt = -rx * C.ny[k] + ry * C.nx[k];
+        sd -= C.fd[k] * 0.5 * (C.vn[k] + vn) * dt;
+        sf -= C.ft[k] * 0.5 * (C.vt[k] + vt) * dt + C.ds[k];
       }
-      const double vn = rx * C.nx[k] + ry * C.ny[k], vt = -rx * C.ny[k] + ry * C.nx[k];
-      sd -= C.fd[k] * 0.5 * (C.vn[k] + vn) * dt;
-      sf -= C.ft[k] * 0.5 * (C.vt[k] + vt) * dt + C.ds[k];
+      pd[blk] = sd;
+      pf[blk] = sf;
     }
-    pd[blk] = sd;
-    pf[blk] = sf;
-  }
+  });
   const std::size_t eb0 = M.any_viscous ? sh_.eb[sh_.rank] : 0,
                     eb1 = M.any_viscous ? sh_.eb[sh_.rank + 1] : 0;
   std::vector<double>& pe = scratch_[8];

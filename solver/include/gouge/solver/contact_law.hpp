@@ -199,14 +199,16 @@ public:
   /// blocks of kReduceBlock pairs) into s.contacts (force, fn, ft, ...) with
   /// their history updated; part_fric[blk] receives the friction energy
   /// released by pairs that parted in block blk. box: the contact elements'
-  /// boxes this step (element_box(), 4 per element). Orphaned `omp for`:
-  /// call it from inside a parallel region (or serially).
+  /// boxes this step (element_box(), 4 per element). Runs on the calling
+  /// thread: the solver gives each thread of its region its own range.
   virtual void pair_pass(const Model& m, State& s, const double* box, double dt, double* part_fric,
                          std::size_t blk0, std::size_t blk1) = 0;
   /// What the law does with every pair's pass result at once (grain
   /// contacts: the clustering of pairs), on one thread, once every pair's
   /// pass is in s; *released receives the energy released by state beyond
-  /// the pairs (grain contacts that ended).
+  /// the pairs (grain contacts that ended). The other threads compute the
+  /// element forces meanwhile: it reads the nodes and writes only the
+  /// contact state (s.contacts, s.grains, the law's own arrays).
   virtual void finish(const Model&, State&, double, double* released) { *released = 0; }
   /// Doubles per pair of the pass's results that the law keeps outside
   /// s.contacts and finish() reads (ranks exchange them with the pair's
@@ -214,21 +216,11 @@ public:
   virtual int pass_extra() const { return 0; }
   virtual void pack_extra(std::size_t, double*) const {}
   virtual void unpack_extra(std::size_t, const double*) {}
-  /// The pass over every pair, then finish(): from inside a parallel
-  /// region (or serially).
-  void pair_forces(const Model& m, State& s, const double* box, double dt, double* part_fric,
-                   double* released) {
-    pair_pass(m, s, box, dt, part_fric, 0, reduce_blocks(s.contacts.size()));
-#pragma omp single
-    finish(m, s, dt, released);
-  }
   /// Contact stored energy (normal law + history) of the touching pairs [J/m].
   virtual double energy(const Model& m, const State& s) const = 0;
   /// Energy held in contact state beyond the pairs' history (grain-level
   /// springs) [J/m]; part of energy().
-  virtual double state_energy(const State&) const {
-    return 0;
-  }
+  virtual double state_energy(const State&) const { return 0; }
 };
 
 template <class Law> class ContactKernelT final : public ContactKernel {
@@ -267,7 +259,6 @@ public:
     const std::size_t np = C.size();
     const int32_t* tri = m.tri.data();
     const double *x = s.x.data(), *y = s.y.data(), *vx = s.vx.data(), *vy = s.vy.data();
-#pragma omp for schedule(static)
     for (std::size_t blk = blk0; blk < blk1; ++blk) {
       double sdf = 0;
       const std::size_t k1 = std::min(np, (blk + 1) * kReduceBlock);

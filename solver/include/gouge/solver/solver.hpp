@@ -13,6 +13,7 @@
 
 #include "gouge/mesh/mesh.hpp"
 #include "gouge/scene/scene.hpp"
+#include "gouge/solver/balance.hpp"
 #include "gouge/solver/contact_law.hpp"
 #include "gouge/solver/guards.hpp"
 #include "gouge/solver/model.hpp"
@@ -177,6 +178,11 @@ private:
   std::vector<int32_t> img_;   // (master, slave) pairs, ascending (one rank)
   bool inline_images_ = false; // a master's update moves its slaves
   BroadPhase bp_;
+  // The threads' contiguous ranges of the step's passes (balance.hpp), each
+  // balanced by its own measured cost: the pair pass, the element forces
+  // (with the contact law's serial part on the master thread), the contact
+  // forces' gather into the elements, and the node pass.
+  ThreadSplit split_pairs_, split_elems_, split_gather_, split_nodes_;
   // ---- this rank's share of the work (comm.hpp; one rank owns everything) --
   // Ranks own contiguous ranges of fixed blocks (kReduceBlock) of nodes,
   // elements and pairs, and every rank holds the whole State: each step a
@@ -187,6 +193,7 @@ private:
     int rank = 0, size = 1;
     std::vector<std::size_t> nb, eb, pb; ///< first node / element / pair block of each rank, + end
     std::vector<int32_t> eblocks;        ///< element blocks computed here, ascending
+    std::vector<uint8_t> emark;          ///< per element block: computed here
     std::vector<int32_t> gextra;         ///< nodes outside the own range gathered here
     std::vector<int32_t> glob;           ///< nodes whose force every rank needs, ascending
     std::vector<int> ncount, ndispl;     ///< node index range of each rank

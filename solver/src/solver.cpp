@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 #include <type_traits>
 
@@ -54,10 +55,9 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
 
 Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
-      cadj_start_(o.cadj_start_), cadj_(o.cadj_), ef_(o.ef_), esv_(o.esv_), egeo_(o.egeo_),
-      part_bad_(o.part_bad_), box_(o.box_), pelems_(o.pelems_), dinv_(o.dinv_), slaves_(o.slaves_),
-      nkind_(o.nkind_), pre_(o.pre_), img_(o.img_), inline_images_(o.inline_images_), bp_(o.bp_),
-      sh_(o.sh_) {
+      ef_(o.ef_), esv_(o.esv_), egeo_(o.egeo_), part_bad_(o.part_bad_), box_(o.box_),
+      pelems_(o.pelems_), dinv_(o.dinv_), slaves_(o.slaves_), nkind_(o.nkind_), pre_(o.pre_),
+      img_(o.img_), inline_images_(o.inline_images_), bp_(o.bp_), sh_(o.sh_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
 }
@@ -260,33 +260,22 @@ void Solver::rebuild_contacts() {
 }
 
 // The caches derived from the contact list: the law's per-pair constants
-// and the element -> (pair, side) adjacency the element loop gathers from.
+// and the elements that need their box each step.
 void Solver::index_contacts() {
   const Model& M = model_;
   const ContactList& C = st_.contacts;
   const std::size_t n = C.size();
   law_->set_params(M, C);
-  const std::size_t ne = M.ne;
-  cadj_start_.assign(ne + 1, 0);
-  for (std::size_t k = 0; k < n; ++k) {
-    ++cadj_start_[C.a[k] + 1];
-    ++cadj_start_[C.b[k] + 1];
-  }
-  for (std::size_t e = 0; e < ne; ++e)
-    cadj_start_[e + 1] += cadj_start_[e];
-  cadj_.resize(2 * n);
-  std::vector<int32_t> fill(cadj_start_.begin(), cadj_start_.end() - 1);
-  for (std::size_t k = 0; k < n; ++k) {
-    cadj_[fill[C.a[k]]++] = int32_t(2 * k);
-    cadj_[fill[C.b[k]]++] = int32_t(2 * k + 1);
-  }
-  assert(cadj_start_[ne] == int32_t(2 * n)); // each pair gathered once per side
   // Only the elements of some candidate pair need their box each step: a
   // far-field block element that no grain can reach before the next rebuild
   // is in no pair, and costs nothing between rebuilds.
+  const std::size_t ne = M.ne;
+  std::vector<uint8_t> in(ne, 0);
+  for (std::size_t k = 0; k < n; ++k)
+    in[C.a[k]] = in[C.b[k]] = 1;
   pelems_.clear();
   for (std::size_t e = 0; e < ne; ++e)
-    if (cadj_start_[e + 1] > cadj_start_[e]) pelems_.push_back(int32_t(e));
+    if (in[e]) pelems_.push_back(int32_t(e));
   share_pairs();
 }
 
@@ -587,6 +576,25 @@ inline double vmax_with(double vm, double nxv, double nyv) {
 }
 } // namespace
 
+// The touching pairs of the list, ascending (tlist_), after the law's
+// finish. Eight flags at a time: a few per cent of the pairs touch.
+void Solver::touching_list() {
+  const ContactList& C = st_.contacts;
+  const std::size_t np = C.size();
+  const uint8_t* t = C.touch.data();
+  tlist_.clear();
+  std::size_t k = 0;
+  for (; k + 8 <= np; k += 8) {
+    uint64_t w;
+    std::memcpy(&w, t + k, 8);
+    if (w == 0) continue;
+    for (std::size_t j = k; j < k + 8; ++j)
+      if (t[j]) tlist_.push_back(int32_t(j));
+  }
+  for (; k < np; ++k)
+    if (t[k]) tlist_.push_back(int32_t(k));
+}
+
 // One step (adv) or only the forces at the current state (!adv), in one
 // parallel region:
 //   boxes | pair pass | (master) exchange, the law's finish | element forces
@@ -632,7 +640,7 @@ void Solver::run_step(bool adv) {
     scratch_[7].assign(nbp, 0);
     scratch_[8].assign(nbe, 0);
   }
-  const bool have_c = !cadj_start_.empty();
+  const bool have_c = C.size() > 0;
   const int32_t* tri = M.tri.data();
   double *x = S.x.data(), *y = S.y.data(), *vx = S.vx.data(), *vy = S.vy.data();
   double *fx = S.fx.data(), *fy = S.fy.data();
@@ -653,7 +661,6 @@ void Solver::run_step(bool adv) {
   const std::size_t nce = pelems_.size();
   const int32_t* celems = pelems_.data();
   double* box = box_.data();
-  const uint8_t* touch = C.touch.data();
   Share& sh = sh_;
   const bool ranks = sh.size > 1;
   if (ranks) share_pairs(); // balanced by the touching pairs of the last step
@@ -686,10 +693,10 @@ void Solver::run_step(bool adv) {
   const int nth = ne > std::size_t(M.prm.parallel_min) ? omp_get_max_threads() : 1;
   split_pairs_.prepare(pb1 - pb0, nth);
   split_elems_.prepare(neb, nth);
-  split_gather_.prepare(reduce_blocks(nce), nth);
   split_nodes_.prepare(nb1 - nb0, nth);
   // The elastic (or viscous) forces of element blocks [ib0, ib1) of this
   // rank's list, and the block sums of the element checks.
+  const double* eks = M.eks.data();
   auto element_forces = [&](std::size_t ib0, std::size_t ib1) {
     for (std::size_t ib = ib0; ib < ib1; ++ib) {
       const std::size_t blk = std::size_t(eblocks[ib]);
@@ -707,7 +714,7 @@ void Solver::run_step(bool adv) {
       for (std::size_t e = e0; e < e1; ++e) {
         const double Je = Jb[e - e0];
         if (!(Je > 0) && bad < 0) bad = int32_t(e);
-        if (M.eks[e] != 0 || !(Je > 0)) {
+        if (eks[e] != 0 || !(Je > 0)) {
           double* g = &ef_[6 * e];
           const int32_t* tn = &tri[3 * e];
           const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
@@ -756,28 +763,45 @@ void Solver::run_step(bool adv) {
       split_pairs_.learn();
       if (ranks) exchange_pairs();
       law_->finish(M, S, dt, &released);
+      touching_list();
       t2 = now();
     });
 #pragma omp barrier
-    // ---- the touching pairs' forces into their elements, in each element's --
-    // pair order. A pair that does not touch holds +0 forces (the laws zero
-    // them when it stops touching): skipping it leaves the sums' bits as
-    // they were.
-    if (have_c)
-      on_ranges(split_gather_, true, [&](std::size_t lo, std::size_t hi) {
-        const std::size_t q1 = std::min(nce, hi * kReduceBlock);
-        for (std::size_t i = lo * kReduceBlock; i < q1; ++i) {
-          const std::size_t e = std::size_t(celems[i]);
-          if (ranks && !emark[e / kReduceBlock]) continue; // another rank's element
-          double* g = &ef_[6 * e];
-          for (int32_t q = cadj_start_[e]; q < cadj_start_[e + 1]; ++q) {
-            if (!touch[cadj_[q] >> 1]) continue;
-            const double* cf = &C.force[12 * (cadj_[q] >> 1) + 6 * (cadj_[q] & 1)];
-            for (int r = 0; r < 6; ++r)
-              g[r] += cf[r];
+    // ---- the touching pairs' forces onto their elements' corners: each ------
+    // thread adds those of the elements of its element range (their forces
+    // are in its cache), walking the touching pairs in list order, so that
+    // every element takes its pairs in ascending order, as a per-element
+    // walk of its pairs would. A pair that does not touch holds +0 forces
+    // (the laws zero them when it stops touching): leaving it out leaves the
+    // sums' bits as they were.
+    if (have_c) {
+      const int T = omp_get_num_threads(), me = omp_get_thread_num(), R = split_elems_.threads();
+      const int32_t* __restrict ta = C.a.data();
+      const int32_t* __restrict tb = C.b.data();
+      const double* __restrict cforce = C.force.data();
+      double* __restrict efp = ef_.data();
+      const int32_t* tl = tlist_.data();
+      const std::size_t ntl = tlist_.size();
+      for (int r = me; r < R; r += T) {
+        const std::size_t lo = split_elems_.lo(r), hi = split_elems_.hi(r);
+        if (lo == hi) continue;
+        const int32_t e0 = eblocks[lo] * int32_t(kReduceBlock),
+                      e1 = hi < neb ? eblocks[hi] * int32_t(kReduceBlock) : int32_t(ne);
+        for (std::size_t q = 0; q < ntl; ++q) {
+          const std::size_t k = std::size_t(tl[q]);
+          const int32_t ends[2] = {ta[k], tb[k]};
+          for (int side = 0; side < 2; ++side) {
+            const int32_t e = ends[side];
+            if (e < e0 || e >= e1) continue;
+            if (ranks && !emark[std::size_t(e) / kReduceBlock]) continue; // not computed here
+            double* g = efp + 6 * std::size_t(e);
+            const double* cf = cforce + 12 * k + 6 * std::size_t(side);
+            for (int c = 0; c < 6; ++c)
+              g[c] += cf[c];
           }
         }
-      });
+      }
+    }
 #pragma omp barrier
     if (!adv) { // forces only: every node's sum
 #pragma omp for schedule(static)
@@ -791,7 +815,6 @@ void Solver::run_step(bool adv) {
     {
       t3 = now();
       split_elems_.learn();
-      split_gather_.learn();
       if (adv)
         for (std::size_t q = 0; q < npre; ++q) {
           const std::size_t i = std::size_t(pre[q]);
@@ -1052,7 +1075,7 @@ std::size_t Solver::bytes() const {
        vbytes(M.part_particle) + vbytes(M.part_mass);
   b += vbytes(box_) + vbytes(pelems_) + vbytes(dinv_) + vbytes(slaves_) + vbytes(egeo_) +
        vbytes(nkind_) + vbytes(pre_) + vbytes(img_);
-  b += vbytes(cadj_start_) + vbytes(cadj_) + vbytes(ef_) + vbytes(esv_) + vbytes(bp_.cell_start) +
+  b += vbytes(tlist_) + vbytes(ef_) + vbytes(esv_) + vbytes(bp_.cell_start) +
        vbytes(bp_.cell_items) + vbytes(bp_.bx0) + vbytes(bp_.by0) + vbytes(bp_.bx1) +
        vbytes(bp_.by1);
   return b;

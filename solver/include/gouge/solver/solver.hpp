@@ -160,11 +160,11 @@ private:
   std::unique_ptr<ContactKernel> law_;
   Timings timing_;
   // ---- caches derived from Model + State (not state) ------------------------
-  std::vector<int32_t> cadj_start_, cadj_; // element -> 2k + side of its pairs
-  std::vector<double> ef_;                 // element forces, 6 per element
-  std::vector<double> esv_;                // viscous stress per element (3)
-  std::vector<double> egeo_;               // viscous elements' edge vectors at t (4)
-  std::vector<double> scratch_[9];         // per-block partial sums (fixed blocks)
+  std::vector<int32_t> tlist_;     // the touching pairs this step, ascending
+  std::vector<double> ef_;         // element forces, 6 per element
+  std::vector<double> esv_;        // viscous stress per element (3)
+  std::vector<double> egeo_;       // viscous elements' edge vectors at t (4)
+  std::vector<double> scratch_[9]; // per-block partial sums (fixed blocks)
   std::vector<int32_t> part_bad_;
   std::vector<double> box_;     // contact elements' boxes this step, 4 per element
   std::vector<int32_t> pelems_; // the elements of the contact list's pairs, ascending
@@ -180,9 +180,9 @@ private:
   BroadPhase bp_;
   // The threads' contiguous ranges of the step's passes (balance.hpp), each
   // balanced by its own measured cost: the pair pass, the element forces
-  // (with the contact law's serial part on the master thread), the contact
-  // forces' gather into the elements, and the node pass.
-  ThreadSplit split_pairs_, split_elems_, split_gather_, split_nodes_;
+  // (with the contact law's serial part on the master thread; the touching
+  // pairs' forces go to the elements of the same ranges), and the node pass.
+  ThreadSplit split_pairs_, split_elems_, split_nodes_;
   // ---- this rank's share of the work (comm.hpp; one rank owns everything) --
   // Ranks own contiguous ranges of fixed blocks (kReduceBlock) of nodes,
   // elements and pairs, and every rank holds the whole State: each step a
@@ -222,6 +222,7 @@ private:
   double advance_edges();
   void rebuild_contacts();
   void index_contacts();
+  void touching_list();
   void apply_loads();
   [[noreturn]] void fail_element(int32_t e, const std::string& what) const;
   [[noreturn]] void fail_node(int32_t n, const std::string& what) const;

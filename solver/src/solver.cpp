@@ -32,6 +32,7 @@ constexpr uint8_t kPre = 1;    // force summed before the pass (edges, periodic)
 constexpr uint8_t kSlave = 2;  // periodic slave: moved by its master
 constexpr uint8_t kImages = 4; // periodic master
 constexpr uint8_t kFixed = 8;  // some fix bit
+constexpr uint8_t kForce = 16; // a force load acts on it (fext may be non-zero)
 } // namespace
 
 Solver::Solver(const mesh::Mesh& m, const scene::Scene& s) : Solver(m, s, SolverParams(s)) {}
@@ -366,6 +367,10 @@ void Solver::setup_nodes() {
   }
   for (std::size_t i = 0; i < nn; ++i)
     if (M.fix[i] != 0) nkind_[i] |= kFixed;
+  for (const LoadSpec& l : M.loads)
+    if (!l.velocity)
+      for (int32_t i : l.nodes)
+        nkind_[i] |= kForce;
   // One rank: a master's update writes its images' velocity and position
   // (no other node's update touches them). Several: a slave of another
   // rank's master gets its velocity after the velocity exchange.
@@ -521,8 +526,8 @@ inline double vmax_with(double vm, double nxv, double nyv) {
   }
 }
 // One block of the node pass: nodes i0 .. i1-1 in order.
-[[gnu::noinline]] NodeSums node_block(const NodePass& P, std::size_t i0, std::size_t i1,
-                                      bool plain) {
+[[gnu::noinline]] NodeSums node_block(const NodePass& P, std::size_t i0, std::size_t i1, bool plain,
+                                      bool free) {
   // the sums in registers (node_update gets a copy)
   double sw = 0, swa = 0, svm = 0, smd = 0;
   const uint8_t* __restrict kind = P.kind;
@@ -550,6 +555,28 @@ inline double vmax_with(double vm, double nxv, double nyv) {
         svm = t.vm;
         smd = t.md;
       }
+      continue;
+    }
+    if (free) {
+      // No gravity, no damping, no force load (its fext is +0): the force
+      // is the elements' alone, and the work of fext + m g, +-0, leaves the
+      // sums as they were. node_update's operations otherwise: sx + 0.0 is
+      // sx + m gx - cm m ox for gx = cm = +0, a -0 sum turned +0 as there.
+      double sx = 0.0, sy = 0.0;
+      for (int32_t q = nadj_start[i]; q < nadj_start[i + 1]; ++q) {
+        const double* g = ef + 2 * std::ptrdiff_t(nadj[q]);
+        sx += g[0];
+        sy += g[1];
+      }
+      fx[i] = sx;
+      fy[i] = sy;
+      const double m = mass[i];
+      const double nxv = vx[i] + h * (sx + 0.0) / m, nyv = vy[i] + h * (sy + 0.0) / m;
+      vx[i] = nxv;
+      vy[i] = nyv;
+      svm = vmax_with(svm, nxv, nyv);
+      x[i] += h * nxv;
+      y[i] += h * nyv;
       continue;
     }
     // the common node: free, no damping; node_update's operations
@@ -855,13 +882,15 @@ void Solver::run_step(bool adv) {
       // ---- the node pass: force, velocity, position ------------------------------
       const double cm = S.mass_damping, al = S.local_damping;
       const bool plain = cm == 0 && al == 0; // no mass or local damping now
+      // and no gravity (+0: m gx then adds +0, as the short path's + 0.0)
+      const bool free = plain && gx == 0 && gy == 0 && !std::signbit(gx) && !std::signbit(gy);
       const NodePass P{x,   y,    vx, vy,          fx,          fy,  fext_x, fext_y,     pvx,
                        pvy, mass, ef, M.x0.data(), M.y0.data(), fix, kind,   nadj_start, nadj,
                        img, nimg, h,  gx,          gy,          cm,  al,     inl};
       on_ranges(split_nodes_, true, [&](std::size_t lo, std::size_t hi) {
         for (std::size_t blk = nb0 + lo; blk < nb0 + hi; ++blk) {
-          const NodeSums s =
-              node_block(P, blk * kReduceBlock, std::min(nn, (blk + 1) * kReduceBlock), plain);
+          const NodeSums s = node_block(P, blk * kReduceBlock,
+                                        std::min(nn, (blk + 1) * kReduceBlock), plain, free);
           part_w[blk] = s.w;
           part_wa[blk] = s.wa;
           part_vm[blk] = s.vm;

@@ -10,6 +10,7 @@ void ThreadSplit::prepare(std::size_t n, int threads) {
   const std::size_t T = std::size_t(std::max(1, threads));
   if (T != tau_.size()) {
     tau_.assign(T, -1);
+    busy_.assign(T, 0);
     w_.assign(n, 1.0);
     cut();
     return;

@@ -109,6 +109,10 @@ BenchResult bench_shear(const Solver& base, long steps, int threads) {
   r.time = sum.time;
   r.bytes_per_element = double(sv.bytes()) / double(M.ne);
   if (threads == 1 && instr > 0) r.instr_per_elem_step = instr / (double(sum.steps) * double(M.ne));
+  for (int q = 0; q < 3; ++q)
+    if (sv.thread_busy(q).size() > 1 && sum.steps > 0)
+      for (double b : sv.thread_busy(q))
+        r.busy[q].push_back(b / double(sum.steps));
   return r;
 }
 
@@ -319,6 +323,17 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
                   100 * r.time.elements / tot, 100 * r.time.detection / tot,
                   100 * r.time.contact / tot, 100 * r.time.update / tot, r.bytes_per_element, instr,
                   ratio);
+      if (!r.busy[0].empty()) {
+        // the balance of the threads' shares (balance.hpp): equal times per pass
+        std::printf("         threads' busy time per step [us]:");
+        const char* name[3] = {"pairs", "elements+law", "nodes"};
+        for (int q = 0; q < 3; ++q) {
+          std::printf(" %s", name[q]);
+          for (std::size_t t = 0; t < r.busy[q].size(); ++t)
+            std::printf("%s%.1f", t ? "/" : " ", 1e6 * r.busy[q][t]);
+        }
+        std::printf("\n");
+      }
       if (sv.ranks() > 1) {
         std::printf("         comm %.1f %% of the step, %.0f kB sent per step by rank 0, "
                     "redundant %.2f\n",

@@ -16,6 +16,7 @@
 // the region, whoever computed them. So the split may follow the clock.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -32,7 +33,13 @@ public:
   std::size_t lo(int t) const { return cut_[std::size_t(t)]; }
   std::size_t hi(int t) const { return cut_[std::size_t(t) + 1]; }
   /// Thread t's busy time for its range at this step [s] (each thread its own).
-  void record(int t, double seconds) { tau_[std::size_t(t)] = seconds; }
+  void record(int t, double seconds) {
+    tau_[std::size_t(t)] = seconds;
+    busy_[std::size_t(t)] += seconds;
+  }
+  /// Each thread's busy time summed over the recorded steps [s] (benchmarks).
+  const std::vector<double>& busy() const { return busy_; }
+  void reset_busy() { std::fill(busy_.begin(), busy_.end(), 0.0); }
   /// On one thread, after every thread recorded: each range's blocks take
   /// the measured over the predicted cost (damped: its square root, held to
   /// [1/2, 2] a step, so one preempted step moves a cut only part of the
@@ -46,6 +53,7 @@ private:
   std::vector<double> w_;        // cost per block, mean 1
   std::vector<std::size_t> cut_; // threads + 1 cuts, cut_[0] = 0, cut_.back() = n
   std::vector<double> tau_;      // each thread's time at this step, < 0: none
+  std::vector<double> busy_;     // each thread's recorded time, summed
 };
 
 } // namespace gouge::solver

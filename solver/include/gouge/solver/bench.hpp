@@ -25,6 +25,9 @@ struct BenchResult {
   /// (hardware counter of the calling thread, so 1-thread runs only; 0 where
   /// the counter cannot be opened). Stable where wall times are not.
   double instr_per_elem_step = 0;
+  /// Each thread's busy time per step [s] in the balanced passes (pairs,
+  /// elements with the contact law's serial part, nodes); empty on one thread.
+  std::vector<double> busy[3];
 };
 
 /// Consolidates `sv` (untimed) until the scene's criterion settles it or

@@ -148,7 +148,17 @@ public:
   void restore_state(const State& s);
   /// Parallel threshold (benchmarks time every size on the threads they ask for).
   void set_parallel_min(long n) { model_.prm.parallel_min = n; }
-  void reset_timings() { timing_ = Timings{}; }
+  void reset_timings() {
+    timing_ = Timings{};
+    for (ThreadSplit* s : {&split_pairs_, &split_elems_, &split_nodes_})
+      s->reset_busy();
+  }
+  /// Each thread's busy time [s] since reset_timings() in the step's three
+  /// balanced passes (0 pair pass, 1 element forces with the law's serial
+  /// part on thread 0, 2 node pass); empty on one thread.
+  const std::vector<double>& thread_busy(int pass) const {
+    return (pass == 0 ? split_pairs_ : pass == 1 ? split_elems_ : split_nodes_).busy();
+  }
 
   /// Bytes of every array the solver holds (model, state, caches).
   std::size_t bytes() const;

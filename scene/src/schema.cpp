@@ -694,9 +694,9 @@ const Table<Scene>& scene_table() {
         [](Scene& s) { return int64_t(s.solver.check_interval); });
     mark(GB);
     t.integer(
-        "solver.parallel_min", "elements", 16384, 0, int64_t(1) << 40,
-        "scenes with fewer elements run on one thread (2 threads paid off only at ~80k "
-        "elements on the shared 2-core machine)",
+        "solver.parallel_min", "elements", 8192, 0, int64_t(1) << 40,
+        "scenes with fewer elements run on one thread (on the shared 2-core machine 2 threads "
+        "lost below about 3500 elements and gained from about 5000; docs/performance.md)",
         [](Scene& s, int64_t v) { s.solver.parallel_min = v; },
         [](Scene& s) { return s.solver.parallel_min; });
     mark(GB);

@@ -292,13 +292,11 @@ std::string trajectory_scene(const std::string& resolved) {
   // Keys whose value does not change a single bit of the trajectory or of
   // the samples written before the run ends (the run guards only read the
   // state: a run stopped by one may be resumed with it relaxed).
-  static const char* const skip[][2] = {{"output", "flush_interval"},
-                                        {"output", "checkpoint_interval"},
-                                        {"run", "threads"},
-                                        {"run", "duration"},
-                                        {"solver", "guard_dissipation"},
-                                        {"solver", "guard_residual"},
-                                        {"solver", "guard_penetration"}};
+  static const char* const skip[][2] = {
+      {"output", "flush_interval"}, {"output", "checkpoint_interval"},
+      {"run", "threads"},           {"solver", "parallel_min"},
+      {"run", "duration"},          {"solver", "guard_dissipation"},
+      {"solver", "guard_residual"}, {"solver", "guard_penetration"}};
   std::istringstream in(resolved);
   std::string line, section, out;
   while (std::getline(in, line)) {
@@ -341,7 +339,11 @@ Identity identity_of(const Solver& sv) {
 
 std::string identity_mismatch(const Identity& c, const Identity& now) {
   std::vector<std::string> why;
-  if (c.scene_hash != now.scene_hash) {
+  // The checkpoint's scene filtered again: a key this build no longer counts
+  // as shaping the trajectory (solver.parallel_min, since the threads'
+  // shares changed no bit) does not refuse an older checkpoint.
+  const std::string cscene = trajectory_scene(c.scene);
+  if (mesh::hash_hex(mesh::fnv1a64(cscene)) != now.scene_hash) {
     // Name the keys: the scene text is one "key = value" line per key under
     // its [section]; report the first few that changed.
     auto lines = [](const std::string& t) {
@@ -359,7 +361,7 @@ std::string identity_mismatch(const Identity& c, const Identity& now) {
       }
       return kv;
     };
-    const auto a = lines(c.scene), b = lines(now.scene);
+    const auto a = lines(cscene), b = lines(now.scene);
     std::vector<std::string> keys;
     for (std::size_t i = 0; i < std::max(a.size(), b.size()); ++i) {
       if (i < a.size() && i < b.size() && a[i] == b[i]) continue;

@@ -186,6 +186,14 @@ TEST_CASE("checkpoint: a damaged file is refused as damaged, another scene or me
         solver::trajectory_scene(T.s.resolved_toml));
   CHECK(solver::trajectory_scene(replaced("\ndt_safety = ", "\ndt_safety = 0.1")) !=
         solver::trajectory_scene(T.s.resolved_toml));
+  // A checkpoint of an older build kept solver.parallel_min in its scene
+  // (unfiltered here, as it wrote it): another value does not refuse it.
+  other = now;
+  other.scene = replaced("parallel_min = ", "parallel_min = 1");
+  REQUIRE(other.scene.find("parallel_min = 1") != std::string::npos);
+  other.scene_hash = mesh::hash_hex(mesh::fnv1a64(other.scene));
+  CHECK(other.scene_hash != now.scene_hash);
+  CHECK(solver::identity_mismatch(other, now).empty());
   other = now;
   other.mesh_hash = "0000000000000000";
   CHECK_THAT(solver::identity_mismatch(now, other), Catch::Contains("the mesh differs"));

@@ -14,7 +14,7 @@ TEST_CASE("the scene's [solver] table sets the solver parameters", "[solver][uni
   CHECK(p.contact_dt_min_altitude);
   CHECK(p.shear_damping == 12.5);
   gouge::solver::SolverParams d;
-  CHECK(d.parallel_min == 16384);
+  CHECK(d.parallel_min == 8192);
   CHECK(d.check_interval == 50);
   CHECK(!d.contact_dt_min_altitude);
   CHECK(d.consolidation_damping == 0);

@@ -624,7 +624,9 @@ void Solver::touching_list() {
 
 // One step (adv) or only the forces at the current state (!adv), in one
 // parallel region:
-//   boxes | pair pass | (master) exchange, the law's finish | element forces
+//   boxes | pair pass | element forces, the master first exchanging the
+//   pairs (ranks), running the law's finish and listing the touching pairs
+//   | the touching pairs' forces onto their elements
 //   | (master) the forces of the nodes read before their update (kPre), the
 //   slaves' forces to their masters, the book's force sums, the load edge and
 //   the truncated edges | one pass over the node blocks: every other node's
@@ -635,6 +637,8 @@ void Solver::touching_list() {
 // saved, egeo_). Every sum keeps its serial order: a node's force is fext,
 // then its adjacency in order, then (a master) its slaves' whole forces in
 // ascending order; the blocks' sums are added after the region in order.
+// The passes' thread ranges (split_*_) move with the measured times; no sum
+// depends on them.
 void Solver::run_step(bool adv) {
   const Model& M = model_;
   State& S = st_;

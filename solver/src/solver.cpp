@@ -922,7 +922,7 @@ void Solver::run_step(bool adv) {
           vy[i] = vy[slave_of[i]];
         }
       }
-      dissipation_work(); // orphaned worksharing: runs inside this region
+      dissipation_work(); // its loops share this region's threads
     }
   } // omp parallel
   if (adv) split_nodes_.learn();

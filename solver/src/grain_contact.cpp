@@ -127,6 +127,12 @@ private:
   // per touching pair, this step: its share of its contact's force
   std::vector<double> share_;
   // clustering scratch
+  struct Key {
+    int32_t pa, pb;
+    double sh;
+    int32_t k;
+  };
+  std::vector<Key> keys_;
   std::vector<int32_t> touching_, parent_, low_;
   std::vector<std::pair<int32_t, int32_t>> mem_, links_;
   GrainContacts old_;
@@ -217,19 +223,26 @@ void GrainKernel::contacts(const Model& m, State& s, double dt, double* released
   for (std::size_t k = 0; k < C.size(); ++k)
     if (C.touch[k]) touching_.push_back(int32_t(k));
   std::vector<int32_t>& T = touching_;
-  auto key_less = [&](int32_t p, int32_t q) {
-    const int32_t bap = m.part[C.a[p]], baq = m.part[C.a[q]];
-    if (bap != baq) return bap < baq;
-    const int32_t bbp = m.part[C.b[p]], bbq = m.part[C.b[q]];
-    if (bbp != bbq) return bbp < bbq;
-    if (C.shift[p] != C.shift[q]) return C.shift[p] < C.shift[q];
-    return p < q;
-  };
+  // by (particle of a, particle of b, shift, pair): the keys gathered once,
+  // so that the sort compares them in place
+  std::vector<Key>& keys = keys_;
+  keys.resize(T.size());
+  for (std::size_t i = 0; i < T.size(); ++i) {
+    const int32_t k = T[i];
+    keys[i] = {m.part[C.a[k]], m.part[C.b[k]], C.shift[k], k};
+  }
   auto same_group = [&](int32_t p, int32_t q) {
     return m.part[C.a[p]] == m.part[C.a[q]] && m.part[C.b[p]] == m.part[C.b[q]] &&
            C.shift[p] == C.shift[q];
   };
-  std::sort(T.begin(), T.end(), key_less);
+  std::sort(keys.begin(), keys.end(), [](const Key& p, const Key& q) {
+    if (p.pa != q.pa) return p.pa < q.pa;
+    if (p.pb != q.pb) return p.pb < q.pb;
+    if (p.sh != q.sh) return p.sh < q.sh;
+    return p.k < q.k;
+  });
+  for (std::size_t i = 0; i < T.size(); ++i)
+    T[i] = keys[i].k;
   const std::size_t nt = T.size();
   parent_.resize(nt);
   for (std::size_t i = 0; i < nt; ++i)

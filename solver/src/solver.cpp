@@ -47,6 +47,9 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
   for (std::size_t e = 0; e < model_.ne; ++e)
     for (int q = 0; q < 4; ++q)
       dinv_[4 * e + q] = model_.ref[e].dinv[q];
+  bvisc_.assign(reduce_blocks(model_.ne), 0);
+  for (std::size_t e = 0; e < model_.ne; ++e)
+    if (model_.eks[e] != 0) bvisc_[e / kReduceBlock] = 1;
   for (std::size_t i = 0; i < model_.nn; ++i)
     if (model_.slave_of[i] >= 0) slaves_.push_back(int32_t(i));
   setup_share(); // before init_state: its rebuild shares the pairs out
@@ -57,8 +60,8 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
 Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
       ef_(o.ef_), esv_(o.esv_), egeo_(o.egeo_), part_bad_(o.part_bad_), box_(o.box_),
-      pelems_(o.pelems_), dinv_(o.dinv_), slaves_(o.slaves_), nkind_(o.nkind_), pre_(o.pre_),
-      img_(o.img_), inline_images_(o.inline_images_), bp_(o.bp_), sh_(o.sh_) {
+      pelems_(o.pelems_), dinv_(o.dinv_), bvisc_(o.bvisc_), slaves_(o.slaves_), nkind_(o.nkind_),
+      pre_(o.pre_), img_(o.img_), inline_images_(o.inline_images_), bp_(o.bp_), sh_(o.sh_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
 }
@@ -742,7 +745,15 @@ void Solver::run_step(bool adv) {
       double Jb[kReduceBlock];
       cst_elastic_block(e0, e1, tri, x, y, dinv_.data(), M.emu.data(), M.elam.data(), ef_.data(),
                         Jb);
-      for (std::size_t e = e0; e < e1; ++e) {
+      // most blocks have neither: one vector scan of J, not a loop of branches
+      bool redo = bvisc_[blk] != 0;
+      if (!redo) {
+        bool inverted = false;
+        for (std::size_t j = 0; j < e1 - e0; ++j)
+          inverted |= !(Jb[j] > 0);
+        redo = inverted;
+      }
+      for (std::size_t e = e0; redo && e < e1; ++e) {
         const double Je = Jb[e - e0];
         if (!(Je > 0) && bad < 0) bad = int32_t(e);
         if (eks[e] != 0 || !(Je > 0)) {
@@ -1106,8 +1117,8 @@ std::size_t Solver::bytes() const {
        vbytes(G.slide) + vbytes(G.capped);
   b += vbytes(M.lump_scale) + vbytes(M.bnode) + vbytes(M.part) + vbytes(M.part_body) +
        vbytes(M.part_particle) + vbytes(M.part_mass);
-  b += vbytes(box_) + vbytes(pelems_) + vbytes(dinv_) + vbytes(slaves_) + vbytes(egeo_) +
-       vbytes(nkind_) + vbytes(pre_) + vbytes(img_);
+  b += vbytes(box_) + vbytes(pelems_) + vbytes(dinv_) + vbytes(bvisc_) + vbytes(slaves_) +
+       vbytes(egeo_) + vbytes(nkind_) + vbytes(pre_) + vbytes(img_);
   b += vbytes(tlist_) + vbytes(ef_) + vbytes(esv_) + vbytes(bp_.cell_start) +
        vbytes(bp_.cell_items) + vbytes(bp_.bx0) + vbytes(bp_.by0) + vbytes(bp_.bx1) +
        vbytes(bp_.by1);

@@ -179,6 +179,7 @@ private:
   std::vector<double> box_;     // contact elements' boxes this step, 4 per element
   std::vector<int32_t> pelems_; // the elements of the contact list's pairs, ascending
   std::vector<double> dinv_;    // Model::ref's Dm^-1, 4 per element (the SIMD kernel's stride)
+  std::vector<uint8_t> bvisc_;  // per element block: it holds a viscous element
   std::vector<int32_t> slaves_; // periodic slave nodes, ascending
   // The step's node pass (setup_nodes, solver.cpp): per node, whether its
   // force is summed before the pass (edges, periodic), it is a periodic

@@ -85,8 +85,9 @@ public:
   }
   void pair_pass(const Model& m, State& s, const double* box, double, double* part_fric,
                  std::size_t blk0, std::size_t blk1) override;
-  void finish(const Model& m, State& s, double dt, double* released) override {
-    contacts(m, s, dt, released);
+  void finish(const Model& m, State& s, const std::vector<int32_t>& touching, double dt,
+              double* released) override {
+    contacts(m, s, touching, dt, released);
   }
   // F_ (2), P_ (2), V_ (2), kp_ (4), mob_ (1): what contacts() reads of a
   // touching pair beyond its ContactList fields
@@ -115,7 +116,8 @@ public:
   }
 
 private:
-  void contacts(const Model& m, State& s, double dt, double* released);
+  void contacts(const Model& m, State& s, const std::vector<int32_t>& touching, double dt,
+                double* released);
 
   std::vector<Normal::Params> prm_; // per pair, derived at each rebuild
   // per pair, this step: potential force on a, contact point, relative
@@ -212,16 +214,15 @@ void GrainKernel::pair_pass(const Model& m, State& s, const double* box, double,
 }
 
 // Serial: runs over the touching pairs only (a few per cent of the list).
-void GrainKernel::contacts(const Model& m, State& s, double dt, double* released) {
+void GrainKernel::contacts(const Model& m, State& s, const std::vector<int32_t>& touching,
+                           double dt, double* released) {
   ContactList& C = s.contacts;
   const ContactSettings& cs = m.contact;
   std::swap(old_, s.grains);
   GrainContacts& G = s.grains;
   const std::size_t no = old_.size();
   // ---- cluster the touching pairs ---------------------------------------------
-  touching_.clear();
-  for (std::size_t k = 0; k < C.size(); ++k)
-    if (C.touch[k]) touching_.push_back(int32_t(k));
+  touching_.assign(touching.begin(), touching.end()); // sorted below by contact
   std::vector<int32_t>& T = touching_;
   // by (particle of a, particle of b, shift, pair): the keys gathered once,
   // so that the sort compares them in place

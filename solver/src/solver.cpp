@@ -606,8 +606,9 @@ inline double vmax_with(double vm, double nxv, double nyv) {
 }
 } // namespace
 
-// The touching pairs of the list, ascending (tlist_), after the law's
-// finish. Eight flags at a time: a few per cent of the pairs touch.
+// The touching pairs of the list, ascending (tlist_), once every rank's pass
+// is in: the law's finish and the contact gather read it. Eight flags at a
+// time: a few per cent of the pairs touch.
 void Solver::touching_list() {
   const ContactList& C = st_.contacts;
   const std::size_t np = C.size();
@@ -628,7 +629,7 @@ void Solver::touching_list() {
 // One step (adv) or only the forces at the current state (!adv), in one
 // parallel region:
 //   boxes | pair pass | element forces, the master first exchanging the
-//   pairs (ranks), running the law's finish and listing the touching pairs
+//   pairs (ranks), listing the touching pairs and running the law's finish
 //   | the touching pairs' forces onto their elements
 //   | (master) the forces of the nodes read before their update (kPre), the
 //   slaves' forces to their masters, the book's force sums, the load edge and
@@ -804,8 +805,8 @@ void Solver::run_step(bool adv) {
     on_ranges(split_elems_, true, element_forces, [&] {
       split_pairs_.learn();
       if (ranks) exchange_pairs();
-      law_->finish(M, S, dt, &released);
       touching_list();
+      law_->finish(M, S, tlist_, dt, &released);
       t2 = now();
     });
 #pragma omp barrier

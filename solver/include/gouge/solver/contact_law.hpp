@@ -206,10 +206,16 @@ public:
   /// What the law does with every pair's pass result at once (grain
   /// contacts: the clustering of pairs), on one thread, once every pair's
   /// pass is in s; *released receives the energy released by state beyond
-  /// the pairs (grain contacts that ended). The other threads compute the
-  /// element forces meanwhile: it reads the nodes and writes only the
-  /// contact state (s.contacts, s.grains, the law's own arrays).
-  virtual void finish(const Model&, State&, double, double* released) { *released = 0; }
+  /// the pairs (grain contacts that ended). `touching`: the pairs that
+  /// touch after the pass, ascending (the solver's list, which it also uses
+  /// to put their forces on the elements: finish leaves s.contacts.touch as
+  /// it is). The other threads compute the element forces meanwhile: it
+  /// reads the nodes and writes only the contact state (s.contacts,
+  /// s.grains, the law's own arrays).
+  virtual void finish(const Model&, State&, const std::vector<int32_t>& /*touching*/, double,
+                      double* released) {
+    *released = 0;
+  }
   /// Doubles per pair of the pass's results that the law keeps outside
   /// s.contacts and finish() reads (ranks exchange them with the pair's
   /// ContactList fields), and their copy out and in.

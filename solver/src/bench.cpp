@@ -335,10 +335,12 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
         std::printf("\n");
       }
       if (sv.ranks() > 1) {
-        std::printf("         comm %.1f %% of the step, %.0f kB sent per step by rank 0, "
-                    "redundant %.2f\n",
-                    100 * r.time.comm / (r.wall_s > 0 ? r.wall_s : 1),
-                    r.time.comm_bytes / double(r.steps > 0 ? r.steps : 1) / 1e3, sv.redundancy());
+        const double per = 1e-3 / double(r.steps > 0 ? r.steps : 1);
+        std::printf("         comm %.1f %% of the step, %.0f kB sent per step by rank 0 (touching "
+                    "pairs %.0f, halo %.0f to %zu rank%s), %zu ghost nodes, redundant %.2f\n",
+                    100 * r.time.comm / (r.wall_s > 0 ? r.wall_s : 1), r.time.comm_bytes * per,
+                    r.time.pair_bytes * per, r.time.halo_bytes * per, sv.halo_peers(),
+                    sv.halo_peers() == 1 ? "" : "s", sv.ghost_nodes(), sv.redundancy());
         // Every rank's split of the step (rank 0 prints): the time outside the
         // exchanges shows which rank the others wait for.
         const Comm& c = Comm::world();

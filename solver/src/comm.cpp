@@ -95,6 +95,56 @@ std::vector<int> Comm::allgather(int v) const {
   return out;
 }
 
+void Comm::exchange(const std::vector<int>& peers, const std::vector<std::vector<double>>& send,
+                    std::vector<std::vector<double>>& recv) const {
+#ifdef GOUGE_HAVE_MPI
+  if (size_ == 1) return;
+  std::vector<MPI_Request> req(2 * peers.size());
+  // (one tag: MPI keeps the order of messages between two ranks, so each
+  // step's halo meets the same step's on the other side)
+  for (std::size_t j = 0; j < peers.size(); ++j)
+    MPI_Irecv(recv[j].data(), int(recv[j].size()), MPI_DOUBLE, peers[j], 7, MPI_COMM_WORLD,
+              &req[j]);
+  for (std::size_t j = 0; j < peers.size(); ++j)
+    MPI_Isend(send[j].data(), int(send[j].size()), MPI_DOUBLE, peers[j], 7, MPI_COMM_WORLD,
+              &req[peers.size() + j]);
+  MPI_Waitall(int(req.size()), req.data(), MPI_STATUSES_IGNORE);
+#else
+  (void)peers;
+  (void)send;
+  (void)recv;
+#endif
+}
+
+void Comm::alltoall(const std::vector<std::vector<int32_t>>& to,
+                    std::vector<std::vector<int32_t>>& from) const {
+  from.assign(std::size_t(size_), {});
+#ifdef GOUGE_HAVE_MPI
+  if (size_ == 1) return;
+  std::vector<int> sc(size_), rc(size_), sd(size_, 0), rd(size_, 0);
+  for (int r = 0; r < size_; ++r)
+    sc[r] = r == rank_ ? 0 : int(to[r].size());
+  MPI_Alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  std::vector<int32_t> sb, rb;
+  for (int r = 0; r < size_; ++r) {
+    sd[r] = int(sb.size());
+    if (r != rank_) sb.insert(sb.end(), to[r].begin(), to[r].end());
+  }
+  int total = 0;
+  for (int r = 0; r < size_; ++r) {
+    rd[r] = total;
+    total += rc[r];
+  }
+  rb.resize(std::size_t(total));
+  MPI_Alltoallv(sb.data(), sc.data(), sd.data(), MPI_INT32_T, rb.data(), rc.data(), rd.data(),
+                MPI_INT32_T, MPI_COMM_WORLD);
+  for (int r = 0; r < size_; ++r)
+    from[r].assign(rb.begin() + rd[r], rb.begin() + rd[r] + rc[r]);
+#else
+  (void)to;
+#endif
+}
+
 void Comm::bcast(std::string& s) const {
 #ifdef GOUGE_HAVE_MPI
   if (size_ == 1) return;

@@ -2,10 +2,10 @@
 // "Ranks"): which blocks each rank computes, and the exchanges that make
 // every rank's State the serial run's, bit for bit.
 //
-// Every exchange is an allgather of each rank's own values, in an order that
-// every rank can derive from the share alone, so nothing is ever summed
-// across ranks: the serial code's block sums then run unchanged on the
-// gathered blocks.
+// Every exchange is a bit copy of each rank's own values (an allgather, or
+// the halo's point-to-point messages), in an order that every rank can
+// derive from the share alone, so nothing is ever summed across ranks: the
+// serial code's block sums then run unchanged on the gathered blocks.
 #include "gouge/solver/comm.hpp"
 #include "gouge/solver/solver.hpp"
 
@@ -41,6 +41,13 @@ std::size_t Solver::Share::node_hi(std::size_t nn) const {
 double Solver::redundancy() const {
   const std::size_t own = sh_.eb[sh_.rank + 1] - sh_.eb[sh_.rank];
   return own ? double(sh_.eblocks.size()) / double(own) : 1.0;
+}
+
+std::size_t Solver::ghost_nodes() const {
+  std::size_t n = 0;
+  for (const auto& r : sh_.hrecv)
+    n += r.size();
+  return n;
 }
 
 void Solver::setup_share() {
@@ -108,24 +115,23 @@ void Solver::setup_share() {
 
 // Pair blocks of the current list, balanced by the pass's cost: a pair that
 // touched at the last step costs about kTouchCost pairs that did not (the
-// exact overlap and the contact point against a box test). From C.touch,
-// which every rank holds alike, so every rank draws the same ranges; called
-// before every pass.
-void Solver::share_pairs() {
+// exact overlap and the contact point against a box test). From `touched`
+// (the pairs that touched before the list was rebuilt, carried by element
+// pair), which every rank holds alike, so every rank draws the same ranges.
+// The share then holds until the next rebuild, and with it the halo.
+void Solver::share_pairs(const std::vector<uint8_t>& touched) {
   constexpr double kTouchCost = 30;
   Share& h = sh_;
-  const ContactList& C = st_.contacts;
-  const std::size_t np = C.size(), nbp = reduce_blocks(np);
+  const std::size_t np = st_.contacts.size(), nbp = reduce_blocks(np);
   h.pb.assign(h.size + 1, nbp);
   h.pb[0] = 0;
   if (h.size == 1) return;
-  std::vector<double>& w = h.recv; // scratch: cumulative cost at each block's end
-  w.assign(nbp, 0);
+  std::vector<double> w(nbp, 0); // cumulative cost at each block's end
   double acc = 0;
   for (std::size_t b = 0; b < nbp; ++b) {
     const std::size_t k1 = std::min(np, (b + 1) * kReduceBlock);
     for (std::size_t k = b * kReduceBlock; k < k1; ++k)
-      acc += C.touch[k] ? kTouchCost : 1.0;
+      acc += touched[k] ? kTouchCost : 1.0;
     w[b] = acc;
   }
   // rank r's range ends at the first block whose end reaches r+1 K-ths of
@@ -136,6 +142,68 @@ void Solver::share_pairs() {
     while (b < nbp && w[b] < target)
       ++b;
     h.pb[r] = std::min(nbp, std::max(b + 1, h.pb[r - 1]));
+  }
+}
+
+// The halo of this rank's share: every node that its step reads and another
+// rank owns, namely the nodes of the elements it computes and of its pairs'
+// elements, the nodes every rank advances (load and truncated edges), and
+// the masters of any periodic slave among them (a slave's position is its
+// master's plus a constant). Each owner learns which of its nodes each rank
+// takes (one all-to-all of node lists, at each rebuild).
+void Solver::setup_halo() {
+  const Model& M = model_;
+  const ContactList& C = st_.contacts;
+  Share& h = sh_;
+  const int K = h.size;
+  const std::size_t nn = M.nn, ne = M.ne;
+  std::vector<uint8_t> need(nn, 0);
+  auto mark_elem = [&](std::size_t e) {
+    for (int q = 0; q < 3; ++q)
+      need[std::size_t(M.tri[3 * e + q])] = 1;
+  };
+  for (int32_t b : h.eblocks)
+    for (std::size_t e = std::size_t(b) * kReduceBlock;
+         e < std::min(ne, std::size_t(b + 1) * kReduceBlock); ++e)
+      mark_elem(e);
+  const std::size_t k0 = std::min(C.size(), h.pb[h.rank] * kReduceBlock),
+                    k1 = std::min(C.size(), h.pb[h.rank + 1] * kReduceBlock);
+  for (std::size_t k = k0; k < k1; ++k) {
+    mark_elem(std::size_t(C.a[k]));
+    mark_elem(std::size_t(C.b[k]));
+  }
+  for (int32_t i : h.glob)
+    need[std::size_t(i)] = 1;
+  for (std::size_t i = 0; i < nn; ++i)
+    if (need[i])
+      for (int32_t j = M.slave_of[i]; j >= 0; j = M.slave_of[std::size_t(j)])
+        need[std::size_t(j)] = 1;
+  const std::size_t n0 = h.node_lo(), n1 = h.node_hi(nn);
+  std::vector<std::vector<int32_t>> take(static_cast<std::size_t>(K)), give;
+  h.ghosts.clear();
+  int owner = 0;
+  for (std::size_t i = 0; i < nn; ++i) {
+    if (!need[i] || (i >= n0 && i < n1)) continue;
+    while (i >= std::size_t(h.ndispl[owner] + h.ncount[owner]))
+      ++owner;
+    take[std::size_t(owner)].push_back(int32_t(i));
+    if (M.slave_of[i] < 0) h.ghosts.push_back(int32_t(i));
+  }
+  Comm::world().alltoall(take, give);
+  h.peers.clear();
+  h.hsend.clear();
+  h.hrecv.clear();
+  for (int r = 0; r < K; ++r) {
+    if (r == h.rank || (take[r].empty() && give[r].empty())) continue;
+    h.peers.push_back(r);
+    h.hrecv.push_back(std::move(take[r]));
+    h.hsend.push_back(std::move(give[r]));
+  }
+  h.hbs.resize(h.peers.size());
+  h.hbr.resize(h.peers.size());
+  for (std::size_t j = 0; j < h.peers.size(); ++j) {
+    h.hbs[j].resize(2 * h.hsend[j].size());
+    h.hbr[j].resize(2 * h.hrecv[j].size());
   }
 }
 
@@ -178,7 +246,8 @@ void Solver::exchange_pairs() {
   const Comm& c = Comm::world();
   h.counts = c.allgather(int(h.send.size()));
   timing_.comm_bytes += 8.0 * double(h.send.size());
-  c.allgatherv(h.send.data(), h.counts, h.recv);
+  timing_.pair_bytes += 8.0 * double(h.send.size());
+  c.allgatherv(h.send.data(), h.counts, h.precv);
   std::size_t o = 0;
   for (int r = 0; r < h.size; ++r) {
     const std::size_t end = o + std::size_t(h.counts[r]);
@@ -187,7 +256,7 @@ void Solver::exchange_pairs() {
       continue;
     }
     for (; o < end; o += std::size_t(P)) {
-      const double* d = &h.recv[o];
+      const double* d = &h.precv[o];
       const std::size_t k = std::size_t(d[0]);
       const int fl = int(d[1]);
       C.touch[k] = uint8_t(fl & 1);
@@ -296,21 +365,56 @@ void gather_nodes(int rank, const std::vector<int>& ncount, const std::vector<in
 }
 } // namespace
 
-// After the velocity update: every rank's own nodes' new velocities
-// (positions then advance alike on every rank).
+// After the velocity update: the new velocities of the nodes each
+// neighbour reads, from their owners (the halo; positions then advance on
+// the rank that reads them as on the owner).
 void Solver::exchange_nodes() {
   const Clock clock{timing_.comm};
-  std::vector<double>* v[2] = {&st_.vx, &st_.vy};
-  gather_nodes(sh_.rank, sh_.ncount, sh_.ndispl, v, 2, sh_.send, sh_.recv, sh_.counts,
-               timing_.comm_bytes);
+  Share& h = sh_;
+  const double *vx = st_.vx.data(), *vy = st_.vy.data();
+  for (std::size_t j = 0; j < h.peers.size(); ++j) {
+    double* b = h.hbs[j].data();
+    for (int32_t i : h.hsend[j]) {
+      *b++ = vx[i];
+      *b++ = vy[i];
+    }
+    timing_.comm_bytes += 8.0 * double(h.hbs[j].size());
+    timing_.halo_bytes += 8.0 * double(h.hbs[j].size());
+  }
+  Comm::world().exchange(h.peers, h.hbs, h.hbr);
+  double *wx = st_.vx.data(), *wy = st_.vy.data();
+  for (std::size_t j = 0; j < h.peers.size(); ++j) {
+    const double* b = h.hbr[j].data();
+    for (int32_t i : h.hrecv[j]) {
+      wx[i] = *b++;
+      wy[i] = *b++;
+    }
+  }
 }
 
-void Solver::sync_forces() {
-  if (sh_.size == 1) return;
-  const Clock clock{timing_.comm};
-  std::vector<double>* v[2] = {&st_.fx, &st_.fy};
-  gather_nodes(sh_.rank, sh_.ncount, sh_.ndispl, v, 2, sh_.send, sh_.recv, sh_.counts,
-               timing_.comm_bytes);
+void Solver::sync_nodes() {
+  if (sh_.size == 1 || sh_.synced == st_.nstep) return;
+  {
+    const Clock clock{timing_.comm};
+    std::vector<double>* v[6] = {&st_.x, &st_.y, &st_.vx, &st_.vy, &st_.fx, &st_.fy};
+    gather_nodes(sh_.rank, sh_.ncount, sh_.ndispl, v, 6, sh_.send, sh_.recv, sh_.counts,
+                 timing_.comm_bytes);
+  }
+  // A slave's owner may not hold its master's values: every slave again
+  // from its master, as the step sets it (in the order of the step's loop).
+  const Model& M = model_;
+  State& S = st_;
+  for (int32_t i : slaves_) {
+    const int32_t m = M.slave_of[i];
+    S.vx[i] = S.vx[m];
+    S.vy[i] = S.vy[m];
+  }
+  for (int32_t i : slaves_) {
+    const int32_t m = M.slave_of[i];
+    S.x[i] = S.x[m] + (M.x0[i] - M.x0[m]);
+    S.y[i] = S.y[m] + (M.y0[i] - M.y0[m]);
+  }
+  sh_.synced = st_.nstep;
 }
 
 // At the end of the step: the node blocks' sums (work, |work|, vmax,

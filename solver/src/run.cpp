@@ -89,7 +89,7 @@ RunSummary Solver::run(const RunOptions& o) {
   const bool ckpt = o.checkpoint && files;
   const Identity ident = ckpt ? identity_of(*this) : Identity{};
   const std::string ckpt_path = o.out_dir + "/" + kCheckpointFile;
-  // (rank 0 alone writes it; every rank calls sync_forces() first)
+  // (rank 0 alone writes it; every rank calls sync_nodes() first)
   const bool any_ckpt = o.checkpoint && !o.out_dir.empty();
   auto checkpoint = [&]() {
     const double ti = wall();
@@ -214,7 +214,7 @@ RunSummary Solver::run(const RunOptions& o) {
   Guards guards(M, S);
 
   auto sample = [&]() {
-    sync_forces(); // on several ranks: every node's force, for the guards and the files
+    sync_nodes(); // on several ranks: every node's values, for the guards and the files
     const double ti = wall();
     const Energies E = energies();
     guards.at_sample(M, S, E); // before the growth check: its causes are the more specific
@@ -367,6 +367,7 @@ RunSummary Solver::run(const RunOptions& o) {
   };
 
   auto frame = [&]() {
+    sync_nodes(); // collective: before the ranks without files return
     if (!files) return;
     const double ti = wall();
     std::vector<double> st(3 * ne), s1(ne), s2(ne);
@@ -532,7 +533,7 @@ RunSummary Solver::run(const RunOptions& o) {
       const int sig = sh_.size > 1 ? sh_.agreed_signal : (o.interrupt ? int(*o.interrupt) : 0);
       if (sig) {
         const int s = sig;
-        sync_forces();
+        sync_nodes();
         if (ckpt) checkpoint();
         if (files) files->abandon();
         throw SolverError("interrupted by signal " + std::to_string(s) + " at t = " +
@@ -544,14 +545,14 @@ RunSummary Solver::run(const RunOptions& o) {
       // uninterrupted one does; not at the step it resumed from.
       if (any_ckpt && o.checkpoint_interval > 0 && nstep > steps0 &&
           nstep % o.checkpoint_interval == 0) {
-        sync_forces();
+        sync_nodes();
         if (ckpt) checkpoint();
       }
       step();
       if (nface) accumulate_face();
       guards.after_step(M, S);
       if (M.prm.check_interval > 0 && nstep % M.prm.check_interval == 0) {
-        sync_forces();
+        sync_nodes();
         guards.scan(M, S);
       }
       pairs_acc += double(C.size());
@@ -576,7 +577,7 @@ RunSummary Solver::run(const RunOptions& o) {
     // sample: a resume with a later end (--until, run.duration) goes on
     // from here as if the run had never stopped. The final sample is the
     // state the run ends in, unless the loop's last sample was of it.
-    sync_forces(); // the State a caller reads after run() is whole on every rank
+    sync_nodes(); // the State a caller reads after run() is whole on every rank
     if (ckpt) checkpoint();
     // (not `files`: every rank takes the same branch, sample() is collective)
     if (!o.out_dir.empty() && nstep != sch.sampled_step)

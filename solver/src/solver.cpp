@@ -230,6 +230,7 @@ void Solver::rebuild_contacts() {
   bp_.find(M.celems, M.group, M.tri.data(), S.x.data(), S.y.data(), M.skin, M.period, na, nb, ns);
   const std::size_t n = na.size();
   std::vector<double> nh(std::size_t(H) * n, 0);
+  std::vector<uint8_t> touched(n, 0); // for the ranks' share of the new list
   // carry the tangential history by element pair (both lists sorted); a pair
   // that left the list releases its stored energy as friction
   std::size_t j = 0;
@@ -237,9 +238,10 @@ void Solver::rebuild_contacts() {
     while (j < n && (na[j] < C.a[k] || (na[j] == C.a[k] && nb[j] < C.b[k])))
       ++j;
     const double* h = &C.hist[std::size_t(H) * k];
-    if (j < n && na[j] == C.a[k] && nb[j] == C.b[k])
+    if (j < n && na[j] == C.a[k] && nb[j] == C.b[k]) {
       std::copy(h, h + H, &nh[std::size_t(H) * j]);
-    else
+      touched[j] = C.touch[k];
+    } else
       S.book.friction += law_->stored(k, h);
   }
   C.a.swap(na);
@@ -258,29 +260,35 @@ void Solver::rebuild_contacts() {
   C.ds.assign(n, 0);
   C.w.assign(6 * n, 0);
   C.force.assign(12 * n, 0);
-  index_contacts();
+  index_contacts(&touched);
   S.skin_acc = 0;
   ++S.rebuilds;
 }
 
-// The caches derived from the contact list: the law's per-pair constants
-// and the elements that need their box each step.
-void Solver::index_contacts() {
+// The caches derived from the contact list: the law's per-pair constants,
+// the ranks' share of the pairs (balanced by the pairs that touched, as
+// given, or as the list holds them) and their halo, and the elements that
+// need their box each step.
+void Solver::index_contacts(const std::vector<uint8_t>* touched) {
   const Model& M = model_;
   const ContactList& C = st_.contacts;
   const std::size_t n = C.size();
   law_->set_params(M, C);
+  share_pairs(touched ? *touched : C.touch);
   // Only the elements of some candidate pair need their box each step: a
   // far-field block element that no grain can reach before the next rebuild
   // is in no pair, and costs nothing between rebuilds.
+  // On several ranks, only the elements of this rank's pairs.
   const std::size_t ne = M.ne;
   std::vector<uint8_t> in(ne, 0);
-  for (std::size_t k = 0; k < n; ++k)
+  const std::size_t k0 = std::min(n, sh_.pb[sh_.rank] * kReduceBlock),
+                    k1 = std::min(n, sh_.pb[sh_.rank + 1] * kReduceBlock);
+  for (std::size_t k = k0; k < k1; ++k)
     in[C.a[k]] = in[C.b[k]] = 1;
   pelems_.clear();
   for (std::size_t e = 0; e < ne; ++e)
     if (in[e]) pelems_.push_back(int32_t(e));
-  share_pairs();
+  if (sh_.size > 1) setup_halo();
 }
 
 void Solver::apply_loads() {
@@ -649,7 +657,11 @@ void Solver::run_step(bool adv) {
   ContactList& C = S.contacts;
   EnergyAccumulators& B = S.book;
   double t0 = now();
-  if (S.skin_acc > M.skin) rebuild_contacts();
+  if (S.skin_acc > M.skin) {
+    sync_nodes(); // the broad phase reads every position, the new halo its nodes'
+    rebuild_contacts();
+  }
+  sh_.synced = -1; // from here on each rank holds its own nodes and its halo only
   double t1 = now();
   timing_.detection += t1 - t0;
   apply_loads();
@@ -698,7 +710,6 @@ void Solver::run_step(bool adv) {
   double* box = box_.data();
   Share& sh = sh_;
   const bool ranks = sh.size > 1;
-  if (ranks) share_pairs(); // balanced by the touching pairs of the last step
   const std::size_t pb0 = sh.pb[sh.rank], pb1 = sh.pb[sh.rank + 1];
   if (ranks) { // own pairs that the pass may change without touching now
     const std::size_t k0 = std::min(C.size(), pb0 * kReduceBlock),
@@ -918,10 +929,12 @@ void Solver::run_step(bool adv) {
 #pragma omp master
         exchange_nodes();
 #pragma omp barrier
-        // the other ranks' nodes move here too (slaves: after the region)
+        // the halo's nodes move here too (slaves: after the region)
+        const std::size_t ngh = sh.ghosts.size();
+        const int32_t* gh = sh.ghosts.data();
 #pragma omp for schedule(static) nowait
-        for (std::size_t i = 0; i < nn; ++i) {
-          if ((i >= n0 && i < n1) || (kind[i] & kSlave)) continue;
+        for (std::size_t q = 0; q < ngh; ++q) {
+          const std::size_t i = std::size_t(gh[q]);
           x[i] += h * vx[i];
           y[i] += h * vy[i];
         }
@@ -980,6 +993,7 @@ void Solver::run_step(bool adv) {
   ++S.nstep;
   S.skin_acc += 2 * std::sqrt(2.0) * vmax * dt;
   if (!(vmax < 1e300)) {
+    sync_nodes(); // (every rank sees the same vmax) the first bad node is every rank's
     for (std::size_t i = 0; i < nn; ++i)
       if (!std::isfinite(vx[i]) || !std::isfinite(vy[i]))
         fail_node(int32_t(i), "has a non-finite velocity");
@@ -990,6 +1004,7 @@ void Solver::run_step(bool adv) {
     assert(std::isfinite(vx[i]) && std::isfinite(vy[i]));
 #endif
   if (M.prm.check_interval > 0 && S.nstep % M.prm.check_interval == 0) {
+    sync_nodes();
     for (std::size_t i = 0; i < nn; ++i)
       if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
         fail_node(int32_t(i), "has a non-finite position");

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,15 @@ public:
                   std::vector<double>& all) const;
   /// Every rank's int, in rank order.
   std::vector<int> allgather(int v) const;
+  /// Point to point with a few peers: send[j] goes to rank peers[j] and
+  /// recv[j] comes from it, whose size both sides know beforehand (the halo
+  /// of a step). Returns once every buffer is in.
+  void exchange(const std::vector<int>& peers, const std::vector<std::vector<double>>& send,
+                std::vector<std::vector<double>>& recv) const;
+  /// Every rank's lists for every other: to[r] goes to rank r, and from[r]
+  /// is what rank r sent to this one (to[rank] and from[rank] unused).
+  void alltoall(const std::vector<std::vector<int32_t>>& to,
+                std::vector<std::vector<int32_t>>& from) const;
   /// Rank 0's string on every rank.
   void bcast(std::string& s) const;
   /// Stops every rank with `code` (a rank's failure the others cannot see).

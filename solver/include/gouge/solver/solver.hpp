@@ -78,8 +78,9 @@ struct RunOptions {
 struct Timings {
   double elements = 0, detection = 0, contact = 0, update = 0, io = 0;
   /// On several ranks: wall time in the exchanges (part of contact and
-  /// update) and the bytes this rank sent in them.
-  double comm = 0, comm_bytes = 0;
+  /// update) and the bytes this rank sent in them, of which the touching
+  /// pairs' and the halo's (the velocities of the nodes its neighbours read).
+  double comm = 0, comm_bytes = 0, pair_bytes = 0, halo_bytes = 0;
 };
 
 struct RunSummary {
@@ -124,11 +125,18 @@ public:
   int rank() const { return sh_.rank; }
   /// Element blocks computed on this rank over those it owns (1 on one rank).
   double redundancy() const;
-  /// On several ranks a step leaves each rank with the forces (State::fx,
-  /// fy) of its own nodes only (the step never reads another's); this gives
-  /// every rank every node's, as the serial step leaves them. run() calls it
-  /// before each sample, check and checkpoint and at its end. Collective.
-  void sync_forces();
+  /// The nodes this rank reads but does not own, and the ranks they come
+  /// from (0 and 0 on one rank; set at each rebuild of the contact list).
+  std::size_t ghost_nodes() const;
+  std::size_t halo_peers() const { return sh_.peers.size(); }
+  /// On several ranks a step leaves each rank with the values of its own
+  /// nodes and of the nodes it reads (its halo) only: the forces of its own
+  /// nodes, the positions and velocities of both. This gives every rank
+  /// every node's position, velocity and force, as the serial step leaves
+  /// them. run() calls it before each sample, frame, check and checkpoint
+  /// and at its end, and the step before a rebuild of the contact list.
+  /// Collective; a second call at the same step costs nothing.
+  void sync_nodes();
   double t() const { return st_.t; }
   double dt() const { return model_.dt; }
   long nstep() const { return st_.nstep; }
@@ -210,8 +218,18 @@ private:
     std::vector<int> ncount, ndispl;     ///< node index range of each rank
     std::vector<uint8_t> was;            ///< own pairs that touched or held history before the pass
     std::vector<double> send, recv;      ///< exchange buffers
+    std::vector<double> precv;           ///< the pair exchange's (it only grows)
     std::vector<int> counts;
-    int agreed_signal = 0;                              ///< the largest signal any rank saw
+    // The halo (setup_halo, after each rebuild of the contact list): the
+    // nodes this rank reads but does not own, which it takes from their
+    // owners after each velocity update and moves itself.
+    std::vector<int32_t> ghosts; ///< ascending, periodic slaves left out
+    std::vector<int> peers;      ///< the ranks it exchanges with, ascending
+    std::vector<std::vector<int32_t>> hsend,
+        hrecv;                                 ///< per peer: own nodes it sends, nodes it takes
+    std::vector<std::vector<double>> hbs, hbr; ///< per peer: the buffers
+    long synced = -1;      ///< the step at which every rank last held every node's values
+    int agreed_signal = 0; ///< the largest signal any rank saw
     const volatile std::sig_atomic_t* signal = nullptr; ///< this rank's flag
     std::size_t node_lo() const;
     std::size_t node_hi(std::size_t nn) const;
@@ -219,7 +237,8 @@ private:
 
   void init_state(const scene::Scene& s);
   void setup_share();
-  void share_pairs();
+  void share_pairs(const std::vector<uint8_t>& touched);
+  void setup_halo();
   void exchange_pairs();
   void gather_send(const std::function<int(int)>& count);
   void exchange_mid(std::vector<double>& part_df, std::vector<double>& part_v);
@@ -232,7 +251,7 @@ private:
   void run_step(bool advance);
   double advance_edges();
   void rebuild_contacts();
-  void index_contacts();
+  void index_contacts(const std::vector<uint8_t>* touched = nullptr);
   void touching_list();
   void apply_loads();
   [[noreturn]] void fail_element(int32_t e, const std::string& what) const;

@@ -108,6 +108,10 @@ BenchResult bench_shear(const Solver& base, long steps, int threads) {
   r.touching_per_step = sum.mean_touching;
   r.time = sum.time;
   r.bytes_per_element = double(sv.bytes()) / double(M.ne);
+  r.ghost_nodes = sv.ghost_nodes();
+  r.halo_peers = sv.halo_peers();
+  r.redundancy = sv.redundancy();
+  r.cut = sv.rank_cuts();
   if (threads == 1 && instr > 0) r.instr_per_elem_step = instr / (double(sum.steps) * double(M.ne));
   for (int q = 0; q < 3; ++q)
     if (sv.thread_busy(q).size() > 1 && sum.steps > 0)
@@ -339,8 +343,12 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
         std::printf("         comm %.1f %% of the step, %.0f kB sent per step by rank 0 (touching "
                     "pairs %.0f, halo %.0f to %zu rank%s), %zu ghost nodes, redundant %.2f\n",
                     100 * r.time.comm / (r.wall_s > 0 ? r.wall_s : 1), r.time.comm_bytes * per,
-                    r.time.pair_bytes * per, r.time.halo_bytes * per, sv.halo_peers(),
-                    sv.halo_peers() == 1 ? "" : "s", sv.ghost_nodes(), sv.redundancy());
+                    r.time.pair_bytes * per, r.time.halo_bytes * per, r.halo_peers,
+                    r.halo_peers == 1 ? "" : "s", r.ghost_nodes, r.redundancy);
+        std::printf("         shares by measured time, at the end: rank r from");
+        for (std::size_t q = 0; q + 1 < r.cut.size(); ++q)
+          std::printf(" %.3f", r.cut[q]);
+        std::printf(" of the blocks\n");
         // Every rank's split of the step (rank 0 prints): the time outside the
         // exchanges shows which rank the others wait for.
         const Comm& c = Comm::world();

@@ -11,15 +11,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
 namespace gouge::solver {
 namespace {
-// The first of n blocks that rank r of k owns: contiguous, balanced ranges.
-std::size_t split(std::size_t n, int r, int k) {
-  return n * std::size_t(r) / std::size_t(k);
-}
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -65,12 +63,23 @@ void Solver::setup_share() {
         std::to_string(kReduceBlock) + " nodes and of " + std::to_string(kReduceBlock) +
         " elements, so this mesh takes at most " + std::to_string(std::min(nbn, nbe)) +
         " ranks; start fewer (mpirun -np N with N <= " + std::to_string(std::min(nbn, nbe)) + ")");
-  h.nb.resize(K + 1);
-  h.eb.resize(K + 1);
-  for (int r = 0; r <= K; ++r) {
-    h.nb[r] = split(nbn, r, K);
-    h.eb[r] = split(nbe, r, K);
+  if (const char* e = std::getenv("GOUGE_TEST_RESHARE")) h.test_reshare = std::atol(e);
+  if (h.cut.size() != std::size_t(K) + 1) { // equal shares until a rebalance
+    h.cut.resize(std::size_t(K) + 1);
+    for (int r = 0; r <= K; ++r)
+      h.cut[r] = double(r) / double(K);
   }
+  // contiguous ranges at the cuts, at least one block each
+  auto draw = [&](std::vector<std::size_t>& b, std::size_t n) {
+    b.assign(std::size_t(K) + 1, 0);
+    b[K] = n;
+    for (int r = 1; r < K; ++r) {
+      const auto at = std::size_t(std::llround(double(n) * h.cut[r]));
+      b[r] = std::min(n - std::size_t(K - r), std::max(b[r - 1] + 1, at));
+    }
+  };
+  draw(h.nb, nbn);
+  draw(h.eb, nbe);
   h.ncount.resize(K);
   h.ndispl.resize(K);
   for (int r = 0; r < K; ++r) {
@@ -138,11 +147,61 @@ void Solver::share_pairs(const std::vector<uint8_t>& touched) {
   // the cost
   std::size_t b = 0;
   for (int r = 1; r < h.size; ++r) {
-    const double target = acc * double(r) / double(h.size);
+    const double target = acc * h.cut[r];
     while (b < nbp && w[b] < target)
       ++b;
     h.pb[r] = std::min(nbp, std::max(b + 1, h.pb[r - 1]));
   }
+}
+
+// The ranks' shares follow their measured time, as the threads' do
+// (balance.hpp): every rank's wall time outside the exchanges since the
+// shares were last drawn, gathered, gives every rank the same new cuts. A
+// rank's share of the blocks moves by at most 2x at a time (damped: the
+// square root of its time's ratio to the mean), and not at all while the
+// ranks agree to 5 %. The shares change which rank computes a block, never a
+// block's sum or the order of the sums. Returns whether the cuts move (then
+// next_cut holds them; the caller synchronises the nodes on the old shares
+// first). Collective.
+bool Solver::rebalance() {
+  constexpr long kMinSteps = 20;
+  Share& h = sh_;
+  const int K = h.size;
+  const double mine[2] = {h.busy, double(h.busy_steps)};
+  std::vector<double> all;
+  Comm::world().allgatherv(mine, std::vector<int>(std::size_t(K), 2), all);
+  h.busy = 0;
+  h.busy_steps = 0;
+  if (h.test_reshare > 0) { // the test hook: cuts a third of a share off equal, by turns
+    const double skew = (h.test_turn++ % 2 ? -1.0 : 1.0) / 3.0;
+    h.next_cut.assign(std::size_t(K) + 1, 1.0);
+    for (int r = 0; r < K; ++r)
+      h.next_cut[r] = (double(r) + (r ? skew : 0.0)) / double(K);
+    return true;
+  }
+  std::vector<double> t(static_cast<std::size_t>(K));
+  double tmin = 1e300, tmax = 0, tmean = 0;
+  for (int r = 0; r < K; ++r) {
+    const double n = all[2 * std::size_t(r) + 1];
+    if (n < double(kMinSteps)) return false;
+    t[r] = all[2 * std::size_t(r)] / n;
+    if (!(t[r] > 0)) return false;
+    tmin = std::min(tmin, t[r]);
+    tmax = std::max(tmax, t[r]);
+    tmean += t[r] / double(K);
+  }
+  if (tmax < 1.05 * tmin) return false;
+  std::vector<double> f(static_cast<std::size_t>(K));
+  double sum = 0;
+  for (int r = 0; r < K; ++r) {
+    f[r] = (h.cut[r + 1] - h.cut[r]) * std::clamp(std::sqrt(tmean / t[r]), 0.5, 2.0);
+    sum += f[r];
+  }
+  h.next_cut.assign(std::size_t(K) + 1, 0.0);
+  for (int r = 0; r < K; ++r)
+    h.next_cut[r + 1] = h.next_cut[r] + f[r] / sum;
+  h.next_cut[K] = 1.0;
+  return true;
 }
 
 // The halo of this rank's share: every node that its step reads and another

@@ -270,11 +270,17 @@ void Solver::rebuild_contacts() {
 // given, or as the list holds them) and their halo, and the elements that
 // need their box each step.
 void Solver::index_contacts(const std::vector<uint8_t>* touched) {
+  law_->set_params(model_, st_.contacts);
+  share_contacts(touched ? *touched : st_.contacts.touch);
+}
+
+// The ranks' share of the pairs, the elements whose box this rank needs,
+// and its halo.
+void Solver::share_contacts(const std::vector<uint8_t>& touched) {
   const Model& M = model_;
   const ContactList& C = st_.contacts;
   const std::size_t n = C.size();
-  law_->set_params(M, C);
-  share_pairs(touched ? *touched : C.touch);
+  share_pairs(touched);
   // Only the elements of some candidate pair need their box each step: a
   // far-field block element that no grain can reach before the next rebuild
   // is in no pair, and costs nothing between rebuilds.
@@ -657,13 +663,25 @@ void Solver::run_step(bool adv) {
   ContactList& C = S.contacts;
   EnergyAccumulators& B = S.book;
   double t0 = now();
-  if (S.skin_acc > M.skin) {
+  const bool rebuild = S.skin_acc > M.skin;
+  // On several ranks: new shares by the ranks' measured time, at a rebuild
+  // and every 500 steps (the nodes first made whole on the old shares).
+  const long reshare = sh_.test_reshare > 0 ? sh_.test_reshare : 500;
+  if (sh_.size > 1 && adv && (rebuild || sh_.busy_steps >= reshare) && rebalance()) {
+    sync_nodes();
+    sh_.cut = sh_.next_cut;
+    setup_share();
+    setup_nodes();
+    if (!rebuild) share_contacts(C.touch);
+  }
+  if (rebuild) {
     sync_nodes(); // the broad phase reads every position, the new halo its nodes'
     rebuild_contacts();
   }
   sh_.synced = -1; // from here on each rank holds its own nodes and its halo only
   double t1 = now();
   timing_.detection += t1 - t0;
+  const double comm0 = timing_.comm; // (the rank's time outside the exchanges, below)
   apply_loads();
   const std::size_t ne = M.ne, nn = M.nn;
   const std::size_t nbp = reduce_blocks(C.size());
@@ -991,6 +1009,10 @@ void Solver::run_step(bool adv) {
     }
   S.t += dt;
   ++S.nstep;
+  if (sh_.size > 1) {
+    sh_.busy += (now() - t1) - (timing_.comm - comm0);
+    ++sh_.busy_steps;
+  }
   S.skin_acc += 2 * std::sqrt(2.0) * vmax * dt;
   if (!(vmax < 1e300)) {
     sync_nodes(); // (every rank sees the same vmax) the first bad node is every rank's

@@ -8,6 +8,7 @@
 #   3. resume across rank counts: a checkpoint written in the shear stage on
 #      1 rank resumed on 3, one written on 2 ranks resumed on 4 and on 1;
 #   4. a periodic demo-like cell (demo.toml, 4932 elements) on 2, 3 and 4 ranks;
+#      then tiny, resume and demo with the ranks' shares redrawn mid-run;
 #   5. a SIGKILL of every rank mid-run (the test hook) resumed on another K;
 #   6. refusals: more ranks than the mesh's blocks (exit 2, nothing
 #      written), --resume of a damaged checkpoint (exit 1, on every rank);
@@ -80,6 +81,21 @@ for k in 2 3 4; do
   ok_run "demo$k" "$k" run "$DEMO" -o "$OUT/demo$k" -q --steps 400 --threads 1
   same "$OUT/demo1" "$OUT/demo$k" "demo.toml, 400 steps, $k ranks"
 done
+
+# --- 4b. the ranks' shares redrawn mid-run ----------------------------------------
+# (the test hook GOUGE_TEST_RESHARE=N moves every cut by a third of a share,
+# by turns, every N steps and at each rebuild, whatever the ranks' times say;
+# N off the 50-step check scans, which synchronise every node anyway)
+reshare() { # NAME K N SCENE STEPS REF
+  local n=$1 k=$2 every=$3 scene=$4 steps=$5 ref=$6
+  seed "$ref" "$OUT/$n"
+  GOUGE_TEST_RESHARE=$every mpi "$k" -x GOUGE_TEST_RESHARE "$GOUGE" run "$scene" -o "$OUT/$n" -q \
+    --steps "$steps" --threads 1 > "$OUT/$n.log" 2>&1 || { cat "$OUT/$n.log"; fail "$n exited $?"; }
+  same "$ref" "$OUT/$n" "$n: $scene, $steps steps, $k ranks, shares redrawn every $every steps"
+}
+reshare tiny3s 3 37 "$TINY" 1200 "$OUT/tiny1"
+reshare res2s 2 97 "$RES" 8000 "$OUT/ref"
+reshare demo2s 2 37 "$DEMO" 400 "$OUT/demo1"
 
 # --- 5. every rank killed at one step, resumed on another rank count -------------
 seed "$OUT/ref" "$OUT/kill"

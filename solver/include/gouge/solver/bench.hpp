@@ -28,6 +28,12 @@ struct BenchResult {
   /// Each thread's busy time per step [s] in the balanced passes (pairs,
   /// elements with the contact law's serial part, nodes); empty on one thread.
   std::vector<double> busy[3];
+  /// On several ranks, at the end (the shares move with the ranks' times):
+  /// this rank's ghost nodes, the ranks it exchanges with, and its element
+  /// blocks computed over those it owns.
+  std::size_t ghost_nodes = 0, halo_peers = 0;
+  double redundancy = 1;
+  std::vector<double> cut; ///< where each rank's share starts, as a fraction (+ 1)
 };
 
 /// Consolidates `sv` (untimed) until the scene's criterion settles it or

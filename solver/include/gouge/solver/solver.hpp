@@ -129,6 +129,9 @@ public:
   /// from (0 and 0 on one rank; set at each rebuild of the contact list).
   std::size_t ghost_nodes() const;
   std::size_t halo_peers() const { return sh_.peers.size(); }
+  /// Where each rank's share of the blocks starts, as a fraction of all, and
+  /// 1 (equal shares at first, then moved by the ranks' measured times).
+  const std::vector<double>& rank_cuts() const { return sh_.cut; }
   /// On several ranks a step leaves each rank with the values of its own
   /// nodes and of the nodes it reads (its halo) only: the forces of its own
   /// nodes, the positions and velocities of both. This gives every rank
@@ -228,8 +231,17 @@ private:
     std::vector<std::vector<int32_t>> hsend,
         hrecv;                                 ///< per peer: own nodes it sends, nodes it takes
     std::vector<std::vector<double>> hbs, hbr; ///< per peer: the buffers
-    long synced = -1;      ///< the step at which every rank last held every node's values
-    int agreed_signal = 0; ///< the largest signal any rank saw
+    long synced = -1; ///< the step at which every rank last held every node's values
+    // The ranks' shares by measured time (rebalance): where each rank's
+    // share of the blocks starts, as a fraction of all (+ 1 at the end),
+    // and this rank's wall time outside the exchanges since it was drawn.
+    std::vector<double> cut, next_cut;
+    double busy = 0;
+    long busy_steps = 0;
+    // Test hook (GOUGE_TEST_RESHARE=N, tests/mpi/identity.sh): new shares
+    // every N steps, skewed by turns, whatever the times say.
+    long test_reshare = 0, test_turn = 0;
+    int agreed_signal = 0;                              ///< the largest signal any rank saw
     const volatile std::sig_atomic_t* signal = nullptr; ///< this rank's flag
     std::size_t node_lo() const;
     std::size_t node_hi(std::size_t nn) const;
@@ -238,7 +250,9 @@ private:
   void init_state(const scene::Scene& s);
   void setup_share();
   void share_pairs(const std::vector<uint8_t>& touched);
+  void share_contacts(const std::vector<uint8_t>& touched);
   void setup_halo();
+  bool rebalance();
   void exchange_pairs();
   void gather_send(const std::function<int(int)>& count);
   void exchange_mid(std::vector<double>& part_df, std::vector<double>& part_v);

@@ -157,12 +157,14 @@ void Solver::share_pairs(const std::vector<uint8_t>& touched) {
 // The ranks' shares follow their measured time, as the threads' do
 // (balance.hpp): every rank's wall time outside the exchanges since the
 // shares were last drawn, gathered, gives every rank the same new cuts. A
-// rank's share of the blocks moves by at most 2x at a time (damped: the
-// square root of its time's ratio to the mean), and not at all while the
-// ranks agree to 5 %. The shares change which rank computes a block, never a
-// block's sum or the order of the sums. Returns whether the cuts move (then
-// next_cut holds them; the caller synchronises the nodes on the old shares
-// first). Collective.
+// rank's share of the blocks is scaled by the ratio of the mean time to its
+// own (at most 2x at a time), and not at all while the ranks agree to 5 %.
+// The time also holds what every rank does alike, which does not move with
+// the share, so the correction falls short and converges from one side.
+// (A rank's wait for a slower one is inside the exchanges: not counted.) The shares change which
+// rank computes a block, never a block's sum or the order of the sums. Returns whether the cuts
+// move (then next_cut holds them; the caller synchronises the nodes on the old shares first).
+// Collective.
 bool Solver::rebalance() {
   constexpr long kMinSteps = 20;
   Share& h = sh_;
@@ -194,7 +196,7 @@ bool Solver::rebalance() {
   std::vector<double> f(static_cast<std::size_t>(K));
   double sum = 0;
   for (int r = 0; r < K; ++r) {
-    f[r] = (h.cut[r + 1] - h.cut[r]) * std::clamp(std::sqrt(tmean / t[r]), 0.5, 2.0);
+    f[r] = (h.cut[r + 1] - h.cut[r]) * std::clamp(tmean / t[r], 0.5, 2.0);
     sum += f[r];
   }
   h.next_cut.assign(std::size_t(K) + 1, 0.0);

@@ -665,8 +665,8 @@ void Solver::run_step(bool adv) {
   double t0 = now();
   const bool rebuild = S.skin_acc > M.skin;
   // On several ranks: new shares by the ranks' measured time, at a rebuild
-  // and every 500 steps (the nodes first made whole on the old shares).
-  const long reshare = sh_.test_reshare > 0 ? sh_.test_reshare : 500;
+  // and every 200 steps (the nodes first made whole on the old shares).
+  const long reshare = sh_.test_reshare > 0 ? sh_.test_reshare : 200;
   if (sh_.size > 1 && adv && (rebuild || sh_.busy_steps >= reshare) && rebalance()) {
     sync_nodes();
     sh_.cut = sh_.next_cut;

@@ -8,7 +8,8 @@
 #   3. resume across rank counts: a checkpoint written in the shear stage on
 #      1 rank resumed on 3, one written on 2 ranks resumed on 4 and on 1;
 #   4. a periodic demo-like cell (demo.toml, 4932 elements) on 2, 3 and 4 ranks;
-#      then tiny, resume and demo with the ranks' shares redrawn mid-run;
+#      then tiny, resume and demo (also 2 ranks x 2 threads) with the ranks'
+#      shares redrawn mid-run;
 #   5. a SIGKILL of every rank mid-run (the test hook) resumed on another K;
 #   6. refusals: more ranks than the mesh's blocks (exit 2, nothing
 #      written), --resume of a damaged checkpoint (exit 1, on every rank);
@@ -47,10 +48,16 @@ for k in 2 3 4; do
   grep -q "$k ranks x 1 thread per rank" "$OUT/tiny$k.log" || { cat "$OUT/tiny$k.log"; fail "tiny on $k ranks does not say '$k ranks x 1 thread per rank'"; }
   same "$OUT/tiny1" "$OUT/tiny$k" "tiny.toml, 1200 steps, $k ranks"
 done
-# two threads in each of two ranks (hybrid)
-seed "$OUT/tiny1" "$OUT/tiny2x2"
-ok_run tiny2x2 2 run "$TINY" -o "$OUT/tiny2x2" -q --steps 1200 --threads 2
-same "$OUT/tiny1" "$OUT/tiny2x2" "tiny.toml, 1200 steps, 2 ranks x 2 threads"
+# two threads in each of two ranks (hybrid): below solver.parallel_min a
+# scene runs one thread per rank, so these copies set it to 0
+TINY0=$OUT/tiny_p0.toml DEMO0=$OUT/demo_p0.toml
+for f in TINY DEMO; do cp "${!f}" "$OUT/$(basename "${!f}" .toml)_p0.toml"; done
+printf '\n[solver]\nparallel_min = 0\n' | tee -a "$TINY0" >> "$DEMO0"
+ok_run tinyp1 1 run "$TINY0" -o "$OUT/tinyp1" -q --steps 1200 --threads 1
+seed "$OUT/tinyp1" "$OUT/tiny2x2"
+ok_run tiny2x2 2 run "$TINY0" -o "$OUT/tiny2x2" -q --steps 1200 --threads 2
+grep -q "2 ranks x 2 threads per rank" "$OUT/tiny2x2.log" || { cat "$OUT/tiny2x2.log"; fail "the hybrid run does not say '2 ranks x 2 threads per rank'"; }
+same "$OUT/tinyp1" "$OUT/tiny2x2" "tiny.toml, 1200 steps, 2 ranks x 2 threads"
 
 # --- 2. consolidation and shear on 2 ranks -------------------------------------
 ok_run ref 1 run "$RES" -o "$OUT/ref" -q --steps 8000
@@ -86,16 +93,18 @@ done
 # (the test hook GOUGE_TEST_RESHARE=N moves every cut by a third of a share,
 # by turns, every N steps and at each rebuild, whatever the ranks' times say;
 # N off the 50-step check scans, which synchronise every node anyway)
-reshare() { # NAME K N SCENE STEPS REF
-  local n=$1 k=$2 every=$3 scene=$4 steps=$5 ref=$6
+reshare() { # NAME K N SCENE STEPS REF [THREADS]
+  local n=$1 k=$2 every=$3 scene=$4 steps=$5 ref=$6 th=${7:-1}
   seed "$ref" "$OUT/$n"
   GOUGE_TEST_RESHARE=$every mpi "$k" -x GOUGE_TEST_RESHARE "$GOUGE" run "$scene" -o "$OUT/$n" -q \
-    --steps "$steps" --threads 1 > "$OUT/$n.log" 2>&1 || { cat "$OUT/$n.log"; fail "$n exited $?"; }
-  same "$ref" "$OUT/$n" "$n: $scene, $steps steps, $k ranks, shares redrawn every $every steps"
+    --steps "$steps" --threads "$th" > "$OUT/$n.log" 2>&1 || { cat "$OUT/$n.log"; fail "$n exited $?"; }
+  same "$ref" "$OUT/$n" "$n: $(basename "$scene"), $steps steps, $k ranks x $th threads, shares redrawn every $every steps"
 }
 reshare tiny3s 3 37 "$TINY" 1200 "$OUT/tiny1"
 reshare res2s 2 97 "$RES" 8000 "$OUT/ref"
 reshare demo2s 2 37 "$DEMO" 400 "$OUT/demo1"
+ok_run demop1 1 run "$DEMO0" -o "$OUT/demop1" -q --steps 400 --threads 1
+reshare demo2x2s 2 37 "$DEMO0" 400 "$OUT/demop1" 2
 
 # --- 5. every rank killed at one step, resumed on another rank count -------------
 seed "$OUT/ref" "$OUT/kill"

@@ -151,24 +151,38 @@ void GrainKernel::pair_pass(const Model& m, State& s, const double* box, double,
   const double *x = s.x.data(), *y = s.y.data(), *vx = s.vx.data(), *vy = s.vy.data();
   for (std::size_t blk = blk0; blk < blk1; ++blk) {
     const std::size_t k1 = std::min(np, (blk + 1) * kReduceBlock);
+    // A pair that stops touching (or never did) holds +0 forces, and no
+    // flag or history.
+    auto release = [&](std::size_t k) {
+      if (C.touch[k] || C.hist[k] != 0) {
+        double* f = &C.force[12 * k];
+        for (int q = 0; q < 12; ++q)
+          f[q] = 0;
+        C.fn[k] = C.ft[k] = C.fd[k] = 0;
+        C.touch[k] = C.slide[k] = 0;
+        C.hist[k] = 0;
+      }
+    };
     for (std::size_t k = blk * kReduceBlock; k < k1; ++k) {
-      const int32_t* ta = &tri[3 * C.a[k]];
-      const int32_t* tb = &tri[3 * C.b[k]];
+      const int32_t a = C.a[k], b = C.b[k];
       const double sh = C.shift[k];
+      // quick reject from the boxes before anything else is read (most pairs)
+      if (!element_boxes_overlap(box, a, b, sh)) {
+        release(k);
+        continue;
+      }
+      const int32_t* ta = &tri[3 * a];
+      const int32_t* tb = &tri[3 * b];
       double cx[3], cy[3], tx[3], ty[3];
       double* f = &C.force[12 * k];
-      // quick reject from the boxes before the nodes are gathered
-      bool touch = element_boxes_overlap(box, C.a[k], C.b[k], sh);
       double px = 0, py = 0, K[4] = {0, 0, 0, 0};
-      if (touch) {
-        for (int q = 0; q < 3; ++q) {
-          cx[q] = x[ta[q]];
-          cy[q] = y[ta[q]];
-          tx[q] = x[tb[q]] + sh;
-          ty[q] = y[tb[q]];
-        }
-        touch = Normal::force_k(cx, cy, tx, ty, prm_[k], f, px, py, K);
+      for (int q = 0; q < 3; ++q) {
+        cx[q] = x[ta[q]];
+        cy[q] = y[ta[q]];
+        tx[q] = x[tb[q]] + sh;
+        ty[q] = y[tb[q]];
       }
+      bool touch = Normal::force_k(cx, cy, tx, ty, prm_[k], f, px, py, K);
       double Fx = 0, Fy = 0;
       if (touch) {
         Fx = f[0] + f[2] + f[4];
@@ -176,13 +190,7 @@ void GrainKernel::pair_pass(const Model& m, State& s, const double* box, double,
         touch = std::hypot(Fx, Fy) > 0;
       }
       if (!touch) {
-        if (C.touch[k] || C.hist[k] != 0) {
-          for (int q = 0; q < 12; ++q)
-            f[q] = 0;
-          C.fn[k] = C.ft[k] = C.fd[k] = 0;
-          C.touch[k] = C.slide[k] = 0;
-          C.hist[k] = 0;
-        }
+        release(k);
         continue;
       }
       double lc[3], lt[3];

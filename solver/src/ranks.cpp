@@ -247,7 +247,9 @@ void Solver::setup_halo() {
     if (!need[i] || (i >= n0 && i < n1)) continue;
     while (i >= std::size_t(h.ndispl[owner] + h.ncount[owner]))
       ++owner;
-    take[std::size_t(owner)].push_back(int32_t(i));
+    // A truncated edge's node (fix bit 8) gets its velocity on every rank
+    // alike (advance_edges): it moves here, but is not sent.
+    if (!(M.fix[i] & 8)) take[std::size_t(owner)].push_back(int32_t(i));
     if (M.slave_of[i] < 0) h.ghosts.push_back(int32_t(i));
   }
   Comm::world().alltoall(take, give);

@@ -127,7 +127,8 @@ void Solver::setup_share() {
 // exact overlap and the contact point against a box test). From `touched`
 // (the pairs that touched before the list was rebuilt, carried by element
 // pair), which every rank holds alike, so every rank draws the same ranges.
-// The share then holds until the next rebuild, and with it the halo.
+// The share then holds until the next rebuild or the next new shares, and
+// with it the halo.
 void Solver::share_pairs(const std::vector<uint8_t>& touched) {
   constexpr double kTouchCost = 30;
   Share& h = sh_;
@@ -160,10 +161,11 @@ void Solver::share_pairs(const std::vector<uint8_t>& touched) {
 // rank's share of the blocks is scaled by the ratio of the mean time to its
 // own (at most 2x at a time), and not at all while the ranks agree to 5 %.
 // The time also holds what every rank does alike, which does not move with
-// the share, so the correction falls short and converges from one side.
-// (A rank's wait for a slower one is inside the exchanges: not counted.) The shares change which
-// rank computes a block, never a block's sum or the order of the sums. Returns whether the cuts
-// move (then next_cut holds them; the caller synchronises the nodes on the old shares first).
+// the share, so the correction falls short and converges from one side. (A
+// rank's wait for a slower one is inside the exchanges: not counted.)
+// The shares change which rank computes a block, never a block's sum or the
+// order of the sums. Returns whether the cuts move (then next_cut holds
+// them; the caller synchronises the nodes on the old shares first).
 // Collective.
 bool Solver::rebalance() {
   constexpr long kMinSteps = 20;

@@ -164,10 +164,10 @@ void Solver::share_pairs(const std::vector<uint8_t>& touched) {
 // the share, so the correction falls short and converges from one side. (A
 // rank's wait for a slower one is inside the exchanges: not counted.)
 // The shares change which rank computes a block, never a block's sum or the
-// order of the sums. Returns whether the cuts move (then next_cut holds
-// them; the caller synchronises the nodes on the old shares first).
+// order of the sums. Returns the new cuts, or nothing where they stay (the
+// caller synchronises the nodes on the old shares before it takes them).
 // Collective.
-bool Solver::rebalance() {
+std::vector<double> Solver::rebalance() {
   constexpr long kMinSteps = 20;
   Share& h = sh_;
   const int K = h.size;
@@ -178,34 +178,34 @@ bool Solver::rebalance() {
   h.busy_steps = 0;
   if (h.test_reshare > 0) { // the test hook: cuts a third of a share off equal, by turns
     const double skew = (h.test_turn++ % 2 ? -1.0 : 1.0) / 3.0;
-    h.next_cut.assign(std::size_t(K) + 1, 1.0);
+    std::vector<double> cut(std::size_t(K) + 1, 1.0);
     for (int r = 0; r < K; ++r)
-      h.next_cut[r] = (double(r) + (r ? skew : 0.0)) / double(K);
-    return true;
+      cut[r] = (double(r) + (r ? skew : 0.0)) / double(K);
+    return cut;
   }
   std::vector<double> t(static_cast<std::size_t>(K));
   double tmin = 1e300, tmax = 0, tmean = 0;
   for (int r = 0; r < K; ++r) {
     const double n = all[2 * std::size_t(r) + 1];
-    if (n < double(kMinSteps)) return false;
+    if (n < double(kMinSteps)) return {};
     t[r] = all[2 * std::size_t(r)] / n;
-    if (!(t[r] > 0)) return false;
+    if (!(t[r] > 0)) return {};
     tmin = std::min(tmin, t[r]);
     tmax = std::max(tmax, t[r]);
     tmean += t[r] / double(K);
   }
-  if (tmax < 1.05 * tmin) return false;
+  if (tmax < 1.05 * tmin) return {};
   std::vector<double> f(static_cast<std::size_t>(K));
   double sum = 0;
   for (int r = 0; r < K; ++r) {
     f[r] = (h.cut[r + 1] - h.cut[r]) * std::clamp(tmean / t[r], 0.5, 2.0);
     sum += f[r];
   }
-  h.next_cut.assign(std::size_t(K) + 1, 0.0);
+  std::vector<double> cut(std::size_t(K) + 1, 0.0);
   for (int r = 0; r < K; ++r)
-    h.next_cut[r + 1] = h.next_cut[r] + f[r] / sum;
-  h.next_cut[K] = 1.0;
-  return true;
+    cut[r + 1] = cut[r] + f[r] / sum;
+  cut[K] = 1.0;
+  return cut;
 }
 
 // The halo of this rank's share: every node that its step reads and another
@@ -474,11 +474,7 @@ void Solver::sync_nodes() {
     S.vx[i] = S.vx[m];
     S.vy[i] = S.vy[m];
   }
-  for (int32_t i : slaves_) {
-    const int32_t m = M.slave_of[i];
-    S.x[i] = S.x[m] + (M.x0[i] - M.x0[m]);
-    S.y[i] = S.y[m] + (M.y0[i] - M.y0[m]);
-  }
+  place_slaves();
   sh_.synced = st_.nstep;
 }
 

@@ -411,6 +411,18 @@ void Solver::setup_nodes() {
   pre_.insert(pre_.end(), sh_.gextra.begin(), sh_.gextra.end());
 }
 
+// Every periodic slave's position from its master's, in ascending order
+// (a master's update does it inline on one rank: the same operations).
+void Solver::place_slaves() {
+  const Model& M = model_;
+  State& S = st_;
+  for (int32_t i : slaves_) {
+    const int32_t m = M.slave_of[i];
+    S.x[i] = S.x[m] + (M.x0[i] - M.x0[m]);
+    S.y[i] = S.y[m] + (M.y0[i] - M.y0[m]);
+  }
+}
+
 void Solver::step() {
   run_step(true);
 }
@@ -667,12 +679,15 @@ void Solver::run_step(bool adv) {
   // On several ranks: new shares by the ranks' measured time, at a rebuild
   // and every 200 steps (the nodes first made whole on the old shares).
   const long reshare = sh_.test_reshare > 0 ? sh_.test_reshare : 200;
-  if (sh_.size > 1 && adv && (rebuild || sh_.busy_steps >= reshare) && rebalance()) {
-    sync_nodes();
-    sh_.cut = sh_.next_cut;
-    setup_share();
-    setup_nodes();
-    if (!rebuild) share_contacts(C.touch);
+  if (sh_.size > 1 && adv && (rebuild || sh_.busy_steps >= reshare)) {
+    std::vector<double> cut = rebalance();
+    if (!cut.empty()) {
+      sync_nodes();
+      sh_.cut.swap(cut);
+      setup_share();
+      setup_nodes();
+      if (!rebuild) share_contacts(C.touch);
+    }
   }
   if (rebuild) {
     sync_nodes(); // the broad phase reads every position, the new halo its nodes'
@@ -1001,12 +1016,7 @@ void Solver::run_step(bool adv) {
   }
   for (std::size_t b = 0; b < scratch_[8].size(); ++b)
     B.damping += scratch_[8][b];
-  if (!inl)
-    for (int32_t i : slaves_) {
-      const int32_t m = slave_of[i];
-      x[i] = x[m] + (M.x0[i] - M.x0[m]);
-      y[i] = y[m] + (M.y0[i] - M.y0[m]);
-    }
+  if (!inl) place_slaves();
   S.t += dt;
   ++S.nstep;
   if (sh_.size > 1) {

@@ -235,7 +235,7 @@ private:
     // The ranks' shares by measured time (rebalance): where each rank's
     // share of the blocks starts, as a fraction of all (+ 1 at the end),
     // and this rank's wall time outside the exchanges since it was drawn.
-    std::vector<double> cut, next_cut;
+    std::vector<double> cut;
     double busy = 0;
     long busy_steps = 0;
     // Test hook (GOUGE_TEST_RESHARE=N, tests/mpi/identity.sh): new shares
@@ -252,7 +252,8 @@ private:
   void share_pairs(const std::vector<uint8_t>& touched);
   void share_contacts(const std::vector<uint8_t>& touched);
   void setup_halo();
-  bool rebalance();
+  std::vector<double> rebalance();
+  void place_slaves();
   void exchange_pairs();
   void gather_send(const std::function<int(int)>& count);
   void exchange_mid(std::vector<double>& part_df, std::vector<double>& part_v);

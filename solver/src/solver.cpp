@@ -7,8 +7,10 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cfloat>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -554,9 +556,49 @@ inline double vmax_with(double vm, double nxv, double nyv) {
     }
   }
 }
-// One block of the node pass: nodes i0 .. i1-1 in order.
-[[gnu::noinline]] NodeSums node_block(const NodePass& P, std::size_t i0, std::size_t i1, bool plain,
-                                      bool free) {
+// Four doubles, and two: GCC's vector extensions, which each target_clones
+// body compiles to its own instructions (AVX2: one register; the baseline:
+// two SSE2 halves). Lane-wise IEEE operations: the scalar code's bits.
+// The helpers are inlined into node_block's clones: no vector crosses a
+// call (hence -Wno-psabi for this file, solver/CMakeLists.txt).
+using v2d = double __attribute__((vector_size(16)));
+using v4d = double __attribute__((vector_size(32)));
+using v4m = long long __attribute__((vector_size(32))); // a v4d comparison's lanes
+inline v4d load4(const double* p) {
+  v4d v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store4(double* p, v4d v) {
+  std::memcpy(p, &v, sizeof v);
+}
+inline v4d abs4(v4d v) {
+  v4m b;
+  std::memcpy(&b, &v, sizeof b);
+  b &= INT64_MAX; // clears the sign bit: std::fabs
+  std::memcpy(&v, &b, sizeof v);
+  return v;
+}
+// The element forces at a free node (its fext is +0), x and y as one pair:
+// each lane adds the corners in the node's adjacency order, as gather_node.
+inline v2d gather_free(std::size_t i, const int32_t* __restrict nadj_start,
+                       const int32_t* __restrict nadj, const double* __restrict ef) {
+  v2d s = {0.0, 0.0};
+  for (int32_t q = nadj_start[i]; q < nadj_start[i + 1]; ++q) {
+    v2d g;
+    std::memcpy(&g, ef + 2 * std::ptrdiff_t(nadj[q]), sizeof g);
+    s += g;
+  }
+  return s;
+}
+// One block of the node pass: nodes i0 .. i1-1 in order. With `free` (no
+// gravity, no damping), four common nodes in a row (kind 0) take their
+// velocity and position update in one vector operation each; any other run
+// of four goes node by node. Only node_update adds work terms, in node order
+// as before, and vmax is a maximum (exact, in any order), so the block's sums
+// keep their bits.
+[[gnu::noinline]] __attribute__((target_clones("avx2", "default"))) NodeSums
+node_block(const NodePass& P, std::size_t i0, std::size_t i1, bool plain, bool free) {
   // the sums in registers (node_update gets a copy)
   double sw = 0, swa = 0, svm = 0, smd = 0;
   const uint8_t* __restrict kind = P.kind;
@@ -573,7 +615,37 @@ inline double vmax_with(double vm, double nxv, double nyv) {
   double* __restrict x = P.x;
   double* __restrict y = P.y;
   const double h = P.h, gx = P.gx, gy = P.gy, cm = P.cm;
+  // the vector path's maximum and its non-finite flag
+  const v4d hv = {h, h, h, h}, zero = {0.0, 0.0, 0.0, 0.0};
+  const v4d big = {DBL_MAX, DBL_MAX, DBL_MAX, DBL_MAX};
+  v4d vm4 = zero;
+  v4m bad4 = {0, 0, 0, 0};
+  const bool vec = plain && free;
   for (std::size_t i = i0; i < i1; ++i) {
+    uint32_t k4 = 1;
+    if (vec && ((i - i0) & 3) == 0 && i + 4 <= i1) std::memcpy(&k4, kind + i, 4);
+    if (k4 == 0) { // four common nodes: i .. i+3
+      const v2d s0 = gather_free(i, nadj_start, nadj, ef),
+                s1 = gather_free(i + 1, nadj_start, nadj, ef),
+                s2 = gather_free(i + 2, nadj_start, nadj, ef),
+                s3 = gather_free(i + 3, nadj_start, nadj, ef);
+      const v4d sx = {s0[0], s1[0], s2[0], s3[0]}, sy = {s0[1], s1[1], s2[1], s3[1]};
+      store4(fx + i, sx);
+      store4(fy + i, sy);
+      const v4d m = load4(mass + i);
+      const v4d nxv = load4(vx + i) + hv * (sx + 0.0) / m,
+                nyv = load4(vy + i) + hv * (sy + 0.0) / m;
+      store4(vx + i, nxv);
+      store4(vy + i, nyv);
+      const v4d ax = abs4(nxv), ay = abs4(nyv);
+      const v4d mx = ax < ay ? ay : ax; // std::max(ax, ay)
+      vm4 = vm4 < mx ? mx : vm4;
+      bad4 |= ~((ax <= big) & (ay <= big)); // NaN or infinite
+      store4(x + i, load4(x + i) + hv * nxv);
+      store4(y + i, load4(y + i) + hv * nyv);
+      i += 3;
+      continue;
+    }
     const uint8_t k = kind[i];
     if (k != 0 || !plain) {
       if (!(k & kSlave)) { // slaves: moved by their masters
@@ -628,6 +700,11 @@ inline double vmax_with(double vm, double nxv, double nyv) {
     x[i] += h * nxv;
     y[i] += h * nyv;
   }
+  if (bad4[0] | bad4[1] | bad4[2] | bad4[3])
+    svm = HUGE_VAL; // as vmax_with
+  else
+    for (int l = 0; l < 4; ++l)
+      svm = std::max(svm, vm4[l]);
   return {sw, swa, svm, smd};
 }
 } // namespace

@@ -142,6 +142,37 @@ inline double area2(const double x[3], const double y[3]) {
   return (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
 }
 
+// Whether all three points (px, py) lie beyond edge 0 of triangle (x, y), or
+// all beyond its edge 1: bary's coordinate 0, or 1, negative at each. True
+// only where bary's own test finds it; otherwise l receives bary's
+// coordinates of the points, bit for bit (the same numerators, divided).
+// The sign of n / a2 is that of n times that of a2 without the division:
+// for 0 < |a2| <= 1 a finite non-zero n gives |n / a2| >= |n|, which does not
+// round to zero; n = +-0 gives +-0 and a NaN gives a NaN, neither of which is
+// negative, as neither n < 0 nor n > 0 holds for them. Other a2 (a triangle
+// of 0.5 m^2 or more, or degenerate) go the way of the divisions.
+inline bool beyond_01(const double x[3], const double y[3], double a2, const double px[3],
+                      const double py[3], double l[3][3]) {
+  double n[3][2];
+  for (int v = 0; v < 3; ++v) {
+    n[v][0] = (x[1] - px[v]) * (y[2] - py[v]) - (x[2] - px[v]) * (y[1] - py[v]);
+    n[v][1] = (x[2] - px[v]) * (y[0] - py[v]) - (x[0] - px[v]) * (y[2] - py[v]);
+  }
+  if (a2 > 0 && a2 <= 1) {
+    if ((n[0][0] < 0 && n[1][0] < 0 && n[2][0] < 0) || (n[0][1] < 0 && n[1][1] < 0 && n[2][1] < 0))
+      return true;
+  } else if (a2 < 0 && a2 >= -1) {
+    if ((n[0][0] > 0 && n[1][0] > 0 && n[2][0] > 0) || (n[0][1] > 0 && n[1][1] > 0 && n[2][1] > 0))
+      return true;
+  }
+  for (int v = 0; v < 3; ++v) {
+    l[v][0] = n[v][0] / a2;
+    l[v][1] = n[v][1] / a2;
+    l[v][2] = 1.0 - l[v][0] - l[v][1];
+  }
+  return false;
+}
+
 // Sutherland-Hodgman clip of a convex polygon by the half-plane left of (a->b).
 int clip(const double* px, const double* py, int n, double ax, double ay, double bx, double by,
          double* qx, double* qy) {
@@ -211,12 +242,13 @@ bool potential_force(const double cx[3], const double cy[3], const double tx[3],
                      double p, double f[12], double* px, double* py, double* K) {
   const double ac = area2(cx, cy), at = area2(tx, ty);
   double lc[3][3], lt[3][3]; // lc[v]: vertex v of c in t; lt[v]: vertex v of t in c
-  for (int v = 0; v < 3; ++v)
-    bary(tx, ty, at, cx[v], cy[v], lc[v]);
+  // Most pairs that reach here do not touch; their first test would reject
+  // them after six divisions. beyond_01 decides most of them from bary's
+  // numerators alone, and bary's coordinates follow from the same numbers.
+  if (beyond_01(tx, ty, at, cx, cy, lc)) return false;
   for (int k = 0; k < 3; ++k)
     if (lc[0][k] < 0 && lc[1][k] < 0 && lc[2][k] < 0) return false;
-  for (int v = 0; v < 3; ++v)
-    bary(cx, cy, ac, tx[v], ty[v], lt[v]);
+  if (beyond_01(cx, cy, ac, tx, ty, lt)) return false;
   for (int k = 0; k < 3; ++k)
     if (lt[0][k] < 0 && lt[1][k] < 0 && lt[2][k] < 0) return false;
   for (int i = 0; i < 12; ++i)

@@ -564,6 +564,7 @@ inline double vmax_with(double vm, double nxv, double nyv) {
 using v2d = double __attribute__((vector_size(16)));
 using v4d = double __attribute__((vector_size(32)));
 using v4m = long long __attribute__((vector_size(32))); // a v4d comparison's lanes
+using v2m = long long __attribute__((vector_size(16)));
 inline v4d load4(const double* p) {
   v4d v;
   std::memcpy(&v, p, sizeof v);
@@ -867,13 +868,22 @@ void Solver::run_step(bool adv) {
       double Jb[kReduceBlock];
       cst_elastic_block(e0, e1, tri, x, y, dinv_.data(), M.emu.data(), M.elam.data(), ef_.data(),
                         Jb);
-      // most blocks have neither: one vector scan of J, not a loop of branches
+      // most blocks have neither: one scan of J, two lanes at a time (the
+      // baseline's width: this loop is not cloned), not a loop of branches
       bool redo = bvisc_[blk] != 0;
       if (!redo) {
-        bool inverted = false;
-        for (std::size_t j = 0; j < e1 - e0; ++j)
-          inverted |= !(Jb[j] > 0);
-        redo = inverted;
+        const std::size_t n = e1 - e0;
+        const v2d zero2 = {0.0, 0.0};
+        v2m bad2 = {0, 0};
+        std::size_t j = 0;
+        for (; j + 2 <= n; j += 2) {
+          v2d J2;
+          std::memcpy(&J2, Jb + j, sizeof J2);
+          bad2 |= ~(J2 > zero2); // !(J > 0): NaN too
+        }
+        redo = (bad2[0] | bad2[1]) != 0;
+        for (; j < n; ++j)
+          redo |= !(Jb[j] > 0);
       }
       for (std::size_t e = e0; redo && e < e1; ++e) {
         const double Je = Jb[e - e0];
@@ -1171,13 +1181,19 @@ void Solver::dissipation_work() {
   std::vector<double>& pd = scratch_[6];
   std::vector<double>& pf = scratch_[7];
   const std::size_t pb0 = sh_.pb[sh_.rank];
+  // Only touching pairs hold law outputs: the step's list of them (tlist_,
+  // ascending) gives each block's pairs in the order the flags would.
+  const int32_t* tl = tlist_.data();
+  const std::size_t ntl = tlist_.size();
   // the pair pass's ranges: the same pairs, still in this thread's cache
   on_ranges(split_pairs_, false, [&](std::size_t lo, std::size_t hi) {
+    std::size_t t =
+        std::size_t(std::lower_bound(tl, tl + ntl, int32_t((pb0 + lo) * kReduceBlock)) - tl);
     for (std::size_t blk = pb0 + lo; blk < pb0 + hi; ++blk) {
       double sd = 0, sf = 0;
       const std::size_t k1 = std::min(np, (blk + 1) * kReduceBlock);
-      for (std::size_t k = blk * kReduceBlock; k < k1; ++k) {
-        if (!C.touch[k]) continue;
+      for (; t < ntl && std::size_t(tl[t]) < k1; ++t) {
+        const std::size_t k = std::size_t(tl[t]);
         const int32_t* ta = &tri[3 * C.a[k]];
         const int32_t* tb = &tri[3 * C.b[k]];
         const double* w = &C.w[6 * k];

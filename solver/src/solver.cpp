@@ -592,6 +592,41 @@ inline v2d gather_free(std::size_t i, const int32_t* __restrict nadj_start,
   }
   return s;
 }
+// element_box for celems[i0 .. i1), four elements at a time: std::min(a, b)
+// is b < a ? b : a and std::max(a, b) is a < b ? b : a, lane by lane, so
+// every box has element_box's bits (NaN and +-0 included). GCC 12 warns that
+// the zero-initialised lanes of X and Y may be used uninitialised when they
+// are written one by one: a false positive (the warning is off here only).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+[[gnu::noinline]] __attribute__((target_clones("avx2", "default"))) void
+element_boxes(const int32_t* __restrict celems, std::size_t i0, std::size_t i1,
+              const int32_t* __restrict tri, const double* __restrict x, const double* __restrict y,
+              double* __restrict box) {
+  std::size_t i = i0;
+  for (; i + 4 <= i1; i += 4) {
+    const int32_t* t[4];
+    for (int l = 0; l < 4; ++l)
+      t[l] = tri + 3 * std::ptrdiff_t(celems[i + l]);
+    v4d X[3] = {}, Y[3] = {};
+    for (int c = 0; c < 3; ++c)
+      for (int l = 0; l < 4; ++l) {
+        X[c][l] = x[t[l][c]];
+        Y[c][l] = y[t[l][c]];
+      }
+    const v4d xm = X[2] < X[1] ? X[2] : X[1], ym = Y[2] < Y[1] ? Y[2] : Y[1]; // min(1, 2)
+    const v4d xM = X[1] < X[2] ? X[2] : X[1], yM = Y[1] < Y[2] ? Y[2] : Y[1]; // max(1, 2)
+    const v4d x0 = xm < X[0] ? xm : X[0], y0 = ym < Y[0] ? ym : Y[0];
+    const v4d x1 = X[0] < xM ? xM : X[0], y1 = Y[0] < yM ? yM : Y[0];
+    for (int l = 0; l < 4; ++l)
+      store4(box + 4 * std::ptrdiff_t(celems[i + l]), v4d{x0[l], x1[l], y0[l], y1[l]});
+  }
+  for (; i < i1; ++i) {
+    const std::size_t e = std::size_t(celems[i]);
+    element_box(&tri[3 * e], x, y, &box[4 * e]);
+  }
+}
+#pragma GCC diagnostic pop
 // One block of the node pass: nodes i0 .. i1-1 in order. With `free` (no
 // gravity, no damping), four common nodes in a row (kind 0) take their
 // velocity and position update in one vector operation each; any other run
@@ -921,10 +956,9 @@ void Solver::run_step(bool adv) {
   {
     // ---- paired elements' boxes, once per step (the pair loops' quick reject) ---
 #pragma omp for schedule(static)
-    for (std::size_t i = 0; i < nce; ++i) {
-      const std::size_t e = std::size_t(celems[i]);
-      element_box(&tri[3 * e], x, y, &box[4 * e]);
-    }
+    for (std::size_t c = 0; c < (nce + kReduceBlock - 1) / kReduceBlock; ++c)
+      element_boxes(celems, c * kReduceBlock, std::min(nce, (c + 1) * kReduceBlock), tri, x, y,
+                    box);
     // ---- contact forces: one pair at a time, this thread's blocks ---------------
     on_ranges(split_pairs_, true, [&](std::size_t lo, std::size_t hi) {
       law_->pair_pass(M, S, box, dt, part_df.data(), pb0 + lo, pb0 + hi);

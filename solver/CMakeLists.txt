@@ -13,7 +13,8 @@ if(GOUGE_MPI)
   target_link_libraries(gouge_solver PRIVATE MPI::MPI_CXX)
   target_compile_definitions(gouge_solver PRIVATE GOUGE_HAVE_MPI)
 endif()
-# solver.cpp's node pass uses GCC vector types inside target_clones bodies;
-# they never cross a call, so the baseline clone's note that an AVX vector
-# argument would change the calling convention (-Wpsabi) does not apply.
-set_source_files_properties(src/solver.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
+# solver.cpp and contact.cpp use GCC vector types (src/simd.hpp) inside
+# target_clones bodies; they never cross a call, so the baseline clone's note
+# that an AVX vector argument would change the calling convention (-Wpsabi)
+# does not apply.
+set_source_files_properties(src/solver.cpp src/contact.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)

@@ -2,6 +2,8 @@
 // (see contact.hpp for the equations).
 #include "gouge/solver/contact.hpp"
 
+#include "simd.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -151,24 +153,25 @@ inline double area2(const double x[3], const double y[3]) {
 // round to zero; n = +-0 gives +-0 and a NaN gives a NaN, neither of which is
 // negative, as neither n < 0 nor n > 0 holds for them. Other a2 (a triangle
 // of 0.5 m^2 or more, or degenerate) go the way of the divisions.
+// The three points are the lanes 0-2 of a v4d (lane 3 repeats lane 2, so
+// that "every lane" reads "all three points").
 inline bool beyond_01(const double x[3], const double y[3], double a2, const double px[3],
                       const double py[3], double l[3][3]) {
-  double n[3][2];
-  for (int v = 0; v < 3; ++v) {
-    n[v][0] = (x[1] - px[v]) * (y[2] - py[v]) - (x[2] - px[v]) * (y[1] - py[v]);
-    n[v][1] = (x[2] - px[v]) * (y[0] - py[v]) - (x[0] - px[v]) * (y[2] - py[v]);
-  }
+  using simd::all4;
+  using simd::v4d;
+  const v4d X = {px[0], px[1], px[2], px[2]}, Y = {py[0], py[1], py[2], py[2]};
+  const v4d n0 = (x[1] - X) * (y[2] - Y) - (x[2] - X) * (y[1] - Y);
+  const v4d n1 = (x[2] - X) * (y[0] - Y) - (x[0] - X) * (y[2] - Y);
   if (a2 > 0 && a2 <= 1) {
-    if ((n[0][0] < 0 && n[1][0] < 0 && n[2][0] < 0) || (n[0][1] < 0 && n[1][1] < 0 && n[2][1] < 0))
-      return true;
+    if (all4(n0 < 0.0) || all4(n1 < 0.0)) return true;
   } else if (a2 < 0 && a2 >= -1) {
-    if ((n[0][0] > 0 && n[1][0] > 0 && n[2][0] > 0) || (n[0][1] > 0 && n[1][1] > 0 && n[2][1] > 0))
-      return true;
+    if (all4(n0 > 0.0) || all4(n1 > 0.0)) return true;
   }
+  const v4d l0 = n0 / a2, l1 = n1 / a2, l2 = 1.0 - l0 - l1;
   for (int v = 0; v < 3; ++v) {
-    l[v][0] = n[v][0] / a2;
-    l[v][1] = n[v][1] / a2;
-    l[v][2] = 1.0 - l[v][0] - l[v][1];
+    l[v][0] = l0[v];
+    l[v][1] = l1[v];
+    l[v][2] = l2[v];
   }
   return false;
 }
@@ -238,8 +241,10 @@ double poly_phi(const double* px, const double* py, int n, const double x[3], co
 
 } // namespace
 
-bool potential_force(const double cx[3], const double cy[3], const double tx[3], const double ty[3],
-                     double p, double f[12], double* px, double* py, double* K) {
+// Clones as the element kernel's: the same bits in each (simd.hpp).
+__attribute__((target_clones("avx2", "default"))) bool
+potential_force(const double cx[3], const double cy[3], const double tx[3], const double ty[3],
+                double p, double f[12], double* px, double* py, double* K) {
   const double ac = area2(cx, cy), at = area2(tx, ty);
   double lc[3][3], lt[3][3]; // lc[v]: vertex v of c in t; lt[v]: vertex v of t in c
   // Most pairs that reach here do not touch; their first test would reject

@@ -3,6 +3,8 @@
 // determinism contract.
 #include "gouge/solver/solver.hpp"
 
+#include "simd.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -18,6 +20,13 @@
 
 namespace gouge::solver {
 namespace {
+using simd::abs4;
+using simd::load4;
+using simd::store4;
+using simd::v2d;
+using simd::v2m;
+using simd::v4d;
+using simd::v4m;
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -555,30 +564,6 @@ inline double vmax_with(double vm, double nxv, double nyv) {
       y[j] = y[i] + (P.y0[j] - P.y0[i]);
     }
   }
-}
-// Four doubles, and two: GCC's vector extensions, which each target_clones
-// body compiles to its own instructions (AVX2: one register; the baseline:
-// two SSE2 halves). Lane-wise IEEE operations: the scalar code's bits.
-// The helpers are inlined into node_block's clones: no vector crosses a
-// call (hence -Wno-psabi for this file, solver/CMakeLists.txt).
-using v2d = double __attribute__((vector_size(16)));
-using v4d = double __attribute__((vector_size(32)));
-using v4m = long long __attribute__((vector_size(32))); // a v4d comparison's lanes
-using v2m = long long __attribute__((vector_size(16)));
-inline v4d load4(const double* p) {
-  v4d v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void store4(double* p, v4d v) {
-  std::memcpy(p, &v, sizeof v);
-}
-inline v4d abs4(v4d v) {
-  v4m b;
-  std::memcpy(&b, &v, sizeof b);
-  b &= INT64_MAX; // clears the sign bit: std::fabs
-  std::memcpy(&v, &b, sizeof v);
-  return v;
 }
 // The element forces at a free node (its fext is +0), x and y as one pair:
 // each lane adds the corners in the node's adjacency order, as gather_node.

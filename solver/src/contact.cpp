@@ -13,6 +13,10 @@
 namespace gouge::solver {
 namespace {
 
+// i + 1 and i + 2 modulo 3, by table (the loops over a triangle's three
+// edges are not unrolled, and a % 3 costs a multiply and shifts each time)
+constexpr int kNext[3] = {1, 2, 0}, kPrev[3] = {2, 0, 1};
+
 // Barycentric coordinates of (px, py) in triangle (x, y); a2 = twice its area.
 inline void bary(const double x[3], const double y[3], double a2, double px, double py,
                  double l[3]) {
@@ -49,7 +53,7 @@ bool seg_integrals(const double la[3], const double lb[3], double& I, double& Is
   int np = 0;
   pts[np++] = s0;
   for (int i = 0; i < 3; ++i) {
-    const int j = (i + 1) % 3;
+    const int j = kNext[i];
     const double da = la[i] - la[j], db = lb[i] - lb[j];
     const double den = da - db;
     if (den == 0) continue;
@@ -66,14 +70,20 @@ bool seg_integrals(const double la[3], const double lb[3], double& I, double& Is
       l[k] = la[k] + s * (lb[k] - la[k]);
     return 3.0 * std::max(0.0, min3(l[0], l[1], l[2]));
   };
+  // a piece's end is the next piece's start: phi there is taken once
+  double l0[3];
+  double p0 = phi_l(pts[0], l0);
   for (int q = 0; q + 1 < np; ++q) {
     const double sa = pts[q], sb = pts[q + 1], sm = 0.5 * (sa + sb), h = (sb - sa) / 6.0;
-    double l0[3], l1[3], l2[3];
-    const double p0 = phi_l(sa, l0), p1 = phi_l(sm, l1), p2 = phi_l(sb, l2);
+    double l1[3], l2[3];
+    const double p1 = phi_l(sm, l1), p2 = phi_l(sb, l2);
     I += h * (p0 + 4 * p1 + p2);
     Is += h * (p0 * sa + 4 * p1 * sm + p2 * sb);
     Ik[0] += h * (p0 * l0[0] + 4 * p1 * l1[0] + p2 * l2[0]);
     Ik[1] += h * (p0 * l0[1] + 4 * p1 * l1[1] + p2 * l2[1]);
+    p0 = p2;
+    for (int k = 0; k < 3; ++k)
+      l0[k] = l2[k];
   }
   Ik[2] = I - Ik[0] - Ik[1];
   return I > 0;
@@ -95,7 +105,7 @@ void edges_against(const double ex[3], const double ey[3], const double l[3][3],
                    double* fe, double* fo, double& wsum, double& pxs, double& pys, double* K) {
   const double a2o = (ex[1] - ex[0]) * (ey[2] - ey[0]) - (ex[2] - ex[0]) * (ey[1] - ey[0]);
   for (int i = 0; i < 3; ++i) {
-    const int a = (i + 1) % 3, b = (i + 2) % 3;
+    const int a = kNext[i], b = kPrev[i];
     double I, Is, Ik[3], s0, s1;
     if (!seg_integrals(l[a], l[b], I, Is, Ik, s0, s1)) continue;
     const double nx = ey[b] - ey[a], ny = -(ex[b] - ex[a]);
@@ -114,7 +124,7 @@ void edges_against(const double ex[3], const double ey[3], const double l[3][3],
       }
       double gx = 0, gy = 0;
       for (int v = 0; v < 3; ++v) {
-        const int v1 = (v + 1) % 3, v2 = (v + 2) % 3;
+        const int v1 = kNext[v], v2 = kPrev[v];
         gx += l[v][km] * (ey[v1] - ey[v2]) / a2o;
         gy += l[v][km] * (ex[v2] - ex[v1]) / a2o;
       }

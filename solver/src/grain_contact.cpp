@@ -40,6 +40,7 @@ public:
   }
   int history_size() const override { return 1; }
   void set_params(const Model& m, const ContactList& c) override {
+    cached_ = false; // a new pair list: its indices mean other pairs
     const std::size_t n = c.size();
     prm_.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
@@ -118,6 +119,8 @@ public:
 private:
   void contacts(const Model& m, State& s, const std::vector<int32_t>& touching, double dt,
                 double* released);
+  void cluster(const Model& m, const ContactList& C, const std::vector<int32_t>& touching,
+               GrainContacts& G);
 
   std::vector<Normal::Params> prm_; // per pair, derived at each rebuild
   // per pair, this step: potential force on a, contact point, relative
@@ -138,6 +141,11 @@ private:
   std::vector<int32_t> touching_, parent_, low_;
   std::vector<std::pair<int32_t, int32_t>> mem_, links_;
   GrainContacts old_;
+  // The clustering is a function of the touching pairs alone (their
+  // elements, particles and shifts, and the static mesh): the last one's
+  // input and result, reused while the same pairs touch (most steps).
+  bool cached_ = false;
+  std::vector<int32_t> cached_touching_, cached_start_, cached_pairs_;
   std::vector<double> fsum_, ft_in_, e_in_;
   std::vector<int32_t> nsucc_, npred_, claimed_;
   std::vector<uint8_t> active_;
@@ -221,15 +229,10 @@ void GrainKernel::pair_pass(const Model& m, State& s, const double* box, double,
   }
 }
 
-// Serial: runs over the touching pairs only (a few per cent of the list).
-void GrainKernel::contacts(const Model& m, State& s, const std::vector<int32_t>& touching,
-                           double dt, double* released) {
-  ContactList& C = s.contacts;
-  const ContactSettings& cs = m.contact;
-  std::swap(old_, s.grains);
-  GrainContacts& G = s.grains;
-  const std::size_t no = old_.size();
-  // ---- cluster the touching pairs ---------------------------------------------
+// The touching pairs clustered into grain contacts: G.start and G.pairs,
+// contacts by their lowest pair index, pairs ascending.
+void GrainKernel::cluster(const Model& m, const ContactList& C,
+                          const std::vector<int32_t>& touching, GrainContacts& G) {
   touching_.assign(touching.begin(), touching.end()); // sorted below by contact
   std::vector<int32_t>& T = touching_;
   // by (particle of a, particle of b, shift, pair): the keys gathered once,
@@ -296,6 +299,27 @@ void GrainKernel::contacts(const Model& m, State& s, const std::vector<int32_t>&
     G.pairs.push_back(mem[i].second);
   }
   G.start.push_back(int32_t(nt));
+}
+
+// Serial: runs over the touching pairs only (a few per cent of the list).
+void GrainKernel::contacts(const Model& m, State& s, const std::vector<int32_t>& touching,
+                           double dt, double* released) {
+  ContactList& C = s.contacts;
+  const ContactSettings& cs = m.contact;
+  std::swap(old_, s.grains);
+  GrainContacts& G = s.grains;
+  const std::size_t no = old_.size();
+  // ---- cluster the touching pairs (or take the last step's clusters) ----------
+  if (cached_ && touching == cached_touching_) {
+    G.start = cached_start_;
+    G.pairs = cached_pairs_;
+  } else {
+    cluster(m, C, touching, G);
+    cached_touching_ = touching;
+    cached_start_ = G.start;
+    cached_pairs_ = G.pairs;
+    cached_ = true;
+  }
   const std::size_t nc = G.start.size() - 1;
   for (auto* v :
        {&G.shift, &G.ft, &G.kt, &G.px, &G.py, &G.fn, &G.fd, &G.nx, &G.ny, &G.kn, &G.vn, &G.vt})

@@ -684,12 +684,8 @@ node_block(const NodePass& P, std::size_t i0, std::size_t i1, bool plain, bool f
       // is the elements' alone, and the work of fext + m g, +-0, leaves the
       // sums as they were. node_update's operations otherwise: sx + 0.0 is
       // sx + m gx - cm m ox for gx = cm = +0, a -0 sum turned +0 as there.
-      double sx = 0.0, sy = 0.0;
-      for (int32_t q = nadj_start[i]; q < nadj_start[i + 1]; ++q) {
-        const double* g = ef + 2 * std::ptrdiff_t(nadj[q]);
-        sx += g[0];
-        sy += g[1];
-      }
+      const v2d s = gather_free(i, nadj_start, nadj, ef);
+      const double sx = s[0], sy = s[1];
       fx[i] = sx;
       fy[i] = sy;
       const double m = mass[i];

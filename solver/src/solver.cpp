@@ -8,6 +8,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <cfloat>
 #include <chrono>
@@ -16,6 +17,7 @@
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 #include <type_traits>
 
 namespace gouge::solver {
@@ -72,7 +74,8 @@ Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
       ef_(o.ef_), esv_(o.esv_), egeo_(o.egeo_), part_bad_(o.part_bad_), box_(o.box_),
       pelems_(o.pelems_), dinv_(o.dinv_), bvisc_(o.bvisc_), slaves_(o.slaves_), nkind_(o.nkind_),
-      pre_(o.pre_), img_(o.img_), inline_images_(o.inline_images_), bp_(o.bp_), sh_(o.sh_) {
+      pre_(o.pre_), bpre_(o.bpre_), img_(o.img_), inline_images_(o.inline_images_), bp_(o.bp_),
+      sh_(o.sh_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
 }
@@ -420,6 +423,9 @@ void Solver::setup_nodes() {
   for (std::size_t i = n0; i < n1; ++i)
     if (nkind_[i] & kPre) pre_.push_back(int32_t(i));
   pre_.insert(pre_.end(), sh_.gextra.begin(), sh_.gextra.end());
+  bpre_.assign(reduce_blocks(nn), 0);
+  for (std::size_t i = 0; i < nn; ++i)
+    if (nkind_[i] & kPre) bpre_[i / kReduceBlock] = 1;
 }
 
 // Every periodic slave's position from its master's, in ascending order
@@ -443,6 +449,20 @@ void Solver::forces() {
 }
 
 namespace {
+// Until another thread of the step's region has set `flag`: a short spin,
+// then yielding the core (a team larger than the cores, or a preempted
+// master, must not burn the time the other thread needs).
+void wait_for(const std::atomic<int>& flag) {
+  for (int spin = 0; !flag.load(std::memory_order_acquire); ++spin) {
+    if (spin < 4096) {
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+    } else {
+      std::this_thread::yield();
+    }
+  }
+}
 // This thread's ranges of `s` (one, unless the team is smaller than the
 // split), with its busy time recorded for the split's balance when `timed`.
 // `first` runs once on thread 0, before its ranges, inside the timing.
@@ -933,6 +953,41 @@ void Solver::run_step(bool adv) {
       part_bad_[blk] = bad;
     }
   };
+  // The master thread's part between the element forces and the node pass.
+  std::atomic<int> pre_done{0};
+  auto pre_pass = [&] {
+    t3 = now();
+    split_elems_.learn();
+    if (adv)
+      for (std::size_t q = 0; q < npre; ++q) {
+        const std::size_t i = std::size_t(pre[q]);
+        gather_node(i, nadj_start, nadj, ef, fext_x, fext_y, fx[i], fy[i]);
+      }
+    // Periodic slaves' forces go to their masters (ascending, as a scan of
+    // every node would take them); each master is summed where it is owned.
+    for (std::size_t q = 0; q < nsl; ++q) {
+      const std::size_t i = std::size_t(sl[q]), m = std::size_t(slave_of[i]);
+      if (m >= n0 && m < n1) {
+        fx[m] += fx[i];
+        fy[m] += fy[i];
+      }
+      fx[i] = 0;
+      fy[i] = 0;
+    }
+    if (ranks) exchange_mid(part_df, part_v);
+    for (std::size_t b = 0; b < nbp; ++b)
+      B.friction += part_df[b];
+    B.friction += released;
+    for (std::size_t b = 0; b < nbe; ++b) {
+      B.damping += part_v[b];
+      if (part_bad_[b] >= 0) {
+        bad_e = part_bad_[b]; // the book's element sums stop here, as the throw did
+        break;
+      }
+    }
+    if (adv && bad_e < 0) vmax_edges = advance_edges();
+    pre_done.store(1, std::memory_order_release);
+  };
 #pragma omp parallel if (nth > 1)
   {
     // ---- paired elements' boxes, once per step (the pair loops' quick reject) ---
@@ -1000,41 +1055,19 @@ void Solver::run_step(bool adv) {
       }
     }
     // ---- the forces read before the node pass, the book, the edges ---------------
+    // On one rank with no inverted element the node pass does not wait for
+    // this master-thread part: every block that holds no kPre node (bpre_)
+    // neither reads nor writes what it does, so the other threads start on
+    // those and take their kPre blocks once it is done (pre_done).
+    bool overlap = adv && !ranks;
+    for (std::size_t b = 0; overlap && b < nbe; ++b)
+      overlap = part_bad_[b] < 0; // (the same answer on every thread)
+    if (!overlap) {
 #pragma omp master
-    {
-      t3 = now();
-      split_elems_.learn();
-      if (adv)
-        for (std::size_t q = 0; q < npre; ++q) {
-          const std::size_t i = std::size_t(pre[q]);
-          gather_node(i, nadj_start, nadj, ef, fext_x, fext_y, fx[i], fy[i]);
-        }
-      // Periodic slaves' forces go to their masters (ascending, as a scan of
-      // every node would take them); each master is summed where it is owned.
-      for (std::size_t q = 0; q < nsl; ++q) {
-        const std::size_t i = std::size_t(sl[q]), m = std::size_t(slave_of[i]);
-        if (m >= n0 && m < n1) {
-          fx[m] += fx[i];
-          fy[m] += fy[i];
-        }
-        fx[i] = 0;
-        fy[i] = 0;
-      }
-      if (ranks) exchange_mid(part_df, part_v);
-      for (std::size_t b = 0; b < nbp; ++b)
-        B.friction += part_df[b];
-      B.friction += released;
-      for (std::size_t b = 0; b < nbe; ++b) {
-        B.damping += part_v[b];
-        if (part_bad_[b] >= 0) {
-          bad_e = part_bad_[b]; // the book's element sums stop here, as the throw did
-          break;
-        }
-      }
-      if (adv && bad_e < 0) vmax_edges = advance_edges();
-    }
+      pre_pass();
 #pragma omp barrier
-    if (adv && bad_e >= 0) {
+    }
+    if (adv && !overlap && bad_e >= 0) {
       // the step stops at an inverted element (thrown after the region):
       // every own node's force, as the forces alone leave them
 #pragma omp for schedule(static)
@@ -1049,8 +1082,9 @@ void Solver::run_step(bool adv) {
       const NodePass P{x,   y,    vx, vy,          fx,          fy,  fext_x, fext_y,     pvx,
                        pvy, mass, ef, M.x0.data(), M.y0.data(), fix, kind,   nadj_start, nadj,
                        img, nimg, h,  gx,          gy,          cm,  al,     inl};
-      on_ranges(split_nodes_, true, [&](std::size_t lo, std::size_t hi) {
+      auto node_blocks = [&](std::size_t lo, std::size_t hi, int pre) {
         for (std::size_t blk = nb0 + lo; blk < nb0 + hi; ++blk) {
+          if (pre >= 0 && bpre_[blk] != pre) continue;
           const NodeSums s = node_block(P, blk * kReduceBlock,
                                         std::min(nn, (blk + 1) * kReduceBlock), plain, free);
           part_w[blk] = s.w;
@@ -1058,7 +1092,19 @@ void Solver::run_step(bool adv) {
           part_vm[blk] = s.vm;
           part_md[blk] = s.md;
         }
-      });
+      };
+      if (overlap)
+        on_ranges(
+            split_nodes_, true,
+            [&](std::size_t lo, std::size_t hi) {
+              node_blocks(lo, hi, 0);
+              wait_for(pre_done);
+              node_blocks(lo, hi, 1);
+            },
+            pre_pass);
+      else
+        on_ranges(split_nodes_, true,
+                  [&](std::size_t lo, std::size_t hi) { node_blocks(lo, hi, -1); });
 #pragma omp barrier
       if (ranks) { // every rank's new velocities before anything reads a neighbour's
 #pragma omp master

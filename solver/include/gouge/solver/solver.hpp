@@ -197,6 +197,7 @@ private:
   // slave or master, or has a fix bit; kind 0 takes the pass's short path.
   std::vector<uint8_t> nkind_;
   std::vector<int32_t> pre_;   // this rank's kPre nodes and its gextra
+  std::vector<uint8_t> bpre_;  // per node block: it holds a kPre node
   std::vector<int32_t> img_;   // (master, slave) pairs, ascending (one rank)
   bool inline_images_ = false; // a master's update moves its slaves
   BroadPhase bp_;

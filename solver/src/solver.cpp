@@ -954,7 +954,7 @@ void Solver::run_step(bool adv) {
     }
   };
   // The master thread's part between the element forces and the node pass.
-  std::atomic<int> pre_done{0};
+  std::atomic<int> pre_done{0}, law_done{0};
   auto pre_pass = [&] {
     t3 = now();
     split_elems_.learn();
@@ -1003,49 +1003,52 @@ void Solver::run_step(bool adv) {
     // ---- element forces; the master first takes every rank's pairs and runs --
     // what the law does with all of them at once (its range is the shorter
     // for it: the split balances the whole phase)
-    on_ranges(split_elems_, true, element_forces, [&] {
-      split_pairs_.learn();
-      if (ranks) exchange_pairs();
-      touching_list();
-      law_->finish(M, S, tlist_, dt, &released);
-      t2 = now();
-    });
-#pragma omp barrier
-    // ---- the touching pairs' forces onto their elements' corners: each ------
-    // thread adds those of the elements of its element range (their forces
-    // are in its cache), walking the touching pairs in list order, so that
-    // every element takes its pairs in ascending order, as a per-element
-    // walk of its pairs would. A pair that does not touch holds +0 forces
-    // (the laws zero them when it stops touching): leaving it out leaves the
-    // sums' bits as they were.
-    if (have_c) {
-      const int T = omp_get_num_threads(), me = omp_get_thread_num(), R = split_elems_.threads();
+    // ---- and the touching pairs' forces onto their elements' corners: each
+    // thread adds those of the elements of its range (their forces are in
+    // its cache) once the law is done, walking the touching pairs in list
+    // order, so that every element takes its pairs in ascending order, as a
+    // per-element walk of its pairs would. A pair that does not touch holds
+    // +0 forces (the laws zero them when it stops touching): leaving it out
+    // leaves the sums' bits as they were.
+    auto add_pairs = [&](std::size_t lo, std::size_t hi) {
+      if (!have_c || lo == hi) return;
       const int32_t* __restrict ta = C.a.data();
       const int32_t* __restrict tb = C.b.data();
       const double* __restrict cforce = C.force.data();
       double* __restrict efp = ef_.data();
       const int32_t* tl = tlist_.data();
       const std::size_t ntl = tlist_.size();
-      for (int r = me; r < R; r += T) {
-        const std::size_t lo = split_elems_.lo(r), hi = split_elems_.hi(r);
-        if (lo == hi) continue;
-        const int32_t e0 = eblocks[lo] * int32_t(kReduceBlock),
-                      e1 = hi < neb ? eblocks[hi] * int32_t(kReduceBlock) : int32_t(ne);
-        for (std::size_t q = 0; q < ntl; ++q) {
-          const std::size_t k = std::size_t(tl[q]);
-          const int32_t ends[2] = {ta[k], tb[k]};
-          for (int side = 0; side < 2; ++side) {
-            const int32_t e = ends[side];
-            if (e < e0 || e >= e1) continue;
-            if (ranks && !emark[std::size_t(e) / kReduceBlock]) continue; // not computed here
-            double* g = efp + 6 * std::size_t(e);
-            const double* cf = cforce + 12 * k + 6 * std::size_t(side);
-            for (int c = 0; c < 6; ++c)
-              g[c] += cf[c];
-          }
+      const int32_t e0 = eblocks[lo] * int32_t(kReduceBlock),
+                    e1 = hi < neb ? eblocks[hi] * int32_t(kReduceBlock) : int32_t(ne);
+      for (std::size_t q = 0; q < ntl; ++q) {
+        const std::size_t k = std::size_t(tl[q]);
+        const int32_t ends[2] = {ta[k], tb[k]};
+        for (int side = 0; side < 2; ++side) {
+          const int32_t e = ends[side];
+          if (e < e0 || e >= e1) continue;
+          if (ranks && !emark[std::size_t(e) / kReduceBlock]) continue; // not computed here
+          double* g = efp + 6 * std::size_t(e);
+          const double* cf = cforce + 12 * k + 6 * std::size_t(side);
+          for (int c = 0; c < 6; ++c)
+            g[c] += cf[c];
         }
       }
-    }
+    };
+    on_ranges(
+        split_elems_, true,
+        [&](std::size_t lo, std::size_t hi) {
+          element_forces(lo, hi);
+          wait_for(law_done);
+          add_pairs(lo, hi);
+        },
+        [&] {
+          split_pairs_.learn();
+          if (ranks) exchange_pairs();
+          touching_list();
+          law_->finish(M, S, tlist_, dt, &released);
+          t2 = now();
+          law_done.store(1, std::memory_order_release);
+        });
 #pragma omp barrier
     if (!adv) { // forces only: every node's sum
 #pragma omp for schedule(static)

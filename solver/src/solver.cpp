@@ -1337,12 +1337,21 @@ Energies Solver::energies() const {
   for (std::size_t i = 0; i < M.nn; ++i)
     E.kinetic += 0.5 * M.mass[i] * (S.vx[i] * S.vx[i] + S.vy[i] * S.vy[i]);
   if (M.gouge_kind) E.kinetic += 0.5 * M.load_mass_extra * S.load_v * S.load_v;
+  // Each element's energy on the step's threads, then their sum in element
+  // order on one: the same bits on any thread count (a sample costs about
+  // an element pass, which one thread alone made a few per cent of a step).
+  std::vector<double>& we = energy_scratch_;
+  we.resize(M.ne);
+  const int nth = M.ne > std::size_t(M.prm.parallel_min) ? omp_get_max_threads() : 1;
+#pragma omp parallel for schedule(static) if (nth > 1)
   for (std::size_t e = 0; e < M.ne; ++e) {
     const int32_t* tn = &M.tri[3 * e];
     const double X[3] = {S.x[tn[0]], S.x[tn[1]], S.x[tn[2]]},
                  Y[3] = {S.y[tn[0]], S.y[tn[1]], S.y[tn[2]]};
-    E.elastic += ElementLaw::energy(X, Y, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]});
+    we[e] = ElementLaw::energy(X, Y, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]});
   }
+  for (std::size_t e = 0; e < M.ne; ++e)
+    E.elastic += we[e];
   E.contact = law_->energy(M, S);
   E.boundary_work = S.book.boundary;
   E.initial = S.book.initial;

@@ -196,10 +196,11 @@ private:
   // force is summed before the pass (edges, periodic), it is a periodic
   // slave or master, or has a fix bit; kind 0 takes the pass's short path.
   std::vector<uint8_t> nkind_;
-  std::vector<int32_t> pre_;   // this rank's kPre nodes and its gextra
-  std::vector<uint8_t> bpre_;  // per node block: it holds a kPre node
-  std::vector<int32_t> img_;   // (master, slave) pairs, ascending (one rank)
-  bool inline_images_ = false; // a master's update moves its slaves
+  std::vector<int32_t> pre_;                   // this rank's kPre nodes and its gextra
+  std::vector<uint8_t> bpre_;                  // per node block: it holds a kPre node
+  mutable std::vector<double> energy_scratch_; // energies(): each element's
+  std::vector<int32_t> img_;                   // (master, slave) pairs, ascending (one rank)
+  bool inline_images_ = false;                 // a master's update moves its slaves
   BroadPhase bp_;
   // The threads' contiguous ranges of the step's passes (balance.hpp), each
   // balanced by its own measured cost: the pair pass, the element forces

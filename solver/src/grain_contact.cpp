@@ -195,7 +195,7 @@ void GrainKernel::pair_pass(const Model& m, State& s, const double* box, double,
       if (touch) {
         Fx = f[0] + f[2] + f[4];
         Fy = f[1] + f[3] + f[5];
-        touch = std::hypot(Fx, Fy) > 0;
+        touch = hypot_positive(Fx, Fy);
       }
       if (!touch) {
         release(k);

@@ -428,3 +428,22 @@ TEST_CASE("broad phase by width classes finds the pairs of the all-pairs box tes
     CHECK(ts == rs);
   }
 }
+
+TEST_CASE("hypot_positive is std::hypot(x, y) > 0 on special and ordinary values", "[contact]") {
+  const double inf = HUGE_VAL, nan = std::nan(""), tiny = 4.9e-324, big = 1.7e308;
+  const double v[] = {0.0, -0.0, tiny, -tiny, 1e-300, 1.0, -2.5, big, -big, inf, -inf, nan, -nan};
+  int n = 0;
+  for (double x : v)
+    for (double y : v) {
+      INFO("x = " << x << ", y = " << y);
+      CHECK(hypot_positive(x, y) == (std::hypot(x, y) > 0));
+      ++n;
+    }
+  CHECK(n == 169);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1e3, 1e3);
+  for (int i = 0; i < 10000; ++i) {
+    const double x = u(rng) * (i % 3 == 0 ? 0.0 : 1.0), y = u(rng);
+    REQUIRE(hypot_positive(x, y) == (std::hypot(x, y) > 0));
+  }
+}

@@ -8,6 +8,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -174,10 +176,14 @@ RunSummary Solver::run(const RunOptions& o) {
   }
   const std::size_t nface =
       files && M.face_record ? face_nodes[0].size() + face_nodes[1].size() : 0;
+  // After a step: its list of touching pairs (tlist_, ascending) is the
+  // pairs whose touch flag is set, in the order a scan of every pair takes
+  // them (the law's finish leaves the flags as the pass set them).
   auto accumulate_face = [&]() {
     double* fs = S.face_fsum.data();
-    for (std::size_t k = 0; k < C.size(); ++k) {
-      if (!C.touch[k]) continue;
+    assert(tlist_.size() == std::size_t(std::count(C.touch.begin(), C.touch.end(), uint8_t(1))));
+    for (const int32_t kk : tlist_) {
+      const std::size_t k = std::size_t(kk);
       const int sa = int(M.role[C.a[k]]), sb = int(M.role[C.b[k]]);
       int32_t e;
       const double* f;
@@ -556,12 +562,8 @@ RunSummary Solver::run(const RunOptions& o) {
         guards.scan(M, S);
       }
       pairs_acc += double(C.size());
-      if ((nstep & 15) == 0) { // touching pairs, sampled every 16th step (cheap)
-        std::size_t c = 0;
-        for (std::size_t k = 0; k < C.size(); ++k)
-          c += C.touch[k];
-        touch_acc += 16.0 * double(c);
-      }
+      if ((nstep & 15) == 0) // touching pairs, sampled every 16th step
+        touch_acc += 16.0 * double(tlist_.size());
       if (wall() - last_flush > M.flush_interval) {
         const double ti = wall();
         if (files) files->flush();

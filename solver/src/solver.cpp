@@ -769,13 +769,15 @@ void Solver::touching_list() {
 // One step (adv) or only the forces at the current state (!adv), in one
 // parallel region:
 //   boxes | pair pass | element forces, the master first exchanging the
-//   pairs (ranks), listing the touching pairs and running the law's finish
-//   | the touching pairs' forces onto their elements
-//   | (master) the forces of the nodes read before their update (kPre), the
-//   slaves' forces to their masters, the book's force sums, the load edge and
-//   the truncated edges | one pass over the node blocks: every other node's
-//   force, then every node's velocity and position (ranks: the velocity
-//   exchange, then the other ranks' nodes' positions) | dissipation.
+//   pairs (ranks), listing the touching pairs and running the law's finish;
+//   each thread then adds the touching pairs' forces onto its own elements
+//   (after the finish's flag) | (master) the forces of the nodes read before
+//   their update (kPre), the slaves' forces to their masters, the book's
+//   force sums, the load edge and the truncated edges; on one rank the
+//   other threads meanwhile start the node pass on the blocks without kPre
+//   nodes | one pass over the node blocks: every other node's force, then
+//   every node's velocity and position (ranks: the velocity exchange, then
+//   the other ranks' nodes' positions) | dissipation.
 // The positions move in the node pass: nothing after it reads them at t
 // (the element dissipation reads the geometry factors the element pass
 // saved, egeo_). Every sum keeps its serial order: a node's force is fext,

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <functional>
 
 namespace gouge::solver {
 namespace {
@@ -88,7 +89,11 @@ public:
                  std::size_t blk0, std::size_t blk1) override;
   void finish(const Model& m, State& s, const std::vector<int32_t>& touching, double dt,
               double* released) override {
-    contacts(m, s, touching, dt, released);
+    contacts(m, s, touching, dt, released, nullptr);
+  }
+  void finish_shared(const Model& m, State& s, const std::vector<int32_t>& touching, double dt,
+                     double* released, WorkShare& share) override {
+    contacts(m, s, touching, dt, released, &share);
   }
   // F_ (2), P_ (2), V_ (2), kp_ (4), mob_ (1): what contacts() reads of a
   // touching pair beyond its ContactList fields
@@ -118,7 +123,7 @@ public:
 
 private:
   void contacts(const Model& m, State& s, const std::vector<int32_t>& touching, double dt,
-                double* released);
+                double* released, WorkShare* share);
   void cluster(const Model& m, const ContactList& C, const std::vector<int32_t>& touching,
                GrainContacts& G);
 
@@ -303,7 +308,19 @@ void GrainKernel::cluster(const Model& m, const ContactList& C,
 
 // Serial: runs over the touching pairs only (a few per cent of the list).
 void GrainKernel::contacts(const Model& m, State& s, const std::vector<int32_t>& touching,
-                           double dt, double* released) {
+                           double dt, double* released, WorkShare* share) {
+  // The two loops over contacts are independent contact by contact (each
+  // writes its own contact's and its own pairs' values): with `share` each
+  // of the step's threads takes the contacts of its own pairs; the rest runs
+  // here, in order.
+  GrainContacts& G0 = s.grains; // (after the swap below: this step's contacts)
+  auto each = [&](std::size_t n, const std::function<void(std::size_t, std::size_t)>& f) {
+    if (share) // contact c by its lowest pair (contacts are in that order)
+      share->run(
+          n, [&](std::size_t c) { return std::size_t(G0.pairs[std::size_t(G0.start[c])]); }, f);
+    else
+      f(0, n);
+  };
   ContactList& C = s.contacts;
   const ContactSettings& cs = m.contact;
   std::swap(old_, s.grains);
@@ -330,71 +347,73 @@ void GrainKernel::contacts(const Model& m, State& s, const std::vector<int32_t>&
   G.capped.assign(nc, 0);
   active_.assign(nc, 0);
   // ---- normal, damping, point, velocity per contact ------------------------------
-  for (std::size_t c = 0; c < nc; ++c) {
-    const int32_t* pk = &G.pairs[G.start[c]];
-    const int32_t np = G.start[c + 1] - G.start[c];
-    double Fx = 0, Fy = 0, K[4] = {0, 0, 0, 0};
-    for (int32_t q = 0; q < np; ++q) {
-      Fx += F_[2 * pk[q]];
-      Fy += F_[2 * pk[q] + 1];
-      for (int i = 0; i < 4; ++i)
-        K[i] += kp_[4 * pk[q] + i];
+  each(nc, [&](std::size_t c0, std::size_t c1) {
+    for (std::size_t c = c0; c < c1; ++c) {
+      const int32_t* pk = &G.pairs[G.start[c]];
+      const int32_t np = G.start[c + 1] - G.start[c];
+      double Fx = 0, Fy = 0, K[4] = {0, 0, 0, 0};
+      for (int32_t q = 0; q < np; ++q) {
+        Fx += F_[2 * pk[q]];
+        Fy += F_[2 * pk[q] + 1];
+        for (int i = 0; i < 4; ++i)
+          K[i] += kp_[4 * pk[q] + i];
+      }
+      const int32_t k0 = pk[0];
+      G.part_a[c] = m.part[C.a[k0]];
+      G.part_b[c] = m.part[C.b[k0]];
+      G.shift[c] = C.shift[k0];
+      G.kn[c] = 0;
+      const double F = std::hypot(Fx, Fy);
+      for (int32_t q = 0; q < np; ++q)
+        share_[pk[q]] = 0;
+      if (!(F > 0)) continue; // pair forces that cancel: no normal, no damping, no friction
+      active_[c] = 1;
+      const double nx = Fx / F, ny = Fy / F;
+      // The contact's normal stiffness n . K n from the pairs' tangent tensors
+      // (contact.hpp): interior edges inside the partner cancel, as their forces
+      // do; >= 0 (a negative value, from a partner's force reversing past its
+      // centroid, gives no dashpot and no spring).
+      const double kn = std::max(0.0, nx * (K[0] * nx + K[1] * ny) + ny * (K[2] * nx + K[3] * ny));
+      G.kn[c] = kn;
+      double ssum = 0;
+      for (int32_t q = 0; q < np; ++q)
+        ssum += std::max(0.0, F_[2 * pk[q]] * nx + F_[2 * pk[q] + 1] * ny);
+      double vx = 0, vy = 0, px = 0, py = 0, mob = 0;
+      for (int32_t q = 0; q < np; ++q) {
+        const int32_t k = pk[q];
+        const double sk = std::max(0.0, F_[2 * k] * nx + F_[2 * k + 1] * ny) / ssum;
+        share_[k] = sk;
+        vx += sk * V_[2 * k];
+        vy += sk * V_[2 * k + 1];
+        px += sk * P_[2 * k];
+        py += sk * P_[2 * k + 1];
+        mob += sk * mob_[k]; // >= the spread force's true mobility (Jensen)
+      }
+      const double ma = m.part_mass[G.part_a[c]], mb = m.part_mass[G.part_b[c]];
+      const double mr = std::isinf(ma) ? (std::isinf(mb) ? 0.0 : mb)
+                                       : (std::isinf(mb) ? ma : ma * mb / (ma + mb));
+      double cn = 2 * cs.normal_damping * std::sqrt(kn * mr);
+      // The dashpot acts on the few nodes at the contact, explicitly (velocities
+      // of the last half step): it is stable for c dt mob < 2. Where a stiff
+      // contact between heavy bodies asks for more, it is held at c dt mob = 1
+      // and the contact is damped below xi (counted in GrainContacts::capped).
+      if (cn * dt * mob > 1) {
+        cn = 1 / (dt * mob);
+        G.capped[c] = 1;
+      }
+      const double vn = vx * nx + vy * ny;
+      double fd = -cn * vn;
+      if (F + fd < 0) fd = -F;
+      G.nx[c] = nx;
+      G.ny[c] = ny;
+      G.px[c] = px;
+      G.py[c] = py;
+      G.vn[c] = vn;
+      G.vt[c] = -vx * ny + vy * nx;
+      G.fd[c] = fd;
+      G.fn[c] = F + fd;
     }
-    const int32_t k0 = pk[0];
-    G.part_a[c] = m.part[C.a[k0]];
-    G.part_b[c] = m.part[C.b[k0]];
-    G.shift[c] = C.shift[k0];
-    G.kn[c] = 0;
-    const double F = std::hypot(Fx, Fy);
-    for (int32_t q = 0; q < np; ++q)
-      share_[pk[q]] = 0;
-    if (!(F > 0)) continue; // pair forces that cancel: no normal, no damping, no friction
-    active_[c] = 1;
-    const double nx = Fx / F, ny = Fy / F;
-    // The contact's normal stiffness n . K n from the pairs' tangent tensors
-    // (contact.hpp): interior edges inside the partner cancel, as their forces
-    // do; >= 0 (a negative value, from a partner's force reversing past its
-    // centroid, gives no dashpot and no spring).
-    const double kn = std::max(0.0, nx * (K[0] * nx + K[1] * ny) + ny * (K[2] * nx + K[3] * ny));
-    G.kn[c] = kn;
-    double ssum = 0;
-    for (int32_t q = 0; q < np; ++q)
-      ssum += std::max(0.0, F_[2 * pk[q]] * nx + F_[2 * pk[q] + 1] * ny);
-    double vx = 0, vy = 0, px = 0, py = 0, mob = 0;
-    for (int32_t q = 0; q < np; ++q) {
-      const int32_t k = pk[q];
-      const double sk = std::max(0.0, F_[2 * k] * nx + F_[2 * k + 1] * ny) / ssum;
-      share_[k] = sk;
-      vx += sk * V_[2 * k];
-      vy += sk * V_[2 * k + 1];
-      px += sk * P_[2 * k];
-      py += sk * P_[2 * k + 1];
-      mob += sk * mob_[k]; // >= the spread force's true mobility (Jensen)
-    }
-    const double ma = m.part_mass[G.part_a[c]], mb = m.part_mass[G.part_b[c]];
-    const double mr =
-        std::isinf(ma) ? (std::isinf(mb) ? 0.0 : mb) : (std::isinf(mb) ? ma : ma * mb / (ma + mb));
-    double cn = 2 * cs.normal_damping * std::sqrt(kn * mr);
-    // The dashpot acts on the few nodes at the contact, explicitly (velocities
-    // of the last half step): it is stable for c dt mob < 2. Where a stiff
-    // contact between heavy bodies asks for more, it is held at c dt mob = 1
-    // and the contact is damped below xi (counted in GrainContacts::capped).
-    if (cn * dt * mob > 1) {
-      cn = 1 / (dt * mob);
-      G.capped[c] = 1;
-    }
-    const double vn = vx * nx + vy * ny;
-    double fd = -cn * vn;
-    if (F + fd < 0) fd = -F;
-    G.nx[c] = nx;
-    G.ny[c] = ny;
-    G.px[c] = px;
-    G.py[c] = py;
-    G.vn[c] = vn;
-    G.vt[c] = -vx * ny + vy * nx;
-    G.fd[c] = fd;
-    G.fn[c] = F + fd;
-  }
+  });
   // ---- history: predecessors, successors, take-overs ------------------------------
   fsum_.assign(no, 0);
   nsucc_.assign(no, 0);
@@ -456,62 +475,65 @@ void GrainKernel::contacts(const Model& m, State& s, const std::vector<int32_t>&
     if (!nsucc_[i] && !claimed_[i] && old_.kt[i] > 0)
       rel += 0.5 * old_.ft[i] * old_.ft[i] / old_.kt[i];
   // ---- Coulomb springs and the forces on the pairs ----------------------------------
-  for (std::size_t c = 0; c < nc; ++c) {
-    const int32_t* pk = &G.pairs[G.start[c]];
-    const int32_t np = G.start[c + 1] - G.start[c];
-    double ft = 0, kt = 0, ds = -e_in_[c];
-    bool sliding = false;
-    if (active_[c]) {
-      const bool formation = m.body_roles[m.part_body[G.part_a[c]]] == Role::upper_block ||
-                             m.body_roles[m.part_body[G.part_a[c]]] == Role::lower_block ||
-                             m.body_roles[m.part_body[G.part_b[c]]] == Role::upper_block ||
-                             m.body_roles[m.part_body[G.part_b[c]]] == Role::lower_block;
-      const double mu = formation ? cs.friction_block : cs.friction_grain;
-      kt = cs.tangential_ratio * G.kn[c];
-      if (kt > 0) {
-        const double trial = ft_in_[c] - kt * G.vt[c] * dt;
-        const double cap = mu * G.fn[c];
-        ft = trial;
-        if (std::fabs(trial) > cap) {
-          ft = trial > 0 ? cap : -cap;
-          sliding = true;
+  each(nc, [&](std::size_t c0, std::size_t c1) {
+    for (std::size_t c = c0; c < c1; ++c) {
+      const int32_t* pk = &G.pairs[G.start[c]];
+      const int32_t np = G.start[c + 1] - G.start[c];
+      double ft = 0, kt = 0, ds = -e_in_[c];
+      bool sliding = false;
+      if (active_[c]) {
+        const bool formation = m.body_roles[m.part_body[G.part_a[c]]] == Role::upper_block ||
+                               m.body_roles[m.part_body[G.part_a[c]]] == Role::lower_block ||
+                               m.body_roles[m.part_body[G.part_b[c]]] == Role::upper_block ||
+                               m.body_roles[m.part_body[G.part_b[c]]] == Role::lower_block;
+        const double mu = formation ? cs.friction_block : cs.friction_grain;
+        kt = cs.tangential_ratio * G.kn[c];
+        if (kt > 0) {
+          const double trial = ft_in_[c] - kt * G.vt[c] * dt;
+          const double cap = mu * G.fn[c];
+          ft = trial;
+          if (std::fabs(trial) > cap) {
+            ft = trial > 0 ? cap : -cap;
+            sliding = true;
+          }
+          ds += 0.5 * ft * ft / kt;
         }
-        ds += 0.5 * ft * ft / kt;
+      } else {
+        ds = 0; // an inactive contact holds no spring: its e_in_ is released below
       }
-    } else {
-      rel += e_in_[c]; // an inactive contact holds no spring
-      ds = 0;
-    }
-    G.ft[c] = ft;
-    G.kt[c] = kt;
-    G.slide[c] = sliding;
-    const double nx = G.nx[c], ny = G.ny[c];
-    for (int32_t q = 0; q < np; ++q) {
-      const int32_t k = pk[q];
-      const double fk = F_[2 * k] * nx + F_[2 * k + 1] * ny;
-      const double sk = share_[k]; // 0 in an inactive contact
-      const double fdk = sk * G.fd[c], ftk = sk * ft;
-      C.nx[k] = nx;
-      C.ny[k] = ny;
-      C.fd[k] = fdk;
-      C.ft[k] = ftk;
-      C.fn[k] = fk + fdk;
-      C.vn[k] = V_[2 * k] * nx + V_[2 * k + 1] * ny;
-      C.vt[k] = -V_[2 * k] * ny + V_[2 * k + 1] * nx;
-      C.ds[k] = sk * ds;
-      C.slide[k] = sliding;
-      C.hist[k] = double(c + 1);
-      const double gx = fdk * nx - ftk * ny, gy = fdk * ny + ftk * nx;
-      double* f = &C.force[12 * k];
-      const double* w = &C.w[6 * k];
-      for (int v = 0; v < 3; ++v) {
-        f[2 * v] += w[v] * gx;
-        f[2 * v + 1] += w[v] * gy;
-        f[6 + 2 * v] -= w[3 + v] * gx;
-        f[6 + 2 * v + 1] -= w[3 + v] * gy;
+      G.ft[c] = ft;
+      G.kt[c] = kt;
+      G.slide[c] = sliding;
+      const double nx = G.nx[c], ny = G.ny[c];
+      for (int32_t q = 0; q < np; ++q) {
+        const int32_t k = pk[q];
+        const double fk = F_[2 * k] * nx + F_[2 * k + 1] * ny;
+        const double sk = share_[k]; // 0 in an inactive contact
+        const double fdk = sk * G.fd[c], ftk = sk * ft;
+        C.nx[k] = nx;
+        C.ny[k] = ny;
+        C.fd[k] = fdk;
+        C.ft[k] = ftk;
+        C.fn[k] = fk + fdk;
+        C.vn[k] = V_[2 * k] * nx + V_[2 * k + 1] * ny;
+        C.vt[k] = -V_[2 * k] * ny + V_[2 * k + 1] * nx;
+        C.ds[k] = sk * ds;
+        C.slide[k] = sliding;
+        C.hist[k] = double(c + 1);
+        const double gx = fdk * nx - ftk * ny, gy = fdk * ny + ftk * nx;
+        double* f = &C.force[12 * k];
+        const double* w = &C.w[6 * k];
+        for (int v = 0; v < 3; ++v) {
+          f[2 * v] += w[v] * gx;
+          f[2 * v + 1] += w[v] * gy;
+          f[6 + 2 * v] -= w[3 + v] * gx;
+          f[6 + 2 * v + 1] -= w[3 + v] * gy;
+        }
       }
     }
-  }
+  });
+  for (std::size_t c = 0; c < nc; ++c) // in contact order, as the loop above added them
+    if (!active_[c]) rel += e_in_[c];
   *released = rel;
 }
 

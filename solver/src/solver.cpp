@@ -449,20 +449,81 @@ void Solver::forces() {
 }
 
 namespace {
-// Until another thread of the step's region has set `flag`: a short spin,
+// One turn of a wait on another thread of the step's region: a short spin,
 // then yielding the core (a team larger than the cores, or a preempted
 // master, must not burn the time the other thread needs).
-void wait_for(const std::atomic<int>& flag) {
-  for (int spin = 0; !flag.load(std::memory_order_acquire); ++spin) {
-    if (spin < 4096) {
+inline void wait_turn(int spin) {
+  if (spin < 4096) {
 #if defined(__x86_64__) || defined(__i386__)
-      __builtin_ia32_pause();
+    __builtin_ia32_pause();
 #endif
-    } else {
-      std::this_thread::yield();
-    }
+  } else {
+    std::this_thread::yield();
   }
 }
+// Until another thread has set `flag`.
+void wait_for(const std::atomic<int>& flag) {
+  for (int spin = 0; !flag.load(std::memory_order_acquire); ++spin)
+    wait_turn(spin);
+}
+// The contact law's finish shared by the step's threads (contact_law.hpp,
+// WorkShare). The master thread opens a loop: each thread's range of items
+// is cut where its pair-pass range of pairs begins, and a flag per thread
+// says its range is waiting. The master runs its own range; the others run
+// theirs between their element blocks, or while they wait for the finish,
+// and clear their flag; the master returns when every flag is clear.
+class StepTeam final : public WorkShare {
+public:
+  // pair_cut[t]: the first pair of thread t's pair-pass range (t = 0..T-1);
+  // empty: the master runs everything.
+  explicit StepTeam(std::vector<std::size_t> pair_cut)
+      : cut_(std::move(pair_cut)), lo_(cut_.size() + 1, 0), todo_(cut_.size()) {
+    for (auto& f : todo_)
+      f.store(0, std::memory_order_relaxed);
+  }
+  void run(std::size_t n, const std::function<std::size_t(std::size_t)>& pair,
+           const std::function<void(std::size_t, std::size_t)>& f) override {
+    const std::size_t T = cut_.size();
+    // (a team smaller than asked for, OMP_DYNAMIC: the master runs it all)
+    if (T < 2 || std::size_t(omp_get_num_threads()) != T) {
+      f(0, n);
+      return;
+    }
+    lo_[0] = 0;
+    for (std::size_t t = 1; t < T; ++t) { // first item of thread t's pairs
+      std::size_t a = lo_[t - 1], b = n;
+      while (a < b) {
+        const std::size_t mid = a + (b - a) / 2;
+        if (pair(mid) < cut_[t])
+          a = mid + 1;
+        else
+          b = mid;
+      }
+      lo_[t] = a;
+    }
+    lo_[T] = n;
+    f_ = &f;
+    for (std::size_t t = 1; t < T; ++t)
+      if (lo_[t] < lo_[t + 1]) todo_[t].store(1, std::memory_order_release);
+    f(lo_[0], lo_[1]);
+    for (std::size_t t = 1; t < T; ++t)
+      for (int spin = 0; todo_[t].load(std::memory_order_acquire); ++spin)
+        wait_turn(spin);
+  }
+  // Thread t's range of the open loop, if it waits; false otherwise.
+  bool take(int t) {
+    if (std::size_t(t) >= todo_.size() || !todo_[std::size_t(t)].load(std::memory_order_acquire))
+      return false;
+    (*f_)(lo_[std::size_t(t)], lo_[std::size_t(t) + 1]);
+    todo_[std::size_t(t)].store(0, std::memory_order_release);
+    return true;
+  }
+
+private:
+  std::vector<std::size_t> cut_, lo_;
+  std::vector<std::atomic<int>> todo_;
+  const std::function<void(std::size_t, std::size_t)>* f_ = nullptr;
+};
 // This thread's ranges of `s` (one, unless the team is smaller than the
 // split), with its busy time recorded for the split's balance when `timed`.
 // `first` runs once on thread 0, before its ranges, inside the timing.
@@ -892,8 +953,15 @@ void Solver::run_step(bool adv) {
   // The elastic (or viscous) forces of element blocks [ib0, ib1) of this
   // rank's list, and the block sums of the element checks.
   const double* eks = M.eks.data();
+  // (one rank: on several, a rank's list also holds the pairs it received)
+  std::vector<std::size_t> pcut;
+  if (nth > 1 && !ranks)
+    for (int t = 0; t < nth; ++t)
+      pcut.push_back((pb0 + split_pairs_.lo(t)) * kReduceBlock);
+  StepTeam team(std::move(pcut));
   auto element_forces = [&](std::size_t ib0, std::size_t ib1) {
     for (std::size_t ib = ib0; ib < ib1; ++ib) {
+      if (nth > 1) team.take(omp_get_thread_num()); // its part of the law's finish, if open
       const std::size_t blk = std::size_t(eblocks[ib]);
       double sv = 0;
       int32_t bad = -1;
@@ -1040,14 +1108,15 @@ void Solver::run_step(bool adv) {
         split_elems_, true,
         [&](std::size_t lo, std::size_t hi) {
           element_forces(lo, hi);
-          wait_for(law_done);
+          for (int spin = 0; !law_done.load(std::memory_order_acquire); ++spin)
+            if (!team.take(omp_get_thread_num())) wait_turn(spin);
           add_pairs(lo, hi);
         },
         [&] {
           split_pairs_.learn();
           if (ranks) exchange_pairs();
           touching_list();
-          law_->finish(M, S, tlist_, dt, &released);
+          law_->finish_shared(M, S, tlist_, dt, &released, team);
           t2 = now();
           law_done.store(1, std::memory_order_release);
         });

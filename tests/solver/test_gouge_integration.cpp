@@ -134,10 +134,13 @@ TEST_CASE("tiny scene reruns give byte-identical HDF5 files, also on another thr
     omp_set_num_threads(omp_get_num_procs());
     return bytes((d / "sensors.h5").string()) + bytes((d / "frames.h5").string());
   };
-  const std::string a = go("a", 1), b = go("b", 1), c = go("c", 2);
+  // 3 threads on this 2-core machine: more threads than cores, the waits
+  // between them yield (and the contact law's finish is shared three ways)
+  const std::string a = go("a", 1), b = go("b", 1), c = go("c", 2), d = go("d", 3);
   REQUIRE(a.size() > 1000);
   CHECK(a == b);
   CHECK(a == c);
+  CHECK(a == d);
 }
 
 TEST_CASE("SIGINT during a run flushes, closes and reports; the files stay readable",

@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -182,6 +183,22 @@ template <class N, class D, class T> struct ContactLaw {
 };
 
 /// The contact law of a run, behind one virtual call per step.
+/// Independent pieces of a law's finish that the step's other threads take
+/// while they compute the element forces (the solver's region). run(n, pair,
+/// f) calls f(i0, i1) on ranges that cover [0, n) once: item i goes to the
+/// thread whose pair-pass range holds pair(i) (ascending in i), which finds
+/// those pairs' data in its own cache; it returns when every range is done.
+/// f must write only what belongs to its own items, so that the result does
+/// not depend on who ran it.
+class WorkShare {
+public:
+  virtual void run(std::size_t n, const std::function<std::size_t(std::size_t)>& pair,
+                   const std::function<void(std::size_t, std::size_t)>& f) = 0;
+
+protected:
+  ~WorkShare() = default;
+};
+
 class ContactKernel {
 public:
   virtual ~ContactKernel() = default;
@@ -215,6 +232,12 @@ public:
   virtual void finish(const Model&, State&, const std::vector<int32_t>& /*touching*/, double,
                       double* released) {
     *released = 0;
+  }
+  /// finish with its independent parts handed to `share` (the same bits as
+  /// finish; the default is finish on the calling thread).
+  virtual void finish_shared(const Model& m, State& s, const std::vector<int32_t>& touching,
+                             double dt, double* released, WorkShare& /*share*/) {
+    finish(m, s, touching, dt, released);
   }
   /// Doubles per pair of the pass's results that the law keeps outside
   /// s.contacts and finish() reads (ranks exchange them with the pair's

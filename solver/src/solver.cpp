@@ -449,11 +449,16 @@ void Solver::forces() {
 }
 
 namespace {
-// One turn of a wait on another thread of the step's region: a short spin,
-// then yielding the core (a team larger than the cores, or a preempted
-// master, must not burn the time the other thread needs).
-inline void wait_turn(int spin) {
-  if (spin < 4096) {
+// One turn of a wait on another thread of the step's region: a short spin
+// (`limit` turns), then yielding the core, so that a preempted thread gets
+// it back. A team larger than the cores yields at once (limit 0): there the
+// thread waited on may need this very core (3 threads on 2 cores: 0.71x of
+// libgomp's barriers with a 4096-turn spin).
+inline int spin_limit(int threads) {
+  return threads > omp_get_num_procs() ? 0 : 4096;
+}
+inline void wait_turn(int spin, int limit) {
+  if (spin < limit) {
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_ia32_pause();
 #endif
@@ -462,9 +467,9 @@ inline void wait_turn(int spin) {
   }
 }
 // Until another thread has set `flag`.
-void wait_for(const std::atomic<int>& flag) {
+void wait_for(const std::atomic<int>& flag, int limit) {
   for (int spin = 0; !flag.load(std::memory_order_acquire); ++spin)
-    wait_turn(spin);
+    wait_turn(spin, limit);
 }
 // The contact law's finish shared by the step's threads (contact_law.hpp,
 // WorkShare). The master thread opens a loop: each thread's range of items
@@ -476,8 +481,8 @@ class StepTeam final : public WorkShare {
 public:
   // pair_cut[t]: the first pair of thread t's pair-pass range (t = 0..T-1);
   // empty: the master runs everything.
-  explicit StepTeam(std::vector<std::size_t> pair_cut)
-      : cut_(std::move(pair_cut)), lo_(cut_.size() + 1, 0), todo_(cut_.size()) {
+  StepTeam(std::vector<std::size_t> pair_cut, int limit)
+      : cut_(std::move(pair_cut)), lo_(cut_.size() + 1, 0), todo_(cut_.size()), limit_(limit) {
     for (auto& f : todo_)
       f.store(0, std::memory_order_relaxed);
   }
@@ -508,7 +513,7 @@ public:
     f(lo_[0], lo_[1]);
     for (std::size_t t = 1; t < T; ++t)
       for (int spin = 0; todo_[t].load(std::memory_order_acquire); ++spin)
-        wait_turn(spin);
+        wait_turn(spin, limit_);
   }
   // Thread t's range of the open loop, if it waits; false otherwise.
   bool take(int t) {
@@ -522,6 +527,7 @@ public:
 private:
   std::vector<std::size_t> cut_, lo_;
   std::vector<std::atomic<int>> todo_;
+  const int limit_;
   const std::function<void(std::size_t, std::size_t)>* f_ = nullptr;
 };
 // This thread's ranges of `s` (one, unless the team is smaller than the
@@ -958,7 +964,8 @@ void Solver::run_step(bool adv) {
   if (nth > 1 && !ranks)
     for (int t = 0; t < nth; ++t)
       pcut.push_back((pb0 + split_pairs_.lo(t)) * kReduceBlock);
-  StepTeam team(std::move(pcut));
+  const int spins = spin_limit(nth);
+  StepTeam team(std::move(pcut), spins);
   auto element_forces = [&](std::size_t ib0, std::size_t ib1) {
     for (std::size_t ib = ib0; ib < ib1; ++ib) {
       if (nth > 1) team.take(omp_get_thread_num()); // its part of the law's finish, if open
@@ -1109,7 +1116,7 @@ void Solver::run_step(bool adv) {
         [&](std::size_t lo, std::size_t hi) {
           element_forces(lo, hi);
           for (int spin = 0; !law_done.load(std::memory_order_acquire); ++spin)
-            if (!team.take(omp_get_thread_num())) wait_turn(spin);
+            if (!team.take(omp_get_thread_num())) wait_turn(spin, spins);
           add_pairs(lo, hi);
         },
         [&] {
@@ -1172,7 +1179,7 @@ void Solver::run_step(bool adv) {
             split_nodes_, true,
             [&](std::size_t lo, std::size_t hi) {
               node_blocks(lo, hi, 0);
-              wait_for(pre_done);
+              wait_for(pre_done, spins);
               node_blocks(lo, hi, 1);
             },
             pre_pass);

@@ -352,15 +352,20 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
         // Every rank's split of the step (rank 0 prints): the time outside the
         // exchanges shows which rank the others wait for.
         const Comm& c = Comm::world();
-        const double mine[3] = {r.wall_s - r.time.comm, r.time.elements, r.time.comm};
+        constexpr int kV = 3 + Timings::kExchanges;
+        double mine[kV] = {r.wall_s - r.time.comm, r.time.elements, r.time.comm};
+        for (int q = 0; q < Timings::kExchanges; ++q)
+          mine[3 + q] = r.time.comm_by[q];
         std::vector<double> all;
-        c.allgatherv(mine, std::vector<int>(std::size_t(c.size()), 3), all);
+        c.allgatherv(mine, std::vector<int>(std::size_t(c.size()), kV), all);
         const double ms = 1e3 / double(r.steps > 0 ? r.steps : 1);
         for (int q = 0; q < c.size(); ++q) {
-          const double* a = &all[3 * std::size_t(q)];
+          const double* a = &all[kV * std::size_t(q)];
           std::printf("         rank %d: %.3f ms/step outside the exchanges (element pass "
-                      "%.3f), %.3f in them\n",
-                      q, a[0] * ms, a[1] * ms, a[2] * ms);
+                      "%.3f), %.3f in them (us: pairs %.1f, mid %.1f, halo %.1f, end %.1f, "
+                      "synchronisations %.1f)\n",
+                      q, a[0] * ms, a[1] * ms, a[2] * ms, 1e3 * a[3] * ms, 1e3 * a[4] * ms,
+                      1e3 * a[5] * ms, 1e3 * a[6] * ms, 1e3 * a[7] * ms);
         }
       }
       std::fflush(stdout);

@@ -24,8 +24,13 @@ double now() {
 // Adds the wall time of its scope to `t` (the exchanges' share of a step).
 struct Clock {
   double& t;
+  double& by; // the same time, by exchange
   double t0 = now();
-  ~Clock() { t += now() - t0; }
+  ~Clock() {
+    const double d = now() - t0;
+    t += d;
+    by += d;
+  }
 };
 } // namespace
 
@@ -281,7 +286,7 @@ constexpr int kPairFields = 28; // index, flags, force 12, 8 scalars, weights 6
 // touched or held history before the pass, goes to every rank with all that
 // its pass wrote (other pairs' fields are what every rank already holds).
 void Solver::exchange_pairs() {
-  const Clock clock{timing_.comm};
+  const Clock clock{timing_.comm, timing_.comm_by[Timings::kPairs]};
   Share& h = sh_;
   ContactList& C = st_.contacts;
   const int H = C.history_size, E = law_->pass_extra(), P = kPairFields + H + E;
@@ -357,7 +362,7 @@ void Solver::gather_send(const std::function<int(int)>& count) {
 // rank reads (glob), the pair blocks' and the element blocks' sums and the
 // element checks, each from the rank that owns it.
 void Solver::exchange_mid(std::vector<double>& part_df, std::vector<double>& part_v) {
-  const Clock clock{timing_.comm};
+  const Clock clock{timing_.comm, timing_.comm_by[Timings::kMid]};
   Share& h = sh_;
   State& S = st_;
   const int K = h.size;
@@ -434,7 +439,7 @@ void gather_nodes(int rank, const std::vector<int>& ncount, const std::vector<in
 // neighbour reads, from their owners (the halo; positions then advance on
 // the rank that reads them as on the owner).
 void Solver::exchange_nodes() {
-  const Clock clock{timing_.comm};
+  const Clock clock{timing_.comm, timing_.comm_by[Timings::kHalo]};
   Share& h = sh_;
   const double *vx = st_.vx.data(), *vy = st_.vy.data();
   for (std::size_t j = 0; j < h.peers.size(); ++j) {
@@ -460,7 +465,7 @@ void Solver::exchange_nodes() {
 void Solver::sync_nodes() {
   if (sh_.size == 1 || sh_.synced == st_.nstep) return;
   {
-    const Clock clock{timing_.comm};
+    const Clock clock{timing_.comm, timing_.comm_by[Timings::kSync]};
     std::vector<double>* v[6] = {&st_.x, &st_.y, &st_.vx, &st_.vy, &st_.fx, &st_.fy};
     gather_nodes(sh_.rank, sh_.ncount, sh_.ndispl, v, 6, sh_.send, sh_.recv, sh_.counts,
                  timing_.comm_bytes);
@@ -483,7 +488,7 @@ void Solver::sync_nodes() {
 // rank's signal flag.
 void Solver::exchange_end(std::vector<double>* const* node_parts, std::vector<double>& s6,
                           std::vector<double>& s7, std::vector<double>& s8) {
-  const Clock clock{timing_.comm};
+  const Clock clock{timing_.comm, timing_.comm_by[Timings::kEnd]};
   Share& h = sh_;
   const int K = h.size;
   const bool visc = !s8.empty();

@@ -81,6 +81,10 @@ struct Timings {
   /// update) and the bytes this rank sent in them, of which the touching
   /// pairs' and the halo's (the velocities of the nodes its neighbours read).
   double comm = 0, comm_bytes = 0, pair_bytes = 0, halo_bytes = 0;
+  /// `comm` by exchange: the touching pairs, the mid-step sums, the halo,
+  /// the end-of-step sums, the synchronisations and shares (every node).
+  enum Exchange { kPairs, kMid, kHalo, kEnd, kSync, kExchanges };
+  double comm_by[kExchanges] = {0, 0, 0, 0, 0};
 };
 
 struct RunSummary {

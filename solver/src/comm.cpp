@@ -116,6 +116,90 @@ void Comm::exchange(const std::vector<int>& peers, const std::vector<std::vector
 #endif
 }
 
+#ifdef GOUGE_HAVE_MPI
+struct PendingExchange::Impl {
+  std::vector<int> peers;
+  std::vector<std::vector<double>>* recv = nullptr;
+  std::vector<MPI_Request> sends, recvs; // recvs[j]: MPI_REQUEST_NULL until matched
+  std::vector<uint8_t> matched;
+  int tag = 0;
+  bool on = false;
+  // A peer's message, once MPI has seen its envelope: its size, then its receive.
+  void match(std::size_t j, MPI_Message& m, MPI_Status& st) {
+    int n = 0;
+    MPI_Get_count(&st, MPI_DOUBLE, &n);
+    (*recv)[j].resize(std::size_t(n));
+    MPI_Imrecv((*recv)[j].data(), n, MPI_DOUBLE, &m, &recvs[j]);
+    matched[j] = 1;
+  }
+};
+#else
+struct PendingExchange::Impl {};
+#endif
+
+PendingExchange::PendingExchange() : p_(std::make_unique<Impl>()) {}
+PendingExchange::~PendingExchange() {
+  wait(); // (a run that throws between start and wait: the messages still land)
+}
+
+void PendingExchange::start(const std::vector<int>& peers, const double* send, int n,
+                            std::vector<std::vector<double>>& recv, int tag) {
+#ifdef GOUGE_HAVE_MPI
+  Impl& q = *p_;
+  wait();
+  q.peers = peers;
+  q.recv = &recv;
+  q.tag = tag;
+  recv.resize(peers.size());
+  q.sends.assign(peers.size(), MPI_REQUEST_NULL);
+  q.recvs.assign(peers.size(), MPI_REQUEST_NULL);
+  q.matched.assign(peers.size(), 0);
+  for (std::size_t j = 0; j < peers.size(); ++j)
+    MPI_Isend(send, n, MPI_DOUBLE, peers[j], tag, MPI_COMM_WORLD, &q.sends[j]);
+  q.on = true;
+#else
+  (void)peers;
+  (void)send;
+  (void)n;
+  (void)recv;
+  (void)tag;
+#endif
+}
+
+void PendingExchange::test() {
+#ifdef GOUGE_HAVE_MPI
+  Impl& q = *p_;
+  if (!q.on) return;
+  for (std::size_t j = 0; j < q.peers.size(); ++j) {
+    if (q.matched[j]) continue;
+    int flag = 0;
+    MPI_Message m;
+    MPI_Status st;
+    MPI_Improbe(q.peers[j], q.tag, MPI_COMM_WORLD, &flag, &m, &st);
+    if (flag) q.match(j, m, st);
+  }
+  int done = 0;
+  MPI_Testall(int(q.recvs.size()), q.recvs.data(), &done, MPI_STATUSES_IGNORE);
+#endif
+}
+
+void PendingExchange::wait() {
+#ifdef GOUGE_HAVE_MPI
+  Impl& q = *p_;
+  if (!q.on) return;
+  for (std::size_t j = 0; j < q.peers.size(); ++j) {
+    if (q.matched[j]) continue;
+    MPI_Message m;
+    MPI_Status st;
+    MPI_Mprobe(q.peers[j], q.tag, MPI_COMM_WORLD, &m, &st);
+    q.match(j, m, st);
+  }
+  MPI_Waitall(int(q.recvs.size()), q.recvs.data(), MPI_STATUSES_IGNORE);
+  MPI_Waitall(int(q.sends.size()), q.sends.data(), MPI_STATUSES_IGNORE);
+  q.on = false;
+#endif
+}
+
 void Comm::alltoall(const std::vector<std::vector<int32_t>>& to,
                     std::vector<std::vector<int32_t>>& from) const {
   from.assign(std::size_t(size_), {});

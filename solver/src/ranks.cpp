@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -285,7 +286,12 @@ constexpr int kPairFields = 28; // index, flags, force 12, 8 scalars, weights 6
 // After the pair pass: every pair of this rank's blocks that touches now, or
 // touched or held history before the pass, goes to every rank with all that
 // its pass wrote (other pairs' fields are what every rank already holds).
-void Solver::exchange_pairs() {
+// Each rank sends its buffer to every other (point to point, tag 8) and
+// goes on with its element forces while the messages travel (the step calls
+// exchange_pairs_test() between element blocks); exchange_pairs_finish()
+// then takes every rank's pairs in. Every pair belongs to one rank's blocks,
+// so the order of the unpacking does not matter.
+void Solver::exchange_pairs_start() {
   const Clock clock{timing_.comm, timing_.comm_by[Timings::kPairs]};
   Share& h = sh_;
   ContactList& C = st_.contacts;
@@ -293,40 +299,57 @@ void Solver::exchange_pairs() {
   const std::size_t k0 = std::min(C.size(), h.pb[h.rank] * kReduceBlock),
                     k1 = std::min(C.size(), h.pb[h.rank + 1] * kReduceBlock);
   h.send.clear();
-  for (std::size_t k = k0; k < k1; ++k) {
-    if (!C.touch[k] && !h.was[k - k0]) continue;
-    const std::size_t o = h.send.size();
-    h.send.resize(o + std::size_t(P));
-    double* d = &h.send[o];
-    d[0] = double(k);
-    d[1] = double(C.touch[k]) + 2.0 * double(C.slide[k]);
-    std::copy(&C.force[12 * k], &C.force[12 * k] + 12, d + 2);
-    d[14] = C.fn[k];
-    d[15] = C.ft[k];
-    d[16] = C.nx[k];
-    d[17] = C.ny[k];
-    d[18] = C.fd[k];
-    d[19] = C.vn[k];
-    d[20] = C.vt[k];
-    d[21] = C.ds[k];
-    std::copy(&C.w[6 * k], &C.w[6 * k] + 6, d + 22);
-    std::copy(&C.hist[std::size_t(H) * k], &C.hist[std::size_t(H) * k] + H, d + kPairFields);
-    if (E) law_->pack_extra(k, d + kPairFields + H);
+  const uint8_t* touch = C.touch.data();
+  const uint8_t* was = h.was.data();
+  for (std::size_t k = k0; k < k1;) {
+    // eight pairs at a time past those that neither touch nor touched (most)
+    if (k + 8 <= k1) {
+      uint64_t a, b;
+      std::memcpy(&a, touch + k, 8);
+      std::memcpy(&b, was + (k - k0), 8);
+      if ((a | b) == 0) {
+        k += 8;
+        continue;
+      }
+    }
+    const std::size_t kend = std::min(k1, k + 8);
+    for (; k < kend; ++k) {
+      if (!touch[k] && !was[k - k0]) continue;
+      const std::size_t o = h.send.size();
+      h.send.resize(o + std::size_t(P));
+      double* d = &h.send[o];
+      d[0] = double(k);
+      d[1] = double(C.touch[k]) + 2.0 * double(C.slide[k]);
+      std::copy(&C.force[12 * k], &C.force[12 * k] + 12, d + 2);
+      d[14] = C.fn[k];
+      d[15] = C.ft[k];
+      d[16] = C.nx[k];
+      d[17] = C.ny[k];
+      d[18] = C.fd[k];
+      d[19] = C.vn[k];
+      d[20] = C.vt[k];
+      d[21] = C.ds[k];
+      std::copy(&C.w[6 * k], &C.w[6 * k] + 6, d + 22);
+      std::copy(&C.hist[std::size_t(H) * k], &C.hist[std::size_t(H) * k] + H, d + kPairFields);
+      if (E) law_->pack_extra(k, d + kPairFields + H);
+    }
   }
-  const Comm& c = Comm::world();
-  h.counts = c.allgather(int(h.send.size()));
   timing_.comm_bytes += 8.0 * double(h.send.size());
   timing_.pair_bytes += 8.0 * double(h.send.size());
-  c.allgatherv(h.send.data(), h.counts, h.precv);
-  std::size_t o = 0;
-  for (int r = 0; r < h.size; ++r) {
-    const std::size_t end = o + std::size_t(h.counts[r]);
-    if (r == h.rank) {
-      o = end;
-      continue;
-    }
-    for (; o < end; o += std::size_t(P)) {
-      const double* d = &h.precv[o];
+  pair_peers_.clear();
+  for (int r = 0; r < h.size; ++r)
+    if (r != h.rank) pair_peers_.push_back(r);
+  pair_x_.start(pair_peers_, h.send.data(), int(h.send.size()), pair_recv_, 8);
+}
+
+void Solver::exchange_pairs_finish() {
+  const Clock clock{timing_.comm, timing_.comm_by[Timings::kPairs]};
+  pair_x_.wait();
+  ContactList& C = st_.contacts;
+  const int H = C.history_size, E = law_->pass_extra(), P = kPairFields + H + E;
+  for (const std::vector<double>& buf : pair_recv_) {
+    for (std::size_t o = 0; o + std::size_t(P) <= buf.size(); o += std::size_t(P)) {
+      const double* d = &buf[o];
       const std::size_t k = std::size_t(d[0]);
       const int fl = int(d[1]);
       C.touch[k] = uint8_t(fl & 1);

@@ -920,6 +920,7 @@ void Solver::run_step(bool adv) {
   const bool inl = inline_images_;
   const double dt = M.dt, h = dt, gx = M.gx, gy = M.gy;
   double t2 = 0, t3 = 0, released = 0, vmax_edges = 0;
+  double tel = 0; // on several ranks: the master's element forces, which come before the law
   int32_t bad_e = -1;
   const std::size_t nce = pelems_.size();
   const int32_t* celems = pelems_.data();
@@ -969,6 +970,8 @@ void Solver::run_step(bool adv) {
   auto element_forces = [&](std::size_t ib0, std::size_t ib1) {
     for (std::size_t ib = ib0; ib < ib1; ++ib) {
       if (nth > 1) team.take(omp_get_thread_num()); // its part of the law's finish, if open
+      // MPI moves the pairs' messages on only inside its calls (the master's)
+      if (ranks && (ib & 7) == 0 && omp_get_thread_num() == 0) exchange_pairs_test();
       const std::size_t blk = std::size_t(eblocks[ib]);
       double sv = 0;
       int32_t bad = -1;
@@ -1111,21 +1114,36 @@ void Solver::run_step(bool adv) {
         }
       }
     };
+    auto run_law = [&] {
+      touching_list();
+      law_->finish_shared(M, S, tlist_, dt, &released, team);
+      t2 = now();
+      law_done.store(1, std::memory_order_release);
+    };
+    bool law_started = false; // (on several ranks: read and written by the master alone)
     on_ranges(
         split_elems_, true,
         [&](std::size_t lo, std::size_t hi) {
+          const double te = ranks && omp_get_thread_num() == 0 ? now() : 0;
           element_forces(lo, hi);
+          if (ranks && omp_get_thread_num() == 0) tel += now() - te;
+          if (ranks && omp_get_thread_num() == 0 && !law_started) {
+            // the other ranks' pairs have travelled while this rank
+            // computed its elements
+            law_started = true;
+            exchange_pairs_finish();
+            run_law();
+          }
           for (int spin = 0; !law_done.load(std::memory_order_acquire); ++spin)
             if (!team.take(omp_get_thread_num())) wait_turn(spin, spins);
           add_pairs(lo, hi);
         },
         [&] {
           split_pairs_.learn();
-          if (ranks) exchange_pairs();
-          touching_list();
-          law_->finish_shared(M, S, tlist_, dt, &released, team);
-          t2 = now();
-          law_done.store(1, std::memory_order_release);
+          if (ranks)
+            exchange_pairs_start(); // finished after the master's element forces
+          else
+            run_law();
         });
 #pragma omp barrier
     if (!adv) { // forces only: every node's sum
@@ -1213,8 +1231,8 @@ void Solver::run_step(bool adv) {
     }
   } // omp parallel
   if (adv) split_nodes_.learn();
-  timing_.contact += t2 - t1;
-  timing_.elements += t3 - t2;
+  timing_.contact += t2 - t1 - tel;
+  timing_.elements += t3 - t2 + tel;
   if (bad_e >= 0) {
     const int32_t e = bad_e;
     const int32_t* tn = &tri[3 * e];

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,28 @@ public:
 private:
   int rank_ = 0, size_ = 1;
   friend void comm_init(int* argc, char*** argv);
+};
+
+/// One buffer to each of a few peers and one from each, of sizes the
+/// receiver does not know, while the caller computes: start() posts the
+/// sends, test() lets MPI move the messages on (call it now and then: MPI
+/// progresses only inside its calls), wait() returns once every message is
+/// in, each in recv[j] (resized to what rank peers[j] sent). One exchange
+/// at a time per object; the send buffer must stay until wait().
+class PendingExchange {
+public:
+  PendingExchange();
+  ~PendingExchange();
+  PendingExchange(const PendingExchange&) = delete;
+  PendingExchange& operator=(const PendingExchange&) = delete;
+  void start(const std::vector<int>& peers, const double* send, int n,
+             std::vector<std::vector<double>>& recv, int tag);
+  void test();
+  void wait();
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> p_;
 };
 
 /// Starts MPI when the process was launched by mpirun (OpenMPI's or PMIx's

@@ -14,6 +14,7 @@
 #include "gouge/mesh/mesh.hpp"
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/balance.hpp"
+#include "gouge/solver/comm.hpp"
 #include "gouge/solver/contact_law.hpp"
 #include "gouge/solver/guards.hpp"
 #include "gouge/solver/model.hpp"
@@ -227,7 +228,6 @@ private:
     std::vector<int> ncount, ndispl;     ///< node index range of each rank
     std::vector<uint8_t> was;            ///< own pairs that touched or held history before the pass
     std::vector<double> send, recv;      ///< exchange buffers
-    std::vector<double> precv;           ///< the pair exchange's (it only grows)
     std::vector<int> counts;
     // The halo (setup_halo, after each rebuild of the contact list): the
     // nodes this rank reads but does not own, which it takes from their
@@ -252,6 +252,11 @@ private:
     std::size_t node_lo() const;
     std::size_t node_hi(std::size_t nn) const;
   } sh_;
+  // The touching pairs' exchange, which runs while the rank computes its
+  // element forces (a new one for a copy of the solver).
+  PendingExchange pair_x_;
+  std::vector<int> pair_peers_;
+  std::vector<std::vector<double>> pair_recv_;
 
   void init_state(const scene::Scene& s);
   void setup_share();
@@ -260,7 +265,9 @@ private:
   void setup_halo();
   std::vector<double> rebalance();
   void place_slaves();
-  void exchange_pairs();
+  void exchange_pairs_start();
+  void exchange_pairs_test() { pair_x_.test(); }
+  void exchange_pairs_finish();
   void gather_send(const std::function<int(int)>& count);
   void exchange_mid(std::vector<double>& part_df, std::vector<double>& part_v);
   void exchange_nodes();

@@ -132,6 +132,34 @@ struct PendingExchange::Impl {
     MPI_Imrecv((*recv)[j].data(), n, MPI_DOUBLE, &m, &recvs[j]);
     matched[j] = 1;
   }
+  // Every peer's message whose envelope has come (with `block`: all of
+  // them, waiting for each).
+  void match_all(bool block) {
+    for (std::size_t j = 0; j < peers.size(); ++j) {
+      if (matched[j]) continue;
+      int flag = 1;
+      MPI_Message m;
+      MPI_Status st;
+      if (block)
+        MPI_Mprobe(peers[j], tag, MPI_COMM_WORLD, &m, &st);
+      else
+        MPI_Improbe(peers[j], tag, MPI_COMM_WORLD, &flag, &m, &st);
+      if (flag) match(j, m, st);
+    }
+  }
+  // Lets MPI move the messages on; with `block`, until every one is in.
+  void progress(bool block) {
+    if (!on) return;
+    match_all(block);
+    if (!block) {
+      int done = 0;
+      MPI_Testall(int(recvs.size()), recvs.data(), &done, MPI_STATUSES_IGNORE);
+      return;
+    }
+    MPI_Waitall(int(recvs.size()), recvs.data(), MPI_STATUSES_IGNORE);
+    MPI_Waitall(int(sends.size()), sends.data(), MPI_STATUSES_IGNORE);
+    on = false;
+  }
 };
 #else
 struct PendingExchange::Impl {};
@@ -168,35 +196,13 @@ void PendingExchange::start(const std::vector<int>& peers, const double* send, i
 
 void PendingExchange::test() {
 #ifdef GOUGE_HAVE_MPI
-  Impl& q = *p_;
-  if (!q.on) return;
-  for (std::size_t j = 0; j < q.peers.size(); ++j) {
-    if (q.matched[j]) continue;
-    int flag = 0;
-    MPI_Message m;
-    MPI_Status st;
-    MPI_Improbe(q.peers[j], q.tag, MPI_COMM_WORLD, &flag, &m, &st);
-    if (flag) q.match(j, m, st);
-  }
-  int done = 0;
-  MPI_Testall(int(q.recvs.size()), q.recvs.data(), &done, MPI_STATUSES_IGNORE);
+  p_->progress(false);
 #endif
 }
 
 void PendingExchange::wait() {
 #ifdef GOUGE_HAVE_MPI
-  Impl& q = *p_;
-  if (!q.on) return;
-  for (std::size_t j = 0; j < q.peers.size(); ++j) {
-    if (q.matched[j]) continue;
-    MPI_Message m;
-    MPI_Status st;
-    MPI_Mprobe(q.peers[j], q.tag, MPI_COMM_WORLD, &m, &st);
-    q.match(j, m, st);
-  }
-  MPI_Waitall(int(q.recvs.size()), q.recvs.data(), MPI_STATUSES_IGNORE);
-  MPI_Waitall(int(q.sends.size()), q.sends.data(), MPI_STATUSES_IGNORE);
-  q.on = false;
+  p_->progress(true);
 #endif
 }
 

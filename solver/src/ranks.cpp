@@ -298,7 +298,8 @@ void Solver::exchange_pairs_start() {
   const int H = C.history_size, E = law_->pass_extra(), P = kPairFields + H + E;
   const std::size_t k0 = std::min(C.size(), h.pb[h.rank] * kReduceBlock),
                     k1 = std::min(C.size(), h.pb[h.rank + 1] * kReduceBlock);
-  h.send.clear();
+  std::vector<double>& out = pair_send_; // (kept until the finish: MPI reads it)
+  out.clear();
   const uint8_t* touch = C.touch.data();
   const uint8_t* was = h.was.data();
   for (std::size_t k = k0; k < k1;) {
@@ -315,9 +316,9 @@ void Solver::exchange_pairs_start() {
     const std::size_t kend = std::min(k1, k + 8);
     for (; k < kend; ++k) {
       if (!touch[k] && !was[k - k0]) continue;
-      const std::size_t o = h.send.size();
-      h.send.resize(o + std::size_t(P));
-      double* d = &h.send[o];
+      const std::size_t o = out.size();
+      out.resize(o + std::size_t(P));
+      double* d = &out[o];
       d[0] = double(k);
       d[1] = double(C.touch[k]) + 2.0 * double(C.slide[k]);
       std::copy(&C.force[12 * k], &C.force[12 * k] + 12, d + 2);
@@ -334,12 +335,12 @@ void Solver::exchange_pairs_start() {
       if (E) law_->pack_extra(k, d + kPairFields + H);
     }
   }
-  timing_.comm_bytes += 8.0 * double(h.send.size());
-  timing_.pair_bytes += 8.0 * double(h.send.size());
+  timing_.comm_bytes += 8.0 * double(out.size());
+  timing_.pair_bytes += 8.0 * double(out.size());
   pair_peers_.clear();
   for (int r = 0; r < h.size; ++r)
     if (r != h.rank) pair_peers_.push_back(r);
-  pair_x_.start(pair_peers_, h.send.data(), int(h.send.size()), pair_recv_, 8);
+  pair_x_.start(pair_peers_, out.data(), int(out.size()), pair_recv_, 8);
 }
 
 void Solver::exchange_pairs_finish() {

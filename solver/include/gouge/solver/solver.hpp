@@ -83,7 +83,7 @@ struct Timings {
   /// pairs' and the halo's (the velocities of the nodes its neighbours read).
   double comm = 0, comm_bytes = 0, pair_bytes = 0, halo_bytes = 0;
   /// `comm` by exchange: the touching pairs, the mid-step sums, the halo,
-  /// the end-of-step sums, the synchronisations and shares (every node).
+  /// the end-of-step sums, the synchronisations (every node's values).
   enum Exchange { kPairs, kMid, kHalo, kEnd, kSync, kExchanges };
   double comm_by[kExchanges] = {0, 0, 0, 0, 0};
 };
@@ -256,6 +256,7 @@ private:
   // element forces (a new one for a copy of the solver).
   PendingExchange pair_x_;
   std::vector<int> pair_peers_;
+  std::vector<double> pair_send_;
   std::vector<std::vector<double>> pair_recv_;
 
   void init_state(const scene::Scene& s);

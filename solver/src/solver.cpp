@@ -1124,10 +1124,11 @@ void Solver::run_step(bool adv) {
     on_ranges(
         split_elems_, true,
         [&](std::size_t lo, std::size_t hi) {
-          const double te = ranks && omp_get_thread_num() == 0 ? now() : 0;
+          const bool lead = ranks && omp_get_thread_num() == 0; // runs the law after it
+          const double te = lead ? now() : 0;
           element_forces(lo, hi);
-          if (ranks && omp_get_thread_num() == 0) tel += now() - te;
-          if (ranks && omp_get_thread_num() == 0 && !law_started) {
+          if (lead) tel += now() - te;
+          if (lead && !law_started) {
             // the other ranks' pairs have travelled while this rank
             // computed its elements
             law_started = true;

@@ -416,6 +416,7 @@ void Solver::restore_state(const State& s) {
          "contact pair " + std::to_string(k) + " is not a sorted pair of this mesh's elements");
   st_ = s;
   index_contacts();
+  sh_.touch_holds = false; // (the file's history is taken as it is)
 }
 
 void write_checkpoint(const std::string& path, const Identity& id, const State& state,

@@ -44,6 +44,17 @@ void comm_init(int* argc, char*** argv) {
   }
 #else
   if (!launched_by_mpirun() || g_started) return;
+  // OpenMPI's shared-memory transport (vader) sends a message of up to its
+  // eager limit, 4 kB by default, in one copy; a larger one waits for the
+  // receiver to post a match, then travels in 32 kB fragments. A step's
+  // messages are 5-50 kB (the touching pairs, the halo, the block sums), so
+  // both limits are raised to 64 kB here, unless the user set them (an
+  // environment variable or `mpirun --mca`: setenv does not overwrite). A
+  // 10 kB allgather on 2 ranks of this machine then takes 4.7 us in place
+  // of 7-9 (docs/performance.md, "MPI, round 5"). Other MPI libraries
+  // ignore these names.
+  setenv("OMPI_MCA_btl_vader_eager_limit", "65536", 0);
+  setenv("OMPI_MCA_btl_vader_max_send_size", "65536", 0);
   int provided = 0;
   // FUNNELED: only the thread that called MPI_Init makes MPI calls (the
   // solver calls MPI from `omp master` or outside its parallel regions).

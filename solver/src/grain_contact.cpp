@@ -40,6 +40,9 @@ public:
     return std::make_unique<GrainKernel>(*this);
   }
   int history_size() const override { return 1; }
+  // The pass clears the history of a pair that does not touch, and the
+  // finish writes it (its contact's position) for every touching pair alone.
+  bool history_only_while_touching() const override { return true; }
   void set_params(const Model& m, const ContactList& c) override {
     cached_ = false; // a new pair list: its indices mean other pairs
     const std::size_t n = c.size();

@@ -54,6 +54,73 @@ std::size_t Solver::ghost_nodes() const {
   return n;
 }
 
+// The element blocks' ranges follow the node ranges: a rank computes its
+// own element blocks and every block with an element at one of its nodes,
+// so a cut between ranks r-1 and r costs one redundant block for each block
+// before it that holds a node of rank r or above, and one for each block
+// after it that holds a node of rank r-1 or below. Each cut is put where
+// that count is least (left to right; a tie takes the cut nearest to the
+// node cut's fraction of the blocks). Equal fractions of node and element
+// blocks, as before, do not line up where the two numberings hold bodies in
+// different proportions (grains against formation blocks): 1.09-1.17
+// redundant element blocks on the 4x demo tile at 2 ranks. The shares still
+// follow the measured time through the node cuts.
+void Solver::draw_element_cuts() {
+  const Model& M = model_;
+  Share& h = sh_;
+  const int K = h.size;
+  const std::size_t nbe = reduce_blocks(M.ne);
+  h.eb.assign(std::size_t(K) + 1, 0);
+  h.eb[K] = nbe;
+  if (K == 1) return;
+  // the ranks whose step reads a node's force: its owner, and for a
+  // periodic slave its master's owner (which gathers the slave's force)
+  auto owner = [&](std::size_t i) {
+    return int(std::upper_bound(h.nb.begin() + 1, h.nb.end() - 1, i / kReduceBlock) -
+               (h.nb.begin() + 1));
+  };
+  std::vector<int> lo(nbe, K), hi(nbe, -1); // per element block: lowest and highest rank
+  for (std::size_t e = 0; e < M.ne; ++e) {
+    const std::size_t b = e / kReduceBlock;
+    for (int q = 0; q < 3; ++q) {
+      const auto i = std::size_t(M.tri[3 * e + q]);
+      int r = owner(i);
+      lo[b] = std::min(lo[b], r);
+      hi[b] = std::max(hi[b], r);
+      if (M.slave_of[i] >= 0) {
+        r = owner(std::size_t(M.slave_of[i]));
+        lo[b] = std::min(lo[b], r);
+        hi[b] = std::max(hi[b], r);
+      }
+    }
+  }
+  for (int r = 1; r < K; ++r) {
+    // cost(c) = #{b in [eb[r-1], c): hi[b] >= r} + #{b in [c, nbe): lo[b] <= r-1}
+    const std::size_t c0 = h.eb[r - 1] + 1, c1 = nbe - std::size_t(K - r);
+    std::size_t after = 0;
+    for (std::size_t b = c0; b < nbe; ++b)
+      after += lo[b] <= r - 1;
+    std::size_t before = 0;
+    for (std::size_t b = h.eb[r - 1]; b < c0; ++b)
+      before += hi[b] >= r;
+    const double aim = double(h.nb[r]) / double(reduce_blocks(M.nn)) * double(nbe);
+    std::size_t best = c0, best_cost = before + after;
+    double best_off = std::fabs(double(c0) - aim);
+    for (std::size_t c = c0 + 1; c <= c1; ++c) {
+      before += hi[c - 1] >= r;
+      after -= lo[c - 1] <= r - 1;
+      const std::size_t cost = before + after;
+      const double off = std::fabs(double(c) - aim);
+      if (cost < best_cost || (cost == best_cost && off < best_off)) {
+        best = c;
+        best_cost = cost;
+        best_off = off;
+      }
+    }
+    h.eb[r] = best;
+  }
+}
+
 void Solver::setup_share() {
   const Model& M = model_;
   const Comm& c = Comm::world();
@@ -85,7 +152,7 @@ void Solver::setup_share() {
     }
   };
   draw(h.nb, nbn);
-  draw(h.eb, nbe);
+  draw_element_cuts();
   h.ncount.resize(K);
   h.ndispl.resize(K);
   for (int r = 0; r < K; ++r) {

@@ -275,6 +275,7 @@ void Solver::rebuild_contacts() {
   C.w.assign(6 * n, 0);
   C.force.assign(12 * n, 0);
   index_contacts(&touched);
+  sh_.touch_holds = false; // carried history, no touch flag yet
   S.skin_acc = 0;
   ++S.rebuilds;
 }
@@ -933,11 +934,16 @@ void Solver::run_step(bool adv) {
                       k1 = std::min(C.size(), pb1 * kReduceBlock);
     const int H = C.history_size;
     sh.was.assign(k1 - k0, 0);
-    for (std::size_t k = k0; k < k1; ++k) {
-      bool held = C.touch[k] != 0;
-      for (int q = 0; q < H; ++q)
-        held |= C.hist[std::size_t(H) * k + q] != 0;
-      sh.was[k - k0] = held;
+    if (sh.touch_holds && law_->history_only_while_touching()) {
+      // (a step has run since the list was last carried over or restored)
+      if (k1 > k0) std::memcpy(sh.was.data(), C.touch.data() + k0, k1 - k0);
+    } else {
+      for (std::size_t k = k0; k < k1; ++k) {
+        bool held = C.touch[k] != 0;
+        for (int q = 0; q < H; ++q)
+          held |= C.hist[std::size_t(H) * k + q] != 0;
+        sh.was[k - k0] = held;
+      }
     }
   }
   const std::size_t neb = sh.eblocks.size();
@@ -1117,6 +1123,7 @@ void Solver::run_step(bool adv) {
     auto run_law = [&] {
       touching_list();
       law_->finish_shared(M, S, tlist_, dt, &released, team);
+      sh.touch_holds = true;
       t2 = now();
       law_done.store(1, std::memory_order_release);
     };
@@ -1437,18 +1444,33 @@ Energies Solver::energies() const {
   // Each element's energy on the step's threads, then their sum in element
   // order on one: the same bits on any thread count (a sample costs about
   // an element pass, which one thread alone made a few per cent of a step).
+  // On several ranks each computes the elements of its own element blocks,
+  // and the ranks gather them (in rank order, which is element order).
   std::vector<double>& we = energy_scratch_;
   we.resize(M.ne);
-  const int nth = M.ne > std::size_t(M.prm.parallel_min) ? omp_get_max_threads() : 1;
+  const Share& sh = sh_;
+  const std::size_t e0 = sh.size > 1 ? std::min(M.ne, sh.eb[sh.rank] * kReduceBlock) : 0,
+                    e1 = sh.size > 1 ? std::min(M.ne, sh.eb[sh.rank + 1] * kReduceBlock) : M.ne;
+  const int nth = e1 - e0 > std::size_t(M.prm.parallel_min) ? omp_get_max_threads() : 1;
 #pragma omp parallel for schedule(static) if (nth > 1)
-  for (std::size_t e = 0; e < M.ne; ++e) {
+  for (std::size_t e = e0; e < e1; ++e) {
     const int32_t* tn = &M.tri[3 * e];
     const double X[3] = {S.x[tn[0]], S.x[tn[1]], S.x[tn[2]]},
                  Y[3] = {S.y[tn[0]], S.y[tn[1]], S.y[tn[2]]};
     we[e] = ElementLaw::energy(X, Y, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]});
   }
+  const double* wall = we.data();
+  std::vector<double> all;
+  if (sh.size > 1) {
+    std::vector<int> counts(std::size_t(sh.size));
+    for (int r = 0; r < sh.size; ++r)
+      counts[std::size_t(r)] = int(std::min(M.ne, sh.eb[r + 1] * kReduceBlock) -
+                                   std::min(M.ne, sh.eb[r] * kReduceBlock));
+    Comm::world().allgatherv(we.data() + e0, counts, all);
+    wall = all.data();
+  }
   for (std::size_t e = 0; e < M.ne; ++e)
-    E.elastic += we[e];
+    E.elastic += wall[e];
   E.contact = law_->energy(M, S);
   E.boundary_work = S.book.boundary;
   E.initial = S.book.initial;

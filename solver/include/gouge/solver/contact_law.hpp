@@ -239,6 +239,12 @@ public:
                              double dt, double* released, WorkShare& /*share*/) {
     finish(m, s, touching, dt, released);
   }
+  /// True where a pair holds history only while it touches, after every
+  /// step's pass and finish (the ranks then know which pairs a pass can
+  /// change without touching from the touch flags alone, not from a scan of
+  /// the history). A list carried over a rebuild breaks it until the next
+  /// step; the solver tracks that.
+  virtual bool history_only_while_touching() const { return false; }
   /// Doubles per pair of the pass's results that the law keeps outside
   /// s.contacts and finish() reads (ranks exchange them with the pair's
   /// ContactList fields), and their copy out and in.

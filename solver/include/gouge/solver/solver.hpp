@@ -116,7 +116,10 @@ public:
   void forces(); ///< contact + element forces at the current state into fx, fy (no step)
   /// The run driver: stages, sampling, outputs (files under o.out_dir).
   RunSummary run(const RunOptions& o);
-  Energies energies() const; ///< the book at the current state
+  /// The book at the current state. On several ranks: collective (each
+  /// rank takes the elastic energy of its own element blocks), after
+  /// sync_nodes().
+  Energies energies() const;
   void set_stage(int stage); ///< 0 consolidation (V0 = 0), 1 shear
 
   // ---- the parts, read-only -------------------------------------------------
@@ -227,7 +230,11 @@ private:
     std::vector<int32_t> glob;           ///< nodes whose force every rank needs, ascending
     std::vector<int> ncount, ndispl;     ///< node index range of each rank
     std::vector<uint8_t> was;            ///< own pairs that touched or held history before the pass
-    std::vector<double> send, recv;      ///< exchange buffers
+    /// A step's pass and finish ran since the list was carried over a
+    /// rebuild or restored: a pair then holds history only if it touches,
+    /// where the law says so (ContactKernel::history_only_while_touching).
+    bool touch_holds = false;
+    std::vector<double> send, recv; ///< exchange buffers
     std::vector<int> counts;
     // The halo (setup_halo, after each rebuild of the contact list): the
     // nodes this rank reads but does not own, which it takes from their
@@ -261,6 +268,7 @@ private:
 
   void init_state(const scene::Scene& s);
   void setup_share();
+  void draw_element_cuts();
   void share_pairs(const std::vector<uint8_t>& touched);
   void share_contacts(const std::vector<uint8_t>& touched);
   void setup_halo();

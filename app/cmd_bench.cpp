@@ -22,6 +22,7 @@ void add_bench(CLI::App& app, Action& action) {
   static std::vector<int> scales{1};
   static std::vector<int> threads{1, 2};
   static std::string from;
+  static bool phases = false;
   cmd->add_option("scene", scene_path, "scene file (TOML)")->required();
   cmd->add_option("--steps", steps, "timed shear steps");
   cmd->add_option("--consolidation", max_cons, "longest untimed consolidation before timing [s]");
@@ -33,6 +34,9 @@ void add_bench(CLI::App& app, Action& action) {
                   "with --until after consolidation) instead of consolidating from t = 0; one "
                   "written during the consolidation is consolidated on, untimed, to its "
                   "criterion or to t = --consolidation (give e.g. 1e-9 to time it as it is)");
+  cmd->add_flag("--phases", phases,
+                "also print each rank's step by phase (us per step, waits included), e.g. to "
+                "see where ranks wait for each other");
   cmd->callback([&action] {
     action = [] {
       const scene::Scene s = scene::load(scene_path);
@@ -52,7 +56,7 @@ void add_bench(CLI::App& app, Action& action) {
                                            " is not of this scene and build: " + why);
       }
       solver::bench_table(b.mesh, b.disks.size(), s, steps, scales, threads, max_cons,
-                          from.empty() ? nullptr : &ck.state);
+                          from.empty() ? nullptr : &ck.state, "mesh", phases);
       return int(ok);
     };
   });

@@ -77,10 +77,11 @@ void consolidate(Solver& sv, double max_time) {
   sv.set_stage(1);
 }
 
-BenchResult bench_shear(const Solver& base, long steps, int threads) {
+BenchResult bench_shear(const Solver& base, long steps, int threads, bool phases) {
   omp_set_num_threads(threads);
   Solver sv(base);
   sv.set_parallel_min(0); // time what the threads really give, at any size
+  sv.set_phase_clock(phases);
   sv.reset_timings();
   // The code path of `gouge run`: run() with its sampling, energy checks and
   // stage logic, only without files and progress output.
@@ -257,7 +258,7 @@ mesh::Mesh tile(const Solver& sv, int k, std::vector<double> state[4]) {
 
 void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, long steps,
                  const std::vector<int>& scales, const std::vector<int>& threads, double max_cons,
-                 const State* from, const std::string& order) {
+                 const State* from, const std::string& order, bool phases) {
   Solver base(m, s);
   if (from) {
     base.restore_state(*from);
@@ -312,7 +313,7 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
     sv.set_stage(1);
     double rate1 = 0; // this scale's 1-thread rate, for the ratio of the same run
     for (int t : threads) {
-      const auto r = bench_shear(sv, steps, t);
+      const auto r = bench_shear(sv, steps, t, phases);
       if (t == 1) rate1 = r.elem_steps_per_s;
       const double tot = r.time.elements + r.time.detection + r.time.contact + r.time.update;
       char instr[32] = "-", ratio[32] = "-";
@@ -366,6 +367,28 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
                       "synchronisations %.1f)\n",
                       q, a[0] * ms, a[1] * ms, a[2] * ms, 1e3 * a[3] * ms, 1e3 * a[4] * ms,
                       1e3 * a[5] * ms, 1e3 * a[6] * ms, 1e3 * a[7] * ms);
+        }
+      }
+      if (phases) {
+        // each rank's lead thread's step by phase (rank 0 prints them all)
+        const Comm& c = Comm::world();
+        std::vector<double> all;
+        if (c.size() > 1)
+          c.allgatherv(r.time.phase, std::vector<int>(std::size_t(c.size()), Timings::kPhases),
+                       all);
+        else
+          all.assign(r.time.phase, r.time.phase + Timings::kPhases);
+        const double us = 1e6 / double(r.steps > 0 ? r.steps : 1);
+        for (int q = 0; q < c.size(); ++q) {
+          std::printf("         phases, us/step%s:", c.size() > 1 ? "" : " (lead thread)");
+          if (c.size() > 1) std::printf(" rank %d", q);
+          double tot = 0;
+          for (int p = 0; p < Timings::kPhases; ++p) {
+            const double v = all[std::size_t(q) * Timings::kPhases + std::size_t(p)] * us;
+            tot += v;
+            std::printf("%s %s %.1f", p ? "," : "", kPhaseNames[p], v);
+          }
+          std::printf("; in all %.1f\n", tot);
         }
       }
       std::fflush(stdout);

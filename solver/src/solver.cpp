@@ -853,6 +853,10 @@ void Solver::touching_list() {
 // ascending order; the blocks' sums are added after the region in order.
 // The passes' thread ranges (split_*_) move with the measured times; no sum
 // depends on them.
+const char* const kPhaseNames[Timings::kPhases] = {
+    "start", "boxes", "pair pass", "pairs sent", "elements", "pairs in", "law", "pair forces",
+    "sums",  "mid",   "node pass", "halo",       "ghosts",   "dissip.",  "end", "tail"};
+
 void Solver::run_step(bool adv) {
   const Model& M = model_;
   State& S = st_;
@@ -879,6 +883,16 @@ void Solver::run_step(bool adv) {
   }
   sh_.synced = -1; // from here on each rank holds its own nodes and its halo only
   double t1 = now();
+  // The phase clock (set_phase_clock): the lead thread's time since its
+  // last mark goes to phase p.
+  double mark_t = t1;
+  const bool clock = phase_clock_;
+  auto mark = [&](Timings::Phase p) {
+    if (!clock || omp_get_thread_num() != 0) return;
+    const double t = now();
+    timing_.phase[p] += t - mark_t;
+    mark_t = t;
+  };
   timing_.detection += t1 - t0;
   const double comm0 = timing_.comm; // (the rank's time outside the exchanges, below)
   apply_loads();
@@ -1060,6 +1074,7 @@ void Solver::run_step(bool adv) {
       fx[i] = 0;
       fy[i] = 0;
     }
+    mark(Timings::kNodeSums);
     if (ranks) exchange_mid(part_df, part_v);
     for (std::size_t b = 0; b < nbp; ++b)
       B.friction += part_df[b];
@@ -1072,8 +1087,10 @@ void Solver::run_step(bool adv) {
       }
     }
     if (adv && bad_e < 0) vmax_edges = advance_edges();
+    mark(Timings::kMidSums);
     pre_done.store(1, std::memory_order_release);
   };
+  mark(Timings::kStart);
 #pragma omp parallel if (nth > 1)
   {
     // ---- paired elements' boxes, once per step (the pair loops' quick reject) ---
@@ -1082,6 +1099,7 @@ void Solver::run_step(bool adv) {
       element_boxes(celems, c * kReduceBlock, std::min(nce, (c + 1) * kReduceBlock), tri, x, y,
                     box);
     // ---- contact forces: one pair at a time, this thread's blocks ---------------
+    mark(Timings::kBoxes);
     on_ranges(split_pairs_, true, [&](std::size_t lo, std::size_t hi) {
       law_->pair_pass(M, S, box, dt, part_df.data(), pb0 + lo, pb0 + hi);
     });
@@ -1134,24 +1152,32 @@ void Solver::run_step(bool adv) {
           const bool lead = ranks && omp_get_thread_num() == 0; // runs the law after it
           const double te = lead ? now() : 0;
           element_forces(lo, hi);
+          mark(Timings::kElements);
           if (lead) tel += now() - te;
           if (lead && !law_started) {
             // the other ranks' pairs have travelled while this rank
             // computed its elements
             law_started = true;
             exchange_pairs_finish();
+            mark(Timings::kPairWait);
             run_law();
+            mark(Timings::kLaw);
           }
           for (int spin = 0; !law_done.load(std::memory_order_acquire); ++spin)
             if (!team.take(omp_get_thread_num())) wait_turn(spin, spins);
           add_pairs(lo, hi);
+          mark(Timings::kPairForces);
         },
         [&] {
+          mark(Timings::kPairPass);
           split_pairs_.learn();
-          if (ranks)
+          if (ranks) {
             exchange_pairs_start(); // finished after the master's element forces
-          else
+            mark(Timings::kPairSend);
+          } else {
             run_law();
+            mark(Timings::kLaw);
+          }
         });
 #pragma omp barrier
     if (!adv) { // forces only: every node's sum
@@ -1213,9 +1239,11 @@ void Solver::run_step(bool adv) {
         on_ranges(split_nodes_, true,
                   [&](std::size_t lo, std::size_t hi) { node_blocks(lo, hi, -1); });
 #pragma omp barrier
+      mark(Timings::kNodePass);
       if (ranks) { // every rank's new velocities before anything reads a neighbour's
 #pragma omp master
         exchange_nodes();
+        mark(Timings::kHaloIn);
 #pragma omp barrier
         // the halo's nodes move here too (slaves: after the region)
         const std::size_t ngh = sh.ghosts.size();
@@ -1235,7 +1263,9 @@ void Solver::run_step(bool adv) {
           vy[i] = vy[slave_of[i]];
         }
       }
+      mark(Timings::kGhosts);
       dissipation_work(); // its loops share this region's threads
+      mark(Timings::kDissipation);
     }
   } // omp parallel
   if (adv) split_nodes_.learn();
@@ -1271,6 +1301,7 @@ void Solver::run_step(bool adv) {
   }
   for (std::size_t b = 0; b < scratch_[8].size(); ++b)
     B.damping += scratch_[8][b];
+  mark(Timings::kEndSums);
   if (!inl) place_slaves();
   S.t += dt;
   ++S.nstep;
@@ -1296,6 +1327,7 @@ void Solver::run_step(bool adv) {
       if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
         fail_node(int32_t(i), "has a non-finite position");
   }
+  mark(Timings::kTail);
   timing_.update += now() - t3;
 }
 

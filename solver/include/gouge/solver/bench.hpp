@@ -41,7 +41,8 @@ struct BenchResult {
 void consolidate(Solver& sv, double max_time);
 
 /// Times `steps` shear steps of a copy of `sv` on `threads` OpenMP threads.
-BenchResult bench_shear(const Solver& sv, long steps, int threads);
+/// With `phases`, the step's phases are timed too (Timings::phase).
+BenchResult bench_shear(const Solver& sv, long steps, int threads, bool phases = false);
 
 /// The mesh and the current state of `sv` repeated k times along x (periodic
 /// cell k L): a consolidated pack k times as long without re-consolidating.
@@ -59,10 +60,13 @@ std::size_t peak_rss_bytes();
 /// this scene and mesh) it starts there instead of at t = 0, and consolidates
 /// further only if that State is still in consolidation. A periodic cell is
 /// tiled by each scale; a finite layer is timed at scale 1 as it is. `order`:
-/// the numbering the timed solvers run in (reorder_mesh).
+/// the numbering the timed solvers run in (reorder_mesh). `phases`: a line
+/// per rank with the step's time by phase (Timings::Phase), which costs a
+/// clock read per phase.
 void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, long steps,
                  const std::vector<int>& scales, const std::vector<int>& threads, double max_cons,
-                 const State* from = nullptr, const std::string& order = "mesh");
+                 const State* from = nullptr, const std::string& order = "mesh",
+                 bool phases = false);
 
 /// The mesh `m` with its elements and nodes renumbered: "mesh" keeps the
 /// mesh's order, "hilbert" sorts the elements by the Hilbert index of their

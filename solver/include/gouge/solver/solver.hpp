@@ -86,7 +86,33 @@ struct Timings {
   /// the end-of-step sums, the synchronisations (every node's values).
   enum Exchange { kPairs, kMid, kHalo, kEnd, kSync, kExchanges };
   double comm_by[kExchanges] = {0, 0, 0, 0, 0};
+  /// With Solver::set_phase_clock(true): the step's wall time by phase, as
+  /// the rank's lead thread (OpenMP thread 0) sees it, waits included, in
+  /// the step's order (kPhaseNames). On one rank the exchange phases stay 0
+  /// and the law is timed where the pairs would be sent.
+  enum Phase {
+    kStart,       ///< loads, the block sums' arrays, the pairs' before-flags
+    kBoxes,       ///< the paired elements' boxes
+    kPairPass,    ///< this rank's pair blocks (to the end of the pass, waits included)
+    kPairSend,    ///< the touching pairs packed and sent (ranks)
+    kElements,    ///< the element forces of this thread's first range
+    kPairWait,    ///< the other ranks' pairs waited for and taken in (ranks)
+    kLaw,         ///< the contact law's finish (clustering, springs)
+    kPairForces,  ///< the touching pairs' forces on the elements
+    kNodeSums,    ///< the forces every rank reads, the periodic slaves'
+    kMidSums,     ///< the mid-step exchange, the book's pair and element sums, the edges
+    kNodePass,    ///< force, velocity, position of the own nodes
+    kHaloIn,      ///< the halo's velocities (ranks)
+    kGhosts,      ///< the halo's and the slaves' positions and velocities
+    kDissipation, ///< the dissipation of the own pair and element blocks
+    kEndSums,     ///< the end-of-step exchange and the book's node sums
+    kTail,        ///< the slaves' positions, the time, the scans
+    kPhases
+  };
+  double phase[kPhases] = {};
 };
+/// Short names of Timings::Phase, in order (gouge bench --phases).
+extern const char* const kPhaseNames[Timings::kPhases];
 
 struct RunSummary {
   long steps = 0;
@@ -165,6 +191,8 @@ public:
   /// to the same bits as the one that saved it. Throws std::invalid_argument
   /// when its array sizes do not fit this Model.
   void restore_state(const State& s);
+  /// Time each phase of the step (Timings::phase; a clock read per phase).
+  void set_phase_clock(bool on) { phase_clock_ = on; }
   /// Parallel threshold (benchmarks time every size on the threads they ask for).
   void set_parallel_min(long n) { model_.prm.parallel_min = n; }
   void reset_timings() {
@@ -188,6 +216,7 @@ private:
   State st_;
   std::unique_ptr<ContactKernel> law_;
   Timings timing_;
+  bool phase_clock_ = false;
   // ---- caches derived from Model + State (not state) ------------------------
   std::vector<int32_t> tlist_;     // the touching pairs this step, ascending
   std::vector<double> ef_;         // element forces, 6 per element

@@ -49,10 +49,12 @@ void comm_init(int* argc, char*** argv) {
   // receiver to post a match, then travels in 32 kB fragments. A step's
   // messages are 5-50 kB (the touching pairs, the halo, the block sums), so
   // both limits are raised to 64 kB here, unless the user set them (an
-  // environment variable or `mpirun --mca`: setenv does not overwrite). A
-  // 10 kB allgather on 2 ranks of this machine then takes 4.7 us in place
-  // of 7-9 (docs/performance.md, "MPI, round 5"). Other MPI libraries
-  // ignore these names.
+  // environment variable or `mpirun --mca`: setenv does not overwrite). On
+  // 2 ranks of this machine an allgather of 16 kB each then takes 5.6-5.9
+  // us in place of 8.9, one of 32 kB 6.5-7.1 in place of 11.0; a 256 kB
+  // limit made every message slower, 19 us for 8 bytes (bench_exchange;
+  // docs/performance.md, "MPI, round 5"). Other MPI libraries ignore these
+  // names.
   setenv("OMPI_MCA_btl_vader_eager_limit", "65536", 0);
   setenv("OMPI_MCA_btl_vader_max_send_size", "65536", 0);
   int provided = 0;
@@ -214,6 +216,56 @@ void PendingExchange::test() {
 void PendingExchange::wait() {
 #ifdef GOUGE_HAVE_MPI
   p_->progress(true);
+#endif
+}
+
+#ifdef GOUGE_HAVE_MPI
+struct PendingGather::Impl {
+  std::vector<int> counts, displs; // (MPI reads them until the gather completes)
+  MPI_Request req = MPI_REQUEST_NULL;
+};
+#else
+struct PendingGather::Impl {};
+#endif
+
+PendingGather::PendingGather() : p_(std::make_unique<Impl>()) {}
+PendingGather::~PendingGather() {
+  wait();
+}
+
+void PendingGather::start(const double* mine, const std::vector<int>& counts,
+                          std::vector<double>& all) {
+  const Comm& c = Comm::world();
+  const std::size_t total = std::accumulate(counts.begin(), counts.end(), std::size_t(0));
+  all.resize(total);
+  if (c.size() == 1) {
+    std::copy(mine, mine + counts[0], all.begin());
+    return;
+  }
+#ifdef GOUGE_HAVE_MPI
+  Impl& q = *p_;
+  wait();
+  q.counts = counts;
+  q.displs.assign(counts.size(), 0);
+  for (std::size_t r = 1; r < counts.size(); ++r)
+    q.displs[r] = q.displs[r - 1] + counts[r - 1];
+  MPI_Iallgatherv(mine, counts[std::size_t(c.rank())], MPI_DOUBLE, all.data(), q.counts.data(),
+                  q.displs.data(), MPI_DOUBLE, MPI_COMM_WORLD, &q.req);
+#endif
+}
+
+void PendingGather::test() {
+#ifdef GOUGE_HAVE_MPI
+  if (p_->req != MPI_REQUEST_NULL) {
+    int done = 0;
+    MPI_Test(&p_->req, &done, MPI_STATUS_IGNORE);
+  }
+#endif
+}
+
+void PendingGather::wait() {
+#ifdef GOUGE_HAVE_MPI
+  if (p_->req != MPI_REQUEST_NULL) MPI_Wait(&p_->req, MPI_STATUS_IGNORE);
 #endif
 }
 

@@ -451,13 +451,18 @@ void Solver::gather_send(const std::function<int(int)>& count) {
 
 // After the element pass and the nodal sums: the forces of the nodes every
 // rank reads (glob), the pair blocks' and the element blocks' sums and the
-// element checks, each from the rank that owns it.
-void Solver::exchange_mid(std::vector<double>& part_df, std::vector<double>& part_v) {
+// element checks (the first inverted element of each block and its J), each
+// from the rank that owns it. The gather runs while the rank moves the nodes
+// that need none of it (exchange_mid_test() between node blocks);
+// exchange_mid_finish() takes it in.
+void Solver::exchange_mid_start(const std::vector<double>& part_df,
+                                const std::vector<double>& part_v) {
   const Clock clock{timing_.comm, timing_.comm_by[Timings::kMid]};
   Share& h = sh_;
   State& S = st_;
   const int K = h.size;
-  std::vector<std::size_t> gl(K + 1, 0); // glob entries of each rank
+  std::vector<std::size_t>& gl = h.glob_at; // glob entries of each rank
+  gl.assign(std::size_t(K) + 1, 0);
   {
     std::size_t g = 0;
     for (int r = 0; r < K; ++r) {
@@ -467,9 +472,10 @@ void Solver::exchange_mid(std::vector<double>& part_df, std::vector<double>& par
       gl[r + 1] = g;
     }
   }
-  auto count = [&](int r) {
-    return int(2 * (gl[r + 1] - gl[r]) + (h.pb[r + 1] - h.pb[r]) + 2 * (h.eb[r + 1] - h.eb[r]));
-  };
+  h.counts.resize(std::size_t(K));
+  for (int r = 0; r < K; ++r)
+    h.counts[std::size_t(r)] =
+        int(2 * (gl[r + 1] - gl[r]) + (h.pb[r + 1] - h.pb[r]) + 3 * (h.eb[r + 1] - h.eb[r]));
   h.send.clear();
   for (std::size_t g = gl[h.rank]; g < gl[h.rank + 1]; ++g) {
     h.send.push_back(S.fx[h.glob[g]]);
@@ -480,19 +486,35 @@ void Solver::exchange_mid(std::vector<double>& part_df, std::vector<double>& par
   for (std::size_t b = h.eb[h.rank]; b < h.eb[h.rank + 1]; ++b) {
     h.send.push_back(part_v[b]);
     h.send.push_back(double(part_bad_[b]));
+    h.send.push_back(part_bad_j_[b]);
   }
-  gather_send(count);
+  timing_.comm_bytes += 8.0 * double(h.send.size());
+  mid_x_.start(h.send.data(), h.counts, h.recv);
+}
+
+void Solver::exchange_mid_test() {
+  const Clock clock{timing_.comm, timing_.comm_by[Timings::kMid]};
+  mid_x_.test();
+}
+
+void Solver::exchange_mid_finish(std::vector<double>& part_df, std::vector<double>& part_v) {
+  const Clock clock{timing_.comm, timing_.comm_by[Timings::kMid]};
+  mid_x_.wait();
+  Share& h = sh_;
+  State& S = st_;
+  const std::vector<std::size_t>& gl = h.glob_at;
   std::size_t o = 0;
-  for (int r = 0; r < K; ++r) {
+  for (int r = 0; r < h.size; ++r) {
     for (std::size_t g = gl[r]; g < gl[r + 1]; ++g, o += 2) {
       S.fx[h.glob[g]] = h.recv[o];
       S.fy[h.glob[g]] = h.recv[o + 1];
     }
     for (std::size_t b = h.pb[r]; b < h.pb[r + 1]; ++b)
       part_df[b] = h.recv[o++];
-    for (std::size_t b = h.eb[r]; b < h.eb[r + 1]; ++b, o += 2) {
+    for (std::size_t b = h.eb[r]; b < h.eb[r + 1]; ++b, o += 3) {
       part_v[b] = h.recv[o];
       part_bad_[b] = int32_t(h.recv[o + 1]);
+      part_bad_j_[b] = h.recv[o + 2];
     }
   }
 }

@@ -72,10 +72,10 @@ Solver::Solver(const mesh::Mesh& m, const scene::Scene& s, const SolverParams& p
 
 Solver::Solver(const Solver& o)
     : mesh_(o.mesh_), model_(o.model_), st_(o.st_), law_(o.law_->clone()), timing_(o.timing_),
-      ef_(o.ef_), esv_(o.esv_), egeo_(o.egeo_), part_bad_(o.part_bad_), box_(o.box_),
-      pelems_(o.pelems_), dinv_(o.dinv_), bvisc_(o.bvisc_), slaves_(o.slaves_), nkind_(o.nkind_),
-      pre_(o.pre_), bpre_(o.bpre_), img_(o.img_), inline_images_(o.inline_images_), bp_(o.bp_),
-      sh_(o.sh_) {
+      ef_(o.ef_), esv_(o.esv_), egeo_(o.egeo_), part_bad_(o.part_bad_), part_bad_j_(o.part_bad_j_),
+      box_(o.box_), pelems_(o.pelems_), dinv_(o.dinv_), bvisc_(o.bvisc_), slaves_(o.slaves_),
+      nkind_(o.nkind_), pre_(o.pre_), bpre_(o.bpre_), img_(o.img_),
+      inline_images_(o.inline_images_), bp_(o.bp_), sh_(o.sh_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
 }
@@ -450,6 +450,13 @@ void Solver::forces() {
 }
 
 namespace {
+// An element's J = det F from its corners, as the inverted element's
+// message gives it (recorded where it is found: on several ranks the
+// nodes may have moved by the time every rank knows of it).
+inline double corner_j(const double X[3], const double Y[3], double area) {
+  const double a = X[1] - X[0], bb = X[2] - X[0], c = Y[1] - Y[0], d = Y[2] - Y[0];
+  return (a * d - bb * c) / (2 * area);
+}
 // One turn of a wait on another thread of the step's region: a short spin
 // (`limit` turns), then yielding the core, so that a preempted thread gets
 // it back. A team larger than the cores yields at once (limit 0): there the
@@ -905,6 +912,7 @@ void Solver::run_step(bool adv) {
   part_df.assign(nbp, 0);
   part_v.assign(nbe, 0);
   part_bad_.assign(nbe, -1);
+  part_bad_j_.assign(nbe, 0);
   std::vector<double>& part_w = scratch_[2];
   std::vector<double>& part_wa = scratch_[3];
   std::vector<double>& part_vm = scratch_[4];
@@ -993,7 +1001,7 @@ void Solver::run_step(bool adv) {
       // MPI moves the pairs' messages on only inside its calls (the master's)
       if (ranks && (ib & 7) == 0 && omp_get_thread_num() == 0) exchange_pairs_test();
       const std::size_t blk = std::size_t(eblocks[ib]);
-      double sv = 0;
+      double sv = 0, bad_j = 0;
       int32_t bad = -1;
       const std::size_t e1 = std::min(ne, (blk + 1) * kReduceBlock);
       const std::size_t e0 = blk * kReduceBlock;
@@ -1023,11 +1031,14 @@ void Solver::run_step(bool adv) {
       }
       for (std::size_t e = e0; redo && e < e1; ++e) {
         const double Je = Jb[e - e0];
-        if (!(Je > 0) && bad < 0) bad = int32_t(e);
         if (eks[e] != 0 || !(Je > 0)) {
           double* g = &ef_[6 * e];
           const int32_t* tn = &tri[3 * e];
           const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
+          if (!(Je > 0) && bad < 0) {
+            bad = int32_t(e);
+            bad_j = corner_j(X, Y, M.ref[e].area);
+          }
           const double VX[3] = {vx[tn[0]], vx[tn[1]], vx[tn[2]]},
                        VY[3] = {vy[tn[0]], vy[tn[1]], vy[tn[2]]};
           CstOut o;
@@ -1051,11 +1062,16 @@ void Solver::run_step(bool adv) {
       }
       part_v[blk] = 0.5 * sv * dt; // first half of the trapezoid in v
       part_bad_[blk] = bad;
+      part_bad_j_[blk] = bad_j;
     }
   };
   // The master thread's part between the element forces and the node pass.
   std::atomic<int> pre_done{0}, law_done{0};
-  auto pre_pass = [&] {
+  // On several ranks it is cut in two: its first part starts the mid-step
+  // gather, which travels while the node pass moves the nodes that need
+  // none of it (bpre_ 0); the second takes it in, before the rest.
+  double bad_j = 0;
+  auto pre_first = [&] {
     t3 = now();
     split_elems_.learn();
     if (adv)
@@ -1075,7 +1091,10 @@ void Solver::run_step(bool adv) {
       fy[i] = 0;
     }
     mark(Timings::kNodeSums);
-    if (ranks) exchange_mid(part_df, part_v);
+    if (ranks) exchange_mid_start(part_df, part_v);
+  };
+  auto pre_second = [&] {
+    if (ranks) exchange_mid_finish(part_df, part_v);
     for (std::size_t b = 0; b < nbp; ++b)
       B.friction += part_df[b];
     B.friction += released;
@@ -1083,12 +1102,17 @@ void Solver::run_step(bool adv) {
       B.damping += part_v[b];
       if (part_bad_[b] >= 0) {
         bad_e = part_bad_[b]; // the book's element sums stop here, as the throw did
+        bad_j = part_bad_j_[b];
         break;
       }
     }
     if (adv && bad_e < 0) vmax_edges = advance_edges();
     mark(Timings::kMidSums);
     pre_done.store(1, std::memory_order_release);
+  };
+  auto pre_pass = [&] {
+    pre_first();
+    pre_second();
   };
   mark(Timings::kStart);
 #pragma omp parallel if (nth > 1)
@@ -1192,15 +1216,22 @@ void Solver::run_step(bool adv) {
     // this master-thread part: every block that holds no kPre node (bpre_)
     // neither reads nor writes what it does, so the other threads start on
     // those and take their kPre blocks once it is done (pre_done).
+    // On several ranks the mid-step gather travels while the node pass moves
+    // the nodes that need none of it (pre_first, then pre_second between
+    // the two halves), whatever any element says: an inverted element is
+    // known on every rank only once it is in, and then the rest of the pass
+    // is left out and the step stops (the nodes moved by then are not the
+    // serial run's, but nothing is written after a failed step).
+    const bool split = adv && ranks;
     bool overlap = adv && !ranks;
     for (std::size_t b = 0; overlap && b < nbe; ++b)
       overlap = part_bad_[b] < 0; // (the same answer on every thread)
-    if (!overlap) {
+    if (!overlap && !split) {
 #pragma omp master
       pre_pass();
 #pragma omp barrier
     }
-    if (adv && !overlap && bad_e >= 0) {
+    if (adv && !overlap && !split && bad_e >= 0) {
       // the step stops at an inverted element (thrown after the region):
       // every own node's force, as the forces alone leave them
 #pragma omp for schedule(static)
@@ -1215,8 +1246,12 @@ void Solver::run_step(bool adv) {
       const NodePass P{x,   y,    vx, vy,          fx,          fy,  fext_x, fext_y,     pvx,
                        pvy, mass, ef, M.x0.data(), M.y0.data(), fix, kind,   nadj_start, nadj,
                        img, nimg, h,  gx,          gy,          cm,  al,     inl};
+      bool mid_taken = false; // (split: read and written by thread 0 alone)
       auto node_blocks = [&](std::size_t lo, std::size_t hi, int pre) {
         for (std::size_t blk = nb0 + lo; blk < nb0 + hi; ++blk) {
+          // MPI moves the gather on only inside its calls (thread 0's)
+          if (split && (blk & 7) == 0 && !mid_taken && omp_get_thread_num() == 0)
+            exchange_mid_test();
           if (pre >= 0 && bpre_[blk] != pre) continue;
           const NodeSums s = node_block(P, blk * kReduceBlock,
                                         std::min(nn, (blk + 1) * kReduceBlock), plain, free);
@@ -1235,12 +1270,27 @@ void Solver::run_step(bool adv) {
               node_blocks(lo, hi, 1);
             },
             pre_pass);
+      else if (split)
+        on_ranges(
+            split_nodes_, true,
+            [&](std::size_t lo, std::size_t hi) {
+              node_blocks(lo, hi, 0);
+              if (omp_get_thread_num() == 0 && !mid_taken) {
+                mid_taken = true;
+                pre_second();
+              }
+              wait_for(pre_done, spins);
+              if (bad_e < 0) node_blocks(lo, hi, 1);
+            },
+            pre_first);
       else
         on_ranges(split_nodes_, true,
                   [&](std::size_t lo, std::size_t hi) { node_blocks(lo, hi, -1); });
 #pragma omp barrier
       mark(Timings::kNodePass);
-      if (ranks) { // every rank's new velocities before anything reads a neighbour's
+    }
+    if (adv && bad_e < 0) { // (a failed step stops after the region)
+      if (ranks) {          // every rank's new velocities before anything reads a neighbour's
 #pragma omp master
         exchange_nodes();
         mark(Timings::kHaloIn);
@@ -1272,13 +1322,9 @@ void Solver::run_step(bool adv) {
   timing_.contact += t2 - t1 - tel;
   timing_.elements += t3 - t2 + tel;
   if (bad_e >= 0) {
-    const int32_t e = bad_e;
-    const int32_t* tn = &tri[3 * e];
-    const double X[3] = {x[tn[0]], x[tn[1]], x[tn[2]]}, Y[3] = {y[tn[0]], y[tn[1]], y[tn[2]]};
-    const double a = X[1] - X[0], bb = X[2] - X[0], c = Y[1] - Y[0], d = Y[2] - Y[0];
-    const double J = (a * d - bb * c) / (2 * M.ref[e].area);
-    fail_element(e, std::isfinite(J) ? "inverted (J = " + fmt("%.3g", J) + ")"
-                                     : "has a non-finite position");
+    const double J = bad_j; // (its corners where the element pass found it)
+    fail_element(bad_e, std::isfinite(J) ? "inverted (J = " + fmt("%.3g", J) + ")"
+                                         : "has a non-finite position");
   }
   if (!adv) {
     timing_.update += now() - t3;

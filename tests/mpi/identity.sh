@@ -15,7 +15,9 @@
 #      written), --resume of a damaged checkpoint (exit 1, on every rank);
 #   7. run guards on 2 ranks: the serial run's step, message and files, for
 #      the dissipation guard (checked once the step's block partials
-#      have arrived) and the penetration guard (a check_interval scan);
+#      have arrived) and the penetration guard (a check_interval scan); and
+#      an inverted element on 2 and 3 ranks (known on every rank only during
+#      the node pass, which the mid-step gather overlaps);
 #   8. gouge bench on 2 ranks prints every rank's split of the step.
 # More ranks than cores (--oversubscribe) are slow on a loaded 2-core
 # machine (each exchange waits for every rank to be scheduled), so the 3- and
@@ -155,6 +157,26 @@ $m2"
   "$PY" "$SAME" "$OUT/${g}1" "$OUT/${g}2" sensors.h5 frames.h5 || fail "$g.toml: the 2-rank run's files differ from the serial run's"
   echo "ok: $g.toml stops 2 ranks with the serial run's message and files: ${m1:0:60}..."
 done
+
+# tiny.toml crushed (1e10 Pa, the penetration guard off): a formation element
+# inverts at step 7338
+cp "$TINY" "$OUT/ginv.toml"
+printf '\n[drive]\nnormal_stress = 1e10\n\n[solver]\nguard_penetration = 0\n' >> "$OUT/ginv.toml"
+run ginv1 1 run "$OUT/ginv.toml" -o "$OUT/ginv1" -q --steps 9000
+[ $rc = 1 ] || { cat "$OUT/ginv1.log"; fail "ginv.toml: the serial run exited $rc, not 1"; }
+m1=$(grep "error:" "$OUT/ginv1.log")
+case "$m1" in *inverted*) ;; *) fail "ginv.toml: the serial run did not stop at an inverted element: $m1";; esac
+for k in 2 3; do
+  seed "$OUT/ginv1" "$OUT/ginv$k"
+  run "ginv$k" $k run "$OUT/ginv.toml" -o "$OUT/ginv$k" -q --steps 9000 --threads 1
+  [ $rc = 1 ] || { cat "$OUT/ginv$k.log"; fail "ginv.toml on $k ranks exited $rc, not 1"; }
+  mk=$(grep "error:" "$OUT/ginv$k.log")
+  [ "$m1" = "$mk" ] || fail "ginv.toml: the $k-rank run's message differs from the serial run's:
+$m1
+$mk"
+  "$PY" "$SAME" "$OUT/ginv1" "$OUT/ginv$k" sensors.h5 frames.h5 || fail "ginv.toml: the $k-rank run's files differ from the serial run's"
+done
+echo "ok: an inverted element stops 2 and 3 ranks with the serial run's message and files: ${m1:0:60}..."
 
 # --- 8. gouge bench on 2 ranks: each rank's split of the step -------------------
 ok_run bench2 2 bench "$TINY" --consolidation 1e-4 --steps 50 --scale 1 --threads 1

@@ -68,6 +68,26 @@ private:
   std::unique_ptr<Impl> p_;
 };
 
+/// An allgatherv that runs while the caller computes (MPI_Iallgatherv):
+/// start() takes each rank's `counts[rank]` doubles from `mine` (which must
+/// stay until wait()) into `all`, rank after rank; test() lets MPI move it
+/// on; wait() returns once `all` is whole. Every rank must start it where
+/// the others do (it is a collective). One at a time per object.
+class PendingGather {
+public:
+  PendingGather();
+  ~PendingGather();
+  PendingGather(const PendingGather&) = delete;
+  PendingGather& operator=(const PendingGather&) = delete;
+  void start(const double* mine, const std::vector<int>& counts, std::vector<double>& all);
+  void test();
+  void wait();
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> p_;
+};
+
 /// Starts MPI when the process was launched by mpirun (OpenMPI's or PMIx's
 /// environment variables are set) and the build has MPI; otherwise the run
 /// has one rank and MPI is never touched. Call once, first thing in main.

@@ -223,12 +223,13 @@ private:
   std::vector<double> esv_;        // viscous stress per element (3)
   std::vector<double> egeo_;       // viscous elements' edge vectors at t (4)
   std::vector<double> scratch_[9]; // per-block partial sums (fixed blocks)
-  std::vector<int32_t> part_bad_;
-  std::vector<double> box_;     // contact elements' boxes this step, 4 per element
-  std::vector<int32_t> pelems_; // the elements of the contact list's pairs, ascending
-  std::vector<double> dinv_;    // Model::ref's Dm^-1, 4 per element (the SIMD kernel's stride)
-  std::vector<uint8_t> bvisc_;  // per element block: it holds a viscous element
-  std::vector<int32_t> slaves_; // periodic slave nodes, ascending
+  std::vector<int32_t> part_bad_;  // per element block: its first inverted element, or -1
+  std::vector<double> part_bad_j_; // and that element's J, as its message gives it
+  std::vector<double> box_;        // contact elements' boxes this step, 4 per element
+  std::vector<int32_t> pelems_;    // the elements of the contact list's pairs, ascending
+  std::vector<double> dinv_;       // Model::ref's Dm^-1, 4 per element (the SIMD kernel's stride)
+  std::vector<uint8_t> bvisc_;     // per element block: it holds a viscous element
+  std::vector<int32_t> slaves_;    // periodic slave nodes, ascending
   // The step's node pass (setup_nodes, solver.cpp): per node, whether its
   // force is summed before the pass (edges, periodic), it is a periodic
   // slave or master, or has a fix bit; kind 0 takes the pass's short path.
@@ -257,6 +258,7 @@ private:
     std::vector<uint8_t> emark;          ///< per element block: computed here
     std::vector<int32_t> gextra;         ///< nodes outside the own range gathered here
     std::vector<int32_t> glob;           ///< nodes whose force every rank needs, ascending
+    std::vector<std::size_t> glob_at;    ///< where each rank's glob nodes start (the mid gather)
     std::vector<int> ncount, ndispl;     ///< node index range of each rank
     std::vector<uint8_t> was;            ///< own pairs that touched or held history before the pass
     /// A step's pass and finish ran since the list was carried over a
@@ -291,6 +293,7 @@ private:
   // The touching pairs' exchange, which runs while the rank computes its
   // element forces (a new one for a copy of the solver).
   PendingExchange pair_x_;
+  PendingGather mid_x_; // the mid-step gather, which runs during the node pass
   std::vector<int> pair_peers_;
   std::vector<double> pair_send_;
   std::vector<std::vector<double>> pair_recv_;
@@ -307,7 +310,9 @@ private:
   void exchange_pairs_test() { pair_x_.test(); }
   void exchange_pairs_finish();
   void gather_send(const std::function<int(int)>& count);
-  void exchange_mid(std::vector<double>& part_df, std::vector<double>& part_v);
+  void exchange_mid_start(const std::vector<double>& part_df, const std::vector<double>& part_v);
+  void exchange_mid_test();
+  void exchange_mid_finish(std::vector<double>& part_df, std::vector<double>& part_v);
   void exchange_nodes();
   void exchange_end(std::vector<double>* const* node_parts, std::vector<double>& s6,
                     std::vector<double>& s7, std::vector<double>& s8);

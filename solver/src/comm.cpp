@@ -50,8 +50,8 @@ void comm_init(int* argc, char*** argv) {
   // messages are 5-50 kB (the touching pairs, the halo, the block sums), so
   // both limits are raised to 64 kB here, unless the user set them (an
   // environment variable or `mpirun --mca`: setenv does not overwrite). On
-  // 2 ranks of this machine an allgather of 16 kB each then takes 5.6-5.9
-  // us in place of 8.9, one of 32 kB 6.5-7.1 in place of 11.0; a 256 kB
+  // 2 ranks of this machine an allgather of 16 kB each then takes 5.6-6.3
+  // us in place of 8.9-9.2, one of 32 kB 6.5-7.8 in place of 11.0; a 256 kB
   // limit made every message slower, 19 us for 8 bytes (bench_exchange;
   // docs/performance.md, "MPI, round 5"). Other MPI libraries ignore these
   // names.

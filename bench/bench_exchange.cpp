@@ -41,11 +41,32 @@ int main(int argc, char** argv) {
   using gouge::solver::Comm;
   gouge::solver::comm_init(&argc, &argv);
   const Comm& c = Comm::world();
-  const int rounds = argc > 1 ? std::max(10, std::atoi(argv[1])) : 2000;
-  const double work = (argc > 2 ? std::atof(argv[2]) : 50.0) * 1e-6;
+  // [rounds] >= 10, [work_us] >= 0; anything else is refused
+  char* end = nullptr;
+  const long rounds = argc > 1 ? std::strtol(argv[1], &end, 10) : 2000;
+  if (argc > 1 && (*end != '\0' || rounds < 10)) {
+    if (c.rank() == 0)
+      std::fprintf(stderr,
+                   "bench_exchange: error: rounds '%s' is not an integer >= 10 "
+                   "(usage: bench_exchange [rounds] [work_us])\n",
+                   argv[1]);
+    gouge::solver::comm_finalize();
+    return 2;
+  }
+  const double work_us = argc > 2 ? std::strtod(argv[2], &end) : 50.0;
+  if (argc > 2 && (*end != '\0' || !(work_us >= 0) || work_us > 1e6)) {
+    if (c.rank() == 0)
+      std::fprintf(stderr,
+                   "bench_exchange: error: work_us '%s' is not a number in [0, 1e6] "
+                   "(usage: bench_exchange [rounds] [work_us])\n",
+                   argv[2]);
+    gouge::solver::comm_finalize();
+    return 2;
+  }
+  const double work = work_us * 1e-6;
   const int K = c.size();
   if (c.rank() == 0) {
-    std::printf("%d rank%s; each round %.0f us of work, then one exchange; median of %d rounds\n",
+    std::printf("%d rank%s; each round %.0f us of work, then one exchange; median of %ld rounds\n",
                 K, K == 1 ? "" : "s", work * 1e6, rounds);
     if (K == 1) std::printf("(one rank exchanges nothing: run it under mpirun -np 2)\n");
     std::printf("%-10s %-22s %-22s\n", "bytes", "allgatherv [us]", "halo exchange [us]");
@@ -59,7 +80,7 @@ int main(int argc, char** argv) {
     const std::vector<int> counts(std::size_t(K), n);
     std::vector<std::vector<double>> send(peers.size(), mine), recv(peers.size(), mine);
     std::vector<double> tg, th;
-    for (int i = 0; i < rounds; ++i) {
+    for (long i = 0; i < rounds; ++i) {
       spin(work);
       double t = now();
       c.allgatherv(mine.data(), counts, all);

@@ -62,8 +62,9 @@ std::size_t Solver::ghost_nodes() const {
 // that count is least (left to right; a tie takes the cut nearest to the
 // node cut's fraction of the blocks). Equal fractions of node and element
 // blocks, as before, do not line up where the two numberings hold bodies in
-// different proportions (grains against formation blocks): 1.09-1.17
-// redundant element blocks on the 4x demo tile at 2 ranks. The shares still
+// different proportions (grains against formation blocks): 1.09-1.21
+// redundant element blocks on the 4x demo tile at 2 ranks, 1.09-1.14 with
+// the cuts drawn so (docs/performance.md, "MPI, round 5"). The shares still
 // follow the measured time through the node cuts.
 void Solver::draw_element_cuts() {
   const Model& M = model_;
@@ -193,6 +194,14 @@ void Solver::setup_share() {
     h.glob.insert(h.glob.end(), e.nodes.begin(), e.nodes.end());
   std::sort(h.glob.begin(), h.glob.end());
   h.glob.erase(std::unique(h.glob.begin(), h.glob.end()), h.glob.end());
+  // where each rank's own glob nodes start in it (the mid-step gather)
+  h.glob_at.assign(std::size_t(K) + 1, 0);
+  for (std::size_t g = 0, r = 0; r < std::size_t(K); ++r) {
+    const std::size_t hi = std::size_t(h.ndispl[r] + h.ncount[r]);
+    while (g < h.glob.size() && std::size_t(h.glob[g]) < hi)
+      ++g;
+    h.glob_at[r + 1] = g;
+  }
 }
 
 // Pair blocks of the current list, balanced by the pass's cost: a pair that
@@ -461,17 +470,7 @@ void Solver::exchange_mid_start(const std::vector<double>& part_df,
   Share& h = sh_;
   State& S = st_;
   const int K = h.size;
-  std::vector<std::size_t>& gl = h.glob_at; // glob entries of each rank
-  gl.assign(std::size_t(K) + 1, 0);
-  {
-    std::size_t g = 0;
-    for (int r = 0; r < K; ++r) {
-      const std::size_t hi = std::size_t(h.ndispl[r] + h.ncount[r]);
-      while (g < h.glob.size() && std::size_t(h.glob[g]) < hi)
-        ++g;
-      gl[r + 1] = g;
-    }
-  }
+  const std::vector<std::size_t>& gl = h.glob_at;
   h.counts.resize(std::size_t(K));
   for (int r = 0; r < K; ++r)
     h.counts[std::size_t(r)] =

@@ -955,7 +955,7 @@ void Solver::run_step(bool adv) {
     const std::size_t k0 = std::min(C.size(), pb0 * kReduceBlock),
                       k1 = std::min(C.size(), pb1 * kReduceBlock);
     const int H = C.history_size;
-    sh.was.assign(k1 - k0, 0);
+    sh.was.resize(k1 - k0); // (every entry written below)
     if (sh.touch_holds && law_->history_only_while_touching()) {
       // (a step has run since the list was last carried over or restored)
       if (k1 > k0) std::memcpy(sh.was.data(), C.touch.data() + k0, k1 - k0);

@@ -101,6 +101,7 @@ struct Timings {
     kPairForces,  ///< the touching pairs' forces on the elements
     kNodeSums,    ///< the forces every rank reads, the periodic slaves'
     kMidSums,     ///< the mid-step exchange, the book's pair and element sums, the edges
+                  ///< (on ranks also the node pass's first part, which the exchange overlaps)
     kNodePass,    ///< force, velocity, position of the own nodes
     kHaloIn,      ///< the halo's velocities (ranks)
     kGhosts,      ///< the halo's and the slaves' positions and velocities

@@ -273,7 +273,7 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
               base.t(), base.state().stage, base.dt(), order.c_str());
   if (base.ranks() > 1)
     std::printf("%d MPI ranks (threads per rank below); comm = the exchanges' share of the step "
-                "and the bytes rank 0 sends per step; redundant = element blocks computed on "
+                "and the bytes rank 0 sends per step; redundant = elements computed on "
                 "rank 0 / owned\n",
                 base.ranks());
   std::printf("%-6s %-8s %-7s %-7s %-12s %-12s %-9s %-9s %-34s %-6s %-11s %s\n", "scale",

@@ -102,15 +102,15 @@ std::vector<uint8_t> boundary_edges(const Model& M) {
   return bits;
 }
 
-Penetration deepest_penetration(const Model& M, const State& S,
-                                const std::vector<uint8_t>& bedges) {
+Penetration deepest_penetration(const Model& M, const State& S, const std::vector<uint8_t>& bedges,
+                                std::size_t k0, std::size_t k1) {
   const ContactList& C = S.contacts;
   Penetration P;
   // A vertex counts as inside when its smallest barycentric coordinate is
   // above -1e-9: a vertex on a partner's interior edge (two pressed fans with
   // aligned rims) lies in both triangles that share the edge.
   constexpr double kInside = -1e-9;
-  for (std::size_t k = 0; k < C.size(); ++k) {
+  for (std::size_t k = k0; k < std::min(k1, C.size()); ++k) {
     if (!C.touch[k]) continue;
     double cx[3], cy[3], tx[3], ty[3];
     pair_coords(M, S, k, cx, cy, tx, ty);
@@ -266,9 +266,9 @@ void Guards::at_sample(const Model& M, const State& S, const Energies& E) {
        "; " + step_advice(M) + " or raise contact.penalty_factor");
 }
 
-void Guards::scan(const Model& M, const State& S) {
+void Guards::scan(const Model& M, const State& S, const Penetration* ranks) {
   ++rep_.checks;
-  for (std::size_t i = 0; i < M.nn; ++i)
+  for (std::size_t i = 0; !ranks && i < M.nn; ++i)
     if (!std::isfinite(S.fx[i]) || !std::isfinite(S.fy[i])) {
       const int32_t e = M.nadj_start[i] < M.nadj_start[i + 1] ? M.nadj[M.nadj_start[i]] / 3 : -1;
       fail("node " + std::to_string(i) + (e >= 0 ? " (" + element_name(M, e) + ")" : "") +
@@ -278,7 +278,7 @@ void Guards::scan(const Model& M, const State& S) {
   if (!std::isfinite(B.boundary) || !std::isfinite(B.boundary_abs))
     fail("the energy book's boundary work is not finite " + when(S) +
          " (a constrained node's reaction); " + step_advice(M));
-  const Penetration P = deepest_penetration(M, S, bedges_);
+  const Penetration P = ranks ? *ranks : deepest_penetration(M, S, bedges_);
   rep_.penetration = std::max(rep_.penetration, P.depth);
   if (!(p_.penetration > 0) || !(P.depth > p_.penetration)) return;
   fail("penetration too deep: node " + std::to_string(P.node) + " of " +

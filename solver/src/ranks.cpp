@@ -43,8 +43,9 @@ std::size_t Solver::Share::node_hi(std::size_t nn) const {
 }
 
 double Solver::redundancy() const {
-  const std::size_t own = sh_.eb[sh_.rank + 1] - sh_.eb[sh_.rank];
-  return own ? double(sh_.eblocks.size()) / double(own) : 1.0;
+  const std::size_t own = std::min(model_.ne, sh_.eb[sh_.rank + 1] * kReduceBlock) -
+                          std::min(model_.ne, sh_.eb[sh_.rank] * kReduceBlock);
+  return own ? double(sh_.ecomputed) / double(own) : 1.0;
 }
 
 std::size_t Solver::ghost_nodes() const {
@@ -185,6 +186,37 @@ void Solver::setup_share() {
   h.eblocks.clear();
   for (std::size_t b = 0; b < nbe; ++b)
     if (mark[b]) h.eblocks.push_back(int32_t(b));
+  // Of another rank's block only the elements at a node gathered here are
+  // read (their forces; its sums and checks come from its owner): the span
+  // from the first to the last of them is computed, not the whole block
+  // (at 2 ranks of the 4x tile rank 0 computed 11264 elements for its
+  // 9856 own; the spans hold 10390).
+  std::vector<int32_t> lo(nbe, INT32_MAX), hi(nbe, -1);
+  auto span_node = [&](std::size_t i) {
+    for (int32_t q = M.nadj_start[i]; q < M.nadj_start[i + 1]; ++q) {
+      const int32_t e = M.nadj[q] / 3;
+      const std::size_t b = std::size_t(e) / kReduceBlock;
+      lo[b] = std::min(lo[b], e);
+      hi[b] = std::max(hi[b], e + 1);
+    }
+  };
+  for (std::size_t i = n0; i < n1; ++i)
+    span_node(i);
+  for (int32_t i : h.gextra)
+    span_node(std::size_t(i));
+  h.erange.clear();
+  h.ecomputed = 0;
+  for (int32_t b : h.eblocks) {
+    const std::size_t bb = std::size_t(b);
+    int32_t e0 = int32_t(bb * kReduceBlock), e1 = int32_t(std::min(M.ne, (bb + 1) * kReduceBlock));
+    if (bb < h.eb[h.rank] || bb >= h.eb[h.rank + 1]) {
+      e0 = lo[bb];
+      e1 = hi[bb];
+    }
+    h.erange.push_back(e0);
+    h.erange.push_back(e1);
+    h.ecomputed += std::size_t(e1 - e0);
+  }
   h.emark.swap(mark);
   // Nodes whose force every rank's step reads: the load edge's rigid body
   // and the truncated edges are advanced on every rank alike.
@@ -301,16 +333,15 @@ void Solver::setup_halo() {
   const ContactList& C = st_.contacts;
   Share& h = sh_;
   const int K = h.size;
-  const std::size_t nn = M.nn, ne = M.ne;
+  const std::size_t nn = M.nn;
   std::vector<uint8_t> need(nn, 0);
   auto mark_elem = [&](std::size_t e) {
     for (int q = 0; q < 3; ++q)
       need[std::size_t(M.tri[3 * e + q])] = 1;
   };
-  for (int32_t b : h.eblocks)
-    for (std::size_t e = std::size_t(b) * kReduceBlock;
-         e < std::min(ne, std::size_t(b + 1) * kReduceBlock); ++e)
-      mark_elem(e);
+  for (std::size_t j = 0; j < h.eblocks.size(); ++j)
+    for (int32_t e = h.erange[2 * j]; e < h.erange[2 * j + 1]; ++e)
+      mark_elem(std::size_t(e));
   const std::size_t k0 = std::min(C.size(), h.pb[h.rank] * kReduceBlock),
                     k1 = std::min(C.size(), h.pb[h.rank + 1] * kReduceBlock);
   for (std::size_t k = k0; k < k1; ++k) {
@@ -637,6 +668,52 @@ void Solver::exchange_end(std::vector<double>* const* node_parts, std::vector<do
     sig = std::max(sig, int(h.recv[o++]));
   }
   h.agreed_signal = sig;
+}
+
+// Every check_interval steps on several ranks (run_step, then the run's
+// guards): a rank holds every own node's position and force as the serial
+// run does, and its own pairs' corners, so each scans its own part; the
+// ranks gather the verdicts in rank order. The deepest penetration is the
+// first largest in rank order, which is list order (pair blocks are
+// contiguous by rank), as the serial scan takes it. A non-finite value
+// found anywhere makes the caller synchronise every node and scan them all,
+// so that the error names the node the serial run names.
+void Solver::check_ranks() {
+  const Model& M = model_;
+  const State& S = st_;
+  Share& h = sh_;
+  if (check_bedges_.empty()) check_bedges_ = boundary_edges(M);
+  const std::size_t n0 = h.node_lo(), n1 = h.node_hi(M.nn);
+  bool pos = false, force = false;
+  for (std::size_t i = n0; i < n1; ++i) {
+    pos |= !std::isfinite(S.x[i]) || !std::isfinite(S.y[i]);
+    force |= !std::isfinite(S.fx[i]) || !std::isfinite(S.fy[i]);
+  }
+  const ContactList& C = S.contacts;
+  const std::size_t k0 = std::min(C.size(), h.pb[h.rank] * kReduceBlock),
+                    k1 = std::min(C.size(), h.pb[h.rank + 1] * kReduceBlock);
+  const Penetration P = deepest_penetration(M, S, check_bedges_, k0, k1);
+  const double mine[7] = {double(pos),       double(force),  P.depth,       double(P.element),
+                          double(P.partner), double(P.node), double(P.pair)};
+  std::vector<double> all;
+  {
+    const Clock clock{timing_.comm, timing_.comm_by[Timings::kSync]};
+    Comm::world().allgatherv(mine, std::vector<int>(std::size_t(h.size), 7), all);
+  }
+  h.check_pos = h.check_force = false;
+  h.check_pen = Penetration{};
+  for (int r = 0; r < h.size; ++r) {
+    const double* d = &all[7 * std::size_t(r)];
+    h.check_pos |= d[0] != 0;
+    h.check_force |= d[1] != 0;
+    if (d[2] > h.check_pen.depth) {
+      h.check_pen.depth = d[2];
+      h.check_pen.element = int32_t(d[3]);
+      h.check_pen.partner = int32_t(d[4]);
+      h.check_pen.node = int32_t(d[5]);
+      h.check_pen.pair = std::size_t(d[6]);
+    }
+  }
 }
 
 } // namespace gouge::solver

@@ -558,8 +558,15 @@ RunSummary Solver::run(const RunOptions& o) {
       if (nface) accumulate_face();
       guards.after_step(M, S);
       if (M.prm.check_interval > 0 && nstep % M.prm.check_interval == 0) {
-        sync_nodes();
-        guards.scan(M, S);
+        // (several ranks: the step's check_ranks() holds the verdict; the
+        // nodes are made whole for a serial scan only where a force is not
+        // finite, so that the error is the serial run's)
+        if (sh_.size > 1 && !sh_.check_force) {
+          guards.scan(M, S, &sh_.check_pen);
+        } else {
+          sync_nodes();
+          guards.scan(M, S);
+        }
       }
       pairs_acc += double(C.size());
       if ((nstep & 15) == 0) // touching pairs, sampled every 16th step

@@ -970,6 +970,7 @@ void Solver::run_step(bool adv) {
   }
   const std::size_t neb = sh.eblocks.size();
   const int32_t* eblocks = sh.eblocks.data();
+  const int32_t* erange = sh.erange.data();
   const uint8_t* emark = sh.emark.data();
   const std::size_t n0 = sh.node_lo(), n1 = sh.node_hi(nn), ng = (n1 - n0) + sh.gextra.size();
   const int32_t* gextra = sh.gextra.data();
@@ -1003,8 +1004,7 @@ void Solver::run_step(bool adv) {
       const std::size_t blk = std::size_t(eblocks[ib]);
       double sv = 0, bad_j = 0;
       int32_t bad = -1;
-      const std::size_t e1 = std::min(ne, (blk + 1) * kReduceBlock);
-      const std::size_t e0 = blk * kReduceBlock;
+      const std::size_t e0 = std::size_t(erange[2 * ib]), e1 = std::size_t(erange[2 * ib + 1]);
       static_assert(std::is_same_v<ElementLaw, laws::NeoHookeanKelvinVoigt>,
                     "cst_elastic_block is the elastic path of this element law");
       // elastic forces of the whole block at once (SIMD), then the viscous
@@ -1368,8 +1368,11 @@ void Solver::run_step(bool adv) {
     assert(std::isfinite(vx[i]) && std::isfinite(vy[i]));
 #endif
   if (M.prm.check_interval > 0 && S.nstep % M.prm.check_interval == 0) {
-    sync_nodes();
-    for (std::size_t i = 0; i < nn; ++i)
+    // on several ranks every node is made whole only where a rank found a
+    // non-finite one: the first of them is then the serial run's
+    if (ranks) check_ranks();
+    if (!ranks || sh.check_pos) sync_nodes();
+    for (std::size_t i = 0; (!ranks || sh.check_pos) && i < nn; ++i)
       if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
         fail_node(int32_t(i), "has a non-finite position");
   }

@@ -13,9 +13,10 @@
 #   5. a SIGKILL of every rank mid-run (the test hook) resumed on another K;
 #   6. refusals: more ranks than the mesh's blocks (exit 2, nothing
 #      written), --resume of a damaged checkpoint (exit 1, on every rank);
-#   7. run guards on 2 ranks: the serial run's step, message and files, for
-#      the dissipation guard (checked once the step's block partials
-#      have arrived) and the penetration guard (a check_interval scan); and
+#   7. run guards: the serial run's step, message and files, for the
+#      dissipation guard on 2 ranks (checked once the step's block partials
+#      have arrived) and the penetration guard on 2 and 3 ranks (a
+#      check_interval scan of each rank's own pairs, gathered); and
 #      an inverted element on 2 and 3 ranks (known on every rank only during
 #      the node pass, which the mid-step gather overlaps);
 #   8. gouge bench on 2 ranks prints every rank's split of the step.
@@ -144,18 +145,24 @@ echo "ok: a damaged checkpoint is refused on 2 ranks (exit $rc), nothing changed
 # too soft for its load (penetration)
 cp "$RES" "$OUT/gdiss.toml"; printf '\n[solver]\nguard_dissipation = 1e-300\n' >> "$OUT/gdiss.toml"
 cp "$RES" "$OUT/gpen.toml"; printf '\n[contact]\npenalty_factor = 0.01\n' >> "$OUT/gpen.toml"
-for g in gdiss gpen; do
-  run "${g}1" 1 run "$OUT/$g.toml" -o "$OUT/${g}1" -q --steps 8000
-  [ $rc = 1 ] || { cat "$OUT/${g}1.log"; fail "$g.toml: the serial run exited $rc, not 1 (no guard stopped it)"; }
-  seed "$OUT/${g}1" "$OUT/${g}2"
-  run "${g}2" 2 run "$OUT/$g.toml" -o "$OUT/${g}2" -q --steps 8000 --threads 1
-  [ $rc = 1 ] || { cat "$OUT/${g}2.log"; fail "$g.toml on 2 ranks exited $rc, not 1"; }
-  m1=$(grep "error:" "$OUT/${g}1.log"); m2=$(grep "error:" "$OUT/${g}2.log")
-  [ -n "$m1" ] && [ "$m1" = "$m2" ] || fail "$g.toml: the 2-rank run's message differs from the serial run's:
+# (the penetration is scanned on each rank's own pairs and gathered: on 3
+# ranks too)
+for g in gdiss gpen gpen3; do
+  k=2 t=$g
+  [ $g = gpen3 ] && k=3 t=gpen
+  if [ $k = 2 ]; then
+    run "${t}1" 1 run "$OUT/$t.toml" -o "$OUT/${t}1" -q --steps 8000
+    [ $rc = 1 ] || { cat "$OUT/${t}1.log"; fail "$t.toml: the serial run exited $rc, not 1 (no guard stopped it)"; }
+  fi
+  seed "$OUT/${t}1" "$OUT/${t}$k"
+  run "${t}$k" $k run "$OUT/$t.toml" -o "$OUT/${t}$k" -q --steps 8000 --threads 1
+  [ $rc = 1 ] || { cat "$OUT/${t}$k.log"; fail "$t.toml on $k ranks exited $rc, not 1"; }
+  m1=$(grep "error:" "$OUT/${t}1.log"); m2=$(grep "error:" "$OUT/${t}$k.log")
+  [ -n "$m1" ] && [ "$m1" = "$m2" ] || fail "$t.toml: the $k-rank run's message differs from the serial run's:
 $m1
 $m2"
-  "$PY" "$SAME" "$OUT/${g}1" "$OUT/${g}2" sensors.h5 frames.h5 || fail "$g.toml: the 2-rank run's files differ from the serial run's"
-  echo "ok: $g.toml stops 2 ranks with the serial run's message and files: ${m1:0:60}..."
+  "$PY" "$SAME" "$OUT/${t}1" "$OUT/${t}$k" sensors.h5 frames.h5 || fail "$t.toml: the $k-rank run's files differ from the serial run's"
+  echo "ok: $t.toml stops $k ranks with the serial run's message and files: ${m1:0:60}..."
 done
 
 # tiny.toml crushed (1e10 Pa, the penetration guard off): a formation element

@@ -69,8 +69,10 @@ struct Penetration {
 /// body's boundary (in one triangle only, periodic seams excluded).
 std::vector<uint8_t> boundary_edges(const Model& M);
 
-/// The deepest penetration among the touching pairs of the current state.
-Penetration deepest_penetration(const Model& M, const State& S, const std::vector<uint8_t>& bedges);
+/// The deepest penetration among the touching pairs [k0, k1) of the
+/// current state (the first of the deepest, in list order).
+Penetration deepest_penetration(const Model& M, const State& S, const std::vector<uint8_t>& bedges,
+                                std::size_t k0 = 0, std::size_t k1 = SIZE_MAX);
 
 /// The guards of one Solver::run(); holds only what it compares against.
 class Guards {
@@ -81,7 +83,10 @@ public:
   /// At a sensor sample: finite energies, the residual against C omega dt E_scale.
   void at_sample(const Model& M, const State& S, const Energies& E);
   /// Every solver.check_interval steps: penetration depth, finite forces and book.
-  void scan(const Model& M, const State& S);
+  /// `ranks`: on several ranks, the ranks' verdict (Solver::check_ranks),
+  /// which found every force finite and this deepest penetration; the
+  /// nodes are then not whole on any rank and are not read.
+  void scan(const Model& M, const State& S, const Penetration* ranks = nullptr);
   const GuardReport& report() const { return rep_; }
   /// omega dt with omega = 2 / dt_stable, the frequency dt was chosen for.
   double omega_dt() const { return wdt_; }

@@ -175,6 +175,10 @@ public:
   /// and at its end, and the step before a rebuild of the contact list.
   /// Collective; a second call at the same step costs nothing.
   void sync_nodes();
+  /// On several ranks, every solver.check_interval steps: each rank scans
+  /// its own nodes and its own pairs, and the ranks gather the verdicts
+  /// into sh_.check_* (collective; one small exchange, not a sync_nodes).
+  void check_ranks();
   double t() const { return st_.t; }
   double dt() const { return model_.dt; }
   long nstep() const { return st_.nstep; }
@@ -238,8 +242,9 @@ private:
   std::vector<int32_t> pre_;                   // this rank's kPre nodes and its gextra
   std::vector<uint8_t> bpre_;                  // per node block: it holds a kPre node
   mutable std::vector<double> energy_scratch_; // energies(): each element's
-  std::vector<int32_t> img_;                   // (master, slave) pairs, ascending (one rank)
-  bool inline_images_ = false;                 // a master's update moves its slaves
+  std::vector<uint8_t> check_bedges_; // check_ranks(): boundary_edges(), drawn at its first call
+  std::vector<int32_t> img_;          // (master, slave) pairs, ascending (one rank)
+  bool inline_images_ = false;        // a master's update moves its slaves
   BroadPhase bp_;
   // The threads' contiguous ranges of the step's passes (balance.hpp), each
   // balanced by its own measured cost: the pair pass, the element forces
@@ -257,11 +262,15 @@ private:
     std::vector<std::size_t> nb, eb, pb; ///< first node / element / pair block of each rank, + end
     std::vector<int32_t> eblocks;        ///< element blocks computed here, ascending
     std::vector<uint8_t> emark;          ///< per element block: computed here
-    std::vector<int32_t> gextra;         ///< nodes outside the own range gathered here
-    std::vector<int32_t> glob;           ///< nodes whose force every rank needs, ascending
-    std::vector<std::size_t> glob_at;    ///< where each rank's glob nodes start (the mid gather)
-    std::vector<int> ncount, ndispl;     ///< node index range of each rank
-    std::vector<uint8_t> was;            ///< own pairs that touched or held history before the pass
+    /// per entry of eblocks: the elements [lo, hi) computed here (a whole
+    /// own block; of another's, the span of the elements at nodes read here)
+    std::vector<int32_t> erange;
+    std::size_t ecomputed = 0;        ///< elements computed here in all
+    std::vector<int32_t> gextra;      ///< nodes outside the own range gathered here
+    std::vector<int32_t> glob;        ///< nodes whose force every rank needs, ascending
+    std::vector<std::size_t> glob_at; ///< where each rank's glob nodes start (the mid gather)
+    std::vector<int> ncount, ndispl;  ///< node index range of each rank
+    std::vector<uint8_t> was;         ///< own pairs that touched or held history before the pass
     /// A step's pass and finish ran since the list was carried over a
     /// rebuild or restored: a pair then holds history only if it touches,
     /// where the law says so (ContactKernel::history_only_while_touching).
@@ -286,7 +295,12 @@ private:
     // Test hook (GOUGE_TEST_RESHARE=N, tests/mpi/identity.sh): new shares
     // every N steps, skewed by turns, whatever the times say.
     long test_reshare = 0, test_turn = 0;
-    int agreed_signal = 0;                              ///< the largest signal any rank saw
+    int agreed_signal = 0; ///< the largest signal any rank saw
+    // The last check's verdict (check_ranks, every solver.check_interval
+    // steps): whether any rank holds a non-finite position or force among
+    // its own nodes, and the deepest penetration among all ranks' pairs.
+    bool check_pos = false, check_force = false;
+    Penetration check_pen;
     const volatile std::sig_atomic_t* signal = nullptr; ///< this rank's flag
     std::size_t node_lo() const;
     std::size_t node_hi(std::size_t nn) const;

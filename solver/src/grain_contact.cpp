@@ -43,6 +43,10 @@ public:
   // The pass clears the history of a pair that does not touch, and the
   // finish writes it (its contact's position) for every touching pair alone.
   bool history_only_while_touching() const override { return true; }
+  // release() below zeroes force, fn, ft, fd, the flags and the history
+  // alone; contacts() writes every touching pair's fn, ft, nx, ny, fd, vn,
+  // vt, ds, slide and history.
+  bool compact_pair_exchange() const override { return true; }
   void set_params(const Model& m, const ContactList& c) override {
     cached_ = false; // a new pair list: its indices mean other pairs
     const std::size_t n = c.size();

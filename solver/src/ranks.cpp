@@ -387,7 +387,8 @@ void Solver::setup_halo() {
 
 namespace {
 // The fields of a pair that its pass writes, in the exchange's order.
-constexpr int kPairFields = 28; // index, flags, force 12, 8 scalars, weights 6
+constexpr int kPairFields = 28;    // index, flags, force 12, 8 scalars, weights 6
+constexpr int kCompactFields = 19; // index, force 12, weights 6
 } // namespace
 
 // After the pair pass: every pair of this rank's blocks that touches now, or
@@ -398,11 +399,15 @@ constexpr int kPairFields = 28; // index, flags, force 12, 8 scalars, weights 6
 // exchange_pairs_test() between element blocks); exchange_pairs_finish()
 // then takes every rank's pairs in. Every pair belongs to one rank's blocks,
 // so the order of the unpacking does not matter.
+// Where the law allows it (ContactKernel::compact_pair_exchange) a touching
+// pair travels as its index, force, weights and the law's extras (19 + E
+// doubles, not 28 + H + E) and a released one as -(index + 1) alone.
 void Solver::exchange_pairs_start() {
   const Clock clock{timing_.comm, timing_.comm_by[Timings::kPairs]};
   Share& h = sh_;
   ContactList& C = st_.contacts;
   const int H = C.history_size, E = law_->pass_extra(), P = kPairFields + H + E;
+  const bool compact = law_->compact_pair_exchange();
   const std::size_t k0 = std::min(C.size(), h.pb[h.rank] * kReduceBlock),
                     k1 = std::min(C.size(), h.pb[h.rank + 1] * kReduceBlock);
   std::vector<double>& out = pair_send_; // (kept until the finish: MPI reads it)
@@ -423,6 +428,20 @@ void Solver::exchange_pairs_start() {
     const std::size_t kend = std::min(k1, k + 8);
     for (; k < kend; ++k) {
       if (!touch[k] && !was[k - k0]) continue;
+      if (compact) {
+        if (!touch[k]) {
+          out.push_back(-double(k + 1));
+          continue;
+        }
+        const std::size_t o = out.size();
+        out.resize(o + std::size_t(kCompactFields + E));
+        double* d = &out[o];
+        d[0] = double(k);
+        std::copy(&C.force[12 * k], &C.force[12 * k] + 12, d + 1);
+        std::copy(&C.w[6 * k], &C.w[6 * k] + 6, d + 13);
+        if (E) law_->pack_extra(k, d + kCompactFields);
+        continue;
+      }
       const std::size_t o = out.size();
       out.resize(o + std::size_t(P));
       double* d = &out[o];
@@ -455,6 +474,28 @@ void Solver::exchange_pairs_finish() {
   pair_x_.wait();
   ContactList& C = st_.contacts;
   const int H = C.history_size, E = law_->pass_extra(), P = kPairFields + H + E;
+  if (law_->compact_pair_exchange()) {
+    for (const std::vector<double>& buf : pair_recv_)
+      for (std::size_t o = 0; o < buf.size();) {
+        const double* d = &buf[o];
+        if (d[0] < 0) { // released: as the owner's pass left it
+          const std::size_t k = std::size_t(-d[0]) - 1;
+          std::fill(&C.force[12 * k], &C.force[12 * k] + 12, 0.0);
+          C.fn[k] = C.ft[k] = C.fd[k] = 0;
+          C.touch[k] = C.slide[k] = 0;
+          std::fill(&C.hist[std::size_t(H) * k], &C.hist[std::size_t(H) * k] + H, 0.0);
+          o += 1;
+          continue;
+        }
+        const std::size_t k = std::size_t(d[0]);
+        C.touch[k] = 1;
+        std::copy(d + 1, d + 13, &C.force[12 * k]);
+        std::copy(d + 13, d + 19, &C.w[6 * k]);
+        if (E) law_->unpack_extra(k, d + kCompactFields);
+        o += std::size_t(kCompactFields + E);
+      }
+    return;
+  }
   for (const std::vector<double>& buf : pair_recv_) {
     for (std::size_t o = 0; o + std::size_t(P) <= buf.size(); o += std::size_t(P)) {
       const double* d = &buf[o];
@@ -605,13 +646,22 @@ void Solver::exchange_nodes() {
   }
 }
 
-void Solver::sync_nodes() {
+void Solver::sync_nodes(bool forces) {
   if (sh_.size == 1 || sh_.synced == st_.nstep) return;
+  const bool moved = sh_.synced_xv == st_.nstep; // positions and velocities whole already
+  if (moved && !forces) return;
   {
     const Clock clock{timing_.comm, timing_.comm_by[Timings::kSync]};
     std::vector<double>* v[6] = {&st_.x, &st_.y, &st_.vx, &st_.vy, &st_.fx, &st_.fy};
-    gather_nodes(sh_.rank, sh_.ncount, sh_.ndispl, v, 6, sh_.send, sh_.recv, sh_.counts,
-                 timing_.comm_bytes);
+    const int from = moved ? 4 : 0, to = forces ? 6 : 4;
+    gather_nodes(sh_.rank, sh_.ncount, sh_.ndispl, v + from, to - from, sh_.send, sh_.recv,
+                 sh_.counts, timing_.comm_bytes);
+  }
+  if (!forces) {
+    sh_.synced_xv = st_.nstep;
+  } else {
+    sh_.synced = st_.nstep;
+    if (moved) return; // (the slaves were placed with the positions)
   }
   // A slave's owner may not hold its master's values: every slave again
   // from its master, as the step sets it (in the order of the step's loop).
@@ -623,7 +673,6 @@ void Solver::sync_nodes() {
     S.vy[i] = S.vy[m];
   }
   place_slaves();
-  sh_.synced = st_.nstep;
 }
 
 // At the end of the step: the node blocks' sums (work, |work|, vmax,

@@ -220,7 +220,9 @@ RunSummary Solver::run(const RunOptions& o) {
   Guards guards(M, S);
 
   auto sample = [&]() {
-    sync_nodes(); // on several ranks: every node's values, for the guards and the files
+    // on several ranks: every node's position and velocity, for the guards
+    // and the files (which read no node's force)
+    sync_nodes(false);
     const double ti = wall();
     const Energies E = energies();
     guards.at_sample(M, S, E); // before the growth check: its causes are the more specific
@@ -373,7 +375,7 @@ RunSummary Solver::run(const RunOptions& o) {
   };
 
   auto frame = [&]() {
-    sync_nodes(); // collective: before the ranks without files return
+    sync_nodes(false); // collective: before the ranks without files return (no force is read)
     if (!files) return;
     const double ti = wall();
     std::vector<double> st(3 * ne), s1(ne), s2(ne);
@@ -512,7 +514,10 @@ RunSummary Solver::run(const RunOptions& o) {
         if (M.prm.flush_samples > 0 && nsamples % M.prm.flush_samples == 0) {
           if (files) files->flush();
         }
-        if (o.on_sample) o.on_sample(*this);
+        if (o.on_sample) {
+          sync_nodes(); // (a caller's hook may read any node's force)
+          o.on_sample(*this);
+        }
         next_sample += M.sensor_interval;
         if (next_sample <= t) next_sample = t + M.sensor_interval;
         if (gouge_kind && stage == 0) {

@@ -888,7 +888,7 @@ void Solver::run_step(bool adv) {
     sync_nodes(); // the broad phase reads every position, the new halo its nodes'
     rebuild_contacts();
   }
-  sh_.synced = -1; // from here on each rank holds its own nodes and its halo only
+  sh_.synced = sh_.synced_xv = -1; // from here on each rank holds its own nodes and its halo only
   double t1 = now();
   // The phase clock (set_phase_clock): the lead thread's time since its
   // last mark goes to phase p.

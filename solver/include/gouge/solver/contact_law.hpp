@@ -245,6 +245,13 @@ public:
   /// the history). A list carried over a rebuild breaks it until the next
   /// step; the solver tracks that.
   virtual bool history_only_while_touching() const { return false; }
+  /// True where the pass leaves a pair that stops touching with +0 forces
+  /// (force, fn, ft, fd), no flags and no history and changes nothing else
+  /// of it, and finish() writes every touching pair's fn, ft, nx, ny, fd,
+  /// vn, vt, ds, slide and history: of a touching pair the other ranks then
+  /// need only its force, its weights and the extras, and of a released one
+  /// only its index (the ranks' compact pair exchange).
+  virtual bool compact_pair_exchange() const { return false; }
   /// Doubles per pair of the pass's results that the law keeps outside
   /// s.contacts and finish() reads (ranks exchange them with the pair's
   /// ContactList fields), and their copy out and in.

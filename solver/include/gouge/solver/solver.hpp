@@ -171,10 +171,12 @@ public:
   /// nodes and of the nodes it reads (its halo) only: the forces of its own
   /// nodes, the positions and velocities of both. This gives every rank
   /// every node's position, velocity and force, as the serial step leaves
-  /// them. run() calls it before each sample, frame, check and checkpoint
-  /// and at its end, and the step before a rebuild of the contact list.
-  /// Collective; a second call at the same step costs nothing.
-  void sync_nodes();
+  /// them (`forces` false: the positions and velocities alone, a third
+  /// fewer bytes, which is all a sample reads). run() calls it before each
+  /// sample, frame and checkpoint and at its end, and the step before a
+  /// rebuild of the contact list. Collective; a second call at the same
+  /// step costs nothing.
+  void sync_nodes(bool forces = true);
   /// On several ranks, every solver.check_interval steps: each rank scans
   /// its own nodes and its own pairs, and the ranks gather the verdicts
   /// into sh_.check_* (collective; one small exchange, not a sync_nodes).
@@ -285,7 +287,8 @@ private:
     std::vector<std::vector<int32_t>> hsend,
         hrecv;                                 ///< per peer: own nodes it sends, nodes it takes
     std::vector<std::vector<double>> hbs, hbr; ///< per peer: the buffers
-    long synced = -1; ///< the step at which every rank last held every node's values
+    long synced = -1;    ///< the step at which every rank last held every node's values
+    long synced_xv = -1; ///< the same for the positions and velocities alone
     // The ranks' shares by measured time (rebalance): where each rank's
     // share of the blocks starts, as a fraction of all (+ 1 at the end),
     // and this rank's wall time outside the exchanges since it was drawn.

@@ -349,7 +349,8 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
         std::printf("         shares by measured time, at the end: rank r from");
         for (std::size_t q = 0; q + 1 < r.cut.size(); ++q)
           std::printf(" %.3f", r.cut[q]);
-        std::printf(" of the blocks\n");
+        std::printf(" of the blocks; redrawn %ld times, %.1f us/step in all (rank 0)\n",
+                    r.time.reshares, 1e9 * r.time.reshare * per);
         // Every rank's split of the step (rank 0 prints): the time outside the
         // exchanges shows which rank the others wait for.
         const Comm& c = Comm::world();

@@ -882,7 +882,9 @@ void Solver::run_step(bool adv) {
       setup_share();
       setup_nodes();
       if (!rebuild) share_contacts(C.touch);
+      ++timing_.reshares;
     }
+    timing_.reshare += now() - t0;
   }
   if (rebuild) {
     sync_nodes(); // the broad phase reads every position, the new halo its nodes'

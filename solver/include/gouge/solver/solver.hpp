@@ -82,6 +82,10 @@ struct Timings {
   /// update) and the bytes this rank sent in them, of which the touching
   /// pairs' and the halo's (the velocities of the nodes its neighbours read).
   double comm = 0, comm_bytes = 0, pair_bytes = 0, halo_bytes = 0;
+  /// On several ranks: how often the shares were redrawn (part of
+  /// `detection`) and the wall time that took, the nodes' sync included.
+  long reshares = 0;
+  double reshare = 0;
   /// `comm` by exchange: the touching pairs, the mid-step sums, the halo,
   /// the end-of-step sums, the synchronisations (every node's values).
   enum Exchange { kPairs, kMid, kHalo, kEnd, kSync, kExchanges };

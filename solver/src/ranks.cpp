@@ -77,10 +77,11 @@ void Solver::draw_element_cuts() {
   if (K == 1) return;
   // the ranks whose step reads a node's force: its owner, and for a
   // periodic slave its master's owner (which gathers the slave's force)
-  auto owner = [&](std::size_t i) {
-    return int(std::upper_bound(h.nb.begin() + 1, h.nb.end() - 1, i / kReduceBlock) -
-               (h.nb.begin() + 1));
-  };
+  std::vector<int> bown(reduce_blocks(M.nn)); // each node block's rank
+  for (int r = 0; r < K; ++r)
+    for (std::size_t b = h.nb[r]; b < h.nb[r + 1]; ++b)
+      bown[b] = r;
+  auto owner = [&](std::size_t i) { return bown[i / kReduceBlock]; };
   std::vector<int> lo(nbe, K), hi(nbe, -1); // per element block: lowest and highest rank
   for (std::size_t e = 0; e < M.ne; ++e) {
     const std::size_t b = e / kReduceBlock;

@@ -872,22 +872,29 @@ void Solver::run_step(bool adv) {
   double t0 = now();
   const bool rebuild = S.skin_acc > M.skin;
   // On several ranks: new shares by the ranks' measured time, at a rebuild
-  // and every 200 steps (the nodes first made whole on the old shares).
-  const long reshare = sh_.test_reshare > 0 ? sh_.test_reshare : 200;
+  // and every sh_.reshare_every steps (the positions and velocities first
+  // made whole on the old shares: no force is read before the step
+  // computes it). Each redraw doubles that interval, from 200 steps up to
+  // 3200: a redraw costs a sync and a new share (about 0.5 ms on the 4x
+  // demo tile at 2 ranks), and on a noisy machine a fixed 200 redrew the
+  // shares 4-11 times in 3000 steps, 2-9 us a step.
+  const long reshare = sh_.test_reshare > 0 ? sh_.test_reshare : sh_.reshare_every;
   if (sh_.size > 1 && adv && (rebuild || sh_.busy_steps >= reshare)) {
     std::vector<double> cut = rebalance();
     if (!cut.empty()) {
-      sync_nodes();
+      sync_nodes(false);
       sh_.cut.swap(cut);
       setup_share();
       setup_nodes();
       if (!rebuild) share_contacts(C.touch);
       ++timing_.reshares;
+      sh_.reshare_every = std::min(2 * sh_.reshare_every, 3200L);
     }
     timing_.reshare += now() - t0;
   }
   if (rebuild) {
-    sync_nodes(); // the broad phase reads every position, the new halo its nodes'
+    // the broad phase reads every position, the new halo its nodes' values
+    sync_nodes(false);
     rebuild_contacts();
   }
   sh_.synced = sh_.synced_xv = -1; // from here on each rank holds its own nodes and its halo only

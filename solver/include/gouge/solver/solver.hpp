@@ -302,7 +302,8 @@ private:
     // Test hook (GOUGE_TEST_RESHARE=N, tests/mpi/identity.sh): new shares
     // every N steps, skewed by turns, whatever the times say.
     long test_reshare = 0, test_turn = 0;
-    int agreed_signal = 0; ///< the largest signal any rank saw
+    long reshare_every = 200; ///< steps between redraws (run_step: doubles at each, to 3200)
+    int agreed_signal = 0;    ///< the largest signal any rank saw
     // The last check's verdict (check_ranks, every solver.check_interval
     // steps): whether any rank holds a non-finite position or force among
     // its own nodes, and the deepest penetration among all ranks' pairs.

@@ -50,11 +50,12 @@ void comm_init(int* argc, char*** argv) {
   // messages are 5-50 kB (the touching pairs, the halo, the block sums), so
   // both limits are raised to 64 kB here, unless the user set them (an
   // environment variable or `mpirun --mca`: setenv does not overwrite). On
-  // 2 ranks of this machine an allgather of 16 kB each then takes 5.6-6.3
-  // us in place of 8.9-9.2, one of 32 kB 6.5-7.8 in place of 11.0; a 256 kB
-  // limit made every message slower, 19 us for 8 bytes (bench_exchange;
-  // docs/performance.md, "MPI, round 5"). Other MPI libraries ignore these
-  // names.
+  // 2 ranks of this machine an allgather of 16 kB each then takes 1.5-1.6
+  // us in place of 2.4-3.0, one of 32 kB 2.5-2.6 in place of 3.6 (5.6-6.3
+  // against 8.9-9.2 and 6.5-7.8 against 11.0 under mpi_yield_when_idle); a
+  // 256 kB limit made every message slower, 19 us for 8 bytes under it
+  // (bench_exchange; docs/performance.md, "MPI, round 5" and "round 6").
+  // Other MPI libraries ignore these names.
   setenv("OMPI_MCA_btl_vader_eager_limit", "65536", 0);
   setenv("OMPI_MCA_btl_vader_max_send_size", "65536", 0);
   int provided = 0;

@@ -86,11 +86,17 @@ public:
     double e = 0;
     for (std::size_t k = 0; k < C.size(); ++k) {
       if (!C.touch[k]) continue;
-      double cx[3], cy[3], tx[3], ty[3];
-      pair_coords(m, s, k, cx, cy, tx, ty);
-      e += Normal::energy(cx, cy, tx, ty, prm_[k]);
+      double t;
+      pair_energy(m, s, k, &t);
+      e += t;
     }
     return e + state_energy(s);
+  }
+  int energy_terms() const override { return 1; }
+  void pair_energy(const Model& m, const State& s, std::size_t k, double* t) const override {
+    double cx[3], cy[3], tx[3], ty[3];
+    pair_coords(m, s, k, cx, cy, tx, ty);
+    t[0] = Normal::energy(cx, cy, tx, ty, prm_[k]);
   }
   void pair_pass(const Model& m, State& s, const double* box, double, double* part_fric,
                  std::size_t blk0, std::size_t blk1) override;

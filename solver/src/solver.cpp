@@ -1561,7 +1561,36 @@ Energies Solver::energies() const {
   }
   for (std::size_t e = 0; e < M.ne; ++e)
     E.elastic += wall[e];
-  E.contact = law_->energy(M, S);
+  // On several ranks (where the law gives its energy by pair) each rank
+  // takes its own pairs' terms and every rank adds all of them in list
+  // order, rank after rank, as energy() does.
+  const int nt = law_->energy_terms();
+  const ContactList& C = S.contacts;
+  if (sh.size > 1 && nt > 0) {
+    const std::size_t k0 = std::min(C.size(), sh.pb[sh.rank] * kReduceBlock),
+                      k1 = std::min(C.size(), sh.pb[sh.rank + 1] * kReduceBlock);
+    std::vector<double> mine, t(static_cast<std::size_t>(nt));
+    for (std::size_t k = k0; k < k1; ++k) {
+      if (!C.touch[k]) continue;
+      law_->pair_energy(M, S, k, t.data());
+      mine.insert(mine.end(), t.begin(), t.end());
+    }
+    const Comm& c = Comm::world();
+    const double n = double(mine.size());
+    std::vector<double> ns;
+    c.allgatherv(&n, std::vector<int>(std::size_t(sh.size), 1), ns);
+    std::vector<int> counts(std::size_t(sh.size));
+    for (int r = 0; r < sh.size; ++r)
+      counts[std::size_t(r)] = int(ns[std::size_t(r)]);
+    std::vector<double> terms;
+    c.allgatherv(mine.data(), counts, terms);
+    double e = 0;
+    for (double t : terms)
+      e += t;
+    E.contact = e + law_->state_energy(S);
+  } else {
+    E.contact = law_->energy(M, S);
+  }
   E.boundary_work = S.book.boundary;
   E.initial = S.book.initial;
   E.damping = S.book.damping;

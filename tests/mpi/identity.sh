@@ -2,7 +2,8 @@
 # MPI runs against the serial run, bit for bit (README.md, "Running on a
 # cluster"): every dataset and attribute of sensors.h5, frames.h5 and
 # checkpoint.h5 the same (h5_same.py), for
-#   1. tiny.toml from t = 0 on 2, 3 and 4 ranks;
+#   1. tiny.toml from t = 0 on 2, 3 and 4 ranks, and with the "pair"
+#      contact law on 2 and 3;
 #   2. resume.toml (tiny's cell, 100x the load, consolidation then shear) on
 #      2 ranks from t = 0 through the shear stage;
 #   3. resume across rank counts: a checkpoint written in the shear stage on
@@ -50,6 +51,18 @@ for k in 2 3 4; do
   ok_run "tiny$k" "$k" run "$TINY" -o "$OUT/tiny$k" -q --steps 1200 --threads 1
   grep -q "$k ranks x 1 thread per rank" "$OUT/tiny$k.log" || { cat "$OUT/tiny$k.log"; fail "tiny on $k ranks does not say '$k ranks x 1 thread per rank'"; }
   same "$OUT/tiny1" "$OUT/tiny$k" "tiny.toml, 1200 steps, $k ranks"
+done
+# the "pair" contact law (its pairs travel whole, not compact, and its
+# energy terms are two a pair), 20000 steps: its grains touch from about
+# step 6000, so the contact energy of most samples is not 0
+cp "$TINY" "$OUT/tinypair.toml"; printf '\n[contact]\nlaw = "pair"\n' >> "$OUT/tinypair.toml"
+grep -c '^\[contact\]' "$OUT/tinypair.toml" | grep -qx 1 || fail "tinypair.toml: tiny.toml already has a [contact] table; set the law inside it"
+ok_run tinypair1 1 run "$OUT/tinypair.toml" -o "$OUT/tinypair1" -q --steps 20000
+"$PY" -c "import h5py, sys; v = h5py.File(sys.argv[1], 'r')['energy/contact'][:]; sys.exit(0 if (v > 0).sum() > len(v) // 4 else 1)" "$OUT/tinypair1/sensors.h5" || fail "tinypair.toml: too few samples with contact energy to test its sum"
+for k in 2 3; do
+  seed "$OUT/tinypair1" "$OUT/tinypair$k"
+  ok_run "tinypair$k" "$k" run "$OUT/tinypair.toml" -o "$OUT/tinypair$k" -q --steps 20000 --threads 1
+  same "$OUT/tinypair1" "$OUT/tinypair$k" "tiny.toml with the pair law, 20000 steps, $k ranks"
 done
 # two threads in each of two ranks (hybrid): below solver.parallel_min a
 # scene runs one thread per rank, so these copies set it to 0

@@ -263,6 +263,14 @@ public:
   /// Energy held in contact state beyond the pairs' history (grain-level
   /// springs) [J/m]; part of energy().
   virtual double state_energy(const State&) const { return 0; }
+  /// Where energy() is the sum, from +0 in list order, of energy_terms()
+  /// terms per touching pair, added one at a time, plus state_energy():
+  /// pair_energy() writes a touching pair k's terms into t, in that order.
+  /// Several ranks then each take their own pairs' terms and add every
+  /// rank's in list order (the same bits). 0 (the default): every rank
+  /// computes energy() whole.
+  virtual int energy_terms() const { return 0; }
+  virtual void pair_energy(const Model&, const State&, std::size_t, double*) const {}
 };
 
 template <class Law> class ContactKernelT final : public ContactKernel {
@@ -376,12 +384,20 @@ public:
     double e = 0;
     for (std::size_t k = 0; k < C.size(); ++k) {
       if (!C.touch[k]) continue;
-      double cx[3], cy[3], tx[3], ty[3];
-      pair_coords(m, s, k, cx, cy, tx, ty);
-      e += Law::Normal::energy(cx, cy, tx, ty, prm_[k].n);
-      e += Law::Tangential::stored(&C.hist[std::size_t(Law::history) * k], prm_[k].t);
+      double t[2];
+      pair_energy(m, s, k, t);
+      e += t[0];
+      e += t[1];
     }
     return e;
+  }
+  int energy_terms() const override { return 2; }
+  void pair_energy(const Model& m, const State& s, std::size_t k, double* t) const override {
+    const ContactList& C = s.contacts;
+    double cx[3], cy[3], tx[3], ty[3];
+    pair_coords(m, s, k, cx, cy, tx, ty);
+    t[0] = Law::Normal::energy(cx, cy, tx, ty, prm_[k].n);
+    t[1] = Law::Tangential::stored(&C.hist[std::size_t(Law::history) * k], prm_[k].t);
   }
 
 private:

@@ -875,9 +875,9 @@ void Solver::run_step(bool adv) {
   // and every sh_.reshare_every steps (the positions and velocities first
   // made whole on the old shares: no force is read before the step
   // computes it). Each redraw doubles that interval, from 200 steps up to
-  // 3200: a redraw costs a sync and a new share (about 0.5 ms on the 4x
-  // demo tile at 2 ranks), and on a noisy machine a fixed 200 redrew the
-  // shares 4-11 times in 3000 steps, 2-9 us a step.
+  // 3200: a redraw costs a sync and a new share (0.3-0.6 ms on the 4x demo
+  // tile at 2 ranks), and on a noisy machine a fixed 200 redrew the shares
+  // 3-11 times in 3000 steps there, 1.7-8.6 us a step.
   const long reshare = sh_.test_reshare > 0 ? sh_.test_reshare : sh_.reshare_every;
   if (sh_.size > 1 && adv && (rebuild || sh_.busy_steps >= reshare)) {
     std::vector<double> cut = rebalance();
@@ -1585,8 +1585,8 @@ Energies Solver::energies() const {
     std::vector<double> terms;
     c.allgatherv(mine.data(), counts, terms);
     double e = 0;
-    for (double t : terms)
-      e += t;
+    for (double v : terms)
+      e += v;
     E.contact = e + law_->state_energy(S);
   } else {
     E.contact = law_->energy(M, S);

@@ -1380,10 +1380,12 @@ void Solver::run_step(bool adv) {
     // on several ranks every node is made whole only where a rank found a
     // non-finite one: the first of them is then the serial run's
     if (ranks) check_ranks();
-    if (!ranks || sh.check_pos) sync_nodes();
-    for (std::size_t i = 0; (!ranks || sh.check_pos) && i < nn; ++i)
-      if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
-        fail_node(int32_t(i), "has a non-finite position");
+    if (!ranks || sh.check_pos) {
+      sync_nodes();
+      for (std::size_t i = 0; i < nn; ++i)
+        if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
+          fail_node(int32_t(i), "has a non-finite position");
+    }
   }
   mark(Timings::kTail);
   timing_.update += now() - t3;

@@ -101,6 +101,40 @@ void Comm::allgatherv(const double* mine, const std::vector<int>& counts,
 #endif
 }
 
+void Comm::gatherv(const double* mine, const std::vector<int>& counts,
+                   std::vector<double>& all) const {
+  if (rank_ == 0) all.resize(std::accumulate(counts.begin(), counts.end(), std::size_t(0)));
+  if (size_ == 1) {
+    std::copy(mine, mine + counts[0], all.begin());
+    return;
+  }
+#ifdef GOUGE_HAVE_MPI
+  std::vector<int> displs(size_, 0);
+  for (int r = 1; r < size_; ++r)
+    displs[r] = displs[r - 1] + counts[r - 1];
+  MPI_Gatherv(mine, counts[rank_], MPI_DOUBLE, rank_ == 0 ? all.data() : nullptr, counts.data(),
+              displs.data(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+#endif
+}
+
+void Comm::take_running(double* v, int n) const {
+  std::fill(v, v + n, 0.0);
+#ifdef GOUGE_HAVE_MPI
+  if (rank_ > 0) MPI_Recv(v, n, MPI_DOUBLE, rank_ - 1, 11, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+#endif
+}
+
+void Comm::pass_running(double* v, int n) const {
+#ifdef GOUGE_HAVE_MPI
+  if (size_ == 1) return;
+  if (rank_ + 1 < size_) MPI_Send(v, n, MPI_DOUBLE, rank_ + 1, 11, MPI_COMM_WORLD);
+  MPI_Bcast(v, n, MPI_DOUBLE, size_ - 1, MPI_COMM_WORLD);
+#else
+  (void)v;
+  (void)n;
+#endif
+}
+
 std::vector<int> Comm::allgather(int v) const {
   std::vector<int> out(size_, v);
 #ifdef GOUGE_HAVE_MPI

@@ -676,6 +676,55 @@ void Solver::sync_nodes(bool forces) {
   place_slaves();
 }
 
+void Solver::gather_to_root(const std::vector<int32_t>& nodes) {
+  if (sh_.size == 1 || sh_.synced_xv == st_.nstep || sh_.synced == st_.nstep) return;
+  const Clock clock{timing_.comm, timing_.comm_by[Timings::kSync]};
+  const Model& M = model_;
+  State& S = st_;
+  const int K = sh_.size;
+  // A slave's owner may not hold its values: its master's travel, and
+  // rank 0 derives the slave from them as sync_nodes() does.
+  std::vector<int32_t> src;
+  src.reserve(nodes.size());
+  for (int32_t i : nodes)
+    src.push_back(M.slave_of[i] >= 0 ? M.slave_of[i] : i);
+  std::sort(src.begin(), src.end());
+  src.erase(std::unique(src.begin(), src.end()), src.end());
+  // Rank r's nodes of the list are those of its node range: consecutive.
+  std::vector<int> counts(static_cast<std::size_t>(K)), first(static_cast<std::size_t>(K) + 1);
+  for (int r = 0; r <= K; ++r)
+    first[std::size_t(r)] =
+        int(std::lower_bound(src.begin(), src.end(),
+                             int32_t(std::min(M.nn, sh_.nb[std::size_t(r)] * kReduceBlock))) -
+            src.begin());
+  for (int r = 0; r < K; ++r)
+    counts[std::size_t(r)] = 4 * (first[std::size_t(r) + 1] - first[std::size_t(r)]);
+  sh_.send.clear();
+  for (int j = first[std::size_t(sh_.rank)]; j < first[std::size_t(sh_.rank) + 1]; ++j) {
+    const int32_t i = src[std::size_t(j)];
+    sh_.send.insert(sh_.send.end(), {S.x[i], S.y[i], S.vx[i], S.vy[i]});
+  }
+  Comm::world().gatherv(sh_.send.data(), counts, sh_.recv);
+  timing_.comm_bytes += 8.0 * double(sh_.send.size());
+  if (sh_.rank != 0) return;
+  const double* b = sh_.recv.data() + counts[0];
+  for (int j = first[1]; j < first[std::size_t(K)]; ++j, b += 4) {
+    const int32_t i = src[std::size_t(j)];
+    S.x[i] = b[0];
+    S.y[i] = b[1];
+    S.vx[i] = b[2];
+    S.vy[i] = b[3];
+  }
+  for (int32_t i : nodes) {
+    const int32_t m = M.slave_of[i];
+    if (m < 0) continue;
+    S.vx[i] = S.vx[m];
+    S.vy[i] = S.vy[m];
+    S.x[i] = S.x[m] + (M.x0[i] - M.x0[m]);
+    S.y[i] = S.y[m] + (M.y0[i] - M.y0[m]);
+  }
+}
+
 // At the end of the step: the node blocks' sums (work, |work|, vmax,
 // damping), the pair blocks' and element blocks' dissipation, and each
 // rank's signal flag.

@@ -219,12 +219,34 @@ RunSummary Solver::run(const RunOptions& o) {
   // every sample, penetration and forces every check_interval steps.
   Guards guards(M, S);
 
+  // The nodes a gouge scene's sample reads (the files' sensors, faces, load
+  // and drive edges); on several ranks they alone reach rank 0, where a
+  // bodies scene's sample, which reads every node, makes them all whole.
+  std::vector<int32_t> sampled;
+  if (gouge_kind && !o.out_dir.empty()) {
+    const std::vector<int32_t>* sets[] = {&M.sens_top,   &M.sens_bot,    &M.farfield,
+                                          &M.load_nodes, &M.drive_nodes, &face_nodes[0],
+                                          &face_nodes[1]};
+    for (const std::vector<int32_t>* set : sets)
+      sampled.insert(sampled.end(), set->begin(), set->end());
+    std::sort(sampled.begin(), sampled.end());
+    sampled.erase(std::unique(sampled.begin(), sampled.end()), sampled.end());
+  }
   auto sample = [&]() {
-    // on several ranks: every node's position and velocity, for the guards
-    // and the files (which read no node's force)
-    sync_nodes(false);
+    // (energies() needs no node made whole, where the law gives its
+    // contact energy by pair)
+    if (!gouge_kind || law_->energy_terms() == 0)
+      sync_nodes(false);
+    else if (!sampled.empty())
+      gather_to_root(sampled);
     const double ti = wall();
     const Energies E = energies();
+    // a non-finite term: the guard names its node or element, as the
+    // serial run does, from every node's values
+    if (!(std::isfinite(E.kinetic) && std::isfinite(E.elastic) && std::isfinite(E.contact) &&
+          std::isfinite(E.boundary_work) && std::isfinite(E.damping) && std::isfinite(E.friction) &&
+          std::isfinite(E.edge_springs) && std::isfinite(E.radiated) && std::isfinite(E.initial)))
+      sync_nodes();
     guards.at_sample(M, S, E); // before the growth check: its causes are the more specific
     const double mech = E.kinetic + E.elastic + E.contact;
     if (mech >

@@ -1530,19 +1530,21 @@ Energies Solver::energies() const {
   const Model& M = model_;
   const State& S = st_;
   Energies E;
-  for (std::size_t i = 0; i < M.nn; ++i)
-    E.kinetic += 0.5 * M.mass[i] * (S.vx[i] * S.vx[i] + S.vy[i] * S.vy[i]);
-  if (M.gouge_kind) E.kinetic += 0.5 * M.load_mass_extra * S.load_v * S.load_v;
+  // On several ranks each takes the nodes, element blocks and pairs it
+  // owns, which are consecutive ranges of the serial order, and the three
+  // sums run on through the ranks in rank order (Comm::ordered_sums): the
+  // serial sums' bits, with no node made whole and no term sent. A
+  // slave's velocity may be stale on its owner, but it carries no mass.
+  const Share& sh = sh_;
+  const bool ranks = sh.size > 1;
+  const std::size_t n0 = ranks ? sh.node_lo() : 0, n1 = ranks ? sh.node_hi(M.nn) : M.nn;
   // Each element's energy on the step's threads, then their sum in element
   // order on one: the same bits on any thread count (a sample costs about
   // an element pass, which one thread alone made a few per cent of a step).
-  // On several ranks each computes the elements of its own element blocks,
-  // and the ranks gather them (in rank order, which is element order).
   std::vector<double>& we = energy_scratch_;
   we.resize(M.ne);
-  const Share& sh = sh_;
-  const std::size_t e0 = sh.size > 1 ? std::min(M.ne, sh.eb[sh.rank] * kReduceBlock) : 0,
-                    e1 = sh.size > 1 ? std::min(M.ne, sh.eb[sh.rank + 1] * kReduceBlock) : M.ne;
+  const std::size_t e0 = ranks ? std::min(M.ne, sh.eb[sh.rank] * kReduceBlock) : 0,
+                    e1 = ranks ? std::min(M.ne, sh.eb[sh.rank + 1] * kReduceBlock) : M.ne;
   const int nth = e1 - e0 > std::size_t(M.prm.parallel_min) ? omp_get_max_threads() : 1;
 #pragma omp parallel for schedule(static) if (nth > 1)
   for (std::size_t e = e0; e < e1; ++e) {
@@ -1551,48 +1553,41 @@ Energies Solver::energies() const {
                  Y[3] = {S.y[tn[0]], S.y[tn[1]], S.y[tn[2]]};
     we[e] = ElementLaw::energy(X, Y, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]});
   }
-  const double* wall = we.data();
-  std::vector<double> all;
-  if (sh.size > 1) {
-    std::vector<int> counts(std::size_t(sh.size));
-    for (int r = 0; r < sh.size; ++r)
-      counts[std::size_t(r)] = int(std::min(M.ne, sh.eb[r + 1] * kReduceBlock) -
-                                   std::min(M.ne, sh.eb[r] * kReduceBlock));
-    Comm::world().allgatherv(we.data() + e0, counts, all);
-    wall = all.data();
-  }
-  for (std::size_t e = 0; e < M.ne; ++e)
-    E.elastic += wall[e];
   // On several ranks (where the law gives its energy by pair) each rank
-  // takes its own pairs' terms and every rank adds all of them in list
-  // order, rank after rank, as energy() does.
+  // takes its own pairs' terms, in list order, as energy() adds them.
   const int nt = law_->energy_terms();
   const ContactList& C = S.contacts;
-  if (sh.size > 1 && nt > 0) {
+  const bool by_pair = ranks && nt > 0;
+  std::vector<double> mine;
+  if (by_pair) {
     const std::size_t k0 = std::min(C.size(), sh.pb[sh.rank] * kReduceBlock),
                       k1 = std::min(C.size(), sh.pb[sh.rank + 1] * kReduceBlock);
-    std::vector<double> mine, t(static_cast<std::size_t>(nt));
+    std::vector<double> t(static_cast<std::size_t>(nt));
     for (std::size_t k = k0; k < k1; ++k) {
       if (!C.touch[k]) continue;
       law_->pair_energy(M, S, k, t.data());
       mine.insert(mine.end(), t.begin(), t.end());
     }
-    const Comm& c = Comm::world();
-    const double n = double(mine.size());
-    std::vector<double> ns;
-    c.allgatherv(&n, std::vector<int>(std::size_t(sh.size), 1), ns);
-    std::vector<int> counts(std::size_t(sh.size));
-    for (int r = 0; r < sh.size; ++r)
-      counts[std::size_t(r)] = int(ns[std::size_t(r)]);
-    std::vector<double> terms;
-    c.allgatherv(mine.data(), counts, terms);
-    double e = 0;
-    for (double v : terms)
-      e += v;
-    E.contact = e + law_->state_energy(S);
-  } else {
-    E.contact = law_->energy(M, S);
   }
+  double sums[3];
+  auto add = [&](double* v) {
+    for (std::size_t i = n0; i < n1; ++i)
+      v[0] += 0.5 * M.mass[i] * (S.vx[i] * S.vx[i] + S.vy[i] * S.vy[i]);
+    for (std::size_t e = e0; e < e1; ++e)
+      v[1] += we[e];
+    for (double t : mine)
+      v[2] += t;
+  };
+  if (ranks) {
+    Comm::world().ordered_sums(sums, by_pair ? 3 : 2, add);
+  } else {
+    sums[0] = sums[1] = sums[2] = 0;
+    add(sums);
+  }
+  E.kinetic = sums[0];
+  if (M.gouge_kind) E.kinetic += 0.5 * M.load_mass_extra * S.load_v * S.load_v;
+  E.elastic = sums[1];
+  E.contact = by_pair ? sums[2] + law_->state_energy(S) : law_->energy(M, S);
   E.boundary_work = S.book.boundary;
   E.initial = S.book.initial;
   E.damping = S.book.damping;

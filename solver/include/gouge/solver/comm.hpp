@@ -25,6 +25,20 @@ public:
   /// `all` (resized); counts[r] must be rank r's n on every rank.
   void allgatherv(const double* mine, const std::vector<int>& counts,
                   std::vector<double>& all) const;
+  /// Each rank's `counts[rank]` doubles from `mine`, concatenated in rank
+  /// order into `all` on rank 0 only (resized there; untouched elsewhere).
+  void gatherv(const double* mine, const std::vector<int>& counts, std::vector<double>& all) const;
+  /// Sums continued rank after rank: rank r takes the `n` running values
+  /// from rank r - 1 (zeros on rank 0), lets `add` continue each over its
+  /// own terms in their order, and hands them to rank r + 1; the last
+  /// rank's values then reach every rank, in `v`. Where the ranks' terms
+  /// are consecutive ranges of one ordered list, each sum is the serial
+  /// one bit for bit, with no term ever sent.
+  template <class Add> void ordered_sums(double* v, int n, Add&& add) const {
+    take_running(v, n);
+    add(v);
+    pass_running(v, n);
+  }
   /// Every rank's int, in rank order.
   std::vector<int> allgather(int v) const;
   /// Point to point with a few peers: send[j] goes to rank peers[j] and
@@ -42,6 +56,8 @@ public:
   [[noreturn]] void abort(int code) const;
 
 private:
+  void take_running(double* v, int n) const; // zeros on rank 0, else rank - 1's
+  void pass_running(double* v, int n) const; // to rank + 1, then the last rank's to all
   int rank_ = 0, size_ = 1;
   friend void comm_init(int* argc, char*** argv);
 };

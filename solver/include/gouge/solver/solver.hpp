@@ -176,11 +176,16 @@ public:
   /// nodes, the positions and velocities of both. This gives every rank
   /// every node's position, velocity and force, as the serial step leaves
   /// them (`forces` false: the positions and velocities alone, a third
-  /// fewer bytes, which is all a sample reads). run() calls it before each
-  /// sample, frame and checkpoint and at its end, and the step before a
+  /// fewer bytes). run() calls it before each frame and checkpoint, before
+  /// a sample that reads every node (a bodies scene's), and at its end,
+  /// and the step before a
   /// rebuild of the contact list. Collective; a second call at the same
   /// step costs nothing.
   void sync_nodes(bool forces = true);
+  /// On several ranks: the positions and velocities of `nodes` (ascending)
+  /// from their owners to rank 0, which is all a gouge scene's sample
+  /// writes (collective; rank 0 takes nothing from itself).
+  void gather_to_root(const std::vector<int32_t>& nodes);
   /// On several ranks, every solver.check_interval steps: each rank scans
   /// its own nodes and its own pairs, and the ranks gather the verdicts
   /// into sh_.check_* (collective; one small exchange, not a sync_nodes).

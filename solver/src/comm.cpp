@@ -255,6 +255,47 @@ void PendingExchange::wait() {
 }
 
 #ifdef GOUGE_HAVE_MPI
+struct PendingSwap::Impl {
+  std::vector<MPI_Request> req;
+};
+#else
+struct PendingSwap::Impl {};
+#endif
+
+PendingSwap::PendingSwap() : p_(std::make_unique<Impl>()) {}
+PendingSwap::~PendingSwap() {
+  wait(); // (a run that throws between start and wait: the messages still land)
+}
+
+void PendingSwap::start(const std::vector<int>& peers, const std::vector<std::vector<double>>& send,
+                        std::vector<std::vector<double>>& recv, int tag) {
+#ifdef GOUGE_HAVE_MPI
+  wait();
+  std::vector<MPI_Request>& req = p_->req;
+  req.resize(2 * peers.size());
+  for (std::size_t j = 0; j < peers.size(); ++j)
+    MPI_Irecv(recv[j].data(), int(recv[j].size()), MPI_DOUBLE, peers[j], tag, MPI_COMM_WORLD,
+              &req[j]);
+  for (std::size_t j = 0; j < peers.size(); ++j)
+    MPI_Isend(send[j].data(), int(send[j].size()), MPI_DOUBLE, peers[j], tag, MPI_COMM_WORLD,
+              &req[peers.size() + j]);
+#else
+  (void)peers;
+  (void)send;
+  (void)recv;
+  (void)tag;
+#endif
+}
+
+void PendingSwap::wait() {
+#ifdef GOUGE_HAVE_MPI
+  std::vector<MPI_Request>& req = p_->req;
+  if (!req.empty()) MPI_Waitall(int(req.size()), req.data(), MPI_STATUSES_IGNORE);
+  req.clear();
+#endif
+}
+
+#ifdef GOUGE_HAVE_MPI
 struct PendingGather::Impl {
   std::vector<int> counts, displs; // (MPI reads them until the gather completes)
   MPI_Request req = MPI_REQUEST_NULL;
@@ -289,13 +330,15 @@ void PendingGather::start(const double* mine, const std::vector<int>& counts,
 #endif
 }
 
-void PendingGather::test() {
+bool PendingGather::test() {
 #ifdef GOUGE_HAVE_MPI
   if (p_->req != MPI_REQUEST_NULL) {
     int done = 0;
-    MPI_Test(&p_->req, &done, MPI_STATUS_IGNORE);
+    MPI_Test(&p_->req, &done, MPI_STATUS_IGNORE); // (sets req to MPI_REQUEST_NULL when done)
+    return done != 0;
   }
 #endif
+  return true;
 }
 
 void PendingGather::wait() {

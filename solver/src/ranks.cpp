@@ -384,6 +384,15 @@ void Solver::setup_halo() {
     h.hbs[j].resize(2 * h.hsend[j].size());
     h.hbr[j].resize(2 * h.hrecv[j].size());
   }
+  // The blocks whose node pass writes a sent velocity: a sent node's, and
+  // its master's where it is a slave (a master moves its images).
+  h.bsend.assign((nn + kReduceBlock - 1) / kReduceBlock, 0);
+  for (const std::vector<int32_t>& v : h.hsend)
+    for (int32_t i : v) {
+      h.bsend[std::size_t(i) / kReduceBlock] = 1;
+      if (M.slave_of[std::size_t(i)] >= 0)
+        h.bsend[std::size_t(M.slave_of[std::size_t(i)]) / kReduceBlock] = 1;
+    }
 }
 
 namespace {
@@ -564,9 +573,9 @@ void Solver::exchange_mid_start(const std::vector<double>& part_df,
   mid_x_.start(h.send.data(), h.counts, h.recv);
 }
 
-void Solver::exchange_mid_test() {
+bool Solver::exchange_mid_test() {
   const Clock clock{timing_.comm, timing_.comm_by[Timings::kMid]};
-  mid_x_.test();
+  return mid_x_.test();
 }
 
 void Solver::exchange_mid_finish(std::vector<double>& part_df, std::vector<double>& part_v) {
@@ -620,10 +629,11 @@ void gather_nodes(int rank, const std::vector<int>& ncount, const std::vector<in
 }
 } // namespace
 
-// After the velocity update: the new velocities of the nodes each
-// neighbour reads, from their owners (the halo; positions then advance on
-// the rank that reads them as on the owner).
-void Solver::exchange_nodes() {
+// After the velocity update of the node blocks that write them (Share::
+// bsend): the new velocities of the nodes each neighbour reads, from their
+// owners (the halo; positions then advance on the rank that reads them as
+// on the owner). They travel while the node pass does its other blocks.
+void Solver::exchange_nodes_start() {
   const Clock clock{timing_.comm, timing_.comm_by[Timings::kHalo]};
   Share& h = sh_;
   const double *vx = st_.vx.data(), *vy = st_.vy.data();
@@ -636,7 +646,13 @@ void Solver::exchange_nodes() {
     timing_.comm_bytes += 8.0 * double(h.hbs[j].size());
     timing_.halo_bytes += 8.0 * double(h.hbs[j].size());
   }
-  Comm::world().exchange(h.peers, h.hbs, h.hbr);
+  halo_x_.start(h.peers, h.hbs, h.hbr, 7);
+}
+
+void Solver::exchange_nodes_finish() {
+  const Clock clock{timing_.comm, timing_.comm_by[Timings::kHalo]};
+  Share& h = sh_;
+  halo_x_.wait();
   double *wx = st_.vx.data(), *wy = st_.vy.data();
   for (std::size_t j = 0; j < h.peers.size(); ++j) {
     const double* b = h.hbr[j].data();

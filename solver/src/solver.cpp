@@ -1076,6 +1076,10 @@ void Solver::run_step(bool adv) {
   };
   // The master thread's part between the element forces and the node pass.
   std::atomic<int> pre_done{0}, law_done{0};
+  // On several ranks: the node ranges whose bsend blocks are still to do,
+  // and whether thread 0 has posted the halo.
+  std::atomic<int> sends_left{int(split_nodes_.threads())};
+  bool halo_sent = false;
   // On several ranks it is cut in two: its first part starts the mid-step
   // gather, which travels while the node pass moves the nodes that need
   // none of it (bpre_ 0); the second takes it in, before the rest.
@@ -1256,12 +1260,18 @@ void Solver::run_step(bool adv) {
                        pvy, mass, ef, M.x0.data(), M.y0.data(), fix, kind,   nadj_start, nadj,
                        img, nimg, h,  gx,          gy,          cm,  al,     inl};
       bool mid_taken = false; // (split: read and written by thread 0 alone)
-      auto node_blocks = [&](std::size_t lo, std::size_t hi, int pre) {
+      const bool early_halo = split && split_nodes_.threads() == omp_get_num_threads();
+      // The blocks of [lo, hi) whose bpre_ is `pre` and Share::bsend is
+      // `send` (-1: any); with `stop`, thread 0 stops at the first block
+      // after the mid-step gather is in and returns where it stopped.
+      auto node_blocks = [&](std::size_t lo, std::size_t hi, int pre, int send, bool stop = false) {
         for (std::size_t blk = nb0 + lo; blk < nb0 + hi; ++blk) {
           // MPI moves the gather on only inside its calls (thread 0's)
-          if (split && (blk & 7) == 0 && !mid_taken && omp_get_thread_num() == 0)
-            exchange_mid_test();
+          if (split && (blk & 7) == 0 && !mid_taken && omp_get_thread_num() == 0 &&
+              exchange_mid_test() && stop)
+            return blk - nb0;
           if (pre >= 0 && bpre_[blk] != pre) continue;
+          if (send >= 0 && sh.bsend[blk] != send) continue;
           const NodeSums s = node_block(P, blk * kReduceBlock,
                                         std::min(nn, (blk + 1) * kReduceBlock), plain, free);
           part_w[blk] = s.w;
@@ -1269,39 +1279,66 @@ void Solver::run_step(bool adv) {
           part_vm[blk] = s.vm;
           part_md[blk] = s.md;
         }
+        return hi;
       };
       if (overlap)
         on_ranges(
             split_nodes_, true,
             [&](std::size_t lo, std::size_t hi) {
-              node_blocks(lo, hi, 0);
+              node_blocks(lo, hi, 0, -1);
               wait_for(pre_done, spins);
-              node_blocks(lo, hi, 1);
+              node_blocks(lo, hi, 1, -1);
             },
             pre_pass);
       else if (split)
+        // The blocks that write a velocity the halo sends (bsend) first;
+        // thread 0 leaves the others that need no gathered value once the
+        // gather is in, takes it in, and posts the halo as soon as every
+        // range has done its bsend blocks, so that the halo travels while
+        // the rest of the pass runs. (Where a thread has several ranges, the
+        // halo leaves after the pass.) Each block's sums are its own:
+        // the order of the blocks changes no bit.
         on_ranges(
             split_nodes_, true,
             [&](std::size_t lo, std::size_t hi) {
-              node_blocks(lo, hi, 0);
-              if (omp_get_thread_num() == 0 && !mid_taken) {
+              const bool t0 = omp_get_thread_num() == 0;
+              node_blocks(lo, hi, 0, early_halo ? 1 : -1);
+              const std::size_t rest = early_halo ? node_blocks(lo, hi, 0, 0, t0) : hi;
+              if (t0 && !mid_taken) {
                 mid_taken = true;
                 pre_second();
               }
               wait_for(pre_done, spins);
-              if (bad_e < 0) node_blocks(lo, hi, 1);
+              if (bad_e >= 0) return;
+              if (!early_halo) {
+                node_blocks(lo, hi, 1, -1);
+                return;
+              }
+              node_blocks(lo, hi, 1, 1);
+              sends_left.fetch_sub(1, std::memory_order_acq_rel);
+              if (t0) {
+                for (int spin = 0; sends_left.load(std::memory_order_acquire) > 0; ++spin)
+                  wait_turn(spin, spins);
+                exchange_nodes_start();
+                halo_sent = true;
+              }
+              node_blocks(rest, hi, 0, 0);
+              node_blocks(lo, hi, 1, 0);
             },
             pre_first);
       else
         on_ranges(split_nodes_, true,
-                  [&](std::size_t lo, std::size_t hi) { node_blocks(lo, hi, -1); });
+                  [&](std::size_t lo, std::size_t hi) { node_blocks(lo, hi, -1, -1); });
 #pragma omp barrier
       mark(Timings::kNodePass);
     }
     if (adv && bad_e < 0) { // (a failed step stops after the region)
       if (ranks) {          // every rank's new velocities before anything reads a neighbour's
 #pragma omp master
-        exchange_nodes();
+        {
+          if (!halo_sent) exchange_nodes_start();
+          exchange_nodes_finish();
+        }
         mark(Timings::kHaloIn);
 #pragma omp barrier
         // the halo's nodes move here too (slaves: after the region)

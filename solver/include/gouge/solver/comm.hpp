@@ -84,6 +84,25 @@ private:
   std::unique_ptr<Impl> p_;
 };
 
+/// Comm::exchange() split in two, so that the caller computes while the
+/// buffers travel: start() posts every receive and send (sizes both sides
+/// know), wait() returns once all are done. The buffers must stay until
+/// wait(). One exchange at a time per object.
+class PendingSwap {
+public:
+  PendingSwap();
+  ~PendingSwap();
+  PendingSwap(const PendingSwap&) = delete;
+  PendingSwap& operator=(const PendingSwap&) = delete;
+  void start(const std::vector<int>& peers, const std::vector<std::vector<double>>& send,
+             std::vector<std::vector<double>>& recv, int tag);
+  void wait();
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> p_;
+};
+
 /// An allgatherv that runs while the caller computes (MPI_Iallgatherv):
 /// start() takes each rank's `counts[rank]` doubles from `mine` (which must
 /// stay until wait()) into `all`, rank after rank; test() lets MPI move it
@@ -96,7 +115,8 @@ public:
   PendingGather(const PendingGather&) = delete;
   PendingGather& operator=(const PendingGather&) = delete;
   void start(const double* mine, const std::vector<int>& counts, std::vector<double>& all);
-  void test();
+  /// true once `all` is whole (also when nothing was started)
+  bool test();
   void wait();
 
 private:

@@ -296,6 +296,9 @@ private:
     std::vector<std::vector<int32_t>> hsend,
         hrecv;                                 ///< per peer: own nodes it sends, nodes it takes
     std::vector<std::vector<double>> hbs, hbr; ///< per peer: the buffers
+    /// per node block: it writes the velocity of a node some rank takes
+    /// (a node of hsend, or a master of one); the node pass does these first
+    std::vector<uint8_t> bsend;
     long synced = -1;    ///< the step at which every rank last held every node's values
     long synced_xv = -1; ///< the same for the positions and velocities alone
     // The ranks' shares by measured time (rebalance): where each rank's
@@ -322,6 +325,7 @@ private:
   // element forces (a new one for a copy of the solver).
   PendingExchange pair_x_;
   PendingGather mid_x_; // the mid-step gather, which runs during the node pass
+  PendingSwap halo_x_;  // the halo, which runs during the node pass's last part
   std::vector<int> pair_peers_;
   std::vector<double> pair_send_;
   std::vector<std::vector<double>> pair_recv_;
@@ -339,9 +343,10 @@ private:
   void exchange_pairs_finish();
   void gather_send(const std::function<int(int)>& count);
   void exchange_mid_start(const std::vector<double>& part_df, const std::vector<double>& part_v);
-  void exchange_mid_test();
+  bool exchange_mid_test(); ///< true once the gather is in
   void exchange_mid_finish(std::vector<double>& part_df, std::vector<double>& part_v);
-  void exchange_nodes();
+  void exchange_nodes_start();
+  void exchange_nodes_finish();
   void exchange_end(std::vector<double>* const* node_parts, std::vector<double>& s6,
                     std::vector<double>& s7, std::vector<double>& s8);
   void restart_book();

@@ -82,6 +82,29 @@ cst_elastic_block(std::size_t e0, std::size_t e1, const int32_t* tri, const doub
   }
 }
 
+// cst_energy written out as one loop across elements, as cst_elastic_block
+// (no FMA, ln_j branch free); an element with J <= 0 computes a non-finite
+// value that the select at the end replaces by cst_energy's 0.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void
+cst_energy_block(std::size_t e0, std::size_t e1, const int32_t* tri, const double* x,
+                 const double* y, const double* dinv, const CstRef* ref, const double* mu,
+                 const double* lam, double* w) {
+#pragma omp simd
+  for (std::size_t e = e0; e < e1; ++e) {
+    const int32_t i0 = tri[3 * e], i1 = tri[3 * e + 1], i2 = tri[3 * e + 2];
+    const double a = x[i1] - x[i0], b = x[i2] - x[i0], c = y[i1] - y[i0], d = y[i2] - y[i0];
+    const double* di = dinv + 4 * e;
+    const double F00 = a * di[0] + b * di[2], F01 = a * di[1] + b * di[3];
+    const double F10 = c * di[0] + d * di[2], F11 = c * di[1] + d * di[3];
+    const double J = F00 * F11 - F01 * F10;
+    const double trB = F00 * F00 + F01 * F01 + F10 * F10 + F11 * F11;
+    const double lnJ = ln_j(J);
+    const double v =
+        ref[e].area * (0.5 * mu[e] * (trB - 2.0 - 2.0 * lnJ) + 0.5 * lam[e] * lnJ * lnJ);
+    w[e] = J > 0 ? v : 0.0;
+  }
+}
+
 double tri_min_altitude(const double X[3], const double Y[3]) {
   const double a2 = std::fabs((X[1] - X[0]) * (Y[2] - Y[0]) - (X[2] - X[0]) * (Y[1] - Y[0]));
   double lmax = 0;

@@ -1582,14 +1582,16 @@ Energies Solver::energies() const {
   we.resize(M.ne);
   const std::size_t e0 = ranks ? std::min(M.ne, sh.eb[sh.rank] * kReduceBlock) : 0,
                     e1 = ranks ? std::min(M.ne, sh.eb[sh.rank + 1] * kReduceBlock) : M.ne;
+  // (in blocks of 64 through the SIMD loop, ElementLaw::energy's bits)
+  static_assert(std::is_same_v<ElementLaw, laws::NeoHookeanKelvinVoigt>,
+                "cst_energy_block is this element law's energy");
   const int nth = e1 - e0 > std::size_t(M.prm.parallel_min) ? omp_get_max_threads() : 1;
+  const std::size_t neb = (e1 - e0 + kReduceBlock - 1) / kReduceBlock;
 #pragma omp parallel for schedule(static) if (nth > 1)
-  for (std::size_t e = e0; e < e1; ++e) {
-    const int32_t* tn = &M.tri[3 * e];
-    const double X[3] = {S.x[tn[0]], S.x[tn[1]], S.x[tn[2]]},
-                 Y[3] = {S.y[tn[0]], S.y[tn[1]], S.y[tn[2]]};
-    we[e] = ElementLaw::energy(X, Y, M.ref[e], {M.emu[e], M.elam[e], M.eks[e]});
-  }
+  for (std::size_t q = 0; q < neb; ++q)
+    cst_energy_block(e0 + q * kReduceBlock, std::min(e1, e0 + (q + 1) * kReduceBlock), M.tri.data(),
+                     S.x.data(), S.y.data(), dinv_.data(), M.ref.data(), M.emu.data(),
+                     M.elam.data(), we.data());
   // On several ranks (where the law gives its energy by pair) each rank
   // takes its own pairs' terms, in list order, as energy() adds them.
   const int nt = law_->energy_terms();

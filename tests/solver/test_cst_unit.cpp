@@ -311,6 +311,45 @@ TEST_CASE("cst_elastic_block gives cst_eval's forces and J bit for bit", "[cst][
   CHECK(far > 5); // the fall-back case was exercised
 }
 
+TEST_CASE("cst_energy_block gives cst_energy's bits, and 0 where J <= 0", "[cst][unit]") {
+  // As above: most elements near J = 1, some far from it, some inverted.
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const std::size_t ne = 1000;
+  std::vector<double> x, y, dinv, mu(ne), lam(ne);
+  std::vector<int32_t> tri;
+  std::vector<CstRef> ref(ne);
+  for (std::size_t e = 0; e < ne; ++e) {
+    const double X[3] = {0, 1e-3, 0.3e-3}, Y[3] = {0, 0.1e-3, 0.9e-3};
+    REQUIRE(cst_reference(X, Y, ref[e]));
+    const double amp = e % 10 == 0 ? 0.3e-3 : e % 10 == 1 ? 1e-3 : 2e-6;
+    for (int k = 0; k < 3; ++k) {
+      tri.push_back(int32_t(x.size()));
+      x.push_back(X[k] + amp * u(rng) + 5e-3);
+      y.push_back(Y[k] + amp * u(rng) - 2e-3);
+    }
+    for (int q = 0; q < 4; ++q)
+      dinv.push_back(ref[e].dinv[q]);
+    mu[e] = 4e8 * (1 + 0.1 * u(rng));
+    lam[e] = 4e8 * (1 + 0.1 * u(rng));
+  }
+  // (an odd range: the SIMD loop's remainder lanes too)
+  std::vector<double> w(ne, -1.0);
+  cst_energy_block(3, ne, tri.data(), x.data(), y.data(), dinv.data(), ref.data(), mu.data(),
+                   lam.data(), w.data());
+  CHECK(w[0] == -1.0); // outside the range: untouched
+  int inverted = 0;
+  for (std::size_t e = 3; e < ne; ++e) {
+    const double X[3] = {x[3 * e], x[3 * e + 1], x[3 * e + 2]},
+                 Y[3] = {y[3 * e], y[3 * e + 1], y[3 * e + 2]};
+    const double v = cst_energy(X, Y, ref[e], mu[e], lam[e]);
+    INFO("element " << e << ", energy " << v << " against " << w[e]);
+    REQUIRE(std::memcmp(&w[e], &v, sizeof(double)) == 0);
+    inverted += v == 0;
+  }
+  CHECK(inverted > 5); // the J <= 0 case was exercised
+}
+
 TEST_CASE("ln_j is within 1 ulp of the exact logarithm, and exact at its special values",
           "[cst][unit]") {
   // Reference: logl in long double (64-bit mantissa on x86-64: 11 bits more

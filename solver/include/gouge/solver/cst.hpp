@@ -185,6 +185,13 @@ void cst_elastic_block(std::size_t e0, std::size_t e1, const int32_t* tri, const
                        const double* y, const double* dinv, const double* mu, const double* lam,
                        double* f, double* Jb);
 
+/// cst_energy of elements [e0, e1) into w[e] (the sample's strain energy),
+/// one SIMD loop as cst_elastic_block: the same operations in the same
+/// order, so cst_energy's bits, and 0 where J <= 0 as there.
+void cst_energy_block(std::size_t e0, std::size_t e1, const int32_t* tri, const double* x,
+                      const double* y, const double* dinv, const CstRef* ref, const double* mu,
+                      const double* lam, double* w);
+
 /// Strain energy of the element [J/m]: A0 (mu/2 (tr B - 2 - 2 ln J) + lam/2 ln^2 J).
 inline double cst_energy(const double x[3], const double y[3], const CstRef& r, double mu,
                          double lam) {

@@ -1,8 +1,9 @@
 // The ranks of a run: MPI when gouge is built with GOUGE_MPI and started by
 // mpirun, one rank otherwise. The solver only ever exchanges bit copies
-// (allgather of each rank's own values, never a sum across ranks), so that a
-// run on K ranks gives the bits of a run on one (solver/README.md,
-// "Ranks").
+// (each rank's own values; MPI reduces nothing, and a sum that runs across
+// ranks is continued rank after rank in the serial order, ordered_sums),
+// so that a run on K ranks gives the bits of a run on one
+// (solver/README.md, "Ranks").
 #pragma once
 
 #include <cstddef>

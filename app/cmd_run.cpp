@@ -137,7 +137,10 @@ void add_run(CLI::App& app, Action& action) {
           fs::create_directories(dir);
           mesh::Built b = mesh::build_mesh(s);
           mesh::write_outputs(b, dir); // the same four files as `gouge mesh`
-          m = std::move(b.mesh);
+          // The run takes the mesh as mesh.msh holds it, as a later run, a
+          // --resume and the other ranks read it: the file groups the
+          // triangles by body, which a bodies scene's mesher need not do.
+          m = mesh::read_msh(msh);
         }
       };
       if (!comm.parallel()) {

@@ -50,11 +50,12 @@ set_tests_properties(cli.catalogue PROPERTIES LABELS unit FIXTURES_REQUIRED cata
   RESOURCE_LOCK xvfb TIMEOUT 600)
 
 # `gouge run` into a directory that already holds a mesh: reuse when the mesh
-# values match, rebuild (or refuse under --keep-mesh) when they do not, and a
-# bodies scene run twice into one directory (rerun.sh).
+# values match, rebuild (or refuse under --keep-mesh) when they do not, a
+# bodies scene run twice into one directory, and a run that meshes a bodies
+# scene itself runs mesh.msh's mesh (rerun.sh).
 add_test(NAME cli.rerun
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rerun.sh ${GOUGE_BIN} ${CMAKE_SOURCE_DIR}
-          ${CLI_OUT}/rerun)
+          ${CLI_OUT}/rerun ${GOUGE_PYTHON})
 set_tests_properties(cli.rerun PROPERTIES LABELS unit TIMEOUT 300)
 
 # Checkpoint and resume (resume.sh): SIGKILL at deterministic points (steps,

@@ -2,7 +2,10 @@
 # `gouge run` into a directory that already holds a mesh (docs/mesh-format.md,
 # "Provenance"):
 #   1. a bodies scene, twice into one directory: both runs exit 0 and the
-#      second reuses the mesh (its bodies keep their materials);
+#      second reuses the mesh (its bodies keep their materials); a run that
+#      meshes a bodies scene itself gives the files of a run on `gouge
+#      mesh`'s file (it runs the mesh as mesh.msh holds it), and its
+#      checkpoint resumes;
 #   2. tiny.toml with another grains.seed into the directory of the first:
 #      --keep-mesh refuses with exit 2 and leaves mesh.msh as it was; without
 #      it the mesh is rebuilt (another packing, the files `gouge mesh` writes)
@@ -10,7 +13,7 @@
 #   3. a mesh.msh without provenance (an old file) is rebuilt, or refused
 #      under --keep-mesh.
 set -u
-GOUGE=$1; SRC=$2; OUT=$3
+GOUGE=$1; SRC=$2; OUT=$3; PY=$4
 rm -rf "$OUT"; mkdir -p "$OUT"
 fail() { echo "FAIL: $*"; exit 1; }
 # run NAME ARGS...: runs gouge, output in $OUT/NAME.log, status in $rc
@@ -24,6 +27,19 @@ run bodies2 run "$B" -o "$OUT/bodies" --steps 20 -q
 [ $rc = 0 ] || { cat "$OUT/bodies2.log"; fail "second run of a bodies scene into the same directory exited $rc"; }
 grep -q "rebuilding\|meshing" "$OUT/bodies2.log" && fail "the second run did not reuse the mesh of the same scene"
 echo "ok: a bodies scene runs twice into one directory, the second time on the same mesh"
+# (hertz.toml: its mesher orders the triangles otherwise than mesh.msh does)
+H=$SRC/data/verification/hertz.toml
+run hself run "$H" -o "$OUT/hself" --steps 300 -q --threads 1
+[ $rc = 0 ] || { cat "$OUT/hself.log"; fail "hertz.toml, meshed by the run, exited $rc"; }
+run hmesh mesh "$H" -o "$OUT/hfile" -q
+[ $rc = 0 ] || { cat "$OUT/hmesh.log"; fail "gouge mesh hertz.toml exited $rc"; }
+run hfile run "$H" -o "$OUT/hfile" --steps 300 -q --threads 1
+[ $rc = 0 ] || { cat "$OUT/hfile.log"; fail "hertz.toml on gouge mesh's file exited $rc"; }
+"$PY" "$SRC/tests/cli/h5_same.py" "$OUT/hself" "$OUT/hfile" sensors.h5 frames.h5 checkpoint.h5 ||
+  fail "a run that meshed hertz.toml itself differs from one on gouge mesh's file"
+run hres run "$H" -o "$OUT/hself" --resume --steps 400 -q --threads 1
+[ $rc = 0 ] || { cat "$OUT/hres.log"; fail "the checkpoint of a run that meshed hertz.toml itself does not resume (exit $rc)"; }
+echo "ok: a run that meshes a bodies scene itself runs mesh.msh's mesh: the same files, and it resumes"
 
 # --- 2. gouge scene, another seed ---------------------------------------------
 T=$SRC/data/scenes/tiny.toml

@@ -9,6 +9,7 @@
 #   3. resume across rank counts: a checkpoint written in the shear stage on
 #      1 rank resumed on 3, one written on 2 ranks resumed on 4 and on 1;
 #   4. a periodic demo-like cell (demo.toml, 4932 elements) on 2, 3 and 4 ranks;
+#      a bodies scene (hertz.toml) on 2 and 3;
 #      then tiny, resume and demo (also 2 ranks x 2 threads) with the ranks'
 #      shares redrawn mid-run;
 #   5. a SIGKILL of every rank mid-run (the test hook) resumed on another K;
@@ -104,6 +105,26 @@ for k in 2 3 4; do
   ok_run "demo$k" "$k" run "$DEMO" -o "$OUT/demo$k" -q --steps 400 --threads 1
   same "$OUT/demo1" "$OUT/demo$k" "demo.toml, 400 steps, $k ranks"
 done
+
+# --- 4a. a bodies scene: a disk pressed on a block (Hertz), 3026 nodes -------------
+# (its samples read every node, which the ranks make whole first; the
+# contact energy's terms are summed on through the ranks). The serial run
+# and the 2-rank run mesh the scene themselves (rank 0 builds it, the others
+# read its file): both must run the mesh as mesh.msh holds it, whose
+# triangles this scene's mesher orders otherwise; the 3-rank run reads it.
+HERTZ=$SRC/data/verification/hertz.toml
+ok_run hertz1 1 run "$HERTZ" -o "$OUT/hertz1" -q --steps 12000 --threads 1
+"$PY" -c "import h5py, sys; v = h5py.File(sys.argv[1], 'r')['energy/contact'][:]; sys.exit(0 if (v > 0).sum() >= len(v) // 2 else 1)" "$OUT/hertz1/sensors.h5" || fail "hertz.toml: too few samples with contact energy to test its sum"
+rm -rf "$OUT/hertz2"
+ok_run hertz2 2 run "$HERTZ" -o "$OUT/hertz2" -q --steps 12000 --threads 1
+same "$OUT/hertz1" "$OUT/hertz2" "hertz.toml (bodies), 12000 steps, 2 ranks, meshed by the run"
+seed "$OUT/hertz1" "$OUT/hertz3"
+ok_run hertz3 3 run "$HERTZ" -o "$OUT/hertz3" -q --steps 12000 --threads 1
+same "$OUT/hertz1" "$OUT/hertz3" "hertz.toml (bodies), 12000 steps, 3 ranks"
+# a checkpoint of a run that meshed the scene itself resumes (its mesh hash
+# is the file's)
+ok_run hertz1r 2 run "$HERTZ" -o "$OUT/hertz2" -q --resume --steps 12300 --threads 1
+echo "ok: hertz.toml resumed on 2 ranks from the checkpoint of a run that meshed it"
 
 # --- 4b. the ranks' shares redrawn mid-run ----------------------------------------
 # (the test hook GOUGE_TEST_RESHARE=N moves every cut by a third of a share,

@@ -7,6 +7,8 @@
 //       # paper.toml from its reference positions, one thread
 //   GOUGE_BENCH_FROM=D build/bench_solver data/scenes/demo.toml 200 1
 //       # from D/checkpoint.h5 of `gouge run data/scenes/demo.toml -o D` (no consolidation)
+//   GOUGE_BENCH_ORDER=mesh,hilbert mpirun -np 2 build/bench_solver SCENE 300 1
+//       # on MPI ranks, as `gouge bench` (each rank's share is a range of the numbering)
 // Description:
 //   Times the solver's shear stage (after an untimed consolidation warm-up)
 //   and prints element-steps/s on 1 and 2 threads, counting every element
@@ -17,6 +19,7 @@
 #include "gouge/scene/scene.hpp"
 #include "gouge/solver/bench.hpp"
 #include "gouge/solver/checkpoint.hpp"
+#include "gouge/solver/comm.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -26,6 +29,9 @@
 
 int main(int argc, char** argv) {
   using namespace gouge;
+  solver::comm_init(&argc, &argv); // (mpirun: the ranks of gouge bench; else one)
+  if (solver::Comm::world().rank() != 0 && !std::freopen("/dev/null", "w", stdout))
+    return 1; // rank 0 alone prints the table
   if (argc < 2) {
     std::fprintf(stderr, "usage: bench_solver SCENE [steps [scale ...]]\n");
     return 2;
@@ -69,5 +75,6 @@ int main(int argc, char** argv) {
                         from ? &ck.state : nullptr, orders.substr(p, q - p));
     p = q + 1;
   }
+  solver::comm_finalize();
   return 0;
 }

@@ -86,24 +86,18 @@ void comm_finalize() {
 
 void Comm::allgatherv(const double* mine, const std::vector<int>& counts,
                       std::vector<double>& all) const {
-  const std::size_t total = std::accumulate(counts.begin(), counts.end(), std::size_t(0));
-  all.resize(total);
-  if (size_ == 1) {
-    std::copy(mine, mine + counts[0], all.begin());
-    return;
-  }
-#ifdef GOUGE_HAVE_MPI
-  std::vector<int> displs(size_, 0);
-  for (int r = 1; r < size_; ++r)
-    displs[r] = displs[r - 1] + counts[r - 1];
-  MPI_Allgatherv(mine, counts[rank_], MPI_DOUBLE, all.data(), counts.data(), displs.data(),
-                 MPI_DOUBLE, MPI_COMM_WORLD);
-#endif
+  collect(mine, counts, all, true);
 }
 
 void Comm::gatherv(const double* mine, const std::vector<int>& counts,
                    std::vector<double>& all) const {
-  if (rank_ == 0) all.resize(std::accumulate(counts.begin(), counts.end(), std::size_t(0)));
+  collect(mine, counts, all, false);
+}
+
+void Comm::collect(const double* mine, const std::vector<int>& counts, std::vector<double>& all,
+                   bool everyone) const {
+  if (everyone || rank_ == 0)
+    all.resize(std::accumulate(counts.begin(), counts.end(), std::size_t(0)));
   if (size_ == 1) {
     std::copy(mine, mine + counts[0], all.begin());
     return;
@@ -112,8 +106,12 @@ void Comm::gatherv(const double* mine, const std::vector<int>& counts,
   std::vector<int> displs(size_, 0);
   for (int r = 1; r < size_; ++r)
     displs[r] = displs[r - 1] + counts[r - 1];
-  MPI_Gatherv(mine, counts[rank_], MPI_DOUBLE, rank_ == 0 ? all.data() : nullptr, counts.data(),
-              displs.data(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  if (everyone)
+    MPI_Allgatherv(mine, counts[rank_], MPI_DOUBLE, all.data(), counts.data(), displs.data(),
+                   MPI_DOUBLE, MPI_COMM_WORLD);
+  else
+    MPI_Gatherv(mine, counts[rank_], MPI_DOUBLE, rank_ == 0 ? all.data() : nullptr, counts.data(),
+                displs.data(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
 #endif
 }
 

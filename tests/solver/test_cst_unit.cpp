@@ -265,39 +265,53 @@ TEST_CASE("a free mesh node that is no triangle's vertex is refused", "[robustne
   CHECK_THAT(msg, Catch::Contains("node 3") && Catch::Contains("vertex of no triangle"));
 }
 
-TEST_CASE("cst_elastic_block gives cst_eval's forces and J bit for bit", "[cst][unit]") {
-  // Random elements around a reference fan wedge: most near J = 1, some
-  // stretched far from it and some inverted (the caller's fall-back case,
-  // where only J must agree).
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-1, 1);
-  const std::size_t ne = 1000;
-  std::vector<double> x, y, dinv, mu(ne), lam(ne);
+namespace {
+// Random elements around a reference fan wedge, each on its own three
+// nodes: most near J = 1, every tenth stretched far from it, every tenth
+// but one far enough to invert some.
+struct RandomElements {
+  std::vector<double> x, y, dinv, mu, lam;
   std::vector<int32_t> tri;
-  std::vector<CstRef> ref(ne);
+  std::vector<CstRef> ref;
+};
+RandomElements random_elements(std::size_t ne, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  RandomElements r;
+  r.mu.resize(ne);
+  r.lam.resize(ne);
+  r.ref.resize(ne);
   for (std::size_t e = 0; e < ne; ++e) {
     const double X[3] = {0, 1e-3, 0.3e-3}, Y[3] = {0, 0.1e-3, 0.9e-3};
-    REQUIRE(cst_reference(X, Y, ref[e]));
+    REQUIRE(cst_reference(X, Y, r.ref[e]));
     const double amp = e % 10 == 0 ? 0.3e-3 : e % 10 == 1 ? 1e-3 : 2e-6;
     for (int k = 0; k < 3; ++k) {
-      tri.push_back(int32_t(x.size()));
-      x.push_back(X[k] + amp * u(rng) + 5e-3);
-      y.push_back(Y[k] + amp * u(rng) - 2e-3);
+      r.tri.push_back(int32_t(r.x.size()));
+      r.x.push_back(X[k] + amp * u(rng) + 5e-3);
+      r.y.push_back(Y[k] + amp * u(rng) - 2e-3);
     }
     for (int q = 0; q < 4; ++q)
-      dinv.push_back(ref[e].dinv[q]);
-    mu[e] = 4e8 * (1 + 0.1 * u(rng));
-    lam[e] = 4e8 * (1 + 0.1 * u(rng));
+      r.dinv.push_back(r.ref[e].dinv[q]);
+    r.mu[e] = 4e8 * (1 + 0.1 * u(rng));
+    r.lam[e] = 4e8 * (1 + 0.1 * u(rng));
   }
+  return r;
+}
+} // namespace
+
+TEST_CASE("cst_elastic_block gives cst_eval's forces and J bit for bit", "[cst][unit]") {
+  // (the inverted ones are the caller's fall-back case, where only J must agree)
+  const std::size_t ne = 1000;
+  const RandomElements R = random_elements(ne, 11);
   std::vector<double> f(6 * ne), Jb(ne);
-  cst_elastic_block(0, ne, tri.data(), x.data(), y.data(), dinv.data(), mu.data(), lam.data(),
-                    f.data(), Jb.data());
+  cst_elastic_block(0, ne, R.tri.data(), R.x.data(), R.y.data(), R.dinv.data(), R.mu.data(),
+                    R.lam.data(), f.data(), Jb.data());
   int near = 0, far = 0; // J > 0 / inverted
   for (std::size_t e = 0; e < ne; ++e) {
-    const double X[3] = {x[3 * e], x[3 * e + 1], x[3 * e + 2]},
-                 Y[3] = {y[3 * e], y[3 * e + 1], y[3 * e + 2]}, V[3] = {0, 0, 0};
+    const double X[3] = {R.x[3 * e], R.x[3 * e + 1], R.x[3 * e + 2]},
+                 Y[3] = {R.y[3 * e], R.y[3 * e + 1], R.y[3 * e + 2]}, V[3] = {0, 0, 0};
     CstOut o;
-    cst_eval(X, Y, V, V, ref[e], mu[e], lam[e], 0.0, o);
+    cst_eval(X, Y, V, V, R.ref[e], R.mu[e], R.lam[e], 0.0, o);
     INFO("element " << e << ", J = " << o.J);
     REQUIRE(std::memcmp(&Jb[e], &o.J, sizeof(double)) == 0);
     if (!(o.J > 0)) {
@@ -312,37 +326,18 @@ TEST_CASE("cst_elastic_block gives cst_eval's forces and J bit for bit", "[cst][
 }
 
 TEST_CASE("cst_energy_block gives cst_energy's bits, and 0 where J <= 0", "[cst][unit]") {
-  // As above: most elements near J = 1, some far from it, some inverted.
-  std::mt19937_64 rng(13);
-  std::uniform_real_distribution<double> u(-1, 1);
   const std::size_t ne = 1000;
-  std::vector<double> x, y, dinv, mu(ne), lam(ne);
-  std::vector<int32_t> tri;
-  std::vector<CstRef> ref(ne);
-  for (std::size_t e = 0; e < ne; ++e) {
-    const double X[3] = {0, 1e-3, 0.3e-3}, Y[3] = {0, 0.1e-3, 0.9e-3};
-    REQUIRE(cst_reference(X, Y, ref[e]));
-    const double amp = e % 10 == 0 ? 0.3e-3 : e % 10 == 1 ? 1e-3 : 2e-6;
-    for (int k = 0; k < 3; ++k) {
-      tri.push_back(int32_t(x.size()));
-      x.push_back(X[k] + amp * u(rng) + 5e-3);
-      y.push_back(Y[k] + amp * u(rng) - 2e-3);
-    }
-    for (int q = 0; q < 4; ++q)
-      dinv.push_back(ref[e].dinv[q]);
-    mu[e] = 4e8 * (1 + 0.1 * u(rng));
-    lam[e] = 4e8 * (1 + 0.1 * u(rng));
-  }
+  const RandomElements R = random_elements(ne, 13);
   // (an odd range: the SIMD loop's remainder lanes too)
   std::vector<double> w(ne, -1.0);
-  cst_energy_block(3, ne, tri.data(), x.data(), y.data(), dinv.data(), ref.data(), mu.data(),
-                   lam.data(), w.data());
+  cst_energy_block(3, ne, R.tri.data(), R.x.data(), R.y.data(), R.dinv.data(), R.ref.data(),
+                   R.mu.data(), R.lam.data(), w.data());
   CHECK(w[0] == -1.0); // outside the range: untouched
   int inverted = 0;
   for (std::size_t e = 3; e < ne; ++e) {
-    const double X[3] = {x[3 * e], x[3 * e + 1], x[3 * e + 2]},
-                 Y[3] = {y[3 * e], y[3 * e + 1], y[3 * e + 2]};
-    const double v = cst_energy(X, Y, ref[e], mu[e], lam[e]);
+    const double X[3] = {R.x[3 * e], R.x[3 * e + 1], R.x[3 * e + 2]},
+                 Y[3] = {R.y[3 * e], R.y[3 * e + 1], R.y[3 * e + 2]};
+    const double v = cst_energy(X, Y, R.ref[e], R.mu[e], R.lam[e]);
     INFO("element " << e << ", energy " << v << " against " << w[e]);
     REQUIRE(std::memcmp(&w[e], &v, sizeof(double)) == 0);
     inverted += v == 0;

@@ -57,6 +57,9 @@ public:
   [[noreturn]] void abort(int code) const;
 
 private:
+  // allgatherv (everyone) or gatherv (rank 0 alone)
+  void collect(const double* mine, const std::vector<int>& counts, std::vector<double>& all,
+               bool everyone) const;
   void take_running(double* v, int n) const; // zeros on rank 0, else rank - 1's
   void pass_running(double* v, int n) const; // to rank + 1, then the last rank's to all
   int rank_ = 0, size_ = 1;

@@ -1608,7 +1608,7 @@ Energies Solver::energies() const {
       mine.insert(mine.end(), t.begin(), t.end());
     }
   }
-  double sums[3];
+  double sums[3] = {0, 0, 0};
   auto add = [&](double* v) {
     for (std::size_t i = n0; i < n1; ++i)
       v[0] += 0.5 * M.mass[i] * (S.vx[i] * S.vx[i] + S.vy[i] * S.vy[i]);
@@ -1617,12 +1617,10 @@ Energies Solver::energies() const {
     for (double t : mine)
       v[2] += t;
   };
-  if (ranks) {
+  if (ranks)
     Comm::world().ordered_sums(sums, by_pair ? 3 : 2, add);
-  } else {
-    sums[0] = sums[1] = sums[2] = 0;
+  else
     add(sums);
-  }
   E.kinetic = sums[0];
   if (M.gouge_kind) E.kinetic += 0.5 * M.load_mass_extra * S.load_v * S.load_v;
   E.elastic = sums[1];

@@ -147,9 +147,10 @@ public:
   void forces(); ///< contact + element forces at the current state into fx, fy (no step)
   /// The run driver: stages, sampling, outputs (files under o.out_dir).
   RunSummary run(const RunOptions& o);
-  /// The book at the current state. On several ranks: collective (each
-  /// rank takes the elastic energy of its own element blocks), after
-  /// sync_nodes().
+  /// The book at the current state. On several ranks: collective; each
+  /// rank takes its own nodes', element blocks' and pairs' terms and the
+  /// sums run on through the ranks (no sync needed where the contact law
+  /// gives its energy by pair; otherwise after sync_nodes()).
   Energies energies() const;
   void set_stage(int stage); ///< 0 consolidation (V0 = 0), 1 shear
 

@@ -143,23 +143,12 @@ std::vector<int> Comm::allgather(int v) const {
 
 void Comm::exchange(const std::vector<int>& peers, const std::vector<std::vector<double>>& send,
                     std::vector<std::vector<double>>& recv) const {
-#ifdef GOUGE_HAVE_MPI
   if (size_ == 1) return;
-  std::vector<MPI_Request> req(2 * peers.size());
   // (one tag: MPI keeps the order of messages between two ranks, so each
   // step's halo meets the same step's on the other side)
-  for (std::size_t j = 0; j < peers.size(); ++j)
-    MPI_Irecv(recv[j].data(), int(recv[j].size()), MPI_DOUBLE, peers[j], 7, MPI_COMM_WORLD,
-              &req[j]);
-  for (std::size_t j = 0; j < peers.size(); ++j)
-    MPI_Isend(send[j].data(), int(send[j].size()), MPI_DOUBLE, peers[j], 7, MPI_COMM_WORLD,
-              &req[peers.size() + j]);
-  MPI_Waitall(int(req.size()), req.data(), MPI_STATUSES_IGNORE);
-#else
-  (void)peers;
-  (void)send;
-  (void)recv;
-#endif
+  PendingSwap x;
+  x.start(peers, send, recv, 7);
+  x.wait();
 }
 
 #ifdef GOUGE_HAVE_MPI

@@ -386,7 +386,7 @@ void Solver::setup_halo() {
   }
   // The blocks whose node pass writes a sent velocity: a sent node's, and
   // its master's where it is a slave (a master moves its images).
-  h.bsend.assign((nn + kReduceBlock - 1) / kReduceBlock, 0);
+  h.bsend.assign(reduce_blocks(nn), 0);
   for (const std::vector<int32_t>& v : h.hsend)
     for (int32_t i : v) {
       h.bsend[std::size_t(i) / kReduceBlock] = 1;
@@ -736,8 +736,7 @@ void Solver::gather_to_root(const std::vector<int32_t>& nodes) {
     if (m < 0) continue;
     S.vx[i] = S.vx[m];
     S.vy[i] = S.vy[m];
-    S.x[i] = S.x[m] + (M.x0[i] - M.x0[m]);
-    S.y[i] = S.y[m] + (M.y0[i] - M.y0[m]);
+    place_slave(i);
   }
 }
 

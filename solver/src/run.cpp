@@ -243,10 +243,7 @@ RunSummary Solver::run(const RunOptions& o) {
     const Energies E = energies();
     // a non-finite term: the guard names its node or element, as the
     // serial run does, from every node's values
-    if (!(std::isfinite(E.kinetic) && std::isfinite(E.elastic) && std::isfinite(E.contact) &&
-          std::isfinite(E.boundary_work) && std::isfinite(E.damping) && std::isfinite(E.friction) &&
-          std::isfinite(E.edge_springs) && std::isfinite(E.radiated) && std::isfinite(E.initial)))
-      sync_nodes();
+    if (!E.finite()) sync_nodes();
     guards.at_sample(M, S, E); // before the growth check: its causes are the more specific
     const double mech = E.kinetic + E.elastic + E.contact;
     if (mech >

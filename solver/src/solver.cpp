@@ -431,14 +431,17 @@ void Solver::setup_nodes() {
 
 // Every periodic slave's position from its master's, in ascending order
 // (a master's update does it inline on one rank: the same operations).
-void Solver::place_slaves() {
+void Solver::place_slave(int32_t i) {
   const Model& M = model_;
   State& S = st_;
-  for (int32_t i : slaves_) {
-    const int32_t m = M.slave_of[i];
-    S.x[i] = S.x[m] + (M.x0[i] - M.x0[m]);
-    S.y[i] = S.y[m] + (M.y0[i] - M.y0[m]);
-  }
+  const int32_t m = M.slave_of[i];
+  S.x[i] = S.x[m] + (M.x0[i] - M.x0[m]);
+  S.y[i] = S.y[m] + (M.y0[i] - M.y0[m]);
+}
+
+void Solver::place_slaves() {
+  for (int32_t i : slaves_)
+    place_slave(i);
 }
 
 void Solver::step() {

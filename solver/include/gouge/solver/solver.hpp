@@ -43,6 +43,12 @@ struct Energies {
   /// Truncated-block edges (boundary.hpp): stored in their springs now, and
   /// taken out by their dashpots (radiated into the removed block) so far.
   double edge_springs = 0, radiated = 0;
+  /// Every term finite (the sample's guard scans the state where one is not).
+  bool finite() const {
+    return std::isfinite(kinetic) && std::isfinite(elastic) && std::isfinite(contact) &&
+           std::isfinite(boundary_work) && std::isfinite(damping) && std::isfinite(friction) &&
+           std::isfinite(initial) && std::isfinite(edge_springs) && std::isfinite(radiated);
+  }
   /// initial + work - (stored + dissipated); 0 for an exact balance.
   double residual() const {
     return initial + boundary_work -
@@ -339,6 +345,7 @@ private:
   void setup_halo();
   std::vector<double> rebalance();
   void place_slaves();
+  void place_slave(int32_t i); ///< one slave's position from its master's
   void exchange_pairs_start();
   void exchange_pairs_test() { pair_x_.test(); }
   void exchange_pairs_finish();

@@ -328,6 +328,10 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
                   100 * r.time.elements / tot, 100 * r.time.detection / tot,
                   100 * r.time.contact / tot, 100 * r.time.update / tot, r.bytes_per_element, instr,
                   ratio);
+      if (r.time.samples > 0)
+        std::printf("         samples: %ld, %.0f us each, %.1f us/step (rank 0)\n", r.time.samples,
+                    1e6 * r.time.sample / double(r.time.samples),
+                    1e6 * r.time.sample / double(r.steps > 0 ? r.steps : 1));
       if (!r.busy[0].empty()) {
         // the balance of the threads' shares (balance.hpp): equal times per pass
         std::printf("         threads' busy time per step [us]:");

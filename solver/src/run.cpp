@@ -233,6 +233,14 @@ RunSummary Solver::run(const RunOptions& o) {
     sampled.erase(std::unique(sampled.begin(), sampled.end()), sampled.end());
   }
   auto sample = [&]() {
+    struct Timed { // (every way out of the sample, a throw included)
+      Timings& tm;
+      double t0 = wall();
+      ~Timed() {
+        tm.sample += wall() - t0;
+        ++tm.samples;
+      }
+    } timed{timing_};
     // (energies() needs no node made whole, where the law gives its
     // contact energy by pair)
     if (!gouge_kind || law_->energy_terms() == 0)

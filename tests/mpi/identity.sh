@@ -225,5 +225,7 @@ for q in 0 1; do
   grep -Eq "^ +rank $q: [0-9.]+ ms/step outside the exchanges \(element pass [0-9.]+\), [0-9.]+ in them" \
     "$OUT/bench2.log" || { cat "$OUT/bench2.log"; fail "gouge bench on 2 ranks printed no split for rank $q"; }
 done
-echo "ok: gouge bench on 2 ranks prints each rank's time outside and inside the exchanges"
+grep -Eq "^ +samples: [1-9][0-9]*, [0-9]+ us each" "$OUT/bench2.log" ||
+  { cat "$OUT/bench2.log"; fail "gouge bench on 2 ranks printed no samples' cost"; }
+echo "ok: gouge bench on 2 ranks prints each rank's time outside and inside the exchanges, and the samples' cost"
 echo "PASS"

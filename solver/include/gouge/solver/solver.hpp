@@ -96,6 +96,10 @@ struct Timings {
   /// the end-of-step sums, the synchronisations (every node's values).
   enum Exchange { kPairs, kMid, kHalo, kEnd, kSync, kExchanges };
   double comm_by[kExchanges] = {0, 0, 0, 0, 0};
+  /// run()'s sensor samples and their wall time (energies, guards, files,
+  /// and on several ranks the nodes made whole or sent to rank 0).
+  long samples = 0;
+  double sample = 0;
   /// With Solver::set_phase_clock(true): the step's wall time by phase, as
   /// the rank's lead thread (OpenMP thread 0) sees it, waits included, in
   /// the step's order (kPhaseNames). On one rank the exchange phases stay 0

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <numeric>
 #include <stdexcept>
 
@@ -207,6 +208,23 @@ PendingExchange::~PendingExchange() {
 
 void PendingExchange::start(const std::vector<int>& peers, const double* send, int n,
                             std::vector<std::vector<double>>& recv, int tag) {
+  start_each(
+      peers, [&](std::size_t) { return std::pair<const double*, int>(send, n); }, recv, tag);
+}
+
+void PendingExchange::start(const std::vector<int>& peers,
+                            const std::vector<std::vector<double>>& send,
+                            std::vector<std::vector<double>>& recv, int tag) {
+  start_each(
+      peers,
+      [&](std::size_t j) { return std::pair<const double*, int>(send[j].data(), int(send[j].size())); },
+      recv, tag);
+}
+
+void PendingExchange::start_each(
+    const std::vector<int>& peers,
+    const std::function<std::pair<const double*, int>(std::size_t)>& send,
+    std::vector<std::vector<double>>& recv, int tag) {
 #ifdef GOUGE_HAVE_MPI
   Impl& q = *p_;
   wait();
@@ -217,13 +235,14 @@ void PendingExchange::start(const std::vector<int>& peers, const double* send, i
   q.sends.assign(peers.size(), MPI_REQUEST_NULL);
   q.recvs.assign(peers.size(), MPI_REQUEST_NULL);
   q.matched.assign(peers.size(), 0);
-  for (std::size_t j = 0; j < peers.size(); ++j)
-    MPI_Isend(send, n, MPI_DOUBLE, peers[j], tag, MPI_COMM_WORLD, &q.sends[j]);
+  for (std::size_t j = 0; j < peers.size(); ++j) {
+    const auto [buf, n] = send(j);
+    MPI_Isend(buf, n, MPI_DOUBLE, peers[j], tag, MPI_COMM_WORLD, &q.sends[j]);
+  }
   q.on = true;
 #else
   (void)peers;
   (void)send;
-  (void)n;
   (void)recv;
   (void)tag;
 #endif

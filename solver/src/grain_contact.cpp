@@ -47,6 +47,17 @@ public:
   // alone; contacts() writes every touching pair's fn, ft, nx, ny, fd, vn,
   // vt, ds, slide and history.
   bool compact_pair_exchange() const override { return true; }
+  bool set_local(const uint8_t* need, const uint8_t* kown,
+                 std::function<bool(int32_t, int32_t, double)> owned) override {
+    need_ = need;
+    kown_ = kown;
+    owned_ = std::move(owned);
+    return true;
+  }
+  const std::vector<double>& released_terms(std::size_t& n_old) const override {
+    n_old = n_old_;
+    return rel_terms_;
+  }
   void set_params(const Model& m, const ContactList& c) override {
     cached_ = false; // a new pair list: its indices mean other pairs
     const std::size_t n = c.size();
@@ -61,12 +72,7 @@ public:
       q.settings = &m.contact;
       prm_[k] = Normal::params(q);
     }
-    F_.assign(2 * n, 0);
-    P_.assign(2 * n, 0);
-    V_.assign(2 * n, 0);
-    kp_.assign(4 * n, 0);
-    mob_.assign(n, 0);
-    share_.assign(n, 0);
+    ex_.assign(n, Extra{});
   }
   // The pairs hold no energy of their own: the springs are the contacts'.
   double stored(std::size_t, const double*) const override { return 0; }
@@ -108,30 +114,30 @@ public:
                      double* released, WorkShare& share) override {
     contacts(m, s, touching, dt, released, &share);
   }
-  // F_ (2), P_ (2), V_ (2), kp_ (4), mob_ (1): what contacts() reads of a
+  // F (2), P (2), V (2), K (4), mob (1) of Extra: what contacts() reads of a
   // touching pair beyond its ContactList fields
   int pass_extra() const override { return 11; }
   void pack_extra(std::size_t k, double* o) const override {
-    o[0] = F_[2 * k];
-    o[1] = F_[2 * k + 1];
-    o[2] = P_[2 * k];
-    o[3] = P_[2 * k + 1];
-    o[4] = V_[2 * k];
-    o[5] = V_[2 * k + 1];
+    o[0] = ex_[k].F[0];
+    o[1] = ex_[k].F[1];
+    o[2] = ex_[k].P[0];
+    o[3] = ex_[k].P[1];
+    o[4] = ex_[k].V[0];
+    o[5] = ex_[k].V[1];
     for (int q = 0; q < 4; ++q)
-      o[6 + q] = kp_[4 * k + q];
-    o[10] = mob_[k];
+      o[6 + q] = ex_[k].K[q];
+    o[10] = ex_[k].mob;
   }
   void unpack_extra(std::size_t k, const double* o) override {
-    F_[2 * k] = o[0];
-    F_[2 * k + 1] = o[1];
-    P_[2 * k] = o[2];
-    P_[2 * k + 1] = o[3];
-    V_[2 * k] = o[4];
-    V_[2 * k + 1] = o[5];
+    ex_[k].F[0] = o[0];
+    ex_[k].F[1] = o[1];
+    ex_[k].P[0] = o[2];
+    ex_[k].P[1] = o[3];
+    ex_[k].V[0] = o[4];
+    ex_[k].V[1] = o[5];
     for (int q = 0; q < 4; ++q)
-      kp_[4 * k + q] = o[6 + q];
-    mob_[k] = o[10];
+      ex_[k].K[q] = o[6 + q];
+    ex_[k].mob = o[10];
   }
 
 private:
@@ -141,14 +147,28 @@ private:
                GrainContacts& G);
 
   std::vector<Normal::Params> prm_; // per pair, derived at each rebuild
-  // per pair, this step: potential force on a, contact point, relative
-  // velocity there, tangent normal stiffness
-  std::vector<double> F_, P_, V_, kp_;
-  // per pair: mobility of its contact point, Sum_i w_i^2 / m_i over both
-  // triangles' nodes (0 for a node held by kinematic constraints) [m/kg]
-  std::vector<double> mob_;
-  // per touching pair, this step: its share of its contact's force
-  std::vector<double> share_;
+  // What the pass finds of a touching pair and the finish reads, this step,
+  // in one record per pair: the finish visits the few touching pairs of a
+  // long list in contact order, and one record is two cache lines where six
+  // arrays were six (1.x faster law on the 16x demo tile).
+  struct Extra {
+    double F[2]{};   // potential force on a [N]
+    double P[2]{};   // contact point [m]
+    double V[2]{};   // relative velocity there [m/s]
+    double K[4]{};   // tangent normal stiffness [N/m]
+    double mob = 0;  // mobility of the contact point, Sum_i w_i^2 / m_i over both
+                     // triangles' nodes (0 for a node held by kinematic constraints) [1/kg]
+    double share = 0; // its share of its contact's force
+  };
+  std::vector<Extra> ex_;
+  // Ranks (set_local): the pairs whose contacts this rank computes, and
+  // those whose particle pair it owns; the released terms of its owned
+  // contacts, (index, term): n_old_ of the last step's, then this step's.
+  const uint8_t* need_ = nullptr;
+  const uint8_t* kown_ = nullptr;
+  std::function<bool(int32_t, int32_t, double)> owned_;
+  std::vector<double> rel_terms_;
+  std::size_t n_old_ = 0;
   // clustering scratch
   struct Key {
     int32_t pa, pb;
@@ -232,15 +252,15 @@ void GrainKernel::pair_pass(const Model& m, State& s, const double* box, double,
         C.w[6 * k + q] = lc[q];
         C.w[6 * k + 3 + q] = lt[q];
       }
-      F_[2 * k] = Fx;
-      F_[2 * k + 1] = Fy;
-      P_[2 * k] = px;
-      P_[2 * k + 1] = py;
-      V_[2 * k] = rx;
-      V_[2 * k + 1] = ry;
+      ex_[k].F[0] = Fx;
+      ex_[k].F[1] = Fy;
+      ex_[k].P[0] = px;
+      ex_[k].P[1] = py;
+      ex_[k].V[0] = rx;
+      ex_[k].V[1] = ry;
       for (int q = 0; q < 4; ++q)
-        kp_[4 * k + q] = K[q];
-      mob_[k] = mob;
+        ex_[k].K[q] = K[q];
+      ex_[k].mob = mob;
       C.touch[k] = 1;
     }
     part_fric[blk] = 0; // the springs are the contacts': see contacts()
@@ -364,21 +384,22 @@ void GrainKernel::contacts(const Model& m, State& s, const std::vector<int32_t>&
     for (std::size_t c = c0; c < c1; ++c) {
       const int32_t* pk = &G.pairs[G.start[c]];
       const int32_t np = G.start[c + 1] - G.start[c];
-      double Fx = 0, Fy = 0, K[4] = {0, 0, 0, 0};
-      for (int32_t q = 0; q < np; ++q) {
-        Fx += F_[2 * pk[q]];
-        Fy += F_[2 * pk[q] + 1];
-        for (int i = 0; i < 4; ++i)
-          K[i] += kp_[4 * pk[q] + i];
-      }
       const int32_t k0 = pk[0];
       G.part_a[c] = m.part[C.a[k0]];
       G.part_b[c] = m.part[C.b[k0]];
       G.shift[c] = C.shift[k0];
       G.kn[c] = 0;
+      if (need_ && !need_[k0]) continue; // another rank's particle pair (set_local)
+      double Fx = 0, Fy = 0, K[4] = {0, 0, 0, 0};
+      for (int32_t q = 0; q < np; ++q) {
+        Fx += ex_[pk[q]].F[0];
+        Fy += ex_[pk[q]].F[1];
+        for (int i = 0; i < 4; ++i)
+          K[i] += ex_[pk[q]].K[i];
+      }
       const double F = std::hypot(Fx, Fy);
       for (int32_t q = 0; q < np; ++q)
-        share_[pk[q]] = 0;
+        ex_[pk[q]].share = 0;
       if (!(F > 0)) continue; // pair forces that cancel: no normal, no damping, no friction
       active_[c] = 1;
       const double nx = Fx / F, ny = Fy / F;
@@ -390,17 +411,17 @@ void GrainKernel::contacts(const Model& m, State& s, const std::vector<int32_t>&
       G.kn[c] = kn;
       double ssum = 0;
       for (int32_t q = 0; q < np; ++q)
-        ssum += std::max(0.0, F_[2 * pk[q]] * nx + F_[2 * pk[q] + 1] * ny);
+        ssum += std::max(0.0, ex_[pk[q]].F[0] * nx + ex_[pk[q]].F[1] * ny);
       double vx = 0, vy = 0, px = 0, py = 0, mob = 0;
       for (int32_t q = 0; q < np; ++q) {
         const int32_t k = pk[q];
-        const double sk = std::max(0.0, F_[2 * k] * nx + F_[2 * k + 1] * ny) / ssum;
-        share_[k] = sk;
-        vx += sk * V_[2 * k];
-        vy += sk * V_[2 * k + 1];
-        px += sk * P_[2 * k];
-        py += sk * P_[2 * k + 1];
-        mob += sk * mob_[k]; // >= the spread force's true mobility (Jensen)
+        const double sk = std::max(0.0, ex_[k].F[0] * nx + ex_[k].F[1] * ny) / ssum;
+        ex_[k].share = sk;
+        vx += sk * ex_[k].V[0];
+        vy += sk * ex_[k].V[1];
+        px += sk * ex_[k].P[0];
+        py += sk * ex_[k].P[1];
+        mob += sk * ex_[k].mob; // >= the spread force's true mobility (Jensen)
       }
       const double ma = m.part_mass[G.part_a[c]], mb = m.part_mass[G.part_b[c]];
       const double mr = std::isinf(ma) ? (std::isinf(mb) ? 0.0 : mb)
@@ -437,6 +458,7 @@ void GrainKernel::contacts(const Model& m, State& s, const std::vector<int32_t>&
   std::vector<std::pair<int32_t, int32_t>>& links = links_;
   links.clear();
   for (std::size_t c = 0; c < nc; ++c) {
+    if (need_ && !need_[G.pairs[G.start[c]]]) continue; // (set_local)
     const std::size_t l0 = links.size();
     for (int32_t q = G.start[c]; q < G.start[c + 1]; ++q) {
       const double h = C.hist[G.pairs[q]];
@@ -484,14 +506,24 @@ void GrainKernel::contacts(const Model& m, State& s, const std::vector<int32_t>&
     }
   }
   double rel = 0;
+  rel_terms_.clear();
   for (std::size_t i = 0; i < no; ++i)
-    if (!nsucc_[i] && !claimed_[i] && old_.kt[i] > 0)
-      rel += 0.5 * old_.ft[i] * old_.ft[i] / old_.kt[i];
+    if (!nsucc_[i] && !claimed_[i] && old_.kt[i] > 0) {
+      const double e = 0.5 * old_.ft[i] * old_.ft[i] / old_.kt[i];
+      if (!need_) {
+        rel += e;
+      } else if (owned_(old_.part_a[i], old_.part_b[i], old_.shift[i])) {
+        rel_terms_.push_back(double(i));
+        rel_terms_.push_back(e);
+      }
+    }
+  n_old_ = rel_terms_.size() / 2;
   // ---- Coulomb springs and the forces on the pairs ----------------------------------
   each(nc, [&](std::size_t c0, std::size_t c1) {
     for (std::size_t c = c0; c < c1; ++c) {
       const int32_t* pk = &G.pairs[G.start[c]];
       const int32_t np = G.start[c + 1] - G.start[c];
+      if (need_ && !need_[pk[0]]) continue; // (set_local)
       double ft = 0, kt = 0, ds = -e_in_[c];
       bool sliding = false;
       if (active_[c]) {
@@ -520,16 +552,16 @@ void GrainKernel::contacts(const Model& m, State& s, const std::vector<int32_t>&
       const double nx = G.nx[c], ny = G.ny[c];
       for (int32_t q = 0; q < np; ++q) {
         const int32_t k = pk[q];
-        const double fk = F_[2 * k] * nx + F_[2 * k + 1] * ny;
-        const double sk = share_[k]; // 0 in an inactive contact
+        const double fk = ex_[k].F[0] * nx + ex_[k].F[1] * ny;
+        const double sk = ex_[k].share; // 0 in an inactive contact
         const double fdk = sk * G.fd[c], ftk = sk * ft;
         C.nx[k] = nx;
         C.ny[k] = ny;
         C.fd[k] = fdk;
         C.ft[k] = ftk;
         C.fn[k] = fk + fdk;
-        C.vn[k] = V_[2 * k] * nx + V_[2 * k + 1] * ny;
-        C.vt[k] = -V_[2 * k] * ny + V_[2 * k + 1] * nx;
+        C.vn[k] = ex_[k].V[0] * nx + ex_[k].V[1] * ny;
+        C.vt[k] = -ex_[k].V[0] * ny + ex_[k].V[1] * nx;
         C.ds[k] = sk * ds;
         C.slide[k] = sliding;
         C.hist[k] = double(c + 1);
@@ -546,7 +578,14 @@ void GrainKernel::contacts(const Model& m, State& s, const std::vector<int32_t>&
     }
   });
   for (std::size_t c = 0; c < nc; ++c) // in contact order, as the loop above added them
-    if (!active_[c]) rel += e_in_[c];
+    if (!active_[c]) {
+      if (!need_) {
+        rel += e_in_[c];
+      } else if (kown_[G.pairs[G.start[c]]] && e_in_[c] != 0) {
+        rel_terms_.push_back(double(c));
+        rel_terms_.push_back(e_in_[c]);
+      }
+    }
   *released = rel;
 }
 

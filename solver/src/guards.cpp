@@ -154,7 +154,7 @@ Guards::Guards(const Model& M, const State& S)
   wdt_ = 2.0 * M.dt / M.dt_stable;
 }
 
-void Guards::after_step(const Model& M, const State& S) {
+void Guards::after_step(const Model& M, const State& S, const std::function<void()>& whole) {
   const EnergyAccumulators& B = S.book;
   if (!std::isfinite(B.friction) || !std::isfinite(B.damping))
     fail("the energy book's " + std::string(std::isfinite(B.friction) ? "damping" : "friction") +
@@ -183,6 +183,7 @@ void Guards::after_step(const Model& M, const State& S) {
   for (int which = 1; which >= 0; --which) {
     const double drop = which ? df : dd, top = which ? fric_max_ : damp_max_;
     if (!(drop > tol)) continue;
+    if (whole) whole(); // (several ranks: the message reads every pair and node)
     const char* name = which ? "friction" : "damping";
     fail(std::string("energy created by ") + name + ": the cumulative " + name +
          " dissipation fell from " + num(top) + " J/m (its maximum so far) to " + num(top - drop) +

@@ -396,6 +396,9 @@ void Solver::setup_halo() {
 }
 
 namespace {
+// The local law's released terms in the mid-step gather: up to kRelTerms
+// (index, term) pairs per rank after their two counts (kRelSlot doubles).
+constexpr std::size_t kRelTerms = 16, kRelSlot = 2 + 2 * kRelTerms;
 // The fields of a pair that its pass writes, in the exchange's order.
 constexpr int kPairFields = 28;    // index, flags, force 12, 8 scalars, weights 6
 constexpr int kCompactFields = 19; // index, force 12, weights 6
@@ -420,10 +423,14 @@ void Solver::exchange_pairs_start() {
   const bool compact = law_->compact_pair_exchange();
   const std::size_t k0 = std::min(C.size(), h.pb[h.rank] * kReduceBlock),
                     k1 = std::min(C.size(), h.pb[h.rank + 1] * kReduceBlock);
-  std::vector<double>& out = pair_send_; // (kept until the finish: MPI reads it)
-  out.clear();
   const uint8_t* touch = C.touch.data();
   const uint8_t* was = h.was.data();
+  if (h.local) { // the grain law per rank (setup_local_law): a buffer per peer
+    pack_pairs_local(k0, k1);
+    return;
+  }
+  std::vector<double>& out = pair_send_; // (kept until the finish: MPI reads it)
+  out.clear();
   for (std::size_t k = k0; k < k1;) {
     // eight pairs at a time past those that neither touch nor touched (most)
     if (k + 8 <= k1) {
@@ -479,11 +486,93 @@ void Solver::exchange_pairs_start() {
   pair_x_.start(pair_peers_, out.data(), int(out.size()), pair_recv_, 8);
 }
 
+// The grain law per rank: to each peer, each own pair that touches as
+// 4 k + 0 and its force, weights and extras where that peer computes its
+// contact (Share::pfull), else as 4 k + 1 alone; a released one as 4 k + 2.
+// The owner's pass left a released pair as compact_pair_exchange() says.
+void Solver::pack_pairs_local(std::size_t k0, std::size_t k1) {
+  Share& h = sh_;
+  ContactList& C = st_.contacts;
+  const int E = law_->pass_extra();
+  const std::size_t np = pair_peers_.size();
+  pair_sendv_.resize(np);
+  for (std::vector<double>& b : pair_sendv_)
+    b.clear();
+  const uint8_t* touch = C.touch.data();
+  const uint8_t* was = h.was.data();
+  uint8_t* dirty = h.dirty.data();
+  for (std::size_t k = k0; k < k1;) {
+    if (k + 8 <= k1) {
+      uint64_t a, b;
+      std::memcpy(&a, touch + k, 8);
+      std::memcpy(&b, was + (k - k0), 8);
+      if ((a | b) == 0) {
+        k += 8;
+        continue;
+      }
+    }
+    const std::size_t kend = std::min(k1, k + 8);
+    for (; k < kend; ++k) {
+      if (!touch[k] && !was[k - k0]) continue;
+      if (!touch[k]) {
+        for (std::vector<double>& b : pair_sendv_)
+          b.push_back(double(4 * k + 2));
+        continue;
+      }
+      dirty[k - k0] = 1;
+      for (std::size_t j = 0; j < np; ++j) {
+        std::vector<double>& out = pair_sendv_[j];
+        if (!h.pfull[j][k - k0]) {
+          out.push_back(double(4 * k + 1));
+          continue;
+        }
+        const std::size_t o = out.size();
+        out.resize(o + std::size_t(kCompactFields + E));
+        double* d = &out[o];
+        d[0] = double(4 * k);
+        std::copy(&C.force[12 * k], &C.force[12 * k] + 12, d + 1);
+        std::copy(&C.w[6 * k], &C.w[6 * k] + 6, d + 13);
+        if (E) law_->pack_extra(k, d + kCompactFields);
+      }
+    }
+  }
+  for (const std::vector<double>& b : pair_sendv_) {
+    timing_.comm_bytes += 8.0 * double(b.size());
+    timing_.pair_bytes += 8.0 * double(b.size());
+  }
+  pair_x_.start(pair_peers_, pair_sendv_, pair_recv_, 8);
+}
+
 void Solver::exchange_pairs_finish() {
   const Clock clock{timing_.comm, timing_.comm_by[Timings::kPairs]};
   pair_x_.wait();
   ContactList& C = st_.contacts;
   const int H = C.history_size, E = law_->pass_extra(), P = kPairFields + H + E;
+  if (sh_.local) {
+    for (const std::vector<double>& buf : pair_recv_)
+      for (std::size_t o = 0; o < buf.size();) {
+        const double* d = &buf[o];
+        const std::size_t code = std::size_t(d[0]), k = code >> 2;
+        if ((code & 3) == 2) { // released: as the owner's pass left it
+          std::fill(&C.force[12 * k], &C.force[12 * k] + 12, 0.0);
+          C.fn[k] = C.ft[k] = C.fd[k] = 0;
+          C.touch[k] = C.slide[k] = 0;
+          std::fill(&C.hist[std::size_t(H) * k], &C.hist[std::size_t(H) * k] + H, 0.0);
+          o += 1;
+          continue;
+        }
+        C.touch[k] = 1;
+        if ((code & 3) == 1) { // touching, its contact computed elsewhere
+          o += 1;
+          continue;
+        }
+        std::copy(d + 1, d + 13, &C.force[12 * k]);
+        std::copy(d + 13, d + 19, &C.w[6 * k]);
+        if (E) law_->unpack_extra(k, d + kCompactFields);
+        o += std::size_t(kCompactFields + E);
+      }
+    return;
+  }
   if (law_->compact_pair_exchange()) {
     for (const std::vector<double>& buf : pair_recv_)
       for (std::size_t o = 0; o < buf.size();) {
@@ -556,7 +645,8 @@ void Solver::exchange_mid_start(const std::vector<double>& part_df,
   h.counts.resize(std::size_t(K));
   for (int r = 0; r < K; ++r)
     h.counts[std::size_t(r)] =
-        int(2 * (gl[r + 1] - gl[r]) + (h.pb[r + 1] - h.pb[r]) + 3 * (h.eb[r + 1] - h.eb[r]));
+        int(2 * (gl[r + 1] - gl[r]) + (h.pb[r + 1] - h.pb[r]) + 3 * (h.eb[r + 1] - h.eb[r]) +
+            (h.local ? kRelSlot : 0));
   h.send.clear();
   for (std::size_t g = gl[h.rank]; g < gl[h.rank + 1]; ++g) {
     h.send.push_back(S.fx[h.glob[g]]);
@@ -569,6 +659,18 @@ void Solver::exchange_mid_start(const std::vector<double>& part_df,
     h.send.push_back(double(part_bad_[b]));
     h.send.push_back(part_bad_j_[b]);
   }
+  if (h.local) {
+    // the energy this rank's contacts released (ContactKernel::set_local):
+    // the counts of old and new terms, then up to kRelTerms (index, term)
+    std::size_t n_old = 0;
+    const std::vector<double>& t = law_->released_terms(n_old);
+    const std::size_t nt = t.size() / 2;
+    h.send.push_back(double(n_old));
+    h.send.push_back(double(nt - n_old));
+    const std::size_t o = h.send.size();
+    h.send.resize(o + 2 * kRelTerms, 0.0);
+    std::copy(t.begin(), t.begin() + std::ptrdiff_t(2 * std::min(nt, kRelTerms)), &h.send[o]);
+  }
   timing_.comm_bytes += 8.0 * double(h.send.size());
   mid_x_.start(h.send.data(), h.counts, h.recv);
 }
@@ -578,13 +680,17 @@ bool Solver::exchange_mid_test() {
   return mid_x_.test();
 }
 
-void Solver::exchange_mid_finish(std::vector<double>& part_df, std::vector<double>& part_v) {
+void Solver::exchange_mid_finish(std::vector<double>& part_df, std::vector<double>& part_v,
+                                 double& released) {
   const Clock clock{timing_.comm, timing_.comm_by[Timings::kMid]};
   mid_x_.wait();
   Share& h = sh_;
   State& S = st_;
   const std::vector<std::size_t>& gl = h.glob_at;
   std::size_t o = 0;
+  // the released terms, (index, term): every rank's old ones, then new ones
+  std::vector<std::pair<double, double>> rel_old, rel_new;
+  bool overflow = false;
   for (int r = 0; r < h.size; ++r) {
     for (std::size_t g = gl[r]; g < gl[r + 1]; ++g, o += 2) {
       S.fx[h.glob[g]] = h.recv[o];
@@ -597,7 +703,46 @@ void Solver::exchange_mid_finish(std::vector<double>& part_df, std::vector<doubl
       part_bad_[b] = int32_t(h.recv[o + 1]);
       part_bad_j_[b] = h.recv[o + 2];
     }
+    if (h.local) {
+      const std::size_t no = std::size_t(h.recv[o]), nn = std::size_t(h.recv[o + 1]);
+      overflow |= no + nn > kRelTerms;
+      const double* d = &h.recv[o + 2];
+      for (std::size_t q = 0; q < std::min(no + nn, kRelTerms); ++q)
+        (q < no ? rel_old : rel_new).emplace_back(d[2 * q], d[2 * q + 1]);
+      o += kRelSlot;
+    }
   }
+  if (!h.local) return;
+  if (overflow) { // (rare: more than kRelTerms on a rank) every rank's whole list
+    std::size_t n_old = 0;
+    const std::vector<double>& t = law_->released_terms(n_old);
+    std::vector<double> lens, all;
+    const double mine[2] = {double(n_old), double(t.size() / 2 - n_old)};
+    Comm::world().allgatherv(mine, std::vector<int>(std::size_t(h.size), 2), lens);
+    std::vector<int> counts(std::size_t(h.size));
+    for (int r = 0; r < h.size; ++r)
+      counts[std::size_t(r)] = int(2 * (lens[2 * std::size_t(r)] + lens[2 * std::size_t(r) + 1]));
+    Comm::world().allgatherv(t.data(), counts, all);
+    rel_old.clear();
+    rel_new.clear();
+    std::size_t q = 0;
+    for (int r = 0; r < h.size; ++r) {
+      const std::size_t no = std::size_t(lens[2 * std::size_t(r)]),
+                        nn = std::size_t(lens[2 * std::size_t(r) + 1]);
+      for (std::size_t i = 0; i < no + nn; ++i, q += 2)
+        (i < no ? rel_old : rel_new).emplace_back(all[q], all[q + 1]);
+    }
+  }
+  // in the serial order (each contact's term comes from one rank alone),
+  // from +0: the serial sum's bits
+  std::sort(rel_old.begin(), rel_old.end());
+  std::sort(rel_new.begin(), rel_new.end());
+  double rel = 0;
+  for (const auto& [i, e] : rel_old)
+    rel += e;
+  for (const auto& [c, e] : rel_new)
+    rel += e;
+  released = rel;
 }
 
 namespace {
@@ -664,6 +809,7 @@ void Solver::exchange_nodes_finish() {
 }
 
 void Solver::sync_nodes(bool forces) {
+  sync_contacts();
   if (sh_.size == 1 || sh_.synced == st_.nstep) return;
   const bool moved = sh_.synced_xv == st_.nstep; // positions and velocities whole already
   if (moved && !forces) return;
@@ -827,6 +973,234 @@ void Solver::check_ranks() {
       h.check_pen.node = int32_t(d[5]);
       h.check_pen.pair = std::size_t(d[6]);
     }
+  }
+}
+
+} // namespace gouge::solver
+
+namespace gouge::solver {
+
+// The grain law per rank (Share::local). A rank computes the grain contacts
+// of the particle pairs (part a, part b, shift) of its own pairs and of the
+// pairs at the elements it computes (whose forces it adds): all the pairs
+// of such a particle pair, so that its contacts cluster and carry their
+// history here exactly as on one rank (a contact's predecessors are
+// contacts of its particle pair). Each such pair comes whole from its
+// owner at every step; every other touching pair comes as its index alone,
+// so that every rank still clusters every touching pair and numbers the
+// contacts as one rank does. A particle pair is owned by the owner of its
+// first pair in the list: that rank alone reports the energy its contacts
+// release, and gives their results when the contacts are made whole
+// (sync_contacts). Called at each new list or share, on a whole State.
+void Solver::setup_local_law() {
+  const Model& M = model_;
+  const ContactList& C = st_.contacts;
+  Share& h = sh_;
+  const std::size_t n = C.size();
+  h.local = h.size > 1 && law_->compact_pair_exchange();
+  if (!h.local) {
+    law_->set_local(nullptr, nullptr, nullptr);
+    return;
+  }
+  const std::size_t k0 = std::min(n, h.pb[h.rank] * kReduceBlock),
+                    k1 = std::min(n, h.pb[h.rank + 1] * kReduceBlock);
+  using Key = std::tuple<int32_t, int32_t, double>;
+  auto key = [&](std::size_t k) {
+    return Key{M.part[std::size_t(C.a[k])], M.part[std::size_t(C.b[k])], C.shift[k]};
+  };
+  std::vector<Key> keys;
+  for (std::size_t k = 0; k < n; ++k)
+    if ((k >= k0 && k < k1) || h.emark[std::size_t(C.a[k]) / kReduceBlock] ||
+        h.emark[std::size_t(C.b[k]) / kReduceBlock])
+      keys.push_back(key(k));
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  h.pneed.assign(n, 0);
+  h.pkown.assign(n, 0);
+  std::vector<uint8_t> seen(keys.size(), 0), mine(keys.size(), 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto it = std::lower_bound(keys.begin(), keys.end(), key(k));
+    if (it == keys.end() || *it != key(k)) continue;
+    const std::size_t q = std::size_t(it - keys.begin());
+    h.pneed[k] = 1;
+    if (!seen[q]) { // the particle pair's first pair: its owner owns it
+      seen[q] = 1;
+      mine[q] = k >= k0 && k < k1;
+    }
+    h.pkown[k] = mine[q];
+  }
+  h.owned_keys.clear();
+  for (std::size_t q = 0; q < keys.size(); ++q)
+    if (mine[q]) h.owned_keys.push_back(keys[q]);
+  // which of its own pairs each rank sends whole to which: each rank names
+  // the others' pairs it needs to their owners
+  const int K = h.size;
+  std::vector<std::vector<int32_t>> take(static_cast<std::size_t>(K)), give;
+  int owner = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!h.pneed[k] || (k >= k0 && k < k1)) continue;
+    while (k >= std::min(n, h.pb[std::size_t(owner) + 1] * kReduceBlock))
+      ++owner;
+    take[std::size_t(owner)].push_back(int32_t(k));
+  }
+  Comm::world().alltoall(take, give);
+  pair_peers_.clear();
+  for (int r = 0; r < K; ++r)
+    if (r != h.rank) pair_peers_.push_back(r);
+  h.pfull.assign(pair_peers_.size(), std::vector<uint8_t>(k1 - k0, 0));
+  for (std::size_t j = 0; j < pair_peers_.size(); ++j)
+    for (int32_t k : give[std::size_t(pair_peers_[j])])
+      h.pfull[j][std::size_t(k) - k0] = 1;
+  h.dirty.assign(k1 - k0, 0);
+  h.csynced = st_.nstep; // (called on a whole State)
+  bind_local_law();
+}
+
+void Solver::bind_local_law() {
+  if (!sh_.local) return;
+  using Key = std::tuple<int32_t, int32_t, double>;
+  const auto* ok = &sh_.owned_keys;
+  law_->set_local(sh_.pneed.data(), sh_.pkown.data(), [ok](int32_t a, int32_t b, double sh) {
+    return std::binary_search(ok->begin(), ok->end(), Key{a, b, sh});
+  });
+}
+
+namespace {
+constexpr int kContactFields = 13; // ft kt px py fn fd nx ny kn vn vt slide capped
+constexpr int kPairWhole = 29;     // touch slide force 12, fn ft nx ny fd vn vt ds, w 6, (hist)
+} // namespace
+
+// Every contact's results from the rank that owns its particle pair, and
+// every pair's that touched since the last time from its owner: after this
+// every rank holds the serial step's ContactList and GrainContacts.
+void Solver::sync_contacts() {
+  Share& h = sh_;
+  if (!h.local || h.csynced == st_.nstep) return;
+  const Clock clock{timing_.comm, timing_.comm_by[Timings::kSync]};
+  ContactList& C = st_.contacts;
+  GrainContacts& G = st_.grains;
+  const int H = C.history_size;
+  const std::size_t n = C.size();
+  const std::size_t k0 = std::min(n, h.pb[h.rank] * kReduceBlock),
+                    k1 = std::min(n, h.pb[h.rank + 1] * kReduceBlock);
+  std::vector<double>& out = h.send;
+  out.clear();
+  out.push_back(0); // the count of contacts below
+  const std::size_t nc = G.start.empty() ? 0 : G.start.size() - 1;
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (!h.pkown[std::size_t(G.pairs[std::size_t(G.start[c])])]) continue;
+    out[0] += 1;
+    const double v[kContactFields + 1] = {double(c), G.ft[c], G.kt[c], G.px[c], G.py[c],
+                                          G.fn[c],   G.fd[c], G.nx[c], G.ny[c], G.kn[c],
+                                          G.vn[c],   G.vt[c], double(G.slide[c]),
+                                          double(G.capped[c])};
+    out.insert(out.end(), v, v + kContactFields + 1);
+  }
+  for (std::size_t k = k0; k < k1; ++k) {
+    if (!h.dirty[k - k0] && !C.touch[k]) continue;
+    h.dirty[k - k0] = 0;
+    out.push_back(double(k));
+    out.push_back(double(C.touch[k]));
+    out.push_back(double(C.slide[k]));
+    out.insert(out.end(), &C.force[12 * k], &C.force[12 * k] + 12);
+    const double s[8] = {C.fn[k], C.ft[k], C.nx[k], C.ny[k], C.fd[k], C.vn[k], C.vt[k], C.ds[k]};
+    out.insert(out.end(), s, s + 8);
+    out.insert(out.end(), &C.w[6 * k], &C.w[6 * k] + 6);
+    out.insert(out.end(), &C.hist[std::size_t(H) * k], &C.hist[std::size_t(H) * k] + H);
+  }
+  // every rank's length first, then the buffers
+  std::vector<double> lens;
+  const double len = double(out.size());
+  Comm::world().allgatherv(&len, std::vector<int>(std::size_t(h.size), 1), lens);
+  h.counts.resize(std::size_t(h.size));
+  for (int r = 0; r < h.size; ++r)
+    h.counts[std::size_t(r)] = int(lens[std::size_t(r)]);
+  Comm::world().allgatherv(out.data(), h.counts, h.recv);
+  timing_.comm_bytes += 8.0 * double(out.size());
+  std::size_t o = 0;
+  for (int r = 0; r < h.size; ++r) {
+    const std::size_t end = o + std::size_t(h.counts[std::size_t(r)]);
+    const std::size_t ncr = std::size_t(h.recv[o++]);
+    for (std::size_t q = 0; q < ncr; ++q, o += kContactFields + 1) {
+      const double* d = &h.recv[o];
+      const std::size_t c = std::size_t(d[0]);
+      G.ft[c] = d[1];
+      G.kt[c] = d[2];
+      G.px[c] = d[3];
+      G.py[c] = d[4];
+      G.fn[c] = d[5];
+      G.fd[c] = d[6];
+      G.nx[c] = d[7];
+      G.ny[c] = d[8];
+      G.kn[c] = d[9];
+      G.vn[c] = d[10];
+      G.vt[c] = d[11];
+      G.slide[c] = uint8_t(d[12]);
+      G.capped[c] = uint8_t(d[13]);
+    }
+    for (; o < end; o += std::size_t(kPairWhole + H)) {
+      const double* d = &h.recv[o];
+      const std::size_t k = std::size_t(d[0]);
+      C.touch[k] = uint8_t(d[1]);
+      C.slide[k] = uint8_t(d[2]);
+      std::copy(d + 3, d + 15, &C.force[12 * k]);
+      C.fn[k] = d[15];
+      C.ft[k] = d[16];
+      C.nx[k] = d[17];
+      C.ny[k] = d[18];
+      C.fd[k] = d[19];
+      C.vn[k] = d[20];
+      C.vt[k] = d[21];
+      C.ds[k] = d[22];
+      std::copy(d + 23, d + 29, &C.w[6 * k]);
+      std::copy(d + 29, d + 29 + H, &C.hist[std::size_t(H) * k]);
+    }
+  }
+  h.csynced = st_.nstep;
+}
+
+bool Solver::owns_face(int32_t i) const {
+  const std::size_t j = std::size_t(i);
+  return sh_.size == 1 || (j >= sh_.node_lo() && j < sh_.node_hi(model_.nn));
+}
+
+void Solver::gather_face(bool everyone, bool reset) {
+  Share& h = sh_;
+  State& S = st_;
+  if (h.size == 1 || face_nodes_.empty()) return;
+  const Clock clock{timing_.comm, timing_.comm_by[Timings::kSync]};
+  const int K = h.size;
+  std::vector<int> counts(std::size_t(K), 0);
+  std::vector<int> at(face_nodes_.size()); // each slot's owner
+  for (std::size_t s = 0; s < face_nodes_.size(); ++s) {
+    int r = 0;
+    while (std::size_t(face_nodes_[s]) >= std::size_t(h.ndispl[r] + h.ncount[r]))
+      ++r;
+    at[s] = r;
+    counts[std::size_t(r)] += 2;
+  }
+  std::vector<double> mine, all;
+  for (std::size_t s = 0; s < face_nodes_.size(); ++s)
+    if (at[s] == h.rank) {
+      mine.push_back(S.face_fsum[2 * s]);
+      mine.push_back(S.face_fsum[2 * s + 1]);
+      if (reset && h.rank != 0) S.face_fsum[2 * s] = S.face_fsum[2 * s + 1] = 0;
+    }
+  if (reset && h.rank != 0) S.face_steps = 0; // (rank 0 resets its own once it has written them)
+  if (everyone)
+    Comm::world().allgatherv(mine.data(), counts, all);
+  else
+    Comm::world().gatherv(mine.data(), counts, all);
+  if (!everyone && h.rank != 0) return;
+  std::vector<std::size_t> o(std::size_t(K), 0);
+  for (int r = 1; r < K; ++r)
+    o[std::size_t(r)] = o[std::size_t(r) - 1] + std::size_t(counts[std::size_t(r) - 1]);
+  for (std::size_t s = 0; s < face_nodes_.size(); ++s) {
+    const std::size_t r = std::size_t(at[s]);
+    if (int(r) == h.rank) continue;
+    S.face_fsum[2 * s] = all[o[r]];
+    S.face_fsum[2 * s + 1] = all[o[r] + 1];
+    o[r] += 2;
   }
 }
 

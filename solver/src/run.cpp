@@ -174,8 +174,25 @@ RunSummary Solver::run(const RunOptions& o) {
       S.face_steps = 0;
     }
   }
-  const std::size_t nface =
-      files && M.face_record ? face_nodes[0].size() + face_nodes[1].size() : 0;
+  // On several ranks with the grain law per rank (Share::local) a rank
+  // holds the touching pairs' forces at its own nodes only: each rank sums
+  // its own face nodes, and rank 0 takes the others' at each sample and
+  // checkpoint (gather_face). Otherwise rank 0 sums them all.
+  const bool face_ranks = sh_.local && !o.out_dir.empty() && M.face_record && gouge_kind;
+  const std::size_t nface = (files || face_ranks) && M.face_record
+                                ? face_nodes[0].size() + face_nodes[1].size()
+                                : 0;
+  face_nodes_.clear();
+  if (face_ranks) {
+    face_nodes_ = face_nodes[0];
+    face_nodes_.insert(face_nodes_.end(), face_nodes[1].begin(), face_nodes[1].end());
+  }
+  face_on_ = face_ranks;
+  // before a checkpoint: every rank's face sums on rank 0, which writes it
+  auto whole = [&]() {
+    sync_nodes();
+    if (face_ranks) gather_face(false, false);
+  };
   // After a step: its list of touching pairs (tlist_, ascending) is the
   // pairs whose touch flag is set, in the order a scan of every pair takes
   // them (the law's finish leaves the flags as the pass set them).
@@ -200,7 +217,7 @@ RunSummary Solver::run(const RunOptions& o) {
         int32_t i = tri[3 * e + q];
         if (M.slave_of[i] >= 0) i = M.slave_of[i];
         const int32_t sl = face_slot[i];
-        if (sl < 0) continue;
+        if (sl < 0 || (face_ranks && !owns_face(i))) continue;
         fs[2 * sl] += f[2 * q];
         fs[2 * sl + 1] += f[2 * q + 1];
       }
@@ -241,6 +258,9 @@ RunSummary Solver::run(const RunOptions& o) {
         ++tm.samples;
       }
     } timed{timing_};
+    // (the interface forces read every touching pair's, the energy every
+    // contact's spring)
+    sync_contacts();
     // (energies() needs no node made whole, where the law gives its
     // contact energy by pair)
     if (!gouge_kind || law_->energy_terms() == 0)
@@ -267,6 +287,7 @@ RunSummary Solver::run(const RunOptions& o) {
       interface_forces(Fx, Fy);
       last_fn = 0.5 * (Fy[1] - Fy[2]);
     }
+    if (face_ranks) gather_face(false, true); // (each rank's own sums then start again)
     if (!files) return E;
     SampleOut so;
     so.time = t;
@@ -571,7 +592,7 @@ RunSummary Solver::run(const RunOptions& o) {
       const int sig = sh_.size > 1 ? sh_.agreed_signal : (o.interrupt ? int(*o.interrupt) : 0);
       if (sig) {
         const int s = sig;
-        sync_nodes();
+        whole();
         if (ckpt) checkpoint();
         if (files) files->abandon();
         throw SolverError("interrupted by signal " + std::to_string(s) + " at t = " +
@@ -583,12 +604,12 @@ RunSummary Solver::run(const RunOptions& o) {
       // uninterrupted one does; not at the step it resumed from.
       if (any_ckpt && o.checkpoint_interval > 0 && nstep > steps0 &&
           nstep % o.checkpoint_interval == 0) {
-        sync_nodes();
+        whole();
         if (ckpt) checkpoint();
       }
       step();
       if (nface) accumulate_face();
-      guards.after_step(M, S);
+      guards.after_step(M, S, [this] { sync_nodes(); });
       if (M.prm.check_interval > 0 && nstep % M.prm.check_interval == 0) {
         // (several ranks: the step's check_ranks() holds the verdict; the
         // nodes are made whole for a serial scan only where a force is not
@@ -618,7 +639,7 @@ RunSummary Solver::run(const RunOptions& o) {
     // sample: a resume with a later end (--until, run.duration) goes on
     // from here as if the run had never stopped. The final sample is the
     // state the run ends in, unless the loop's last sample was of it.
-    sync_nodes(); // the State a caller reads after run() is whole on every rank
+    whole(); // the State a caller reads after run() is whole on every rank
     if (ckpt) checkpoint();
     // (not `files`: every rank takes the same branch, sample() is collective)
     if (!o.out_dir.empty() && nstep != sch.sampled_step)

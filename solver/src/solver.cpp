@@ -75,9 +75,11 @@ Solver::Solver(const Solver& o)
       ef_(o.ef_), esv_(o.esv_), egeo_(o.egeo_), part_bad_(o.part_bad_), part_bad_j_(o.part_bad_j_),
       box_(o.box_), pelems_(o.pelems_), dinv_(o.dinv_), bvisc_(o.bvisc_), slaves_(o.slaves_),
       nkind_(o.nkind_), pre_(o.pre_), bpre_(o.bpre_), img_(o.img_),
-      inline_images_(o.inline_images_), bp_(o.bp_), sh_(o.sh_) {
+      inline_images_(o.inline_images_), bp_(o.bp_), sh_(o.sh_), pair_peers_(o.pair_peers_),
+      face_nodes_(o.face_nodes_), face_on_(o.face_on_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
+  bind_local_law(); // (the clone's view of the share: this copy's)
 }
 
 Solver::~Solver() = default;
@@ -309,7 +311,10 @@ void Solver::share_contacts(const std::vector<uint8_t>& touched) {
   pelems_.clear();
   for (std::size_t e = 0; e < ne; ++e)
     if (in[e]) pelems_.push_back(int32_t(e));
-  if (sh_.size > 1) setup_halo();
+  if (sh_.size > 1) {
+    setup_halo();
+    setup_local_law();
+  }
 }
 
 void Solver::apply_loads() {
@@ -886,6 +891,7 @@ void Solver::run_step(bool adv) {
     std::vector<double> cut = rebalance();
     if (!cut.empty()) {
       sync_nodes(false);
+      if (face_on_) gather_face(true, false); // (each face sum moves with its node)
       sh_.cut.swap(cut);
       setup_share();
       setup_nodes();
@@ -1110,7 +1116,7 @@ void Solver::run_step(bool adv) {
     if (ranks) exchange_mid_start(part_df, part_v);
   };
   auto pre_second = [&] {
-    if (ranks) exchange_mid_finish(part_df, part_v);
+    if (ranks) exchange_mid_finish(part_df, part_v, released);
     for (std::size_t b = 0; b < nbp; ++b)
       B.friction += part_df[b];
     B.friction += released;

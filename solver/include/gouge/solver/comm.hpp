@@ -8,8 +8,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace gouge::solver {
@@ -80,10 +82,16 @@ public:
   PendingExchange& operator=(const PendingExchange&) = delete;
   void start(const std::vector<int>& peers, const double* send, int n,
              std::vector<std::vector<double>>& recv, int tag);
+  /// The same with a buffer of its own for each peer (send[j] to peers[j]).
+  void start(const std::vector<int>& peers, const std::vector<std::vector<double>>& send,
+             std::vector<std::vector<double>>& recv, int tag);
   void test();
   void wait();
 
 private:
+  void start_each(const std::vector<int>& peers,
+                  const std::function<std::pair<const double*, int>(std::size_t)>& send,
+                  std::vector<std::vector<double>>& recv, int tag);
   struct Impl;
   std::unique_ptr<Impl> p_;
 };

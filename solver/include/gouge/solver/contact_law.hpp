@@ -252,6 +252,29 @@ public:
   /// need only its force, its weights and the extras, and of a released one
   /// only its index (the ranks' compact pair exchange).
   virtual bool compact_pair_exchange() const { return false; }
+  /// Ranks, where the law is compact: finish() computes only the contacts
+  /// of the particle pairs this rank needs (need[k] for each pair k of the
+  /// list), so that the other ranks' touching pairs need travel as their
+  /// index alone, and leaves the others' results as they were (the solver
+  /// makes them whole from their owners, Solver::sync_contacts). It then
+  /// writes 0 to *released and gives the terms it would have added of the
+  /// contacts whose particle pair this rank owns (kown[k] for the pairs of
+  /// the list; `owned(part_a, part_b, shift)` for the contacts of the last
+  /// step) in released_terms(): (index, term) of the last step's contacts,
+  /// then of this step's, each in ascending index, which every rank then
+  /// adds in that order from +0: the serial sum's bits. Null `need`: every
+  /// contact, one sum (one rank). Returns false where the law cannot.
+  virtual bool set_local(const uint8_t* /*need*/, const uint8_t* /*kown*/,
+                         std::function<bool(int32_t, int32_t, double)> /*owned*/) {
+    return false;
+  }
+  /// The terms of the last finish() with set_local: n_old (index, term)
+  /// pairs of the last step's contacts, then this step's.
+  virtual const std::vector<double>& released_terms(std::size_t& n_old) const {
+    static const std::vector<double> none;
+    n_old = 0;
+    return none;
+  }
   /// Doubles per pair of the pass's results that the law keeps outside
   /// s.contacts and finish() reads (ranks exchange them with the pair's
   /// ContactList fields), and their copy out and in.

@@ -25,6 +25,7 @@
 #include "gouge/scene/scene.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace gouge::solver {
@@ -79,7 +80,9 @@ class Guards {
 public:
   Guards(const Model& M, const State& S);
   /// After every step: the dissipation accumulators against their maxima.
-  void after_step(const Model& M, const State& S);
+  /// `whole` (collective, every rank fails alike) makes the State whole
+  /// before the message reads it.
+  void after_step(const Model& M, const State& S, const std::function<void()>& whole = {});
   /// At a sensor sample: finite energies, the residual against C omega dt E_scale.
   void at_sample(const Model& M, const State& S, const Energies& E);
   /// Every solver.check_interval steps: penetration depth, finite forces and book.

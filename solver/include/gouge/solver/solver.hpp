@@ -26,6 +26,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace gouge::solver {
@@ -193,6 +194,20 @@ public:
   /// rebuild of the contact list. Collective; a second call at the same
   /// step costs nothing.
   void sync_nodes(bool forces = true);
+  /// On several ranks with the grain law per rank: every contact's and
+  /// every pair's law results, from the rank that owns them, as the serial
+  /// step leaves them (a rank computes only the contacts of its own
+  /// particle pairs, Share::local). sync_nodes() calls it; so does a
+  /// sample, which reads the pairs' forces and the contacts' springs.
+  /// Collective; a second call at the same step costs nothing.
+  void sync_contacts();
+  /// On several ranks: the face sums (State::face_fsum) of the face nodes
+  /// other ranks own, from them to rank 0 (`everyone`: to every rank), and
+  /// with `reset` each rank's own ones back to 0 once sent. Collective.
+  void gather_face(bool everyone, bool reset);
+  /// On several ranks: whether this rank owns node i's face sum (its master's
+  /// owner; every face node on one rank).
+  bool owns_face(int32_t i) const;
   /// On several ranks: the positions and velocities of `nodes` (ascending)
   /// from their owners to rank 0, which is all a gouge scene's sample
   /// writes (collective; rank 0 takes nothing from itself).
@@ -310,6 +325,22 @@ private:
     /// per node block: it writes the velocity of a node some rank takes
     /// (a node of hsend, or a master of one); the node pass does these first
     std::vector<uint8_t> bsend;
+    // The grain law per rank (setup_local_law, where the law is compact):
+    // the contacts this rank computes are those of the particle pairs
+    // (part a, part b, shift) of its own pairs and of the pairs at the
+    // elements it computes; their pairs come in whole from their owners,
+    // every other touching pair as its index alone.
+    bool local = false;
+    std::vector<uint8_t> pneed; ///< per pair: its contact is computed here
+    std::vector<uint8_t> pkown; ///< per pair: its particle pair is this rank's
+    /// this rank's particle pairs (part a, part b, shift), ascending
+    std::vector<std::tuple<int32_t, int32_t, double>> owned_keys;
+    /// per pair peer (pair_peers_): 1 for each own pair (from the first
+    /// own) whose contact that peer computes, which travels to it whole
+    std::vector<std::vector<uint8_t>> pfull;
+    /// own pairs that touched since the contacts were last made whole
+    std::vector<uint8_t> dirty;
+    long csynced = -1; ///< the step at which the contacts were last made whole
     long synced = -1;    ///< the step at which every rank last held every node's values
     long synced_xv = -1; ///< the same for the positions and velocities alone
     // The ranks' shares by measured time (rebalance): where each rank's
@@ -339,6 +370,11 @@ private:
   PendingSwap halo_x_;  // the halo, which runs during the node pass's last part
   std::vector<int> pair_peers_;
   std::vector<double> pair_send_;
+  std::vector<std::vector<double>> pair_sendv_; // (local law: one buffer per peer)
+  // The face sums' nodes (State::face_fsum's slots, set by run()), and
+  // whether each rank sums its own ones (the local law on several ranks).
+  std::vector<int32_t> face_nodes_;
+  bool face_on_ = false;
   std::vector<std::vector<double>> pair_recv_;
 
   void init_state(const scene::Scene& s);
@@ -347,16 +383,20 @@ private:
   void share_pairs(const std::vector<uint8_t>& touched);
   void share_contacts(const std::vector<uint8_t>& touched);
   void setup_halo();
+  void setup_local_law();
+  void bind_local_law(); ///< the law's view of this share (ContactKernel::set_local)
   std::vector<double> rebalance();
   void place_slaves();
   void place_slave(int32_t i); ///< one slave's position from its master's
   void exchange_pairs_start();
+  void pack_pairs_local(std::size_t k0, std::size_t k1);
   void exchange_pairs_test() { pair_x_.test(); }
   void exchange_pairs_finish();
   void gather_send(const std::function<int(int)>& count);
   void exchange_mid_start(const std::vector<double>& part_df, const std::vector<double>& part_v);
   bool exchange_mid_test(); ///< true once the gather is in
-  void exchange_mid_finish(std::vector<double>& part_df, std::vector<double>& part_v);
+  void exchange_mid_finish(std::vector<double>& part_df, std::vector<double>& part_v,
+                           double& released);
   void exchange_nodes_start();
   void exchange_nodes_finish();
   void exchange_end(std::vector<double>* const* node_parts, std::vector<double>& s6,

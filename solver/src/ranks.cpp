@@ -365,8 +365,13 @@ void Solver::setup_halo() {
       ++owner;
     // A truncated edge's node (fix bit 8) gets its velocity on every rank
     // alike (advance_edges): it moves here, but is not sent.
-    if (!(M.fix[i] & 8)) take[std::size_t(owner)].push_back(int32_t(i));
-    if (M.slave_of[i] < 0) h.ghosts.push_back(int32_t(i));
+    // The others move as their velocity comes in (exchange_nodes_finish),
+    // these in the step's loop over Share::ghosts; a periodic slave is
+    // placed from its master after the step.
+    if (!(M.fix[i] & 8))
+      take[std::size_t(owner)].push_back(int32_t(i));
+    else if (M.slave_of[i] < 0)
+      h.ghosts.push_back(int32_t(i));
   }
   Comm::world().alltoall(take, give);
   h.peers.clear();
@@ -380,9 +385,13 @@ void Solver::setup_halo() {
   }
   h.hbs.resize(h.peers.size());
   h.hbr.resize(h.peers.size());
+  h.hmove.resize(h.peers.size());
   for (std::size_t j = 0; j < h.peers.size(); ++j) {
     h.hbs[j].resize(2 * h.hsend[j].size());
     h.hbr[j].resize(2 * h.hrecv[j].size());
+    h.hmove[j].resize(h.hrecv[j].size());
+    for (std::size_t q = 0; q < h.hrecv[j].size(); ++q)
+      h.hmove[j][q] = M.slave_of[std::size_t(h.hrecv[j][q])] < 0;
   }
   // The blocks whose node pass writes a sent velocity: a sent node's, and
   // its master's where it is a slave (a master moves its images).
@@ -794,16 +803,27 @@ void Solver::exchange_nodes_start() {
   halo_x_.start(h.peers, h.hbs, h.hbr, 7);
 }
 
+// Each received node's new velocity, and (but a periodic slave's) its new
+// position x + dt v, as its owner's node pass moved it: one pass over the
+// halo's nodes, not two.
 void Solver::exchange_nodes_finish() {
   const Clock clock{timing_.comm, timing_.comm_by[Timings::kHalo]};
   Share& h = sh_;
   halo_x_.wait();
-  double *wx = st_.vx.data(), *wy = st_.vy.data();
+  const double dt = model_.dt;
+  double *wx = st_.vx.data(), *wy = st_.vy.data(), *x = st_.x.data(), *y = st_.y.data();
   for (std::size_t j = 0; j < h.peers.size(); ++j) {
     const double* b = h.hbr[j].data();
-    for (int32_t i : h.hrecv[j]) {
-      wx[i] = *b++;
-      wy[i] = *b++;
+    const std::vector<int32_t>& r = h.hrecv[j];
+    const uint8_t* mv = h.hmove[j].data();
+    for (std::size_t q = 0; q < r.size(); ++q, b += 2) {
+      const std::size_t i = std::size_t(r[q]);
+      wx[i] = b[0];
+      wy[i] = b[1];
+      if (mv[q]) {
+        x[i] += dt * b[0];
+        y[i] += dt * b[1];
+      }
     }
   }
 }

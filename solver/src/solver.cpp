@@ -1350,7 +1350,8 @@ void Solver::run_step(bool adv) {
         }
         mark(Timings::kHaloIn);
 #pragma omp barrier
-        // the halo's nodes move here too (slaves: after the region)
+        // the halo's nodes move as they come in (exchange_nodes_finish),
+        // but those that every rank computes alike (slaves: after the region)
         const std::size_t ngh = sh.ghosts.size();
         const int32_t* gh = sh.ghosts.data();
 #pragma omp for schedule(static) nowait

@@ -317,7 +317,10 @@ private:
     // The halo (setup_halo, after each rebuild of the contact list): the
     // nodes this rank reads but does not own, which it takes from their
     // owners after each velocity update and moves itself.
-    std::vector<int32_t> ghosts; ///< ascending, periodic slaves left out
+    /// the halo's nodes that the step moves but does not receive (truncated
+    /// edges), ascending, periodic slaves left out
+    std::vector<int32_t> ghosts;
+    std::vector<std::vector<uint8_t>> hmove; ///< per peer, per node taken: it moves (no slave)
     std::vector<int> peers;      ///< the ranks it exchanges with, ascending
     std::vector<std::vector<int32_t>> hsend,
         hrecv;                                 ///< per peer: own nodes it sends, nodes it takes

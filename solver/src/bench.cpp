@@ -112,6 +112,7 @@ BenchResult bench_shear(const Solver& base, long steps, int threads, bool phases
   r.ghost_nodes = sv.ghost_nodes();
   r.halo_peers = sv.halo_peers();
   r.redundancy = sv.redundancy();
+  r.law_share = sv.law_share();
   r.cut = sv.rank_cuts();
   if (threads == 1 && instr > 0) r.instr_per_elem_step = instr / (double(sum.steps) * double(M.ne));
   for (int q = 0; q < 3; ++q)
@@ -355,6 +356,10 @@ void bench_table(const mesh::Mesh& m, std::size_t disks, const scene::Scene& s, 
           std::printf(" %.3f", r.cut[q]);
         std::printf(" of the blocks; redrawn %ld times, %.1f us/step in all (rank 0)\n",
                     r.time.reshares, 1e9 * r.time.reshare * per);
+        if (r.law_share > 0)
+          std::printf("         grain law per rank: rank 0 computes the contacts of %.0f %% of "
+                      "the pairs; %ld steps gathered their released energy twice\n",
+                      100 * r.law_share, r.time.rel_overflows);
         // Every rank's split of the step (rank 0 prints): the time outside the
         // exchanges shows which rank the others wait for.
         const Comm& c = Comm::world();

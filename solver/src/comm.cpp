@@ -217,7 +217,9 @@ void PendingExchange::start(const std::vector<int>& peers,
                             std::vector<std::vector<double>>& recv, int tag) {
   start_each(
       peers,
-      [&](std::size_t j) { return std::pair<const double*, int>(send[j].data(), int(send[j].size())); },
+      [&](std::size_t j) {
+        return std::pair<const double*, int>(send[j].data(), int(send[j].size()));
+      },
       recv, tag);
 }
 

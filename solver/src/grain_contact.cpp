@@ -152,12 +152,12 @@ private:
   // long list in contact order, and one record is two cache lines where six
   // arrays were six (1.x faster law on the 16x demo tile).
   struct Extra {
-    double F[2]{};   // potential force on a [N]
-    double P[2]{};   // contact point [m]
-    double V[2]{};   // relative velocity there [m/s]
-    double K[4]{};   // tangent normal stiffness [N/m]
-    double mob = 0;  // mobility of the contact point, Sum_i w_i^2 / m_i over both
-                     // triangles' nodes (0 for a node held by kinematic constraints) [1/kg]
+    double F[2]{};    // potential force on a [N]
+    double P[2]{};    // contact point [m]
+    double V[2]{};    // relative velocity there [m/s]
+    double K[4]{};    // tangent normal stiffness [N/m]
+    double mob = 0;   // mobility of the contact point, Sum_i w_i^2 / m_i over both
+                      // triangles' nodes (0 for a node held by kinematic constraints) [1/kg]
     double share = 0; // its share of its contact's force
   };
   std::vector<Extra> ex_;

@@ -48,6 +48,14 @@ double Solver::redundancy() const {
   return own ? double(sh_.ecomputed) / double(own) : 1.0;
 }
 
+double Solver::law_share() const {
+  if (!sh_.local || sh_.pneed.empty()) return 0;
+  std::size_t n = 0;
+  for (uint8_t v : sh_.pneed)
+    n += v;
+  return double(n) / double(sh_.pneed.size());
+}
+
 std::size_t Solver::ghost_nodes() const {
   std::size_t n = 0;
   for (const auto& r : sh_.hrecv)
@@ -140,6 +148,7 @@ void Solver::setup_share() {
         " elements, so this mesh takes at most " + std::to_string(std::min(nbn, nbe)) +
         " ranks; start fewer (mpirun -np N with N <= " + std::to_string(std::min(nbn, nbe)) + ")");
   if (const char* e = std::getenv("GOUGE_TEST_RESHARE")) h.test_reshare = std::atol(e);
+  if (const char* e = std::getenv("GOUGE_TEST_REL_TERMS")) h.rel_terms = std::size_t(std::atol(e));
   if (h.cut.size() != std::size_t(K) + 1) { // equal shares until a rebalance
     h.cut.resize(std::size_t(K) + 1);
     for (int r = 0; r <= K; ++r)
@@ -405,9 +414,6 @@ void Solver::setup_halo() {
 }
 
 namespace {
-// The local law's released terms in the mid-step gather: up to kRelTerms
-// (index, term) pairs per rank after their two counts (kRelSlot doubles).
-constexpr std::size_t kRelTerms = 16, kRelSlot = 2 + 2 * kRelTerms;
 // The fields of a pair that its pass writes, in the exchange's order.
 constexpr int kPairFields = 28;    // index, flags, force 12, 8 scalars, weights 6
 constexpr int kCompactFields = 19; // index, force 12, weights 6
@@ -655,7 +661,7 @@ void Solver::exchange_mid_start(const std::vector<double>& part_df,
   for (int r = 0; r < K; ++r)
     h.counts[std::size_t(r)] =
         int(2 * (gl[r + 1] - gl[r]) + (h.pb[r + 1] - h.pb[r]) + 3 * (h.eb[r + 1] - h.eb[r]) +
-            (h.local ? kRelSlot : 0));
+            (h.local ? 2 + 2 * h.rel_terms : 0));
   h.send.clear();
   for (std::size_t g = gl[h.rank]; g < gl[h.rank + 1]; ++g) {
     h.send.push_back(S.fx[h.glob[g]]);
@@ -670,15 +676,15 @@ void Solver::exchange_mid_start(const std::vector<double>& part_df,
   }
   if (h.local) {
     // the energy this rank's contacts released (ContactKernel::set_local):
-    // the counts of old and new terms, then up to kRelTerms (index, term)
+    // the counts of old and new terms, then up to Share::rel_terms (index, term)
     std::size_t n_old = 0;
     const std::vector<double>& t = law_->released_terms(n_old);
     const std::size_t nt = t.size() / 2;
     h.send.push_back(double(n_old));
     h.send.push_back(double(nt - n_old));
     const std::size_t o = h.send.size();
-    h.send.resize(o + 2 * kRelTerms, 0.0);
-    std::copy(t.begin(), t.begin() + std::ptrdiff_t(2 * std::min(nt, kRelTerms)), &h.send[o]);
+    h.send.resize(o + 2 * h.rel_terms, 0.0);
+    std::copy(t.begin(), t.begin() + std::ptrdiff_t(2 * std::min(nt, h.rel_terms)), &h.send[o]);
   }
   timing_.comm_bytes += 8.0 * double(h.send.size());
   mid_x_.start(h.send.data(), h.counts, h.recv);
@@ -714,15 +720,16 @@ void Solver::exchange_mid_finish(std::vector<double>& part_df, std::vector<doubl
     }
     if (h.local) {
       const std::size_t no = std::size_t(h.recv[o]), nn = std::size_t(h.recv[o + 1]);
-      overflow |= no + nn > kRelTerms;
+      overflow |= no + nn > h.rel_terms;
       const double* d = &h.recv[o + 2];
-      for (std::size_t q = 0; q < std::min(no + nn, kRelTerms); ++q)
+      for (std::size_t q = 0; q < std::min(no + nn, h.rel_terms); ++q)
         (q < no ? rel_old : rel_new).emplace_back(d[2 * q], d[2 * q + 1]);
-      o += kRelSlot;
+      o += 2 + 2 * h.rel_terms;
     }
   }
   if (!h.local) return;
-  if (overflow) { // (rare: more than kRelTerms on a rank) every rank's whole list
+  if (overflow) { // (rare: more than rel_terms on a rank) every rank's whole list
+    ++timing_.rel_overflows;
     std::size_t n_old = 0;
     const std::vector<double>& t = law_->released_terms(n_old);
     std::vector<double> lens, all;
@@ -1110,9 +1117,19 @@ void Solver::sync_contacts() {
   for (std::size_t c = 0; c < nc; ++c) {
     if (!h.pkown[std::size_t(G.pairs[std::size_t(G.start[c])])]) continue;
     out[0] += 1;
-    const double v[kContactFields + 1] = {double(c), G.ft[c], G.kt[c], G.px[c], G.py[c],
-                                          G.fn[c],   G.fd[c], G.nx[c], G.ny[c], G.kn[c],
-                                          G.vn[c],   G.vt[c], double(G.slide[c]),
+    const double v[kContactFields + 1] = {double(c),
+                                          G.ft[c],
+                                          G.kt[c],
+                                          G.px[c],
+                                          G.py[c],
+                                          G.fn[c],
+                                          G.fd[c],
+                                          G.nx[c],
+                                          G.ny[c],
+                                          G.kn[c],
+                                          G.vn[c],
+                                          G.vt[c],
+                                          double(G.slide[c]),
                                           double(G.capped[c])};
     out.insert(out.end(), v, v + kContactFields + 1);
   }

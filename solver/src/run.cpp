@@ -179,9 +179,8 @@ RunSummary Solver::run(const RunOptions& o) {
   // its own face nodes, and rank 0 takes the others' at each sample and
   // checkpoint (gather_face). Otherwise rank 0 sums them all.
   const bool face_ranks = sh_.local && !o.out_dir.empty() && M.face_record && gouge_kind;
-  const std::size_t nface = (files || face_ranks) && M.face_record
-                                ? face_nodes[0].size() + face_nodes[1].size()
-                                : 0;
+  const std::size_t nface =
+      (files || face_ranks) && M.face_record ? face_nodes[0].size() + face_nodes[1].size() : 0;
   face_nodes_.clear();
   if (face_ranks) {
     face_nodes_ = face_nodes[0];

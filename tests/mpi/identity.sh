@@ -5,7 +5,8 @@
 #   1. tiny.toml from t = 0 on 2, 3 and 4 ranks, and with the "pair"
 #      contact law on 2 and 3;
 #   2. resume.toml (tiny's cell, 100x the load, consolidation then shear) on
-#      2 ranks from t = 0 through the shear stage;
+#      2 ranks from t = 0 through the shear stage, and on 3 with every
+#      released spring energy term through its second gather (test hook);
 #   3. resume across rank counts: a checkpoint written in the shear stage on
 #      1 rank resumed on 3, one written on 2 ranks resumed on 4 and on 1;
 #   4. a periodic demo-like cell (demo.toml, 4932 elements) on 2, 3 and 4 ranks;
@@ -21,7 +22,8 @@
 #      check_interval scan of each rank's own pairs, gathered); and
 #      an inverted element on 2 and 3 ranks (known on every rank only during
 #      the node pass, which the mid-step gather overlaps);
-#   8. gouge bench on 2 ranks prints every rank's split of the step.
+#   8. gouge bench on 2 ranks prints every rank's split of the step, and the
+#      grain law's share per rank.
 # More ranks than cores (--oversubscribe) are slow on a loaded 2-core
 # machine (each exchange waits for every rank to be scheduled), so the 3- and
 # 4-rank cases run few steps.
@@ -82,6 +84,17 @@ grep -q "shear from [0-9]" "$OUT/ref.log" || fail "resume.toml did not reach its
 seed "$OUT/ref" "$OUT/res2"
 ok_run res2 2 run "$RES" -o "$OUT/res2" -q --steps 8000 --threads 1
 same "$OUT/ref" "$OUT/res2" "resume.toml, consolidation and shear (8000 steps), 2 ranks"
+# the energy that ended grain contacts release, summed in the serial order
+# from each owner's terms, through its second gather: GOUGE_TEST_REL_TERMS=0
+# leaves no room for them in the mid-step gather, so that every step with a
+# released term gathers them all once more (case 8 checks that such steps
+# occur). This tests that exchange, not the terms' order: the terms these
+# runs release are +0 (a contact ends once its normal force, and with it the
+# Coulomb cap on its spring, has gone to zero).
+seed "$OUT/ref" "$OUT/rel3"
+GOUGE_TEST_REL_TERMS=0 mpi 3 -x GOUGE_TEST_REL_TERMS "$GOUGE" run "$RES" -o "$OUT/rel3" -q \
+  --steps 8000 --threads 1 > "$OUT/rel3.log" 2>&1 || { cat "$OUT/rel3.log"; fail "rel3 exited $?"; }
+same "$OUT/ref" "$OUT/rel3" "resume.toml, 8000 steps, 3 ranks, every released term gathered twice"
 
 # --- 3. resume across rank counts -----------------------------------------------
 # a checkpoint in the shear stage (step 7400), written on 1 rank, resumed on 3
@@ -228,4 +241,11 @@ done
 grep -Eq "^ +samples: [1-9][0-9]*, [0-9]+ us each" "$OUT/bench2.log" ||
   { cat "$OUT/bench2.log"; fail "gouge bench on 2 ranks printed no samples' cost"; }
 echo "ok: gouge bench on 2 ranks prints each rank's time outside and inside the exchanges, and the samples' cost"
+# the grain law per rank, and the steps of resume.toml's shear whose
+# released terms took the second gather under the test hook (case 2)
+GOUGE_TEST_REL_TERMS=0 mpi 2 -x GOUGE_TEST_REL_TERMS "$GOUGE" bench "$RES" \
+  --steps 3000 --scale 1 --threads 1 > "$OUT/bench2r.log" 2>&1 || { cat "$OUT/bench2r.log"; fail "bench2r exited $?"; }
+grep -Eq "^ +grain law per rank: rank 0 computes the contacts of [0-9]+ % of the pairs; [1-9][0-9]* steps" \
+  "$OUT/bench2r.log" || { cat "$OUT/bench2r.log"; fail "gouge bench on 2 ranks: no step's released energy took the second gather"; }
+echo "ok: gouge bench on 2 ranks prints the grain law's share, and released terms took the second gather"
 echo "PASS"

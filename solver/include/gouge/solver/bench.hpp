@@ -33,6 +33,7 @@ struct BenchResult {
   /// blocks computed over those it owns.
   std::size_t ghost_nodes = 0, halo_peers = 0;
   double redundancy = 1;
+  double law_share = 0;    ///< Solver::law_share() of rank 0 at the end
   std::vector<double> cut; ///< where each rank's share starts, as a fraction (+ 1)
 };
 

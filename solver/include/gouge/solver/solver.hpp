@@ -93,6 +93,10 @@ struct Timings {
   /// `detection`) and the wall time that took, the nodes' sync included.
   long reshares = 0;
   double reshare = 0;
+  /// On several ranks with the grain law per rank: the steps whose released
+  /// energy terms overflowed a rank's slot in the mid-step gather (and were
+  /// gathered once more)
+  long rel_overflows = 0;
   /// `comm` by exchange: the touching pairs, the mid-step sums, the halo,
   /// the end-of-step sums, the synchronisations (every node's values).
   enum Exchange { kPairs, kMid, kHalo, kEnd, kSync, kExchanges };
@@ -176,6 +180,9 @@ public:
   int rank() const { return sh_.rank; }
   /// Element blocks computed on this rank over those it owns (1 on one rank).
   double redundancy() const;
+  /// On several ranks with the grain law per rank: the fraction of the
+  /// list's pairs whose contacts this rank computes (0 where it runs whole).
+  double law_share() const;
   /// The nodes this rank reads but does not own, and the ranks they come
   /// from (0 and 0 on one rank; set at each rebuild of the contact list).
   std::size_t ghost_nodes() const;
@@ -321,7 +328,7 @@ private:
     /// edges), ascending, periodic slaves left out
     std::vector<int32_t> ghosts;
     std::vector<std::vector<uint8_t>> hmove; ///< per peer, per node taken: it moves (no slave)
-    std::vector<int> peers;      ///< the ranks it exchanges with, ascending
+    std::vector<int> peers;                  ///< the ranks it exchanges with, ascending
     std::vector<std::vector<int32_t>> hsend,
         hrecv;                                 ///< per peer: own nodes it sends, nodes it takes
     std::vector<std::vector<double>> hbs, hbr; ///< per peer: the buffers
@@ -344,6 +351,10 @@ private:
     /// own pairs that touched since the contacts were last made whole
     std::vector<uint8_t> dirty;
     long csynced = -1; ///< the step at which the contacts were last made whole
+    /// released terms (index, term) a rank's slot in the mid-step gather
+    /// holds; a step with more on some rank gathers them all once more
+    /// (test hook GOUGE_TEST_REL_TERMS=N, tests/mpi/identity.sh)
+    std::size_t rel_terms = 16;
     long synced = -1;    ///< the step at which every rank last held every node's values
     long synced_xv = -1; ///< the same for the positions and velocities alone
     // The ranks' shares by measured time (rebalance): where each rank's

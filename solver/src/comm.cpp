@@ -304,9 +304,15 @@ void PendingSwap::wait() {
 }
 
 #ifdef GOUGE_HAVE_MPI
+namespace {
+// PendingGather as point-to-point messages up to this many ranks (beyond,
+// MPI_Iallgatherv, whose latency grows as log K), on a tag of its own.
+constexpr int kGatherP2P = 8, kGatherTag = 11;
+} // namespace
 struct PendingGather::Impl {
   std::vector<int> counts, displs; // (MPI reads them until the gather completes)
   MPI_Request req = MPI_REQUEST_NULL;
+  std::vector<MPI_Request> p2p; // a few ranks: one message to and from each other
 };
 #else
 struct PendingGather::Impl {};
@@ -333,6 +339,24 @@ void PendingGather::start(const double* mine, const std::vector<int>& counts,
   q.displs.assign(counts.size(), 0);
   for (std::size_t r = 1; r < counts.size(); ++r)
     q.displs[r] = q.displs[r - 1] + counts[r - 1];
+  const int K = c.size(), me = c.rank();
+  if (K <= kGatherP2P) {
+    // A few ranks: a message to and from each other rank. Testing these
+    // costs about a tenth of testing a non-blocking collective (whose
+    // schedule each test runs: about 0.2 us a test at 2 ranks), and the
+    // step tests the gather every 8 node blocks.
+    q.p2p.assign(2 * std::size_t(K - 1), MPI_REQUEST_NULL);
+    std::size_t j = 0;
+    for (int r = 0; r < K; ++r)
+      if (r != me)
+        MPI_Irecv(all.data() + q.displs[r], q.counts[r], MPI_DOUBLE, r, kGatherTag, MPI_COMM_WORLD,
+                  &q.p2p[j++]);
+    for (int r = 0; r < K; ++r)
+      if (r != me)
+        MPI_Isend(mine, q.counts[me], MPI_DOUBLE, r, kGatherTag, MPI_COMM_WORLD, &q.p2p[j++]);
+    std::copy(mine, mine + q.counts[me], all.begin() + q.displs[me]);
+    return;
+  }
   MPI_Iallgatherv(mine, counts[std::size_t(c.rank())], MPI_DOUBLE, all.data(), q.counts.data(),
                   q.displs.data(), MPI_DOUBLE, MPI_COMM_WORLD, &q.req);
 #endif
@@ -340,6 +364,12 @@ void PendingGather::start(const double* mine, const std::vector<int>& counts,
 
 bool PendingGather::test() {
 #ifdef GOUGE_HAVE_MPI
+  if (!p_->p2p.empty()) {
+    int done = 0;
+    MPI_Testall(int(p_->p2p.size()), p_->p2p.data(), &done, MPI_STATUSES_IGNORE);
+    if (done) p_->p2p.clear();
+    return done != 0;
+  }
   if (p_->req != MPI_REQUEST_NULL) {
     int done = 0;
     MPI_Test(&p_->req, &done, MPI_STATUS_IGNORE); // (sets req to MPI_REQUEST_NULL when done)
@@ -351,6 +381,10 @@ bool PendingGather::test() {
 
 void PendingGather::wait() {
 #ifdef GOUGE_HAVE_MPI
+  if (!p_->p2p.empty()) {
+    MPI_Waitall(int(p_->p2p.size()), p_->p2p.data(), MPI_STATUSES_IGNORE);
+    p_->p2p.clear();
+  }
   if (p_->req != MPI_REQUEST_NULL) MPI_Wait(&p_->req, MPI_STATUS_IGNORE);
 #endif
 }

@@ -115,7 +115,8 @@ private:
   std::unique_ptr<Impl> p_;
 };
 
-/// An allgatherv that runs while the caller computes (MPI_Iallgatherv):
+/// An allgatherv that runs while the caller computes (point-to-point
+/// messages up to 8 ranks, MPI_Iallgatherv beyond):
 /// start() takes each rank's `counts[rank]` doubles from `mine` (which must
 /// stay until wait()) into `all`, rank after rank; test() lets MPI move it
 /// on; wait() returns once `all` is whole. Every rank must start it where

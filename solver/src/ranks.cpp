@@ -417,6 +417,82 @@ namespace {
 // The fields of a pair that its pass writes, in the exchange's order.
 constexpr int kPairFields = 28;    // index, flags, force 12, 8 scalars, weights 6
 constexpr int kCompactFields = 19; // index, force 12, weights 6
+
+// f(k) for each own pair k of [k0, k1) that touches now or touched (or held
+// history) before the pass (was[k - k0]), eight flags at a time past the
+// others (most).
+template <class F>
+void each_changed(const uint8_t* touch, const uint8_t* was, std::size_t k0, std::size_t k1, F&& f) {
+  for (std::size_t k = k0; k < k1;) {
+    if (k + 8 <= k1) {
+      uint64_t a, b;
+      std::memcpy(&a, touch + k, 8);
+      std::memcpy(&b, was + (k - k0), 8);
+      if ((a | b) == 0) {
+        k += 8;
+        continue;
+      }
+    }
+    const std::size_t kend = std::min(k1, k + 8);
+    for (; k < kend; ++k)
+      if (touch[k] || was[k - k0]) f(k);
+  }
+}
+
+// A pair's whole record after its index d[0] (kPairFields + H doubles):
+// touch and slide flags, force, the law's 8 scalars, weights, history; and
+// its copy in.
+void pack_whole(const ContactList& C, int H, std::size_t k, double* d) {
+  d[1] = double(C.touch[k]) + 2.0 * double(C.slide[k]);
+  std::copy(&C.force[12 * k], &C.force[12 * k] + 12, d + 2);
+  d[14] = C.fn[k];
+  d[15] = C.ft[k];
+  d[16] = C.nx[k];
+  d[17] = C.ny[k];
+  d[18] = C.fd[k];
+  d[19] = C.vn[k];
+  d[20] = C.vt[k];
+  d[21] = C.ds[k];
+  std::copy(&C.w[6 * k], &C.w[6 * k] + 6, d + 22);
+  std::copy(&C.hist[std::size_t(H) * k], &C.hist[std::size_t(H) * k] + H, d + kPairFields);
+}
+void unpack_whole(ContactList& C, int H, std::size_t k, const double* d) {
+  const int fl = int(d[1]);
+  C.touch[k] = uint8_t(fl & 1);
+  C.slide[k] = uint8_t(fl >> 1);
+  std::copy(d + 2, d + 14, &C.force[12 * k]);
+  C.fn[k] = d[14];
+  C.ft[k] = d[15];
+  C.nx[k] = d[16];
+  C.ny[k] = d[17];
+  C.fd[k] = d[18];
+  C.vn[k] = d[19];
+  C.vt[k] = d[20];
+  C.ds[k] = d[21];
+  std::copy(d + 22, d + 28, &C.w[6 * k]);
+  std::copy(d + kPairFields, d + kPairFields + H, &C.hist[std::size_t(H) * k]);
+}
+
+// A released pair, as the owner's pass left it (compact_pair_exchange).
+void release_pair(ContactList& C, int H, std::size_t k) {
+  std::fill(&C.force[12 * k], &C.force[12 * k] + 12, 0.0);
+  C.fn[k] = C.ft[k] = C.fd[k] = 0;
+  C.touch[k] = C.slide[k] = 0;
+  std::fill(&C.hist[std::size_t(H) * k], &C.hist[std::size_t(H) * k] + H, 0.0);
+}
+
+// A touching pair's compact record after its code d[0]: force, weights and
+// the law's extras (kCompactFields - 1 + E doubles).
+void pack_compact(const ContactList& C, const ContactKernel& law, int E, std::size_t k, double* d) {
+  std::copy(&C.force[12 * k], &C.force[12 * k] + 12, d + 1);
+  std::copy(&C.w[6 * k], &C.w[6 * k] + 6, d + 13);
+  if (E) law.pack_extra(k, d + kCompactFields);
+}
+void unpack_compact(ContactList& C, ContactKernel& law, int E, std::size_t k, const double* d) {
+  std::copy(d + 1, d + 13, &C.force[12 * k]);
+  std::copy(d + 13, d + 19, &C.w[6 * k]);
+  if (E) law.unpack_extra(k, d + kCompactFields);
+}
 } // namespace
 
 // After the pair pass: every pair of this rank's blocks that touches now, or
@@ -446,53 +522,25 @@ void Solver::exchange_pairs_start() {
   }
   std::vector<double>& out = pair_send_; // (kept until the finish: MPI reads it)
   out.clear();
-  for (std::size_t k = k0; k < k1;) {
-    // eight pairs at a time past those that neither touch nor touched (most)
-    if (k + 8 <= k1) {
-      uint64_t a, b;
-      std::memcpy(&a, touch + k, 8);
-      std::memcpy(&b, was + (k - k0), 8);
-      if ((a | b) == 0) {
-        k += 8;
-        continue;
-      }
-    }
-    const std::size_t kend = std::min(k1, k + 8);
-    for (; k < kend; ++k) {
-      if (!touch[k] && !was[k - k0]) continue;
-      if (compact) {
-        if (!touch[k]) {
-          out.push_back(-double(k + 1));
-          continue;
-        }
-        const std::size_t o = out.size();
-        out.resize(o + std::size_t(kCompactFields + E));
-        double* d = &out[o];
-        d[0] = double(k);
-        std::copy(&C.force[12 * k], &C.force[12 * k] + 12, d + 1);
-        std::copy(&C.w[6 * k], &C.w[6 * k] + 6, d + 13);
-        if (E) law_->pack_extra(k, d + kCompactFields);
-        continue;
+  each_changed(touch, was, k0, k1, [&](std::size_t k) {
+    if (compact) {
+      if (!touch[k]) {
+        out.push_back(-double(k + 1));
+        return;
       }
       const std::size_t o = out.size();
-      out.resize(o + std::size_t(P));
-      double* d = &out[o];
-      d[0] = double(k);
-      d[1] = double(C.touch[k]) + 2.0 * double(C.slide[k]);
-      std::copy(&C.force[12 * k], &C.force[12 * k] + 12, d + 2);
-      d[14] = C.fn[k];
-      d[15] = C.ft[k];
-      d[16] = C.nx[k];
-      d[17] = C.ny[k];
-      d[18] = C.fd[k];
-      d[19] = C.vn[k];
-      d[20] = C.vt[k];
-      d[21] = C.ds[k];
-      std::copy(&C.w[6 * k], &C.w[6 * k] + 6, d + 22);
-      std::copy(&C.hist[std::size_t(H) * k], &C.hist[std::size_t(H) * k] + H, d + kPairFields);
-      if (E) law_->pack_extra(k, d + kPairFields + H);
+      out.resize(o + std::size_t(kCompactFields + E));
+      out[o] = double(k);
+      pack_compact(C, *law_, E, k, &out[o]);
+      return;
     }
-  }
+    const std::size_t o = out.size();
+    out.resize(o + std::size_t(P));
+    double* d = &out[o];
+    d[0] = double(k);
+    pack_whole(C, H, k, d);
+    if (E) law_->pack_extra(k, d + kPairFields + H);
+  });
   timing_.comm_bytes += 8.0 * double(out.size());
   timing_.pair_bytes += 8.0 * double(out.size());
   pair_peers_.clear();
@@ -516,41 +564,25 @@ void Solver::pack_pairs_local(std::size_t k0, std::size_t k1) {
   const uint8_t* touch = C.touch.data();
   const uint8_t* was = h.was.data();
   uint8_t* dirty = h.dirty.data();
-  for (std::size_t k = k0; k < k1;) {
-    if (k + 8 <= k1) {
-      uint64_t a, b;
-      std::memcpy(&a, touch + k, 8);
-      std::memcpy(&b, was + (k - k0), 8);
-      if ((a | b) == 0) {
-        k += 8;
+  each_changed(touch, was, k0, k1, [&](std::size_t k) {
+    if (!touch[k]) {
+      for (std::vector<double>& b : pair_sendv_)
+        b.push_back(double(4 * k + 2));
+      return;
+    }
+    dirty[k - k0] = 1;
+    for (std::size_t j = 0; j < np; ++j) {
+      std::vector<double>& out = pair_sendv_[j];
+      if (!h.pfull[j][k - k0]) {
+        out.push_back(double(4 * k + 1));
         continue;
       }
+      const std::size_t o = out.size();
+      out.resize(o + std::size_t(kCompactFields + E));
+      out[o] = double(4 * k);
+      pack_compact(C, *law_, E, k, &out[o]);
     }
-    const std::size_t kend = std::min(k1, k + 8);
-    for (; k < kend; ++k) {
-      if (!touch[k] && !was[k - k0]) continue;
-      if (!touch[k]) {
-        for (std::vector<double>& b : pair_sendv_)
-          b.push_back(double(4 * k + 2));
-        continue;
-      }
-      dirty[k - k0] = 1;
-      for (std::size_t j = 0; j < np; ++j) {
-        std::vector<double>& out = pair_sendv_[j];
-        if (!h.pfull[j][k - k0]) {
-          out.push_back(double(4 * k + 1));
-          continue;
-        }
-        const std::size_t o = out.size();
-        out.resize(o + std::size_t(kCompactFields + E));
-        double* d = &out[o];
-        d[0] = double(4 * k);
-        std::copy(&C.force[12 * k], &C.force[12 * k] + 12, d + 1);
-        std::copy(&C.w[6 * k], &C.w[6 * k] + 6, d + 13);
-        if (E) law_->pack_extra(k, d + kCompactFields);
-      }
-    }
-  }
+  });
   for (const std::vector<double>& b : pair_sendv_) {
     timing_.comm_bytes += 8.0 * double(b.size());
     timing_.pair_bytes += 8.0 * double(b.size());
@@ -569,10 +601,7 @@ void Solver::exchange_pairs_finish() {
         const double* d = &buf[o];
         const std::size_t code = std::size_t(d[0]), k = code >> 2;
         if ((code & 3) == 2) { // released: as the owner's pass left it
-          std::fill(&C.force[12 * k], &C.force[12 * k] + 12, 0.0);
-          C.fn[k] = C.ft[k] = C.fd[k] = 0;
-          C.touch[k] = C.slide[k] = 0;
-          std::fill(&C.hist[std::size_t(H) * k], &C.hist[std::size_t(H) * k] + H, 0.0);
+          release_pair(C, H, k);
           o += 1;
           continue;
         }
@@ -581,9 +610,7 @@ void Solver::exchange_pairs_finish() {
           o += 1;
           continue;
         }
-        std::copy(d + 1, d + 13, &C.force[12 * k]);
-        std::copy(d + 13, d + 19, &C.w[6 * k]);
-        if (E) law_->unpack_extra(k, d + kCompactFields);
+        unpack_compact(C, *law_, E, k, d);
         o += std::size_t(kCompactFields + E);
       }
     return;
@@ -594,18 +621,13 @@ void Solver::exchange_pairs_finish() {
         const double* d = &buf[o];
         if (d[0] < 0) { // released: as the owner's pass left it
           const std::size_t k = std::size_t(-d[0]) - 1;
-          std::fill(&C.force[12 * k], &C.force[12 * k] + 12, 0.0);
-          C.fn[k] = C.ft[k] = C.fd[k] = 0;
-          C.touch[k] = C.slide[k] = 0;
-          std::fill(&C.hist[std::size_t(H) * k], &C.hist[std::size_t(H) * k] + H, 0.0);
+          release_pair(C, H, k);
           o += 1;
           continue;
         }
         const std::size_t k = std::size_t(d[0]);
         C.touch[k] = 1;
-        std::copy(d + 1, d + 13, &C.force[12 * k]);
-        std::copy(d + 13, d + 19, &C.w[6 * k]);
-        if (E) law_->unpack_extra(k, d + kCompactFields);
+        unpack_compact(C, *law_, E, k, d);
         o += std::size_t(kCompactFields + E);
       }
     return;
@@ -614,20 +636,7 @@ void Solver::exchange_pairs_finish() {
     for (std::size_t o = 0; o + std::size_t(P) <= buf.size(); o += std::size_t(P)) {
       const double* d = &buf[o];
       const std::size_t k = std::size_t(d[0]);
-      const int fl = int(d[1]);
-      C.touch[k] = uint8_t(fl & 1);
-      C.slide[k] = uint8_t(fl >> 1);
-      std::copy(d + 2, d + 14, &C.force[12 * k]);
-      C.fn[k] = d[14];
-      C.ft[k] = d[15];
-      C.nx[k] = d[16];
-      C.ny[k] = d[17];
-      C.fd[k] = d[18];
-      C.vn[k] = d[19];
-      C.vt[k] = d[20];
-      C.ds[k] = d[21];
-      std::copy(d + 22, d + 28, &C.w[6 * k]);
-      std::copy(d + kPairFields, d + kPairFields + H, &C.hist[std::size_t(H) * k]);
+      unpack_whole(C, H, k, d);
       if (E) law_->unpack_extra(k, d + kPairFields + H);
     }
   }
@@ -1094,7 +1103,6 @@ void Solver::bind_local_law() {
 
 namespace {
 constexpr int kContactFields = 13; // ft kt px py fn fd nx ny kn vn vt slide capped
-constexpr int kPairWhole = 29;     // touch slide force 12, fn ft nx ny fd vn vt ds, w 6, (hist)
 } // namespace
 
 // Every contact's results from the rank that owns its particle pair, and
@@ -1136,14 +1144,10 @@ void Solver::sync_contacts() {
   for (std::size_t k = k0; k < k1; ++k) {
     if (!h.dirty[k - k0] && !C.touch[k]) continue;
     h.dirty[k - k0] = 0;
-    out.push_back(double(k));
-    out.push_back(double(C.touch[k]));
-    out.push_back(double(C.slide[k]));
-    out.insert(out.end(), &C.force[12 * k], &C.force[12 * k] + 12);
-    const double s[8] = {C.fn[k], C.ft[k], C.nx[k], C.ny[k], C.fd[k], C.vn[k], C.vt[k], C.ds[k]};
-    out.insert(out.end(), s, s + 8);
-    out.insert(out.end(), &C.w[6 * k], &C.w[6 * k] + 6);
-    out.insert(out.end(), &C.hist[std::size_t(H) * k], &C.hist[std::size_t(H) * k] + H);
+    const std::size_t o = out.size();
+    out.resize(o + std::size_t(kPairFields + H));
+    out[o] = double(k);
+    pack_whole(C, H, k, &out[o]);
   }
   // every rank's length first, then the buffers
   std::vector<double> lens;
@@ -1175,23 +1179,8 @@ void Solver::sync_contacts() {
       G.slide[c] = uint8_t(d[12]);
       G.capped[c] = uint8_t(d[13]);
     }
-    for (; o < end; o += std::size_t(kPairWhole + H)) {
-      const double* d = &h.recv[o];
-      const std::size_t k = std::size_t(d[0]);
-      C.touch[k] = uint8_t(d[1]);
-      C.slide[k] = uint8_t(d[2]);
-      std::copy(d + 3, d + 15, &C.force[12 * k]);
-      C.fn[k] = d[15];
-      C.ft[k] = d[16];
-      C.nx[k] = d[17];
-      C.ny[k] = d[18];
-      C.fd[k] = d[19];
-      C.vn[k] = d[20];
-      C.vt[k] = d[21];
-      C.ds[k] = d[22];
-      std::copy(d + 23, d + 29, &C.w[6 * k]);
-      std::copy(d + 29, d + 29 + H, &C.hist[std::size_t(H) * k]);
-    }
+    for (; o < end; o += std::size_t(kPairFields + H))
+      unpack_whole(C, H, std::size_t(h.recv[o]), &h.recv[o]);
   }
   h.csynced = st_.nstep;
 }

@@ -1033,11 +1033,10 @@ void Solver::setup_local_law() {
   const ContactList& C = st_.contacts;
   Share& h = sh_;
   const std::size_t n = C.size();
-  h.local = h.size > 1 && law_->compact_pair_exchange();
-  if (!h.local) {
-    law_->set_local(nullptr, nullptr, nullptr);
-    return;
-  }
+  // (set_local with no flags: the whole law, and whether it can run per rank)
+  h.local =
+      law_->set_local(nullptr, nullptr, nullptr) && h.size > 1 && law_->compact_pair_exchange();
+  if (!h.local) return;
   const std::size_t k0 = std::min(n, h.pb[h.rank] * kReduceBlock),
                     k1 = std::min(n, h.pb[h.rank + 1] * kReduceBlock);
   using Key = std::tuple<int32_t, int32_t, double>;

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 
 using namespace gouge;
 
@@ -40,12 +41,18 @@ mesh::Mesh small_mesh() {
 }
 
 std::string msh_text(const mesh::Mesh& m) {
-  const std::string path =
-      (std::filesystem::temp_directory_path() / "gouge-test-mesh-core.msh").string();
+  // (a name of this process's own: ctest -j runs each test case as a process
+  // of its own, and two of them writing one name raced)
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("gouge-test-mesh-core-" + std::to_string(getpid()) + ".msh"))
+                               .string();
   mesh::write_msh(m, path);
-  std::ifstream in(path);
   std::stringstream ss;
-  ss << in.rdbuf();
+  {
+    std::ifstream in(path);
+    ss << in.rdbuf();
+  }
+  std::filesystem::remove(path);
   return ss.str();
 }
 

@@ -150,7 +150,8 @@ private:
   // What the pass finds of a touching pair and the finish reads, this step,
   // in one record per pair: the finish visits the few touching pairs of a
   // long list in contact order, and one record is two cache lines where six
-  // arrays were six (1.x faster law on the 16x demo tile).
+  // arrays were six (the law 3-5 % faster on one rank on the 16x demo tile:
+  // docs/performance.md, "MPI, round 8").
   struct Extra {
     double F[2]{};    // potential force on a [N]
     double P[2]{};    // contact point [m]

@@ -504,8 +504,8 @@ void unpack_compact(ContactList& C, ContactKernel& law, int E, std::size_t k, co
 // then takes every rank's pairs in. Every pair belongs to one rank's blocks,
 // so the order of the unpacking does not matter.
 // Where the law allows it (ContactKernel::compact_pair_exchange) a touching
-// pair travels as its index, force, weights and the law's extras (19 + E
-// doubles, not 28 + H + E) and a released one as -(index + 1) alone.
+// pair travels as 4 index, then its force, weights and the law's extras (19
+// + E doubles, not 28 + H + E), and a released one as 4 index + 2 alone.
 void Solver::exchange_pairs_start() {
   const Clock clock{timing_.comm, timing_.comm_by[Timings::kPairs]};
   Share& h = sh_;
@@ -523,14 +523,14 @@ void Solver::exchange_pairs_start() {
   std::vector<double>& out = pair_send_; // (kept until the finish: MPI reads it)
   out.clear();
   each_changed(touch, was, k0, k1, [&](std::size_t k) {
-    if (compact) {
+    if (compact) { // (the codes of pack_pairs_local, every pair whole)
       if (!touch[k]) {
-        out.push_back(-double(k + 1));
+        out.push_back(double(4 * k + 2));
         return;
       }
       const std::size_t o = out.size();
       out.resize(o + std::size_t(kCompactFields + E));
-      out[o] = double(k);
+      out[o] = double(4 * k);
       pack_compact(C, *law_, E, k, &out[o]);
       return;
     }
@@ -595,7 +595,7 @@ void Solver::exchange_pairs_finish() {
   pair_x_.wait();
   ContactList& C = st_.contacts;
   const int H = C.history_size, E = law_->pass_extra(), P = kPairFields + H + E;
-  if (sh_.local) {
+  if (law_->compact_pair_exchange()) {
     for (const std::vector<double>& buf : pair_recv_)
       for (std::size_t o = 0; o < buf.size();) {
         const double* d = &buf[o];
@@ -606,27 +606,10 @@ void Solver::exchange_pairs_finish() {
           continue;
         }
         C.touch[k] = 1;
-        if ((code & 3) == 1) { // touching, its contact computed elsewhere
+        if ((code & 3) == 1) { // touching, its contact computed elsewhere (Share::local)
           o += 1;
           continue;
         }
-        unpack_compact(C, *law_, E, k, d);
-        o += std::size_t(kCompactFields + E);
-      }
-    return;
-  }
-  if (law_->compact_pair_exchange()) {
-    for (const std::vector<double>& buf : pair_recv_)
-      for (std::size_t o = 0; o < buf.size();) {
-        const double* d = &buf[o];
-        if (d[0] < 0) { // released: as the owner's pass left it
-          const std::size_t k = std::size_t(-d[0]) - 1;
-          release_pair(C, H, k);
-          o += 1;
-          continue;
-        }
-        const std::size_t k = std::size_t(d[0]);
-        C.touch[k] = 1;
         unpack_compact(C, *law_, E, k, d);
         o += std::size_t(kCompactFields + E);
       }

@@ -186,7 +186,6 @@ RunSummary Solver::run(const RunOptions& o) {
     face_nodes_ = face_nodes[0];
     face_nodes_.insert(face_nodes_.end(), face_nodes[1].begin(), face_nodes[1].end());
   }
-  face_on_ = face_ranks;
   // before a checkpoint: every rank's face sums on rank 0, which writes it
   auto whole = [&]() {
     sync_nodes();

@@ -76,7 +76,7 @@ Solver::Solver(const Solver& o)
       box_(o.box_), pelems_(o.pelems_), dinv_(o.dinv_), bvisc_(o.bvisc_), slaves_(o.slaves_),
       nkind_(o.nkind_), pre_(o.pre_), bpre_(o.bpre_), img_(o.img_),
       inline_images_(o.inline_images_), bp_(o.bp_), sh_(o.sh_), pair_peers_(o.pair_peers_),
-      face_nodes_(o.face_nodes_), face_on_(o.face_on_) {
+      face_nodes_(o.face_nodes_) {
   for (int i = 0; i < 9; ++i)
     scratch_[i] = o.scratch_[i];
   bind_local_law(); // (the clone's view of the share: this copy's)
@@ -891,7 +891,7 @@ void Solver::run_step(bool adv) {
     std::vector<double> cut = rebalance();
     if (!cut.empty()) {
       sync_nodes(false);
-      if (face_on_) gather_face(true, false); // (each face sum moves with its node)
+      gather_face(true, false); // (each face sum moves with its node; none: nothing)
       sh_.cut.swap(cut);
       setup_share();
       setup_nodes();

@@ -385,10 +385,9 @@ private:
   std::vector<int> pair_peers_;
   std::vector<double> pair_send_;
   std::vector<std::vector<double>> pair_sendv_; // (local law: one buffer per peer)
-  // The face sums' nodes (State::face_fsum's slots, set by run()), and
-  // whether each rank sums its own ones (the local law on several ranks).
+  // The face sums' nodes (State::face_fsum's slots), set by run() where each
+  // rank sums its own ones (the grain law per rank); else empty.
   std::vector<int32_t> face_nodes_;
-  bool face_on_ = false;
   std::vector<std::vector<double>> pair_recv_;
 
   void init_state(const scene::Scene& s);

@@ -481,9 +481,14 @@ void release_pair(ContactList& C, int H, std::size_t k) {
   std::fill(&C.hist[std::size_t(H) * k], &C.hist[std::size_t(H) * k] + H, 0.0);
 }
 
-// A touching pair's compact record after its code d[0]: force, weights and
-// the law's extras (kCompactFields - 1 + E doubles).
-void pack_compact(const ContactList& C, const ContactKernel& law, int E, std::size_t k, double* d) {
+// A touching pair's compact record appended to `out`: its code 4 k, then
+// force, weights and the law's extras (kCompactFields + E doubles).
+void append_compact(std::vector<double>& out, const ContactList& C, const ContactKernel& law, int E,
+                    std::size_t k) {
+  const std::size_t o = out.size();
+  out.resize(o + std::size_t(kCompactFields + E));
+  double* d = &out[o];
+  d[0] = double(4 * k);
   std::copy(&C.force[12 * k], &C.force[12 * k] + 12, d + 1);
   std::copy(&C.w[6 * k], &C.w[6 * k] + 6, d + 13);
   if (E) law.pack_extra(k, d + kCompactFields);
@@ -528,10 +533,7 @@ void Solver::exchange_pairs_start() {
         out.push_back(double(4 * k + 2));
         return;
       }
-      const std::size_t o = out.size();
-      out.resize(o + std::size_t(kCompactFields + E));
-      out[o] = double(4 * k);
-      pack_compact(C, *law_, E, k, &out[o]);
+      append_compact(out, C, *law_, E, k);
       return;
     }
     const std::size_t o = out.size();
@@ -577,10 +579,7 @@ void Solver::pack_pairs_local(std::size_t k0, std::size_t k1) {
         out.push_back(double(4 * k + 1));
         continue;
       }
-      const std::size_t o = out.size();
-      out.resize(o + std::size_t(kCompactFields + E));
-      out[o] = double(4 * k);
-      pack_compact(C, *law_, E, k, &out[o]);
+      append_compact(out, C, *law_, E, k);
     }
   });
   for (const std::vector<double>& b : pair_sendv_) {
